@@ -1,0 +1,636 @@
+//! Full rigid-body dynamics of a validated tree, derived symbolically.
+//!
+//! Takes a [`Robot`] and yields, as expressions of the joint coordinates q, velocities q̇ and
+//! (optionally) the named model parameters:
+//!
+//! - the mass matrix M(q), by the composite-rigid-body algorithm (CRBA);
+//! - the gravity vector G(q) = −∂V/∂q (the paper's sign, Eq. 3) and the potential V(q);
+//! - the Coriolis/centrifugal vector C(q, q̇)q̇, by the recursive Newton–Euler algorithm (RNEA)
+//!   with q̈ = 0 and gravity off;
+//! - positions of named link points and their Jacobians.
+//!
+//! Both algorithms are written in world coordinates with spatial vectors taken at the world
+//! origin (Featherstone's notation, angular part first): a body's spatial inertia is then a sum
+//! over its links, composite inertias are plain sums, and velocities add along the tree. Each
+//! step refers to the previous step's expressions, so the shared DAG grows with the number of
+//! joints times the depth, not exponentially as an expanded Lagrangian does.
+//!
+//! Gravity is `9.81 m/s²` along −z of the root link's frame unless [`Options::gravity`] says
+//! otherwise.
+
+use std::collections::HashMap;
+
+use crate::model::{JointKind, NamedPose, Pose, Robot};
+use crate::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
+
+/// Whether the robot's numbers stay named symbols or are folded into the expressions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ParamMode {
+    /// Every non-zero mass, centre-of-mass coordinate, inertia entry, joint-origin coordinate
+    /// and joint-origin angle, and the gravity magnitude, is a parameter symbol with the URDF's
+    /// value as its default, so that derived equations read like the paper's. Values that are
+    /// exactly zero in the URDF are structural zeros.
+    #[default]
+    Symbolic,
+    /// All numbers are folded into the expressions.
+    Numeric,
+}
+
+/// Options of the derivation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Symbolic or numeric parameters.
+    pub params: ParamMode,
+    /// Gravitational acceleration in the root frame (m/s²).
+    pub gravity: [f64; 3],
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { params: ParamMode::Symbolic, gravity: [0.0, 0.0, -9.81] }
+    }
+}
+
+/// A link name that the robot does not have.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("robot has no link named '{0}'")]
+pub struct UnknownLink(pub String);
+
+type V3 = [ExprId; 3];
+type M3 = [[ExprId; 3]; 3];
+/// A spatial vector at the world origin: angular part, then linear part.
+type SV = [ExprId; 6];
+
+/// A frame in world coordinates: `world_p = pos + rot · local_p`.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    rot: M3,
+    pos: V3,
+}
+
+/// A spatial inertia about the world origin, stored as mass m, first moment h = m·c and the
+/// rotational inertia Ī about the origin; its matrix is [[Ī, [h]×], [[h]×ᵀ, m·1]].
+#[derive(Debug, Clone, Copy)]
+struct SpatialInertia {
+    m: ExprId,
+    h: V3,
+    ibar: M3,
+}
+
+/// The derived full model of a robot.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    /// The arena holding every expression below.
+    pub arena: Arena,
+    /// DOF joint names in q order.
+    pub joint_names: Vec<String>,
+    /// The joint coordinates' symbols, in q order.
+    pub q: Vec<SymId>,
+    /// The joint velocities' symbols, in q order.
+    pub qd: Vec<SymId>,
+    /// M(q), row-major, symmetric (both halves are the same expressions).
+    pub mass_matrix: Vec<Vec<ExprId>>,
+    /// G(q) = −∂V/∂q.
+    pub gravity: Vec<ExprId>,
+    /// C(q, q̇) q̇.
+    pub coriolis: Vec<ExprId>,
+    /// The potential energy V(q).
+    pub potential: ExprId,
+    robot: Robot,
+    frames: Vec<Frame>,
+    mode: ParamMode,
+}
+
+/// Builds expressions for one robot.
+struct Ctx {
+    a: Arena,
+    mode: ParamMode,
+}
+
+impl Ctx {
+    /// A model number: a structural zero, a folded number, or a named parameter.
+    fn value(&mut self, name: &str, v: f64) -> ExprId {
+        if v == 0.0 {
+            return self.a.zero();
+        }
+        match self.mode {
+            ParamMode::Numeric => self.a.num(v),
+            ParamMode::Symbolic => self.a.param(name, v),
+        }
+    }
+
+    fn zero3(&mut self) -> V3 {
+        let z = self.a.zero();
+        [z; 3]
+    }
+
+    fn identity(&mut self) -> M3 {
+        let (z, o) = (self.a.zero(), self.a.one());
+        [[o, z, z], [z, o, z], [z, z, o]]
+    }
+
+    fn num3(&mut self, v: [f64; 3]) -> V3 {
+        v.map(|x| self.a.num(x))
+    }
+
+    fn add3(&mut self, x: V3, y: V3) -> V3 {
+        [0, 1, 2].map(|i| self.a.add(x[i], y[i]))
+    }
+
+    fn scale3(&mut self, s: ExprId, x: V3) -> V3 {
+        x.map(|xi| self.a.mul(s, xi))
+    }
+
+    fn dot3(&mut self, x: V3, y: V3) -> ExprId {
+        let t: Vec<ExprId> = (0..3).map(|i| self.a.mul(x[i], y[i])).collect();
+        self.a.sum(&t)
+    }
+
+    fn cross(&mut self, x: V3, y: V3) -> V3 {
+        let mut out = [x[0]; 3];
+        for (i, o) in out.iter_mut().enumerate() {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            let p = self.a.mul(x[j], y[k]);
+            let q = self.a.mul(x[k], y[j]);
+            *o = self.a.sub(p, q);
+        }
+        out
+    }
+
+    fn mat_vec(&mut self, m: &M3, x: V3) -> V3 {
+        let rows = *m;
+        rows.map(|r| self.dot3(r, x))
+    }
+
+    fn mat_mul(&mut self, x: &M3, y: &M3) -> M3 {
+        let mut out = *x;
+        for (i, row) in out.iter_mut().enumerate() {
+            for (j, o) in row.iter_mut().enumerate() {
+                let col = [y[0][j], y[1][j], y[2][j]];
+                *o = self.dot3(x[i], col);
+            }
+        }
+        out
+    }
+
+    fn transpose(m: &M3) -> M3 {
+        [0, 1, 2].map(|i| [m[0][i], m[1][i], m[2][i]])
+    }
+
+    /// Rotation about a coordinate axis (0: x, 1: y, 2: z) by an angle expression.
+    fn axis_rotation(&mut self, axis: usize, angle: ExprId) -> M3 {
+        let c = self.a.cos(angle);
+        let s = self.a.sin(angle);
+        let ns = self.a.neg(s);
+        let mut r = self.identity();
+        let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+        r[i][i] = c;
+        r[j][j] = c;
+        r[i][j] = ns;
+        r[j][i] = s;
+        r
+    }
+
+    /// R = Rz(yaw) · Ry(pitch) · Rx(roll) of a pose. Symbolic angles are named after `name`;
+    /// numeric rotations have round-off entries snapped to exact 0 and ±1.
+    fn rpy_rotation(&mut self, name: &str, rpy: [f64; 3]) -> M3 {
+        match self.mode {
+            ParamMode::Numeric => {
+                let r = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+                let m = r.matrix();
+                let snap = |x: f64| {
+                    if x.abs() < 1e-15 {
+                        0.0
+                    } else if (x.abs() - 1.0).abs() < 1e-15 {
+                        x.signum()
+                    } else {
+                        x
+                    }
+                };
+                [0, 1, 2].map(|i| [0, 1, 2].map(|j| self.a.num(snap(m[(i, j)]))))
+            }
+            ParamMode::Symbolic => {
+                let mut r = self.identity();
+                for (axis, prefix) in [(2, "yaw"), (1, "pitch"), (0, "roll")] {
+                    if rpy[axis] != 0.0 {
+                        let ang = self.value(&format!("{prefix}_{name}"), rpy[axis]);
+                        let e = self.axis_rotation(axis, ang);
+                        r = self.mat_mul(&r, &e);
+                    }
+                }
+                r
+            }
+        }
+    }
+
+    /// The frame `f` moved by a pose named `name` (xyz, then rpy, in `f`).
+    fn compose(&mut self, f: Frame, name: &str, pose: &Pose) -> Frame {
+        let xyz = [
+            self.value(&format!("x_{name}"), pose.xyz[0]),
+            self.value(&format!("y_{name}"), pose.xyz[1]),
+            self.value(&format!("z_{name}"), pose.xyz[2]),
+        ];
+        let d = self.mat_vec(&f.rot, xyz);
+        let pos = self.add3(f.pos, d);
+        let r = self.rpy_rotation(name, pose.rpy);
+        let rot = self.mat_mul(&f.rot, &r);
+        Frame { rot, pos }
+    }
+
+    fn compose_chain(&mut self, mut f: Frame, chain: &[NamedPose]) -> Frame {
+        for step in chain {
+            f = self.compose(f, &step.name, &step.pose);
+        }
+        f
+    }
+
+    /// Rodrigues' rotation about a unit axis: R = cos q · 1 + sin q · [a]× + (1 − cos q) a aᵀ.
+    fn joint_rotation(&mut self, axis: [f64; 3], q: ExprId) -> M3 {
+        let c = self.a.cos(q);
+        let s = self.a.sin(q);
+        let one = self.a.one();
+        let one_minus_c = self.a.sub(one, c);
+        let skew = [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]];
+        let mut r = self.identity();
+        for i in 0..3 {
+            for j in 0..3 {
+                let diag = if i == j { c } else { self.a.zero() };
+                let sk = self.a.scale(skew[i][j], s);
+                let outer = self.a.scale(axis[i] * axis[j], one_minus_c);
+                r[i][j] = self.a.sum(&[diag, sk, outer]);
+            }
+        }
+        r
+    }
+
+    // ---- spatial algebra ---------------------------------------------------------------
+
+    fn split(v: SV) -> (V3, V3) {
+        ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+    }
+
+    fn join(w: V3, l: V3) -> SV {
+        [w[0], w[1], w[2], l[0], l[1], l[2]]
+    }
+
+    fn add6(&mut self, x: SV, y: SV) -> SV {
+        [0, 1, 2, 3, 4, 5].map(|i| self.a.add(x[i], y[i]))
+    }
+
+    fn dot6(&mut self, x: SV, y: SV) -> ExprId {
+        let t: Vec<ExprId> = (0..6).map(|i| self.a.mul(x[i], y[i])).collect();
+        self.a.sum(&t)
+    }
+
+    fn scale6(&mut self, s: ExprId, x: SV) -> SV {
+        x.map(|xi| self.a.mul(s, xi))
+    }
+
+    /// Motion cross product v ×ₘ u = [ω × ω_u; ω × v_u + v × ω_u].
+    fn cross_motion(&mut self, v: SV, u: SV) -> SV {
+        let (w, l) = Self::split(v);
+        let (wu, lu) = Self::split(u);
+        let a = self.cross(w, wu);
+        let b1 = self.cross(w, lu);
+        let b2 = self.cross(l, wu);
+        let b = self.add3(b1, b2);
+        Self::join(a, b)
+    }
+
+    /// Force cross product v ×* f = [ω × n + v × f; ω × f].
+    fn cross_force(&mut self, v: SV, f: SV) -> SV {
+        let (w, l) = Self::split(v);
+        let (n, fl) = Self::split(f);
+        let a1 = self.cross(w, n);
+        let a2 = self.cross(l, fl);
+        let a = self.add3(a1, a2);
+        let b = self.cross(w, fl);
+        Self::join(a, b)
+    }
+
+    /// I · v = [Ī ω + h × v; m v − h × ω].
+    fn apply_inertia(&mut self, i: &SpatialInertia, v: SV) -> SV {
+        let (w, l) = Self::split(v);
+        let iw = self.mat_vec(&i.ibar, w);
+        let hl = self.cross(i.h, l);
+        let ang = self.add3(iw, hl);
+        let ml = self.scale3(i.m, l);
+        let hw = self.cross(i.h, w);
+        let neg_hw = hw.map(|x| self.a.neg(x));
+        let lin = self.add3(ml, neg_hw);
+        Self::join(ang, lin)
+    }
+
+    fn add_inertia(&mut self, x: &SpatialInertia, y: &SpatialInertia) -> SpatialInertia {
+        let m = self.a.add(x.m, y.m);
+        let h = self.add3(x.h, y.h);
+        let mut ibar = x.ibar;
+        for (i, row) in ibar.iter_mut().enumerate() {
+            for (j, e) in row.iter_mut().enumerate() {
+                *e = self.a.add(x.ibar[i][j], y.ibar[i][j]);
+            }
+        }
+        SpatialInertia { m, h, ibar }
+    }
+
+    /// The spatial inertia about the world origin of one link whose frame is `link`:
+    /// Ī = R I Rᵀ + m (|c|² 1 − c cᵀ) with c the world centre of mass (parallel axes).
+    fn link_inertia(&mut self, name: &str, link: Frame, inertial: &crate::model::Inertial) -> SpatialInertia {
+        let m = self.value(&format!("m_{name}"), inertial.mass);
+        let com_local = [
+            self.value(&format!("cx_{name}"), inertial.origin.xyz[0]),
+            self.value(&format!("cy_{name}"), inertial.origin.xyz[1]),
+            self.value(&format!("cz_{name}"), inertial.origin.xyz[2]),
+        ];
+        // The COM frame's orientation is folded numerically: the inertia in the link frame is
+        // R_c I R_cᵀ, and its six entries are the link's parameters.
+        let [ixx, ixy, ixz, iyy, iyz, izz] = inertial.inertia;
+        let i_com = nalgebra::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+        let rc = nalgebra::Rotation3::from_euler_angles(
+            inertial.origin.rpy[0],
+            inertial.origin.rpy[1],
+            inertial.origin.rpy[2],
+        );
+        let i_link = rc.matrix() * i_com * rc.matrix().transpose();
+        let names = [["Ixx", "Ixy", "Ixz"], ["Ixy", "Iyy", "Iyz"], ["Ixz", "Iyz", "Izz"]];
+        let mut il = self.identity();
+        for i in 0..3 {
+            for j in 0..3 {
+                il[i][j] = self.value(&format!("{}_{name}", names[i][j]), i_link[(i, j)]);
+            }
+        }
+        let d = self.mat_vec(&link.rot, com_local);
+        let c = self.add3(link.pos, d);
+        let h = self.scale3(m, c);
+        let rt = Self::transpose(&link.rot);
+        let ri = self.mat_mul(&link.rot, &il);
+        let i_world = self.mat_mul(&ri, &rt);
+        let cc = self.dot3(c, c);
+        let mut ibar = i_world;
+        for i in 0..3 {
+            for j in 0..3 {
+                let diag = if i == j { cc } else { self.a.zero() };
+                let cij = self.a.mul(c[i], c[j]);
+                let shift = self.a.sub(diag, cij);
+                let ms = self.a.mul(m, shift);
+                ibar[i][j] = self.a.add(i_world[i][j], ms);
+            }
+        }
+        SpatialInertia { m, h, ibar }
+    }
+}
+
+impl Dynamics {
+    /// Derive the full model of `robot`.
+    pub fn derive(robot: &Robot, opts: &Options) -> Dynamics {
+        let mut cx = Ctx { a: Arena::new(), mode: opts.params };
+        let n = robot.dof();
+        let joint_names = robot.joint_names();
+        let q: Vec<SymId> = joint_names
+            .iter()
+            .map(|j| cx.a.declare(&format!("q_{j}"), crate::sym::SymbolKind::Variable, None))
+            .collect();
+        let qd: Vec<SymId> = joint_names
+            .iter()
+            .map(|j| cx.a.declare(&format!("qd_{j}"), crate::sym::SymbolKind::Variable, None))
+            .collect();
+
+        // Forward kinematics, motion subspaces and spatial inertias, root to leaves.
+        let root = Frame { rot: cx.identity(), pos: cx.zero3() };
+        let mut frames = vec![root];
+        let mut subspaces: Vec<SV> = Vec::with_capacity(n);
+        let mut inertias: Vec<SpatialInertia> = Vec::with_capacity(robot.bodies.len());
+        for (k, body) in robot.bodies.iter().enumerate() {
+            if let (Some(parent), Some(joint)) = (body.parent, &body.joint) {
+                let pf = cx.compose_chain(frames[parent], &joint.parent_chain);
+                let jf = cx.compose(pf, &joint.name, &joint.origin);
+                let qk = cx.a.sym(q[k - 1]);
+                let axis = cx.num3(joint.axis);
+                let axis_w = cx.mat_vec(&jf.rot, axis);
+                let (frame, s) = match joint.kind {
+                    JointKind::Revolute { .. } | JointKind::Continuous => {
+                        let r = cx.joint_rotation(joint.axis, qk);
+                        let rot = cx.mat_mul(&jf.rot, &r);
+                        let lin = cx.cross(jf.pos, axis_w);
+                        (Frame { rot, pos: jf.pos }, Ctx::join(axis_w, lin))
+                    }
+                    JointKind::Prismatic { .. } => {
+                        let d = cx.scale3(qk, axis_w);
+                        let pos = cx.add3(jf.pos, d);
+                        let z = cx.zero3();
+                        (Frame { rot: jf.rot, pos }, Ctx::join(z, axis_w))
+                    }
+                };
+                frames.push(frame);
+                subspaces.push(s);
+            }
+            let zero = cx.a.zero();
+            let mut inertia = SpatialInertia { m: zero, h: cx.zero3(), ibar: [[zero; 3]; 3] };
+            for part in &body.parts {
+                let lf = cx.compose_chain(frames[k], &part.chain);
+                let li = cx.link_inertia(&part.link, lf, &part.inertial);
+                inertia = cx.add_inertia(&inertia, &li);
+            }
+            inertias.push(inertia);
+        }
+
+        // CRBA: composite inertias leaves to root, then M_kj = S_jᵀ (I_c,k S_k) for j on the
+        // path from k to the root.
+        let mut composite = inertias.clone();
+        for k in (1..robot.bodies.len()).rev() {
+            if let Some(p) = robot.bodies[k].parent {
+                composite[p] = cx.add_inertia(&composite[p], &composite[k]);
+            }
+        }
+        let zero = cx.a.zero();
+        let mut mass_matrix = vec![vec![zero; n]; n];
+        for k in 1..=n {
+            let f = cx.apply_inertia(&composite[k], subspaces[k - 1]);
+            let mut j = k;
+            loop {
+                let mkj = cx.dot6(subspaces[j - 1], f);
+                mass_matrix[k - 1][j - 1] = mkj;
+                mass_matrix[j - 1][k - 1] = mkj;
+                match robot.bodies[j].parent {
+                    Some(p) if p >= 1 => j = p,
+                    _ => break,
+                }
+            }
+        }
+
+        // Gravity: a spatial acceleration a_g = [0; −g] applied to every body; the generalised
+        // force it needs is S_kᵀ (I_c,k a_g) = +∂V/∂q_k, and G = −∂V/∂q.
+        let gmag = (opts.gravity.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        let gsym = cx.value("g", gmag);
+        let gdir = if gmag > 0.0 { opts.gravity.map(|x| x / gmag) } else { [0.0; 3] };
+        let gdir = cx.num3(gdir);
+        let gvec = cx.scale3(gsym, gdir);
+        let up = gvec.map(|x| cx.a.neg(x));
+        let z3 = cx.zero3();
+        let a_g = Ctx::join(z3, up);
+        let gravity: Vec<ExprId> = (1..=n)
+            .map(|k| {
+                let f = cx.apply_inertia(&composite[k], a_g);
+                let t = cx.dot6(subspaces[k - 1], f);
+                cx.a.neg(t)
+            })
+            .collect();
+        // V = −Σ m g·c = −g · Σ h.
+        let potential = {
+            let hsum = composite[0].h;
+            let d = cx.dot3(gvec, hsum);
+            cx.a.neg(d)
+        };
+
+        // RNEA with q̈ = 0 and no gravity: C(q, q̇) q̇.
+        let z6 = [zero; 6];
+        let mut vel = vec![z6; robot.bodies.len()];
+        let mut acc = vec![z6; robot.bodies.len()];
+        let mut force = vec![z6; robot.bodies.len()];
+        for k in 1..robot.bodies.len() {
+            let p = robot.bodies[k].parent.unwrap_or(0);
+            let qdk = cx.a.sym(qd[k - 1]);
+            let sq = cx.scale6(qdk, subspaces[k - 1]);
+            vel[k] = cx.add6(vel[p], sq);
+            let ca = cx.cross_motion(vel[k], sq);
+            acc[k] = cx.add6(acc[p], ca);
+            let ia = cx.apply_inertia(&inertias[k], acc[k]);
+            let iv = cx.apply_inertia(&inertias[k], vel[k]);
+            let vf = cx.cross_force(vel[k], iv);
+            force[k] = cx.add6(ia, vf);
+        }
+        for k in (1..robot.bodies.len()).rev() {
+            if let Some(p) = robot.bodies[k].parent {
+                if p >= 1 {
+                    force[p] = cx.add6(force[p], force[k]);
+                }
+            }
+        }
+        let coriolis: Vec<ExprId> = (1..=n).map(|k| cx.dot6(subspaces[k - 1], force[k])).collect();
+
+        Dynamics {
+            arena: cx.a,
+            joint_names,
+            q,
+            qd,
+            mass_matrix,
+            gravity,
+            coriolis,
+            potential,
+            robot: robot.clone(),
+            frames,
+            mode: opts.params,
+        }
+    }
+
+    /// Number of degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.q.len()
+    }
+
+    /// World position of the point `offset` (in the link's frame) of a URDF link.
+    pub fn link_point(&mut self, link: &str, offset: [f64; 3]) -> Result<[ExprId; 3], UnknownLink> {
+        let (body, chain) = self.robot.find_link(link).ok_or_else(|| UnknownLink(link.to_string()))?;
+        let chain = chain.to_vec();
+        let mut cx = Ctx { a: std::mem::take(&mut self.arena), mode: self.mode };
+        let f = cx.compose_chain(self.frames[body], &chain);
+        let off = cx.num3(offset);
+        let d = cx.mat_vec(&f.rot, off);
+        let p = cx.add3(f.pos, d);
+        self.arena = cx.a;
+        Ok(p)
+    }
+
+    /// The Jacobian ∂p/∂q of a point (3 rows, one column per joint), by differentiation.
+    pub fn jacobian(&mut self, p: [ExprId; 3]) -> [Vec<ExprId>; 3] {
+        let cols: Vec<Vec<ExprId>> = self.q.clone().into_iter().map(|s| self.arena.diff_all(&p, s)).collect();
+        [0, 1, 2].map(|r| cols.iter().map(|c| c[r]).collect())
+    }
+
+    /// Every expression of the full model, in the order M (row-major), G, C.
+    pub fn outputs(&self) -> Vec<ExprId> {
+        let mut v: Vec<ExprId> = self.mass_matrix.iter().flatten().copied().collect();
+        v.extend(&self.gravity);
+        v.extend(&self.coriolis);
+        v
+    }
+
+    /// An evaluator of M, G and C at numeric states, with the parameters at their defaults.
+    pub fn evaluator(&self) -> Evaluator {
+        Evaluator {
+            tape: Tape::new(&self.arena, &self.outputs()),
+            values: default_values(&self.arena),
+            q: self.q.clone(),
+            qd: self.qd.clone(),
+        }
+    }
+
+    /// The parameter symbols and their values, in declaration order.
+    pub fn parameters(&self) -> Vec<(String, f64)> {
+        self.arena
+            .symbols()
+            .iter()
+            .filter_map(|s| s.default.map(|v| (s.name.clone(), v)))
+            .collect()
+    }
+
+    /// Substitution map fixing every parameter to its value (to fold a symbolic model).
+    pub fn parameter_values(&mut self) -> HashMap<SymId, ExprId> {
+        let syms: Vec<(SymId, f64)> = (0..self.arena.symbols().len())
+            .filter_map(|i| self.arena.symbols()[i].default.map(|v| (SymId(i as u32), v)))
+            .collect();
+        syms.into_iter().map(|(s, v)| (s, self.arena.num(v))).collect()
+    }
+}
+
+/// The full model at one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    /// M(q), row-major.
+    pub mass_matrix: Vec<Vec<f64>>,
+    /// G(q) = −∂V/∂q.
+    pub gravity: Vec<f64>,
+    /// C(q, q̇) q̇.
+    pub coriolis: Vec<f64>,
+}
+
+/// Evaluates the derived expressions of M, G and C (see [`Dynamics::evaluator`]).
+#[derive(Debug, Clone)]
+pub struct Evaluator {
+    tape: Tape,
+    values: Vec<Option<f64>>,
+    q: Vec<SymId>,
+    qd: Vec<SymId>,
+}
+
+impl Evaluator {
+    /// Set a parameter by name (for studies with a perturbed model). Returns whether it exists.
+    pub fn set_param(&mut self, arena: &Arena, name: &str, value: f64) -> bool {
+        match arena.find_symbol(name) {
+            Some(s) if arena.symbol(s).default.is_some() => {
+                self.values[s.index()] = Some(value);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// M, G and C at (q, q̇). Panics if the lengths are not the number of joints; callers check.
+    pub fn eval(&mut self, q: &[f64], qd: &[f64]) -> Result<State, EvalError> {
+        assert_eq!(q.len(), self.q.len(), "q has the wrong length");
+        assert_eq!(qd.len(), self.qd.len(), "qd has the wrong length");
+        for (s, v) in self.q.iter().zip(q) {
+            self.values[s.index()] = Some(*v);
+        }
+        for (s, v) in self.qd.iter().zip(qd) {
+            self.values[s.index()] = Some(*v);
+        }
+        let out = self.tape.eval(&self.values)?;
+        let n = q.len();
+        Ok(State {
+            mass_matrix: (0..n).map(|i| out[i * n..(i + 1) * n].to_vec()).collect(),
+            gravity: out[n * n..n * n + n].to_vec(),
+            coriolis: out[n * n + n..n * n + 2 * n].to_vec(),
+        })
+    }
+}

@@ -1,0 +1,16 @@
+//! The pdac compiler: from a URDF (and, later, an interlocking spec) to a robot's dynamics,
+//! derived symbolically.
+//!
+//! The stages, each a module: [`urdf`] (front end and validation) → [`model`] (the validated
+//! tree) → [`sym`] (the computer-algebra core) → [`dynamics`] (full M(q), G(q), C(q,q̇)q̇ and
+//! link-point Jacobians).
+#![deny(missing_docs)]
+
+pub mod dynamics;
+pub mod model;
+pub mod sym;
+pub mod urdf;
+
+pub use dynamics::{Dynamics, ParamMode};
+pub use model::Robot;
+pub use urdf::{UrdfError, load_urdf, parse_urdf};

@@ -1,0 +1,17 @@
+//! The computer-algebra core of pdac: a hash-consed expression DAG that is canonical at
+//! construction ([`expr`]), its numeric evaluation as a straight-line tape ([`eval`]),
+//! differentiation and substitution ([`diff`]), the trigonometric normal form that proves
+//! identities such as sin² + cos² = 1 ([`trig`]), sizes with and without sharing ([`stats`]),
+//! and readable printing ([`display`]).
+
+pub mod diff;
+pub mod display;
+pub mod eval;
+pub mod expr;
+pub mod stats;
+pub mod trig;
+
+pub use eval::{EvalError, Tape, default_values};
+pub use expr::{Arena, ExprId, Node, SymId, Symbol, SymbolKind};
+pub use stats::{OpCount, dag_nodes, dag_ops, tree_ops};
+pub use trig::{TrigError, TrigOptions};

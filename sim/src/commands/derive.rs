@@ -1,0 +1,79 @@
+//! `pdac derive --urdf FILE [--numeric]`: prints the derived M(q), G(q) and C(q, q̇)q̇ as
+//! equations (in the trigonometric normal form where it stays small) and their sizes: operations
+//! of the shared DAG (after common-subexpression elimination) and of the expressions written
+//! out as trees.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use clap::Args;
+use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
+use pdac_codegen::sym::{OpCount, TrigOptions, dag_ops, tree_ops};
+
+use crate::CliError;
+
+/// Arguments of `pdac derive`.
+#[derive(Args)]
+pub struct DeriveArgs {
+    /// The robot's URDF.
+    #[arg(long)]
+    pub urdf: PathBuf,
+    /// Fold the URDF's numbers into the expressions instead of naming them.
+    #[arg(long)]
+    pub numeric: bool,
+    /// Print only the sizes, not the equations.
+    #[arg(long)]
+    pub stats: bool,
+}
+
+fn fmt_ops(c: &OpCount) -> String {
+    format!(
+        "{} ops ({} add, {} mul, {} div, {} trig, {} sqrt)",
+        c.total(),
+        c.add,
+        c.mul,
+        c.div,
+        c.trig,
+        c.sqrt
+    )
+}
+
+/// Run `pdac derive`.
+pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
+    let robot = pdac_codegen::load_urdf(&a.urdf)?;
+    let params = if a.numeric { ParamMode::Numeric } else { ParamMode::Symbolic };
+    let start = Instant::now();
+    let mut d = Dynamics::derive(&robot, &Options { params, ..Options::default() });
+    let elapsed = start.elapsed();
+    let outputs = d.outputs();
+    println!("robot {} ({} joints: {})", robot.name, d.dof(), d.joint_names.join(", "));
+    println!("derived in {:.3} ms", elapsed.as_secs_f64() * 1e3);
+    println!("M, G, C after CSE: {}", fmt_ops(&dag_ops(&d.arena, &outputs)));
+    println!("M, G, C as trees:  {}", fmt_ops(&tree_ops(&d.arena, &outputs)));
+    if a.stats {
+        return Ok(());
+    }
+    let names = d.joint_names.clone();
+    let (m, g, c) = (d.mass_matrix.clone(), d.gravity.clone(), d.coriolis.clone());
+    let opts = TrigOptions::default();
+    let mut show = |label: String, e| {
+        let text = match d.arena.simplify_trig(e, &opts) {
+            Ok(s) => d.arena.to_text(s),
+            Err(_) => format!("<{} ops after CSE>", dag_ops(&d.arena, &[e]).total()),
+        };
+        println!("{label} = {text}");
+    };
+    let n = names.len();
+    for i in 0..n {
+        for j in i..n {
+            show(format!("M[{},{}]", names[i], names[j]), m[i][j]);
+        }
+    }
+    for i in 0..n {
+        show(format!("G[{}]", names[i]), g[i]);
+    }
+    for i in 0..n {
+        show(format!("C[{}]", names[i]), c[i]);
+    }
+    Ok(())
+}

@@ -1,0 +1,51 @@
+//! `pdac`: the command-line tool of pdac. Today it evaluates and prints the full dynamics the
+//! compiler derives from a URDF; the walks and the simulator arrive with later issues.
+//!
+//! Every command returns a [`CliError`]; `main` prints it on stderr and exits with code 2.
+
+mod args;
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// A failure of a command, printed on stderr.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl<E: std::fmt::Display> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError(e.to_string())
+    }
+}
+
+#[derive(Parser)]
+#[command(name = "pdac", version, about = "Compile a robot description into its dynamics and a PDAC walking controller")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate the derived full dynamics M(q), G(q) and C(q, q̇)q̇ at one state.
+    Eval(commands::eval::EvalArgs),
+    /// Print the derived full dynamics as equations, with their sizes.
+    Derive(commands::derive::DeriveArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Eval(a) => commands::eval::run(&a),
+        Command::Derive(a) => commands::derive::run(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -47,7 +47,10 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { params: ParamMode::Symbolic, gravity: [0.0, 0.0, -9.81] }
+        Options {
+            params: ParamMode::Symbolic,
+            gravity: [0.0, 0.0, -9.81],
+        }
     }
 }
 
@@ -250,7 +253,11 @@ impl Ctx {
         let s = self.a.sin(q);
         let one = self.a.one();
         let one_minus_c = self.a.sub(one, c);
-        let skew = [[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]];
+        let skew = [
+            [0.0, -axis[2], axis[1]],
+            [axis[2], 0.0, -axis[0]],
+            [-axis[1], axis[0], 0.0],
+        ];
         let mut r = self.identity();
         for i in 0..3 {
             for j in 0..3 {
@@ -335,7 +342,12 @@ impl Ctx {
 
     /// The spatial inertia about the world origin of one link whose frame is `link`:
     /// Ī = R I Rᵀ + m (|c|² 1 − c cᵀ) with c the world centre of mass (parallel axes).
-    fn link_inertia(&mut self, name: &str, link: Frame, inertial: &crate::model::Inertial) -> SpatialInertia {
+    fn link_inertia(
+        &mut self,
+        name: &str,
+        link: Frame,
+        inertial: &crate::model::Inertial,
+    ) -> SpatialInertia {
         let m = self.value(&format!("m_{name}"), inertial.mass);
         let com_local = [
             self.value(&format!("cx_{name}"), inertial.origin.xyz[0]),
@@ -352,7 +364,11 @@ impl Ctx {
             inertial.origin.rpy[2],
         );
         let i_link = rc.matrix() * i_com * rc.matrix().transpose();
-        let names = [["Ixx", "Ixy", "Ixz"], ["Ixy", "Iyy", "Iyz"], ["Ixz", "Iyz", "Izz"]];
+        let names = [
+            ["Ixx", "Ixy", "Ixz"],
+            ["Ixy", "Iyy", "Iyz"],
+            ["Ixz", "Iyz", "Izz"],
+        ];
         let mut il = self.identity();
         for i in 0..3 {
             for j in 0..3 {
@@ -383,20 +399,30 @@ impl Ctx {
 impl Dynamics {
     /// Derive the full model of `robot`.
     pub fn derive(robot: &Robot, opts: &Options) -> Dynamics {
-        let mut cx = Ctx { a: Arena::new(), mode: opts.params };
+        let mut cx = Ctx {
+            a: Arena::new(),
+            mode: opts.params,
+        };
         let n = robot.dof();
         let joint_names = robot.joint_names();
         let q: Vec<SymId> = joint_names
             .iter()
-            .map(|j| cx.a.declare(&format!("q_{j}"), crate::sym::SymbolKind::Variable, None))
+            .map(|j| {
+                cx.a.declare(&format!("q_{j}"), crate::sym::SymbolKind::Variable, None)
+            })
             .collect();
         let qd: Vec<SymId> = joint_names
             .iter()
-            .map(|j| cx.a.declare(&format!("qd_{j}"), crate::sym::SymbolKind::Variable, None))
+            .map(|j| {
+                cx.a.declare(&format!("qd_{j}"), crate::sym::SymbolKind::Variable, None)
+            })
             .collect();
 
         // Forward kinematics, motion subspaces and spatial inertias, root to leaves.
-        let root = Frame { rot: cx.identity(), pos: cx.zero3() };
+        let root = Frame {
+            rot: cx.identity(),
+            pos: cx.zero3(),
+        };
         let mut frames = vec![root];
         let mut subspaces: Vec<SV> = Vec::with_capacity(n);
         let mut inertias: Vec<SpatialInertia> = Vec::with_capacity(robot.bodies.len());
@@ -425,7 +451,11 @@ impl Dynamics {
                 subspaces.push(s);
             }
             let zero = cx.a.zero();
-            let mut inertia = SpatialInertia { m: zero, h: cx.zero3(), ibar: [[zero; 3]; 3] };
+            let mut inertia = SpatialInertia {
+                m: zero,
+                h: cx.zero3(),
+                ibar: [[zero; 3]; 3],
+            };
             for part in &body.parts {
                 let lf = cx.compose_chain(frames[k], &part.chain);
                 let li = cx.link_inertia(&part.link, lf, &part.inertial);
@@ -462,7 +492,11 @@ impl Dynamics {
         // force it needs is S_kᵀ (I_c,k a_g) = +∂V/∂q_k, and G = −∂V/∂q.
         let gmag = (opts.gravity.iter().map(|x| x * x).sum::<f64>()).sqrt();
         let gsym = cx.value("g", gmag);
-        let gdir = if gmag > 0.0 { opts.gravity.map(|x| x / gmag) } else { [0.0; 3] };
+        let gdir = if gmag > 0.0 {
+            opts.gravity.map(|x| x / gmag)
+        } else {
+            [0.0; 3]
+        };
         let gdir = cx.num3(gdir);
         let gvec = cx.scale3(gsym, gdir);
         let up = gvec.map(|x| cx.a.neg(x));
@@ -500,13 +534,13 @@ impl Dynamics {
             force[k] = cx.add6(ia, vf);
         }
         for k in (1..robot.bodies.len()).rev() {
-            if let Some(p) = robot.bodies[k].parent {
-                if p >= 1 {
-                    force[p] = cx.add6(force[p], force[k]);
-                }
+            if let Some(p) = robot.bodies[k].parent.filter(|&p| p >= 1) {
+                force[p] = cx.add6(force[p], force[k]);
             }
         }
-        let coriolis: Vec<ExprId> = (1..=n).map(|k| cx.dot6(subspaces[k - 1], force[k])).collect();
+        let coriolis: Vec<ExprId> = (1..=n)
+            .map(|k| cx.dot6(subspaces[k - 1], force[k]))
+            .collect();
 
         Dynamics {
             arena: cx.a,
@@ -530,9 +564,15 @@ impl Dynamics {
 
     /// World position of the point `offset` (in the link's frame) of a URDF link.
     pub fn link_point(&mut self, link: &str, offset: [f64; 3]) -> Result<[ExprId; 3], UnknownLink> {
-        let (body, chain) = self.robot.find_link(link).ok_or_else(|| UnknownLink(link.to_string()))?;
+        let (body, chain) = self
+            .robot
+            .find_link(link)
+            .ok_or_else(|| UnknownLink(link.to_string()))?;
         let chain = chain.to_vec();
-        let mut cx = Ctx { a: std::mem::take(&mut self.arena), mode: self.mode };
+        let mut cx = Ctx {
+            a: std::mem::take(&mut self.arena),
+            mode: self.mode,
+        };
         let f = cx.compose_chain(self.frames[body], &chain);
         let off = cx.num3(offset);
         let d = cx.mat_vec(&f.rot, off);
@@ -543,7 +583,12 @@ impl Dynamics {
 
     /// The Jacobian ∂p/∂q of a point (3 rows, one column per joint), by differentiation.
     pub fn jacobian(&mut self, p: [ExprId; 3]) -> [Vec<ExprId>; 3] {
-        let cols: Vec<Vec<ExprId>> = self.q.clone().into_iter().map(|s| self.arena.diff_all(&p, s)).collect();
+        let cols: Vec<Vec<ExprId>> = self
+            .q
+            .clone()
+            .into_iter()
+            .map(|s| self.arena.diff_all(&p, s))
+            .collect();
         [0, 1, 2].map(|r| cols.iter().map(|c| c[r]).collect())
     }
 
@@ -577,9 +622,15 @@ impl Dynamics {
     /// Substitution map fixing every parameter to its value (to fold a symbolic model).
     pub fn parameter_values(&mut self) -> HashMap<SymId, ExprId> {
         let syms: Vec<(SymId, f64)> = (0..self.arena.symbols().len())
-            .filter_map(|i| self.arena.symbols()[i].default.map(|v| (SymId(i as u32), v)))
+            .filter_map(|i| {
+                self.arena.symbols()[i]
+                    .default
+                    .map(|v| (SymId(i as u32), v))
+            })
             .collect();
-        syms.into_iter().map(|(s, v)| (s, self.arena.num(v))).collect()
+        syms.into_iter()
+            .map(|(s, v)| (s, self.arena.num(v)))
+            .collect()
     }
 }
 

@@ -16,7 +16,10 @@ pub struct Pose {
 
 impl Pose {
     /// The identity pose.
-    pub const IDENTITY: Pose = Pose { xyz: [0.0; 3], rpy: [0.0; 3] };
+    pub const IDENTITY: Pose = Pose {
+        xyz: [0.0; 3],
+        rpy: [0.0; 3],
+    };
 }
 
 /// A step of a chain of fixed transforms, named by the URDF joint (or link) it comes from so
@@ -134,7 +137,10 @@ impl Robot {
     /// The body holding a URDF link and the fixed chain from the body frame to the link frame.
     pub fn find_link(&self, link: &str) -> Option<(usize, &[NamedPose])> {
         self.bodies.iter().enumerate().find_map(|(k, b)| {
-            b.parts.iter().find(|p| p.link == link).map(|p| (k, p.chain.as_slice()))
+            b.parts
+                .iter()
+                .find(|p| p.link == link)
+                .map(|p| (k, p.chain.as_slice()))
         })
     }
 }

@@ -15,7 +15,9 @@ impl Arena {
     /// ∂eᵢ/∂s for several expressions, sharing one memo.
     pub fn diff_all(&mut self, es: &[ExprId], s: SymId) -> Vec<ExprId> {
         let mut memo = HashMap::new();
-        es.iter().map(|&e| self.diff_memo(e, s, &mut memo)).collect()
+        es.iter()
+            .map(|&e| self.diff_memo(e, s, &mut memo))
+            .collect()
     }
 
     fn diff_memo(&mut self, e: ExprId, s: SymId, memo: &mut HashMap<ExprId, ExprId>) -> ExprId {

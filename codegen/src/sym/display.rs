@@ -24,7 +24,11 @@ impl Arena {
             Node::Num(b) => {
                 let x = f64::from_bits(*b);
                 let s = Self::fmt_num(x);
-                if x < 0.0 && prec > 0 { format!("({s})") } else { s }
+                if x < 0.0 && prec > 0 {
+                    format!("({s})")
+                } else {
+                    s
+                }
             }
             Node::Sym(s) => self.symbol(*s).name.clone(),
             Node::Add(ts) => {
@@ -32,7 +36,10 @@ impl Arena {
                     ts.iter().map(|&t| self.fmt_signed_term(t)).collect();
                 parts.sort_by(|a, b| a.1.len().cmp(&b.1.len()).reverse().then(a.1.cmp(&b.1)));
                 // Constants last, to read like the paper.
-                parts.sort_by_key(|p| p.1.chars().all(|c| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'));
+                parts.sort_by_key(|p| {
+                    p.1.chars()
+                        .all(|c| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-')
+                });
                 let mut out = String::new();
                 for (i, (neg, s)) in parts.iter().enumerate() {
                     match (i, neg) {
@@ -48,12 +55,20 @@ impl Arena {
             Node::Mul(_) => {
                 let (neg, s) = self.fmt_signed_term(e);
                 let s = if neg { format!("-{s}") } else { s };
-                if prec > 1 || (neg && prec > 0) { format!("({s})") } else { s }
+                if prec > 1 || (neg && prec > 0) {
+                    format!("({s})")
+                } else {
+                    s
+                }
             }
             Node::Pow(b, k) => {
                 let base = self.fmt_expr(*b, 2);
                 if *k < 0 {
-                    let p = if *k == -1 { base } else { format!("{base}^{}", -k) };
+                    let p = if *k == -1 {
+                        base
+                    } else {
+                        format!("{base}^{}", -k)
+                    };
                     let s = format!("1/{p}");
                     if prec > 0 { format!("({s})") } else { s }
                 } else {
@@ -84,7 +99,11 @@ impl Arena {
                     match self.node(f) {
                         Node::Pow(b, k) if *k < 0 => {
                             let base = self.fmt_expr(*b, 2);
-                            den.push(if *k == -1 { base } else { format!("{base}^{}", -k) });
+                            den.push(if *k == -1 {
+                                base
+                            } else {
+                                format!("{base}^{}", -k)
+                            });
                         }
                         _ => num.push(self.fmt_expr(f, 2)),
                     }

@@ -79,7 +79,10 @@ impl Tape {
             instrs.push(ins);
         }
         symbols.sort();
-        let symbol_names = symbols.iter().map(|&s| arena.symbol(s).name.clone()).collect();
+        let symbol_names = symbols
+            .iter()
+            .map(|&s| arena.symbol(s).name.clone())
+            .collect();
         Tape {
             instrs,
             outputs: outputs.iter().map(|o| slot[o.index()]).collect(),
@@ -121,7 +124,10 @@ impl Tape {
         }
         let out: Vec<f64> = self.outputs.iter().map(|&o| reg[o as usize]).collect();
         match out.iter().position(|v| !v.is_finite()) {
-            Some(index) => Err(EvalError::NotFinite { index, value: out[index] }),
+            Some(index) => Err(EvalError::NotFinite {
+                index,
+                value: out[index],
+            }),
             None => Ok(out),
         }
     }
@@ -160,6 +166,9 @@ mod tests {
         let inv = a.pow(x, -1);
         let tape = Tape::new(&a, &[inv]);
         assert!(matches!(tape.eval(&[None]), Err(EvalError::Unbound(_))));
-        assert!(matches!(tape.eval(&[Some(0.0)]), Err(EvalError::NotFinite { .. })));
+        assert!(matches!(
+            tape.eval(&[Some(0.0)]),
+            Err(EvalError::NotFinite { .. })
+        ));
     }
 }

@@ -132,7 +132,11 @@ impl Arena {
             return s;
         }
         let s = SymId(self.symbols.len() as u32);
-        self.symbols.push(Symbol { name: name.to_string(), kind, default });
+        self.symbols.push(Symbol {
+            name: name.to_string(),
+            kind,
+            default,
+        });
         self.symbol_lookup.insert(name.to_string(), s);
         s
     }
@@ -337,7 +341,11 @@ impl Arena {
             if e == 0 {
                 continue;
             }
-            let p = if e == 1 { base } else { self.intern(Node::Pow(base, e as i32)) };
+            let p = if e == 1 {
+                base
+            } else {
+                self.intern(Node::Pow(base, e as i32))
+            };
             out.push(p);
         }
         out.sort();
@@ -345,11 +353,12 @@ impl Arena {
             return self.num(coeff);
         }
         // A number times a single sum distributes over the sum, so that like terms can meet.
-        if out.len() == 1 && coeff != 1.0 {
-            if let Node::Add(ts) = self.node(out[0]).clone() {
-                let scaled: Vec<ExprId> = ts.iter().map(|&t| self.scale(coeff, t)).collect();
-                return self.sum(&scaled);
-            }
+        if out.len() == 1
+            && coeff != 1.0
+            && let Node::Add(ts) = self.node(out[0]).clone()
+        {
+            let scaled: Vec<ExprId> = ts.iter().map(|&t| self.scale(coeff, t)).collect();
+            return self.sum(&scaled);
         }
         if coeff != 1.0 {
             let c = self.num(coeff);
@@ -446,10 +455,8 @@ impl Arena {
 
     /// `√a`; folded for non-negative numbers.
     pub fn sqrt(&mut self, a: ExprId) -> ExprId {
-        if let Some(x) = self.as_num(a) {
-            if x >= 0.0 {
-                return self.num(x.sqrt());
-            }
+        if let Some(x) = self.as_num(a).filter(|&x| x >= 0.0) {
+            return self.num(x.sqrt());
         }
         self.intern(Node::Sqrt(a))
     }

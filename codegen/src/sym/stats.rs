@@ -76,9 +76,9 @@ pub fn tree_ops(arena: &Arena, roots: &[ExprId]) -> OpCount {
             .fold(own, |acc, c| acc.plus(&memo[c.index()].unwrap_or_default()));
         memo[e.index()] = Some(total);
     }
-    roots
-        .iter()
-        .fold(OpCount::default(), |acc, r| acc.plus(&memo[r.index()].unwrap_or_default()))
+    roots.iter().fold(OpCount::default(), |acc, r| {
+        acc.plus(&memo[r.index()].unwrap_or_default())
+    })
 }
 
 /// Number of distinct non-leaf nodes below `roots`.

@@ -58,7 +58,10 @@ pub struct TrigOptions {
 
 impl Default for TrigOptions {
     fn default() -> Self {
-        TrigOptions { max_terms: 20_000, rel_drop: 1e-13 }
+        TrigOptions {
+            max_terms: 20_000,
+            rel_drop: 1e-13,
+        }
     }
 }
 
@@ -210,7 +213,7 @@ impl Poly {
 }
 
 impl Arena {
-    fn to_poly(
+    fn poly_of(
         &mut self,
         e: ExprId,
         memo: &mut HashMap<ExprId, Rc<Poly>>,
@@ -275,7 +278,7 @@ impl Arena {
         Ok(memo[&e].clone())
     }
 
-    fn from_poly(&mut self, p: &Poly, rel_drop: f64) -> ExprId {
+    fn expr_of_poly(&mut self, p: &Poly, rel_drop: f64) -> ExprId {
         let largest = p.0.values().fold(0.0f64, |m, c| m.max(c.abs()));
         let mut terms = Vec::with_capacity(p.0.len());
         for ((m, w), &c) in &p.0 {
@@ -292,7 +295,11 @@ impl Arena {
                     let parts: Vec<ExprId> =
                         f.iter().map(|&(s, k)| self.scale(k as f64, s)).collect();
                     let arg = self.sum(&parts);
-                    fs.push(if matches!(w, Wave::Sin(_)) { self.sin(arg) } else { self.cos(arg) });
+                    fs.push(if matches!(w, Wave::Sin(_)) {
+                        self.sin(arg)
+                    } else {
+                        self.cos(arg)
+                    });
                 }
             }
             terms.push(self.product(&fs));
@@ -314,8 +321,8 @@ impl Arena {
         let mut memo = HashMap::new();
         let mut out = Vec::with_capacity(es.len());
         for &e in es {
-            let p = self.to_poly(e, &mut memo, opts)?;
-            out.push(self.from_poly(&p, opts.rel_drop));
+            let p = self.poly_of(e, &mut memo, opts)?;
+            out.push(self.expr_of_poly(&p, opts.rel_drop));
         }
         Ok(out)
     }
@@ -323,16 +330,25 @@ impl Arena {
     /// Whether `a − b` vanishes in the normal form, up to `rel_tol` of the largest coefficient
     /// of `a` and `b`.
     pub fn trig_equal(&mut self, a: ExprId, b: ExprId, rel_tol: f64) -> Result<bool, TrigError> {
-        let opts = TrigOptions { rel_drop: 0.0, ..TrigOptions::default() };
+        let opts = TrigOptions {
+            rel_drop: 0.0,
+            ..TrigOptions::default()
+        };
         let mut memo = HashMap::new();
-        let pa = self.to_poly(a, &mut memo, &opts)?;
-        let pb = self.to_poly(b, &mut memo, &opts)?;
-        let scale = pa.0.values().chain(pb.0.values()).fold(0.0f64, |m, c| m.max(c.abs()));
+        let pa = self.poly_of(a, &mut memo, &opts)?;
+        let pb = self.poly_of(b, &mut memo, &opts)?;
+        let scale =
+            pa.0.values()
+                .chain(pb.0.values())
+                .fold(0.0f64, |m, c| m.max(c.abs()));
         let mut diff = (*pa).clone();
         for (k, &c) in &pb.0 {
             diff.push(k.clone(), -c);
         }
-        Ok(diff.0.values().all(|c| c.abs() <= rel_tol * scale.max(f64::MIN_POSITIVE)))
+        Ok(diff
+            .0
+            .values()
+            .all(|c| c.abs() <= rel_tol * scale.max(f64::MIN_POSITIVE)))
     }
 }
 

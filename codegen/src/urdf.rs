@@ -1,0 +1,1038 @@
+//! The URDF front end: takes the text of a URDF robot description and yields a validated
+//! [`Robot`] tree, or refuses it with a [`UrdfError`] naming the offending link or joint.
+//!
+//! Parsing is done by `urdf-rs`; this module adds what that crate leaves unchecked. Before
+//! parsing, a small scan of the raw XML refuses `xyz`/`rpy` values that are not exactly three
+//! numbers (urdf-rs silently drops unparsable tokens), revolute and prismatic joints without a
+//! `<limit>` (urdf-rs silently gives them the limits 0, 0) and `quat_xyzw` orientations in
+//! documents older than URDF 1.1 (which urdf-rs silently ignores). After parsing it refuses
+//! unsupported joint types, mimic joints, dangling or duplicate names, anything but a single tree,
+//! non-finite numbers and physically impossible masses and inertia tensors, collecting every
+//! problem it finds rather than stopping at the first.
+//!
+//! Revolute, continuous and prismatic joints are degrees of freedom; a fixed joint merges its
+//! child link into the parent's [`Body`] as a further [`LinkPart`]. Bodies come in depth-first
+//! order from the root link, children in the order their joints appear in the file, a fixed
+//! child's subtree being visited in place (so q follows the file's depth-first joint order).
+//! Pinocchio (through urdfdom) instead orders a link's children by joint name; the two orders
+//! agree on serial chains, such as all of the golden models.
+
+use std::collections::{HashMap, HashSet};
+use std::path::{Path, PathBuf};
+
+use nalgebra::{Matrix3, SymmetricEigen};
+
+use crate::model::{Body, Inertial, Joint, JointKind, LinkPart, NamedPose, Pose, Robot};
+
+/// Why a URDF was refused. Every message names the offending link or joint.
+#[derive(Debug, thiserror::Error)]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("cannot read URDF file '{}': {error}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        error: std::io::Error,
+    },
+    /// A problem with a URDF file; every line of the message is prefixed with the path.
+    #[error("{}", prefix_lines(path, error))]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The problem (possibly [`UrdfError::Many`]).
+        error: Box<UrdfError>,
+    },
+    /// The document is not well-formed XML or not a URDF robot (message from urdf-rs or the
+    /// pre-scan).
+    #[error("malformed URDF: {0}")]
+    Xml(String),
+    /// An `xyz` or `rpy` attribute that is not exactly three numbers.
+    #[error("{owner}: {element} {attr}=\"{value}\" is not three numbers separated by spaces")]
+    BadNumbers {
+        /// The link or joint, e.g. `joint 'knee'`.
+        owner: String,
+        /// The element path inside it, e.g. `inertial/origin`.
+        element: String,
+        /// The attribute, `xyz` or `rpy`.
+        attr: String,
+        /// The attribute's text.
+        value: String,
+    },
+    /// A `quat_xyzw` orientation in a document older than URDF 1.1, where it is ignored.
+    #[error(
+        "{owner}: {element} has quat_xyzw, which URDF before 1.1 ignores; declare \
+         <robot version=\"1.1\"> or give the orientation as rpy"
+    )]
+    IgnoredQuaternion {
+        /// The link or joint, e.g. `joint 'knee'`.
+        owner: String,
+        /// The element path inside it, e.g. `origin`.
+        element: String,
+    },
+    /// A revolute or prismatic joint without a `<limit>` element.
+    #[error(
+        "joint '{joint}' is {kind} but has no <limit lower upper>: revolute and prismatic joints \
+         need limits (use a continuous joint for unlimited rotation)"
+    )]
+    MissingLimit {
+        /// The joint.
+        joint: String,
+        /// `revolute` or `prismatic`.
+        kind: String,
+    },
+    /// The URDF defines no links.
+    #[error("the URDF defines no links")]
+    NoLinks,
+    /// Two links share a name.
+    #[error("link '{0}' is defined more than once")]
+    DuplicateLink(String),
+    /// Two joints share a name.
+    #[error("joint '{0}' is defined more than once")]
+    DuplicateJoint(String),
+    /// A floating or planar joint.
+    #[error("joint '{joint}' is {kind}: floating and planar joints are not supported yet")]
+    FloatingOrPlanar {
+        /// The joint.
+        joint: String,
+        /// `floating` or `planar`.
+        kind: String,
+    },
+    /// Any other joint type that is not revolute, continuous, prismatic or fixed.
+    #[error(
+        "joint '{joint}' is {kind}: {kind} joints are not supported (only revolute, continuous, \
+         prismatic and fixed)"
+    )]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// The URDF joint type.
+        kind: String,
+    },
+    /// A mimic joint.
+    #[error(
+        "joint '{joint}' mimics '{mimicked}': mimic joints are not supported; express the \
+         coupling as an interlock"
+    )]
+    Mimic {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it mimics.
+        mimicked: String,
+    },
+    /// A joint names a parent or child link that is not defined.
+    #[error("joint '{joint}' has {role} link '{link}', which is not defined")]
+    UnknownLink {
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The missing link.
+        link: String,
+    },
+    /// A joint whose parent and child are the same link.
+    #[error("joint '{joint}' has link '{link}' as both parent and child")]
+    SelfJoint {
+        /// The joint.
+        joint: String,
+        /// The link.
+        link: String,
+    },
+    /// A link that is the child of several joints (a kinematic loop).
+    #[error(
+        "link '{link}' is the child of several joints ({}): kinematic loops are not supported",
+        quoted(joints)
+    )]
+    SeveralParents {
+        /// The link.
+        link: String,
+        /// The joints having it as child, in file order.
+        joints: Vec<String>,
+    },
+    /// Several links are not the child of any joint.
+    #[error("several root links ({}): a URDF must be a single tree", quoted(.0))]
+    SeveralRoots(Vec<String>),
+    /// A closed chain of joints, cut off from the root.
+    #[error(
+        "joints {} form a closed loop through links {}: kinematic loops are not supported",
+        quoted(joints),
+        quoted(links)
+    )]
+    Loop {
+        /// The joints of the loop, parent to child.
+        joints: Vec<String>,
+        /// The links of the loop, each the child of the joint before it.
+        links: Vec<String>,
+    },
+    /// A negative or non-finite mass.
+    #[error("link '{link}' has mass {mass}: a mass must be finite and non-negative")]
+    BadMass {
+        /// The link.
+        link: String,
+        /// The mass given.
+        mass: f64,
+    },
+    /// An inertia tensor with a non-finite entry.
+    #[error(
+        "link '{link}' has a non-finite inertia entry (ixx, ixy, ixz, iyy, iyz, izz = {})",
+        list(inertia)
+    )]
+    NonFiniteInertia {
+        /// The link.
+        link: String,
+        /// ixx, ixy, ixz, iyy, iyz, izz as given.
+        inertia: [f64; 6],
+    },
+    /// An inertia tensor that is not positive semi-definite.
+    #[error(
+        "link '{link}' has an inertia tensor that is not positive semi-definite (principal \
+         moments {})",
+        list(moments)
+    )]
+    NotPositiveSemiDefinite {
+        /// The link.
+        link: String,
+        /// The eigenvalues of the tensor, ascending.
+        moments: [f64; 3],
+    },
+    /// Principal moments of inertia that break the triangle inequality.
+    #[error(
+        "link '{link}' has principal moments of inertia {} that break the triangle inequality \
+         (no moment may exceed the sum of the other two)",
+        list(moments)
+    )]
+    TriangleInequality {
+        /// The link.
+        link: String,
+        /// The eigenvalues of the tensor, ascending.
+        moments: [f64; 3],
+    },
+    /// An origin with a non-finite `xyz` or `rpy` value.
+    #[error(
+        "{owner} has a non-finite origin (xyz {}, rpy {})",
+        list(xyz),
+        list(rpy)
+    )]
+    NonFiniteOrigin {
+        /// Whose origin, e.g. `joint 'knee'` or `link 'shin' inertial`.
+        owner: String,
+        /// The translation given.
+        xyz: [f64; 3],
+        /// The orientation given.
+        rpy: [f64; 3],
+    },
+    /// A zero-length or non-finite joint axis.
+    #[error(
+        "joint '{joint}' has axis ({}): an axis must be finite and non-zero",
+        list(axis)
+    )]
+    BadAxis {
+        /// The joint.
+        joint: String,
+        /// The axis given.
+        axis: [f64; 3],
+    },
+    /// Non-finite limits on a revolute or prismatic joint.
+    #[error(
+        "joint '{joint}' has non-finite limits (lower {lower}, upper {upper}): revolute and \
+         prismatic joints need finite limits (use a continuous joint for unlimited rotation)"
+    )]
+    NonFiniteLimits {
+        /// The joint.
+        joint: String,
+        /// The lower limit given.
+        lower: f64,
+        /// The upper limit given.
+        upper: f64,
+    },
+    /// A lower limit above the upper limit.
+    #[error("joint '{joint}' has lower limit {lower} above its upper limit {upper}")]
+    InvertedLimits {
+        /// The joint.
+        joint: String,
+        /// The lower limit given.
+        lower: f64,
+        /// The upper limit given.
+        upper: f64,
+    },
+    /// Several of the above, one per line.
+    #[error("{}", join_lines(.0))]
+    Many(Vec<UrdfError>),
+}
+
+fn prefix_lines(path: &Path, error: &UrdfError) -> String {
+    let path = path.display();
+    error
+        .to_string()
+        .lines()
+        .map(|line| format!("{path}: {line}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn join_lines(errors: &[UrdfError]) -> String {
+    errors
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn quoted(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("'{n}'"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn list(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `Ok` if there are no errors, the error itself if there is one, [`UrdfError::Many`] otherwise.
+fn gather(mut errors: Vec<UrdfError>) -> Result<(), UrdfError> {
+    match errors.len() {
+        0 => Ok(()),
+        1 => Err(errors.pop().unwrap_or(UrdfError::NoLinks)),
+        _ => Err(UrdfError::Many(errors)),
+    }
+}
+
+/// Reads and validates a URDF file; errors name the path.
+pub fn load_urdf(path: &Path) -> Result<Robot, UrdfError> {
+    let xml = std::fs::read_to_string(path).map_err(|error| UrdfError::Io {
+        path: path.to_owned(),
+        error,
+    })?;
+    parse_urdf(&xml).map_err(|error| UrdfError::InFile {
+        path: path.to_owned(),
+        error: Box::new(error),
+    })
+}
+
+/// Parses and validates the text of a URDF.
+pub fn parse_urdf(xml: &str) -> Result<Robot, UrdfError> {
+    gather(prescan::check(xml))?;
+    let urdf = urdf_rs::read_from_string(xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
+    build(&urdf)
+}
+
+/// What a joint that passed its own checks contributes to the tree.
+#[derive(Clone, Copy)]
+enum Connection {
+    Fixed,
+    Dof(JointKind, [f64; 3]),
+}
+
+fn pose(p: &urdf_rs::Pose) -> Pose {
+    Pose {
+        xyz: p.xyz.0,
+        rpy: p.rpy.0,
+    }
+}
+
+fn check_origin(owner: impl FnOnce() -> String, p: &urdf_rs::Pose, errors: &mut Vec<UrdfError>) {
+    if p.xyz.iter().chain(p.rpy.iter()).any(|v| !v.is_finite()) {
+        errors.push(UrdfError::NonFiniteOrigin {
+            owner: owner(),
+            xyz: p.xyz.0,
+            rpy: p.rpy.0,
+        });
+    }
+}
+
+/// Checks a link's inertial data (mass, inertia tensor, origin).
+fn check_inertial(link: &urdf_rs::Link, errors: &mut Vec<UrdfError>) {
+    let name = &link.name;
+    let inertial = &link.inertial;
+    check_origin(
+        || format!("link '{name}' inertial"),
+        &inertial.origin,
+        errors,
+    );
+    let mass = inertial.mass.value;
+    if !(mass.is_finite() && mass >= 0.0) {
+        errors.push(UrdfError::BadMass {
+            link: name.clone(),
+            mass,
+        });
+    }
+    let i = &inertial.inertia;
+    let inertia = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+    if inertia.iter().any(|v| !v.is_finite()) {
+        errors.push(UrdfError::NonFiniteInertia {
+            link: name.clone(),
+            inertia,
+        });
+        return;
+    }
+    let scale = inertia.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if scale == 0.0 {
+        return;
+    }
+    let [ixx, ixy, ixz, iyy, iyz, izz] = inertia.map(|v| v / scale);
+    let m = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+    let moments = match SymmetricEigen::try_new(m, f64::EPSILON, 10_000) {
+        Some(eigen) => {
+            let mut e = [
+                eigen.eigenvalues[0],
+                eigen.eigenvalues[1],
+                eigen.eigenvalues[2],
+            ];
+            e.sort_by(f64::total_cmp);
+            e
+        }
+        None => [f64::NAN; 3],
+    };
+    let tol = 1e-12 * moments.iter().map(|v| v.abs()).sum::<f64>();
+    let unscaled = moments.map(|v| v * scale);
+    let [a, b, c] = moments;
+    // Written so that NaN moments (no convergence) fail the first test.
+    let semi_definite = a >= -tol;
+    // Ascending order: a + b >= c is the only one of the three inequalities that can fail.
+    let triangle = a + b >= c - tol;
+    if !semi_definite {
+        errors.push(UrdfError::NotPositiveSemiDefinite {
+            link: name.clone(),
+            moments: unscaled,
+        });
+    } else if !triangle {
+        errors.push(UrdfError::TriangleInequality {
+            link: name.clone(),
+            moments: unscaled,
+        });
+    }
+}
+
+/// Checks one joint by itself; `Some` if it can be part of the tree.
+fn check_joint(joint: &urdf_rs::Joint, errors: &mut Vec<UrdfError>) -> Option<Connection> {
+    use urdf_rs::JointType as T;
+    let name = &joint.name;
+    let before = errors.len();
+    if let Some(mimic) = &joint.mimic {
+        errors.push(UrdfError::Mimic {
+            joint: name.clone(),
+            mimicked: mimic.joint.clone(),
+        });
+    }
+    check_origin(|| format!("joint '{name}'"), &joint.origin, errors);
+    let kind = match joint.joint_type {
+        T::Fixed => None,
+        T::Continuous => Some(JointKind::Continuous),
+        T::Revolute | T::Prismatic => {
+            let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+            if !(lower.is_finite() && upper.is_finite()) {
+                errors.push(UrdfError::NonFiniteLimits {
+                    joint: name.clone(),
+                    lower,
+                    upper,
+                });
+            } else if lower > upper {
+                errors.push(UrdfError::InvertedLimits {
+                    joint: name.clone(),
+                    lower,
+                    upper,
+                });
+            }
+            Some(if joint.joint_type == T::Revolute {
+                JointKind::Revolute { lower, upper }
+            } else {
+                JointKind::Prismatic { lower, upper }
+            })
+        }
+        T::Floating | T::Planar => {
+            let kind = type_name(&joint.joint_type).to_owned();
+            errors.push(UrdfError::FloatingOrPlanar {
+                joint: name.clone(),
+                kind,
+            });
+            return None;
+        }
+        T::Spherical => {
+            let kind = type_name(&joint.joint_type).to_owned();
+            errors.push(UrdfError::UnsupportedJoint {
+                joint: name.clone(),
+                kind,
+            });
+            return None;
+        }
+    };
+    let connection = match kind {
+        None => Connection::Fixed,
+        Some(kind) => {
+            let axis = joint.axis.xyz.0;
+            match unit(axis) {
+                Some(unit) => Connection::Dof(kind, unit),
+                None => {
+                    errors.push(UrdfError::BadAxis {
+                        joint: name.clone(),
+                        axis,
+                    });
+                    return None;
+                }
+            }
+        }
+    };
+    (errors.len() == before).then_some(connection)
+}
+
+fn type_name(t: &urdf_rs::JointType) -> &'static str {
+    use urdf_rs::JointType as T;
+    match t {
+        T::Revolute => "revolute",
+        T::Continuous => "continuous",
+        T::Prismatic => "prismatic",
+        T::Fixed => "fixed",
+        T::Floating => "floating",
+        T::Planar => "planar",
+        T::Spherical => "spherical",
+    }
+}
+
+/// The unit vector along `v`, if `v` is finite and non-zero (scaled first, so that neither
+/// tiny nor huge components underflow or overflow).
+fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    let scale = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if scale == 0.0 {
+        return None;
+    }
+    let s = v.map(|x| x / scale);
+    let norm = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+    Some(s.map(|x| x / norm))
+}
+
+/// Validates the parsed URDF and folds it into the body tree.
+fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
+    if urdf.links.is_empty() {
+        return Err(UrdfError::NoLinks);
+    }
+    let mut errors = Vec::new();
+    // Structural errors make the tree meaningless; value errors do not.
+    let mut broken_references = false;
+
+    let mut link_index: HashMap<&str, usize> = HashMap::new();
+    let mut reported: HashSet<&str> = HashSet::new();
+    for (k, link) in urdf.links.iter().enumerate() {
+        let name = link.name.as_str();
+        if link_index.contains_key(name) {
+            broken_references = true;
+            if reported.insert(name) {
+                errors.push(UrdfError::DuplicateLink(name.to_owned()));
+            }
+        } else {
+            link_index.insert(name, k);
+        }
+        check_inertial(link, &mut errors);
+        for visual in &link.visual {
+            check_origin(
+                || format!("link '{name}' visual"),
+                &visual.origin,
+                &mut errors,
+            );
+        }
+        for collision in &link.collision {
+            check_origin(
+                || format!("link '{name}' collision"),
+                &collision.origin,
+                &mut errors,
+            );
+        }
+    }
+
+    let mut joint_names: HashSet<&str> = HashSet::new();
+    let mut reported: HashSet<&str> = HashSet::new();
+    // Per joint: (parent link, child link) indices, if both exist.
+    let mut ends: Vec<Option<(usize, usize)>> = Vec::with_capacity(urdf.joints.len());
+    let mut connections = Vec::with_capacity(urdf.joints.len());
+    for joint in &urdf.joints {
+        let name = joint.name.as_str();
+        if !joint_names.insert(name) {
+            broken_references = true;
+            if reported.insert(name) {
+                errors.push(UrdfError::DuplicateJoint(name.to_owned()));
+            }
+        }
+        connections.push(check_joint(joint, &mut errors));
+        let mut lookup = |role: &'static str, link: &str| {
+            let found = link_index.get(link).copied();
+            if found.is_none() {
+                broken_references = true;
+                errors.push(UrdfError::UnknownLink {
+                    joint: name.to_owned(),
+                    role,
+                    link: link.to_owned(),
+                });
+            }
+            found
+        };
+        let parent = lookup("parent", &joint.parent.link);
+        let child = lookup("child", &joint.child.link);
+        ends.push(match (parent, child) {
+            (Some(p), Some(c)) if p == c => {
+                broken_references = true;
+                errors.push(UrdfError::SelfJoint {
+                    joint: name.to_owned(),
+                    link: joint.parent.link.clone(),
+                });
+                None
+            }
+            (Some(p), Some(c)) => Some((p, c)),
+            _ => None,
+        });
+    }
+
+    if broken_references {
+        // Always an error: every broken reference pushed one.
+        return gather(errors).and(Err(UrdfError::NoLinks));
+    }
+
+    // Every joint now has both ends; find each link's parent joints and child joints.
+    let n = urdf.links.len();
+    let mut parents: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (j, e) in ends.iter().enumerate() {
+        if let Some((p, c)) = *e {
+            parents[c].push(j);
+            children[p].push(j);
+        }
+    }
+    let joint_name = |j: usize| {
+        urdf.joints
+            .get(j)
+            .map(|x| x.name.clone())
+            .unwrap_or_default()
+    };
+    let link_name = |k: usize| {
+        urdf.links
+            .get(k)
+            .map(|x| x.name.clone())
+            .unwrap_or_default()
+    };
+
+    let mut several_parents = false;
+    for (k, ps) in parents.iter().enumerate() {
+        if ps.len() > 1 {
+            several_parents = true;
+            errors.push(UrdfError::SeveralParents {
+                link: link_name(k),
+                joints: ps.iter().map(|&j| joint_name(j)).collect(),
+            });
+        }
+    }
+    let roots: Vec<usize> = (0..n).filter(|&k| parents[k].is_empty()).collect();
+    if roots.len() > 1 {
+        errors.push(UrdfError::SeveralRoots(
+            roots.iter().map(|&k| link_name(k)).collect(),
+        ));
+    }
+    if !several_parents {
+        // Each link has at most one parent: links not reachable from a root lie on, or hang
+        // from, a cycle of parent pointers.
+        let mut reached = vec![false; n];
+        let mut stack = roots.clone();
+        while let Some(k) = stack.pop() {
+            if !std::mem::replace(&mut reached[k], true) {
+                stack.extend(children[k].iter().filter_map(|&j| ends[j].map(|(_, c)| c)));
+            }
+        }
+        // Walk up parent pointers from each unreached link; `walk[k]` marks the walk that
+        // first visited link k.
+        let mut walk: Vec<Option<usize>> = vec![None; n];
+        for start in 0..n {
+            if reached[start] || walk[start].is_some() {
+                continue;
+            }
+            let mut k = start;
+            loop {
+                if let Some(w) = walk[k] {
+                    if w == start {
+                        errors.push(cycle_error(k, &parents, &ends, &joint_name, &link_name));
+                    }
+                    break;
+                }
+                walk[k] = Some(start);
+                match parents[k].first().and_then(|&j| ends[j]) {
+                    Some((p, _)) if !reached[p] => k = p,
+                    _ => break,
+                }
+            }
+        }
+    }
+    gather(errors)?;
+
+    // Exactly one root now: no root at all means every link lies on or below a loop.
+    let [root] = roots[..] else {
+        return Err(UrdfError::SeveralRoots(
+            roots.iter().map(|&k| link_name(k)).collect(),
+        ));
+    };
+    Ok(fold(urdf, root, &children, &ends, &connections))
+}
+
+/// The error for the cycle of parent pointers through link `on`.
+fn cycle_error(
+    on: usize,
+    parents: &[Vec<usize>],
+    ends: &[Option<(usize, usize)>],
+    joint_name: &dyn Fn(usize) -> String,
+    link_name: &dyn Fn(usize) -> String,
+) -> UrdfError {
+    let (mut joints, mut links) = (Vec::new(), Vec::new());
+    let mut k = on;
+    // Bounded by the number of links, in case of an inconsistency.
+    for _ in 0..parents.len() {
+        let Some(&j) = parents[k].first() else { break };
+        joints.push(joint_name(j));
+        links.push(link_name(k));
+        let Some((p, _)) = ends[j] else { break };
+        k = p;
+        if k == on {
+            break;
+        }
+    }
+    joints.reverse();
+    links.reverse();
+    UrdfError::Loop { joints, links }
+}
+
+/// Folds the validated link tree into bodies, depth-first from `root`.
+fn fold(
+    urdf: &urdf_rs::Robot,
+    root: usize,
+    children: &[Vec<usize>],
+    ends: &[Option<(usize, usize)>],
+    connections: &[Option<Connection>],
+) -> Robot {
+    let part = |k: usize, chain: Vec<NamedPose>| {
+        let link = &urdf.links[k];
+        let i = &link.inertial;
+        LinkPart {
+            link: link.name.clone(),
+            chain,
+            inertial: Inertial {
+                origin: pose(&i.origin),
+                mass: i.mass.value,
+                inertia: [
+                    i.inertia.ixx,
+                    i.inertia.ixy,
+                    i.inertia.ixz,
+                    i.inertia.iyy,
+                    i.inertia.iyz,
+                    i.inertia.izz,
+                ],
+            },
+        }
+    };
+    let mut bodies = vec![Body {
+        name: urdf.links[root].name.clone(),
+        parent: None,
+        joint: None,
+        parts: vec![part(root, Vec::new())],
+    }];
+    // Work items: a joint, the body its parent link belongs to and that link's fixed chain.
+    // Pushing a link's child joints in reverse makes this a pre-order depth-first walk with
+    // children in file order.
+    let mut stack: Vec<(usize, usize, Vec<NamedPose>)> = Vec::new();
+    let push_children = |stack: &mut Vec<_>, k: usize, body: usize, chain: &Vec<NamedPose>| {
+        for &j in children[k].iter().rev() {
+            stack.push((j, body, chain.clone()));
+        }
+    };
+    push_children(&mut stack, root, 0, &Vec::new());
+    while let Some((j, body, chain)) = stack.pop() {
+        let joint = &urdf.joints[j];
+        let (Some((_, child)), Some(connection)) = (ends[j], connections[j]) else {
+            continue;
+        };
+        match connection {
+            Connection::Fixed => {
+                let mut chain = chain;
+                chain.push(NamedPose {
+                    name: joint.name.clone(),
+                    pose: pose(&joint.origin),
+                });
+                bodies[body].parts.push(part(child, chain.clone()));
+                push_children(&mut stack, child, body, &chain);
+            }
+            Connection::Dof(kind, axis) => {
+                bodies.push(Body {
+                    name: urdf.links[child].name.clone(),
+                    parent: Some(body),
+                    joint: Some(Joint {
+                        name: joint.name.clone(),
+                        kind,
+                        parent_chain: chain,
+                        origin: pose(&joint.origin),
+                        axis,
+                    }),
+                    parts: vec![part(child, Vec::new())],
+                });
+                push_children(&mut stack, child, bodies.len() - 1, &Vec::new());
+            }
+        }
+    }
+    Robot {
+        name: urdf.name.clone(),
+        bodies,
+    }
+}
+
+/// A small scan of the raw XML for what urdf-rs accepts silently. It tolerates anything: on
+/// malformed XML it stops and leaves the complaint to urdf-rs.
+mod prescan {
+    use super::UrdfError;
+
+    /// A start tag (`<name a="v" ...>` or `<name .../>`) or an end tag (`</name>`).
+    enum Token<'a> {
+        Start {
+            name: &'a str,
+            attrs: Vec<(&'a str, &'a str)>,
+            empty: bool,
+        },
+        End(&'a str),
+    }
+
+    /// Yields the tags of a document, skipping comments, CDATA, processing instructions and
+    /// declarations; ends at the first thing it does not understand.
+    struct Tags<'a> {
+        src: &'a str,
+        pos: usize,
+    }
+
+    fn is_space(b: u8) -> bool {
+        matches!(b, b' ' | b'\t' | b'\r' | b'\n')
+    }
+
+    impl<'a> Iterator for Tags<'a> {
+        type Item = Token<'a>;
+
+        fn next(&mut self) -> Option<Token<'a>> {
+            'outer: loop {
+                let start = self.pos + self.src.get(self.pos..)?.find('<')?;
+                let rest = self.src.get(start..)?;
+                for (open, close) in [
+                    ("<!--", "-->"),
+                    ("<![CDATA[", "]]>"),
+                    ("<?", "?>"),
+                    ("<!", ">"),
+                ] {
+                    if let Some(body) = rest.strip_prefix(open) {
+                        self.pos = start + open.len() + body.find(close)? + close.len();
+                        continue 'outer;
+                    }
+                }
+                if let Some(body) = rest.strip_prefix("</") {
+                    let end = body.find('>')?;
+                    self.pos = start + 2 + end + 1;
+                    return Some(Token::End(body.get(..end)?.trim()));
+                }
+                let b = rest.as_bytes();
+                let at = |i: usize| b.get(i).copied();
+                let mut i = 1;
+                while at(i).is_some_and(|c| !is_space(c) && c != b'/' && c != b'>') {
+                    i += 1;
+                }
+                let name = rest.get(1..i)?;
+                if name.is_empty() {
+                    return None;
+                }
+                let mut attrs = Vec::new();
+                loop {
+                    while at(i).is_some_and(is_space) {
+                        i += 1;
+                    }
+                    match at(i)? {
+                        b'>' => {
+                            self.pos = start + i + 1;
+                            return Some(Token::Start {
+                                name,
+                                attrs,
+                                empty: false,
+                            });
+                        }
+                        b'/' if at(i + 1) == Some(b'>') => {
+                            self.pos = start + i + 2;
+                            return Some(Token::Start {
+                                name,
+                                attrs,
+                                empty: true,
+                            });
+                        }
+                        _ => {}
+                    }
+                    let a = i;
+                    while at(i).is_some_and(|c| !is_space(c) && !matches!(c, b'=' | b'/' | b'>')) {
+                        i += 1;
+                    }
+                    let attr = rest.get(a..i)?;
+                    while at(i).is_some_and(is_space) {
+                        i += 1;
+                    }
+                    if attr.is_empty() || at(i)? != b'=' {
+                        return None;
+                    }
+                    i += 1;
+                    while at(i).is_some_and(is_space) {
+                        i += 1;
+                    }
+                    let quote = at(i)?;
+                    if quote != b'"' && quote != b'\'' {
+                        return None;
+                    }
+                    let v = i + 1;
+                    let len = rest.get(v..)?.find(char::from(quote))?;
+                    attrs.push((attr, rest.get(v..v + len)?));
+                    i = v + len + 1;
+                }
+            }
+        }
+    }
+
+    /// An open element: its name and, for a top-level link or joint, what the scan tracks.
+    struct Open<'a> {
+        name: &'a str,
+        ident: &'a str,
+        joint_type: &'a str,
+        has_limit: bool,
+        has_parent: bool,
+        has_child: bool,
+    }
+
+    fn attr<'a>(attrs: &[(&'a str, &'a str)], name: &str) -> Option<&'a str> {
+        attrs.iter().find(|(a, _)| *a == name).map(|(_, v)| *v)
+    }
+
+    /// `(major, minor)` of the `version` attribute, 1.0 if absent or malformed (as urdf-rs).
+    fn version(v: Option<&str>) -> (u32, u32) {
+        v.and_then(|v| {
+            let (major, minor) = v.trim().split_once('.')?;
+            Some((major.parse().ok()?, minor.parse().ok()?))
+        })
+        .unwrap_or((1, 0))
+    }
+
+    /// Checks a top-level joint once all of it has been seen.
+    fn close(open: &Open<'_>, depth: usize, errors: &mut Vec<UrdfError>) {
+        if depth != 1 || open.name != "joint" {
+            return;
+        }
+        let joint = open.ident;
+        for (present, role) in [(open.has_parent, "parent"), (open.has_child, "child")] {
+            if !present {
+                errors.push(UrdfError::Xml(format!(
+                    "joint '{joint}' has no <{role}> element"
+                )));
+            }
+        }
+        if matches!(open.joint_type, "revolute" | "prismatic") && !open.has_limit {
+            errors.push(UrdfError::MissingLimit {
+                joint: joint.to_owned(),
+                kind: open.joint_type.to_owned(),
+            });
+        }
+    }
+
+    /// The problems the scan finds, in document order.
+    pub(super) fn check(xml: &str) -> Vec<UrdfError> {
+        let mut errors = Vec::new();
+        let mut stack: Vec<Open<'_>> = Vec::new();
+        let mut urdf_version = (1, 0);
+        let mut seen_root = false;
+        for token in (Tags { src: xml, pos: 0 }) {
+            match token {
+                Token::Start { name, attrs, empty } => {
+                    let depth = stack.len();
+                    if depth == 0 {
+                        if seen_root {
+                            break;
+                        }
+                        seen_root = true;
+                        if name != "robot" {
+                            errors.push(UrdfError::Xml(format!(
+                                "the document element is <{name}>, not <robot>"
+                            )));
+                            return errors;
+                        }
+                        urdf_version = version(attr(&attrs, "version"));
+                    }
+                    if depth >= 2 && matches!(stack[1].name, "link" | "joint") {
+                        if depth == 2 {
+                            let joint = &mut stack[1];
+                            match name {
+                                "limit" => joint.has_limit = true,
+                                "parent" => joint.has_parent = true,
+                                "child" => joint.has_child = true,
+                                _ => {}
+                            }
+                        }
+                        let owner = format!("{} '{}'", stack[1].name, stack[1].ident);
+                        let element = || {
+                            let mut path: Vec<&str> = stack[2..].iter().map(|o| o.name).collect();
+                            path.push(name);
+                            path.join("/")
+                        };
+                        for &(a, value) in &attrs {
+                            if matches!(a, "xyz" | "rpy") && !three_numbers(value) {
+                                errors.push(UrdfError::BadNumbers {
+                                    owner: owner.clone(),
+                                    element: element(),
+                                    attr: a.to_owned(),
+                                    value: value.to_owned(),
+                                });
+                            }
+                            if a == "quat_xyzw" && urdf_version < (1, 1) {
+                                errors.push(UrdfError::IgnoredQuaternion {
+                                    owner: owner.clone(),
+                                    element: element(),
+                                });
+                            }
+                        }
+                    }
+                    let open = Open {
+                        name,
+                        ident: attr(&attrs, "name").unwrap_or(""),
+                        joint_type: attr(&attrs, "type").unwrap_or(""),
+                        has_limit: false,
+                        has_parent: false,
+                        has_child: false,
+                    };
+                    if empty {
+                        close(&open, depth, &mut errors);
+                    } else {
+                        stack.push(open);
+                    }
+                }
+                Token::End(name) => {
+                    if let Some(k) = stack.iter().rposition(|o| o.name == name) {
+                        while stack.len() > k {
+                            let depth = stack.len() - 1;
+                            if let Some(open) = stack.pop() {
+                                close(&open, depth, &mut errors);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        errors
+    }
+
+    fn three_numbers(value: &str) -> bool {
+        let mut count = 0;
+        for token in value.split_whitespace() {
+            if token.parse::<f64>().is_err() {
+                return false;
+            }
+            count += 1;
+        }
+        count == 3
+    }
+}

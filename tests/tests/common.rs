@@ -1,0 +1,32 @@
+//! Helpers shared by the test modules: paths, loading, numeric comparison.
+
+use std::path::PathBuf;
+
+use pdac_codegen::Robot;
+use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// A golden URDF or JSON file by name.
+pub fn golden(name: &str) -> PathBuf {
+    root().join("tests/data/golden").join(name)
+}
+
+/// Load a URDF from the workspace, panicking with the error (tests only).
+pub fn load(path: &std::path::Path) -> Robot {
+    pdac_codegen::load_urdf(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Derive with the given parameter mode and default gravity.
+pub fn derive(robot: &Robot, params: ParamMode) -> Dynamics {
+    Dynamics::derive(robot, &Options { params, ..Options::default() })
+}
+
+/// |a − b| ≤ tol · max(1, |b|), with a message naming what differs.
+pub fn assert_close(what: &str, a: f64, b: f64, tol: f64) {
+    let err = (a - b).abs();
+    assert!(err <= tol * b.abs().max(1.0), "{what}: {a} vs {b} (difference {err:e}, tolerance {tol:e})");
+}

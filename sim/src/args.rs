@@ -5,7 +5,9 @@ use crate::CliError;
 /// A comma-separated list of finite numbers, e.g. `0.1,-0.2,3e-1`.
 pub fn parse_vector(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
     if text.trim().is_empty() {
-        return Err(CliError(format!("{flag}: expected comma-separated numbers, got nothing")));
+        return Err(CliError(format!(
+            "{flag}: expected comma-separated numbers, got nothing"
+        )));
     }
     text.split(',')
         .enumerate()
@@ -13,8 +15,14 @@ pub fn parse_vector(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
             let t = t.trim();
             match t.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => Err(CliError(format!("{flag}: entry {} ('{t}') is not finite", i + 1))),
-                Err(_) => Err(CliError(format!("{flag}: entry {} ('{t}') is not a number", i + 1))),
+                Ok(_) => Err(CliError(format!(
+                    "{flag}: entry {} ('{t}') is not finite",
+                    i + 1
+                ))),
+                Err(_) => Err(CliError(format!(
+                    "{flag}: entry {} ('{t}') is not a number",
+                    i + 1
+                ))),
             }
         })
         .collect()
@@ -37,8 +45,12 @@ pub fn parse_joint_vector(flag: &str, text: &str, joints: &[String]) -> Result<V
 /// A gravity vector of three finite numbers.
 pub fn parse_gravity(text: &str) -> Result<[f64; 3], CliError> {
     let v = parse_vector("--gravity", text)?;
-    <[f64; 3]>::try_from(v.as_slice())
-        .map_err(|_| CliError(format!("--gravity: expected 3 values x,y,z, got {}", v.len())))
+    <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
+        CliError(format!(
+            "--gravity: expected 3 values x,y,z, got {}",
+            v.len()
+        ))
+    })
 }
 
 #[cfg(test)]
@@ -47,12 +59,30 @@ mod tests {
 
     #[test]
     fn parses_and_refuses() {
-        assert_eq!(parse_vector("--q", "0.1, -2,3e-1").unwrap(), vec![0.1, -2.0, 0.3]);
-        assert!(parse_vector("--q", "0.1,x").unwrap_err().0.contains("entry 2 ('x')"));
-        assert!(parse_vector("--q", "nan").unwrap_err().0.contains("not finite"));
+        assert_eq!(
+            parse_vector("--q", "0.1, -2,3e-1").unwrap(),
+            vec![0.1, -2.0, 0.3]
+        );
+        assert!(
+            parse_vector("--q", "0.1,x")
+                .unwrap_err()
+                .0
+                .contains("entry 2 ('x')")
+        );
+        assert!(
+            parse_vector("--q", "nan")
+                .unwrap_err()
+                .0
+                .contains("not finite")
+        );
         assert!(parse_vector("--q", "").is_err());
         let j = vec!["a".to_string(), "b".to_string()];
-        assert!(parse_joint_vector("--q", "1", &j).unwrap_err().0.contains("expected 2 values"));
+        assert!(
+            parse_joint_vector("--q", "1", &j)
+                .unwrap_err()
+                .0
+                .contains("expected 2 values")
+        );
         assert_eq!(parse_gravity("0,0,-9.81").unwrap(), [0.0, 0.0, -9.81]);
         assert!(parse_gravity("0,1").is_err());
     }

@@ -21,7 +21,11 @@ impl<E: std::fmt::Display> From<E> for CliError {
 }
 
 #[derive(Parser)]
-#[command(name = "pdac", version, about = "Compile a robot description into its dynamics and a PDAC walking controller")]
+#[command(
+    name = "pdac",
+    version,
+    about = "Compile a robot description into its dynamics and a PDAC walking controller"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -22,11 +22,20 @@ pub fn load(path: &std::path::Path) -> Robot {
 
 /// Derive with the given parameter mode and default gravity.
 pub fn derive(robot: &Robot, params: ParamMode) -> Dynamics {
-    Dynamics::derive(robot, &Options { params, ..Options::default() })
+    Dynamics::derive(
+        robot,
+        &Options {
+            params,
+            ..Options::default()
+        },
+    )
 }
 
 /// |a − b| ≤ tol · max(1, |b|), with a message naming what differs.
 pub fn assert_close(what: &str, a: f64, b: f64, tol: f64) {
     let err = (a - b).abs();
-    assert!(err <= tol * b.abs().max(1.0), "{what}: {a} vs {b} (difference {err:e}, tolerance {tol:e})");
+    assert!(
+        err <= tol * b.abs().max(1.0),
+        "{what}: {a} vs {b} (difference {err:e}, tolerance {tol:e})"
+    );
 }

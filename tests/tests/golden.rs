@@ -27,11 +27,20 @@ const MODELS: &[&str] = &[
 ];
 
 fn vec_of(v: &Value) -> Vec<f64> {
-    v.as_array().expect("array").iter().map(|x| x.as_f64().expect("number")).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
 }
 
 fn check_model(name: &str, params: ParamMode) {
-    check_files(name, &golden(&format!("{name}.urdf")), &golden(&format!("{name}.json")), params);
+    check_files(
+        name,
+        &golden(&format!("{name}.urdf")),
+        &golden(&format!("{name}.json")),
+        params,
+    );
 }
 
 fn check_files(name: &str, urdf: &std::path::Path, json: &std::path::Path, params: ParamMode) {
@@ -57,12 +66,27 @@ fn check_files(name: &str, urdf: &std::path::Path, json: &std::path::Path, param
         let nle = vec_of(&s["nle"]);
         for (i, row) in s["M"].as_array().expect("M").iter().enumerate() {
             for (j, want) in vec_of(row).into_iter().enumerate() {
-                assert_close(&format!("{name} state {k} M[{i}][{j}]"), got.mass_matrix[i][j], want, 1e-9);
+                assert_close(
+                    &format!("{name} state {k} M[{i}][{j}]"),
+                    got.mass_matrix[i][j],
+                    want,
+                    1e-9,
+                );
             }
         }
         for i in 0..q.len() {
-            assert_close(&format!("{name} state {k} G[{i}]"), got.gravity[i], -g_pin[i], 1e-9);
-            assert_close(&format!("{name} state {k} C[{i}]"), got.coriolis[i], nle[i] - g_pin[i], 1e-9);
+            assert_close(
+                &format!("{name} state {k} G[{i}]"),
+                got.gravity[i],
+                -g_pin[i],
+                1e-9,
+            );
+            assert_close(
+                &format!("{name} state {k} C[{i}]"),
+                got.coriolis[i],
+                nle[i] - g_pin[i],
+                1e-9,
+            );
         }
     }
 }
@@ -87,6 +111,11 @@ fn folded_parameters_match_pinocchio() {
 fn tree_matches_pinocchio() {
     let dir = root().join("tests/data/tree");
     for params in [ParamMode::Symbolic, ParamMode::Numeric] {
-        check_files("tree", &dir.join("tree.urdf"), &dir.join("tree.json"), params);
+        check_files(
+            "tree",
+            &dir.join("tree.urdf"),
+            &dir.join("tree.json"),
+            params,
+        );
     }
 }

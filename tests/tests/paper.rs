@@ -22,7 +22,9 @@ struct Paper {
 }
 
 fn sym(a: &mut Arena, name: &str) -> ExprId {
-    let s = a.find_symbol(name).unwrap_or_else(|| panic!("no symbol {name}"));
+    let s = a
+        .find_symbol(name)
+        .unwrap_or_else(|| panic!("no symbol {name}"));
     a.sym(s)
 }
 
@@ -62,19 +64,27 @@ fn paper() -> Paper {
     ];
     let m11 = a.sum(&m11_terms);
     // Eq. (18)
-    let m12_terms = [a.neg(j2), {
-        let t = p(a, &[m2, a2s]);
-        a.neg(t)
-    }, p(a, &[m2, a2, l1, cos_t2])];
+    let m12_terms = [
+        a.neg(j2),
+        {
+            let t = p(a, &[m2, a2s]);
+            a.neg(t)
+        },
+        p(a, &[m2, a2, l1, cos_t2]),
+    ];
     let m12 = a.sum(&m12_terms);
     // Eq. (19)
-    let m13_terms = [a.neg(j3), {
-        let t = p(a, &[m3, a3s]);
-        a.neg(t)
-    }, {
-        let t = p(a, &[m3, a3, l1, cos_g3]);
-        a.neg(t)
-    }];
+    let m13_terms = [
+        a.neg(j3),
+        {
+            let t = p(a, &[m3, a3s]);
+            a.neg(t)
+        },
+        {
+            let t = p(a, &[m3, a3, l1, cos_g3]);
+            a.neg(t)
+        },
+    ];
     let m13 = a.sum(&m13_terms);
     // Eq. (20)
     let k_terms = [p(a, &[m1, a1]), p(a, &[m2, l1]), p(a, &[m3, l1])];
@@ -87,9 +97,17 @@ fn paper() -> Paper {
         a.sub(x, t3)
     };
     let s3 = a.sin(arg3);
-    let g1_terms = [p(a, &[k, g, s1]), p(a, &[m2, g, a2, s21]), p(a, &[m3, g, a3, s3])];
+    let g1_terms = [
+        p(a, &[k, g, s1]),
+        p(a, &[m2, g, a2, s21]),
+        p(a, &[m3, g, a3, s3]),
+    ];
     let g1 = a.sum(&g1_terms);
-    Paper { d, m1: [m11, m12, m13], g1 }
+    Paper {
+        d,
+        m1: [m11, m12, m13],
+        g1,
+    }
 }
 
 /// The derived expressions with z_hip_trunk renamed l₁ (= z_hip_swing), as in the paper.
@@ -117,7 +135,10 @@ fn m1_and_g1_are_eqs_17_to_20_symbolically() {
             p.d.arena.to_text(want)
         );
     }
-    assert!(p.d.arena.trig_equal(g, p.g1, 1e-15).expect("small"), "G1 differs from Eq. (20)");
+    assert!(
+        p.d.arena.trig_equal(g, p.g1, 1e-15).expect("small"),
+        "G1 differs from Eq. (20)"
+    );
 }
 
 #[test]
@@ -126,7 +147,10 @@ fn simplified_m11_has_exactly_the_terms_of_eq_17() {
     // no θ₁ and no leftover sin²+cos² pairs.
     let mut p = paper();
     let (m, _) = derived(&mut p);
-    let s = p.d.arena.simplify_trig(m[0], &Default::default()).expect("small");
+    let s =
+        p.d.arena
+            .simplify_trig(m[0], &Default::default())
+            .expect("small");
     let text = p.d.arena.to_text(s);
     let terms = match p.d.arena.node(s) {
         Node::Add(ts) => ts.len(),
@@ -134,7 +158,10 @@ fn simplified_m11_has_exactly_the_terms_of_eq_17() {
     };
     assert_eq!(terms, 10, "{text}");
     assert!(!text.contains("q_ankle"), "{text}");
-    assert!(text.contains("cos(pitch_hip_trunk - q_hip_trunk)"), "{text}");
+    assert!(
+        text.contains("cos(pitch_hip_trunk - q_hip_trunk)"),
+        "{text}"
+    );
 }
 
 proptest! {

@@ -13,10 +13,18 @@ use crate::common::{derive, golden, load, root};
 /// Robots and a link point on each, for the Jacobian check.
 fn robots() -> Vec<(Dynamics, &'static str, [f64; 3])> {
     let specs: [(std::path::PathBuf, &str, [f64; 3]); 4] = [
-        (root().join("robots/gorilla2/sagittal.urdf"), "swing_foot", [0.0, 0.0, 0.0]),
+        (
+            root().join("robots/gorilla2/sagittal.urdf"),
+            "swing_foot",
+            [0.0, 0.0, 0.0],
+        ),
         (golden("chain6.urdf"), "link6", [0.1, -0.05, 0.2]),
         (golden("pend5.urdf"), "link5", [0.0, 0.0, 0.3]),
-        (root().join("tests/data/tree/tree.urdf"), "right_toe", [0.05, 0.01, 0.0]),
+        (
+            root().join("tests/data/tree/tree.urdf"),
+            "right_toe",
+            [0.05, 0.01, 0.0],
+        ),
     ];
     specs
         .into_iter()
@@ -53,8 +61,12 @@ fn unit(n: usize, k: usize) -> Vec<f64> {
 
 fn state(n: usize, seed: &[f64]) -> (Vec<f64>, Vec<f64>) {
     // Deterministic spread of the random seed numbers over q ∈ (−1.5, 1.5), q̇ ∈ (−2, 2).
-    let q = (0..n).map(|i| 1.5 * (seed[i % seed.len()] * (i as f64 + 1.3)).sin()).collect();
-    let qd = (0..n).map(|i| 2.0 * (seed[(i + 1) % seed.len()] * (i as f64 + 2.1)).cos()).collect();
+    let q = (0..n)
+        .map(|i| 1.5 * (seed[i % seed.len()] * (i as f64 + 1.3)).sin())
+        .collect();
+    let qd = (0..n)
+        .map(|i| 2.0 * (seed[(i + 1) % seed.len()] * (i as f64 + 2.1)).cos())
+        .collect();
     (q, qd)
 }
 
@@ -156,12 +168,18 @@ fn unknown_link_point_is_an_error() {
 fn swing_foot_is_where_the_paper_puts_it() {
     // Fig. 3: the swing foot is l₂ below the hip along the swing leg, whose absolute angle is
     // θ₁ − θ₂; the hip is l₁ up the stance leg at angle θ₁.
-    let mut d = derive(&load(&root().join("robots/gorilla2/sagittal.urdf")), ParamMode::Symbolic);
+    let mut d = derive(
+        &load(&root().join("robots/gorilla2/sagittal.urdf")),
+        ParamMode::Symbolic,
+    );
     let p = d.link_point("swing_foot", [0.0; 3]).expect("swing_foot");
     let (t1, t2) = (0.2, 0.5);
     let r = eval(&d, &p, &[t1, t2, 0.1], &[]);
     let (l1, l2) = (0.5, 0.5);
     let want_x = l1 * f64::sin(t1) - l2 * f64::sin(t1 - t2);
     let want_z = l1 * f64::cos(t1) - l2 * f64::cos(t1 - t2);
-    assert!((r[0] - want_x).abs() < 1e-14 && r[1].abs() < 1e-14 && (r[2] - want_z).abs() < 1e-14, "{r:?}");
+    assert!(
+        (r[0] - want_x).abs() < 1e-14 && r[1].abs() < 1e-14 && (r[2] - want_z).abs() < 1e-14,
+        "{r:?}"
+    );
 }

@@ -3,10 +3,14 @@
 //! Every expression is built through the constructors of [`Arena`], which put it in canonical
 //! form before looking it up, so that equal canonical expressions share one [`ExprId`]:
 //!
-//! - sums are flat (no sum inside a sum), their constant is folded into one term, like terms
-//!   `c₁·t + c₂·t` are merged into `(c₁ + c₂)·t`, and terms with coefficient 0 vanish;
+//! - sums are flat (no sum of up to [`FLATTEN_LIMIT`] terms inside a sum), their constant is
+//!   folded into one term, like terms `c₁·t + c₂·t` are merged into `(c₁ + c₂)·t`, and terms
+//!   with coefficient 0 vanish. A larger sum inside a sum is kept whole, as a shared partial sum,
+//!   so that stage-by-stage algorithms stay linear in size; the price is that two large sums may
+//!   be equal without being one node, which the normal form of [`super::trig`] decides;
 //! - products are flat, their numbers are folded into one leading coefficient, equal bases are
-//!   merged into one integer power, and a number times a sum is distributed over the sum;
+//!   merged into one integer power, and a number times a sum of up to [`FLATTEN_LIMIT`] terms
+//!   is distributed over the sum;
 //! - powers have integer exponents, `x⁰ = 1`, `x¹ = x`, `(xᵃ)ᵇ = xᵃᵇ`, `(c·x·y)ᵉ = cᵉ·xᵉ·yᵉ`;
 //! - `sin` and `cos` of a number are folded, and their argument is made "positive"
 //!   (`sin(−x) = −sin x`, `cos(−x) = cos x`) so that `cos(γ − θ)` and `cos(θ − γ)` are one node;
@@ -17,6 +21,12 @@
 //! [`super::trig`]; it is a normal form computed on demand, not at construction.
 
 use std::collections::{BTreeMap, HashMap};
+
+/// Sums of at most this many terms are flattened into an enclosing sum; larger ones stay one
+/// operand of it, as a shared partial sum. Recursive algorithms (composite inertias, velocities
+/// along a chain) add a few terms to the previous stage's sum at every stage: flattening those
+/// would copy every earlier term into every later sum and make the DAG quadratic in the depth.
+pub const FLATTEN_LIMIT: usize = 8;
 
 /// Handle of an expression in an [`Arena`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -252,7 +262,7 @@ impl Arena {
         let mut flat = Vec::with_capacity(terms.len());
         for &t in terms {
             match self.node(t) {
-                Node::Add(ts) => flat.extend_from_slice(ts),
+                Node::Add(ts) if ts.len() <= FLATTEN_LIMIT => flat.extend_from_slice(ts),
                 _ => flat.push(t),
             }
         }
@@ -356,6 +366,7 @@ impl Arena {
         if out.len() == 1
             && coeff != 1.0
             && let Node::Add(ts) = self.node(out[0]).clone()
+            && ts.len() <= FLATTEN_LIMIT
         {
             let scaled: Vec<ExprId> = ts.iter().map(|&t| self.scale(coeff, t)).collect();
             return self.sum(&scaled);

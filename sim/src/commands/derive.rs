@@ -41,15 +41,36 @@ fn fmt_ops(c: &OpCount) -> String {
 /// Run `pdac derive`.
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf(&a.urdf)?;
-    let params = if a.numeric { ParamMode::Numeric } else { ParamMode::Symbolic };
+    let params = if a.numeric {
+        ParamMode::Numeric
+    } else {
+        ParamMode::Symbolic
+    };
     let start = Instant::now();
-    let mut d = Dynamics::derive(&robot, &Options { params, ..Options::default() });
+    let mut d = Dynamics::derive(
+        &robot,
+        &Options {
+            params,
+            ..Options::default()
+        },
+    );
     let elapsed = start.elapsed();
     let outputs = d.outputs();
-    println!("robot {} ({} joints: {})", robot.name, d.dof(), d.joint_names.join(", "));
+    println!(
+        "robot {} ({} joints: {})",
+        robot.name,
+        d.dof(),
+        d.joint_names.join(", ")
+    );
     println!("derived in {:.3} ms", elapsed.as_secs_f64() * 1e3);
-    println!("M, G, C after CSE: {}", fmt_ops(&dag_ops(&d.arena, &outputs)));
-    println!("M, G, C as trees:  {}", fmt_ops(&tree_ops(&d.arena, &outputs)));
+    println!(
+        "M, G, C after CSE: {}",
+        fmt_ops(&dag_ops(&d.arena, &outputs))
+    );
+    println!(
+        "M, G, C as trees:  {}",
+        fmt_ops(&tree_ops(&d.arena, &outputs))
+    );
     if a.stats {
         return Ok(());
     }

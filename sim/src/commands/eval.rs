@@ -35,7 +35,10 @@ pub struct EvalArgs {
 /// Run `pdac eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf(&a.urdf)?;
-    let mut opts = Options { params: ParamMode::Symbolic, ..Options::default() };
+    let mut opts = Options {
+        params: ParamMode::Symbolic,
+        ..Options::default()
+    };
     if let Some(g) = &a.gravity {
         opts.gravity = parse_gravity(g)?;
     }
@@ -62,7 +65,12 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
             let cells: Vec<String> = row.iter().map(|x| format!("{x:>14.8}")).collect();
             println!("  [{}]", cells.join(" "));
         }
-        let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.8}")).collect::<Vec<_>>().join(", ");
+        let fmt = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:.8}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         println!("G(q) = [{}]", fmt(&state.gravity));
         println!("C(q, qd) qd = [{}]", fmt(&state.coriolis));
     }

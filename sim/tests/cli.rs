@@ -1,0 +1,153 @@
+//! The `pdac` binary as a user runs it: the fixed `pdac eval --json` interface against
+//! Pinocchio's golden values, and its errors (stderr, exit code 2).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn pdac(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pdac"))
+        .args(args)
+        .output()
+        .expect("pdac runs")
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:e}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect()
+}
+
+#[test]
+fn eval_json_matches_pinocchio() {
+    let urdf = root().join("tests/data/golden/chain6.urdf");
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("tests/data/golden/chain6.json")).unwrap(),
+    )
+    .unwrap();
+    let s = &golden["states"][3];
+    let (q, v) = (floats(&s["q"]), floats(&s["v"]));
+    let out = pdac(&[
+        "eval",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--q",
+        &join(&q),
+        "--qd",
+        &join(&v),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let keys: Vec<&str> = got
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|k| k.as_str())
+        .collect();
+    assert_eq!(keys, ["joints", "M", "G", "C"]);
+    assert_eq!(got["joints"], golden["joint_names"]);
+    let (g, nle) = (floats(&s["g"]), floats(&s["nle"]));
+    for i in 0..6 {
+        let m = floats(&got["M"][i]);
+        let want = floats(&s["M"][i]);
+        for j in 0..6 {
+            assert!((m[j] - want[j]).abs() < 1e-9 * want[j].abs().max(1.0));
+        }
+        let (gi, ci) = (floats(&got["G"])[i], floats(&got["C"])[i]);
+        assert!((gi + g[i]).abs() < 1e-9 * g[i].abs().max(1.0));
+        assert!((ci - (nle[i] - g[i])).abs() < 1e-9 * nle[i].abs().max(1.0));
+    }
+}
+
+#[test]
+fn eval_without_qd_has_zero_coriolis() {
+    let urdf = root().join("robots/gorilla2/sagittal.urdf");
+    let out = pdac(&[
+        "eval",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--q",
+        "0.1,-0.2,0.3",
+        "--json",
+    ]);
+    assert!(out.status.success());
+    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(floats(&got["C"]), vec![0.0; 3]);
+    assert_eq!(
+        got["joints"],
+        serde_json::json!(["ankle", "hip_swing", "hip_trunk"])
+    );
+}
+
+fn assert_refused(args: &[&str], needle: &str) {
+    let out = pdac(args);
+    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(needle), "stderr {err:?} lacks {needle:?}");
+    assert!(out.stdout.is_empty(), "nothing on stdout on error");
+}
+
+#[test]
+fn eval_errors_exit_2_with_a_message() {
+    let urdf = root().join("robots/gorilla2/sagittal.urdf");
+    let u = urdf.to_str().unwrap();
+    assert_refused(
+        &["eval", "--urdf", u, "--q", "0.1,0.2", "--json"],
+        "expected 3 values",
+    );
+    assert_refused(
+        &["eval", "--urdf", u, "--q", "0.1,x,0.2"],
+        "entry 2 ('x') is not a number",
+    );
+    assert_refused(
+        &["eval", "--urdf", u, "--q", "0,0,0", "--qd", "1,inf,0"],
+        "not finite",
+    );
+    assert_refused(
+        &["eval", "--urdf", "/no/such.urdf", "--q", "0"],
+        "/no/such.urdf",
+    );
+    let dir = std::env::temp_dir().join(format!("pdac-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.urdf");
+    std::fs::write(
+        &bad,
+        "<robot name='r'><link name='a'/><link name='b'/></robot>",
+    )
+    .unwrap();
+    assert_refused(
+        &["eval", "--urdf", bad.to_str().unwrap(), "--q", "0"],
+        "several root links",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn derive_prints_the_paper_terms() {
+    let urdf = root().join("robots/gorilla2/sagittal.urdf");
+    let out = pdac(&["derive", "--urdf", urdf.to_str().unwrap()]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("M[hip_swing,hip_trunk] = 0"), "{text}");
+    assert!(
+        text.contains("cos(pitch_hip_trunk - q_hip_trunk)"),
+        "{text}"
+    );
+}

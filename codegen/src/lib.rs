@@ -9,6 +9,7 @@
 pub mod dynamics;
 pub mod model;
 pub mod sym;
+pub mod synthetic;
 pub mod urdf;
 
 pub use dynamics::{Dynamics, ParamMode};

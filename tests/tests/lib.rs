@@ -1,4 +1,6 @@
 //! Cross-crate tests of pdac, one binary with a module per area.
+// Index loops read like the equations they check (G[k], C[k], J[r][k]).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 mod golden;

@@ -73,7 +73,7 @@ pub struct Symbol {
 /// A node of the DAG. Operands refer to earlier nodes of the same arena.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum Node {
-    /// A number (stored as its bits; never NaN, `-0.0` is stored as `0.0`).
+    /// A number, stored as its bits (`-0.0` as `0.0`, every NaN as one NaN).
     Num(u64),
     /// A symbol.
     Sym(SymId),
@@ -180,11 +180,17 @@ impl Arena {
 
     // ---- numbers -------------------------------------------------------------------------
 
-    /// A number. NaN is not an expression; it is stored as 0 and flagged by debug assertions,
-    /// and callers check their inputs before they get here.
+    /// A number. `-0.0` is stored as `0.0` and every NaN as one NaN, so that numbers that
+    /// compare equal (or are both NaN, e.g. from ∞ − ∞ in folding) share a node; evaluation
+    /// reports non-finite results as errors.
     pub fn num(&mut self, x: f64) -> ExprId {
-        debug_assert!(!x.is_nan(), "NaN constant in expression");
-        let x = if x == 0.0 || x.is_nan() { 0.0 } else { x };
+        let x = if x == 0.0 {
+            0.0
+        } else if x.is_nan() {
+            f64::NAN
+        } else {
+            x
+        };
         self.intern(Node::Num(x.to_bits()))
     }
 

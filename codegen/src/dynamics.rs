@@ -562,6 +562,31 @@ impl Dynamics {
         self.q.len()
     }
 
+    /// The robot the model was derived from.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The DOF joints, in q order.
+    pub fn joints(&self) -> impl Iterator<Item = &crate::model::Joint> {
+        self.robot.joints()
+    }
+
+    /// Whether joint `k` (in q order) is a revolute or continuous joint that is the only joint
+    /// on the root body, so that it turns the whole robot.
+    pub fn is_root_revolute(&self, k: usize) -> bool {
+        let bodies = &self.robot.bodies;
+        let on_root = bodies.iter().filter(|b| b.parent == Some(0)).count();
+        bodies.get(k + 1).is_some_and(|b| {
+            b.parent == Some(0)
+                && on_root == 1
+                && matches!(
+                    b.joint.as_ref().map(|j| j.kind),
+                    Some(JointKind::Revolute { .. } | JointKind::Continuous)
+                )
+        })
+    }
+
     /// World position of the point `offset` (in the link's frame) of a URDF link.
     pub fn link_point(&mut self, link: &str, offset: [f64; 3]) -> Result<[ExprId; 3], UnknownLink> {
         let (body, chain) = self

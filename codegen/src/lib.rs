@@ -8,6 +8,8 @@
 
 pub mod dynamics;
 pub mod model;
+pub mod reduce;
+pub mod spec;
 pub mod sym;
 pub mod synthetic;
 pub mod urdf;

@@ -6,3 +6,4 @@ mod common;
 mod golden;
 mod paper;
 mod properties;
+mod reduce;

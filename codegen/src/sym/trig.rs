@@ -19,7 +19,7 @@
 use std::collections::{BTreeMap, HashMap};
 use std::rc::Rc;
 
-use super::expr::{Arena, ExprId, Node};
+use super::expr::{Arena, ExprId, Node, SymId};
 
 /// A product of atoms with integer exponents, sorted by atom.
 type Monomial = Vec<(ExprId, i32)>;
@@ -44,6 +44,10 @@ pub enum TrigError {
     /// The normal form would exceed the term budget.
     #[error("trigonometric normal form exceeds {0} terms")]
     TooLarge(usize),
+    /// The integrand is not a polynomial in the variable times waves: a negative power of it,
+    /// or a subexpression the form cannot see into (a square root, a quotient) depends on it.
+    #[error("not integrable in closed form: {0}")]
+    NotIntegrable(String),
 }
 
 /// Options of [`Arena::simplify_trig`].
@@ -352,6 +356,106 @@ impl Arena {
     }
 }
 
+/// ∫ xᵏ w(n x + ψ) dx for a wave w with x-frequency n ≠ 0, by repeated integration by parts:
+/// ∫ xᵏ cos u = xᵏ sin u / n − (k/n) ∫ xᵏ⁻¹ sin u and ∫ xᵏ sin u = −xᵏ cos u / n + (k/n) ∫ xᵏ⁻¹ cos u.
+/// Returns (power of x, sine?, coefficient) terms.
+fn integrate_wave_power(k: i32, sin: bool, n: f64) -> Vec<(i32, bool, f64)> {
+    let mut out = Vec::new();
+    let (mut k, mut sin, mut c) = (k, sin, 1.0);
+    loop {
+        if sin {
+            out.push((k, false, -c / n));
+            c *= k as f64 / n;
+        } else {
+            out.push((k, true, c / n));
+            c *= -(k as f64) / n;
+        }
+        if k == 0 {
+            break;
+        }
+        k -= 1;
+        sin = !sin;
+    }
+    out
+}
+
+impl Poly {
+    /// The antiderivative with respect to the atom `x` (a symbol node), with zero constant term
+    /// in the normal form.
+    fn integrate(&self, arena: &Arena, x: ExprId) -> Result<Poly, TrigError> {
+        let xs = match arena.node(x) {
+            Node::Sym(s) => *s,
+            _ => return Err(TrigError::NotIntegrable("variable is not a symbol".into())),
+        };
+        let mut out = Poly::default();
+        for ((m, w), &c) in &self.0 {
+            let mut k = 0;
+            let mut rest: Monomial = Vec::with_capacity(m.len());
+            for &(a, e) in m {
+                if a == x {
+                    k = e;
+                } else if arena.free_symbols(&[a]).contains(&xs) {
+                    return Err(TrigError::NotIntegrable(arena.to_text(a)));
+                } else {
+                    rest.push((a, e));
+                }
+            }
+            if k < 0 {
+                return Err(TrigError::NotIntegrable(format!(
+                    "{}^{k}",
+                    arena.to_text(x)
+                )));
+            }
+            let with_power = |j: i32| -> Monomial {
+                let mut mm = rest.clone();
+                if j != 0 {
+                    mm.push((x, j));
+                    mm.sort();
+                }
+                mm
+            };
+            let (sin, f) = match w {
+                Wave::One => (false, Vec::new()),
+                Wave::Cos(f) => (false, f.clone()),
+                Wave::Sin(f) => (true, f.clone()),
+            };
+            let n = f.iter().find(|(a, _)| *a == x).map_or(0, |&(_, n)| n);
+            if n == 0 {
+                out.push((with_power(k + 1), w.clone()), c / (k + 1) as f64);
+                continue;
+            }
+            for (j, s_out, cj) in integrate_wave_power(k, sin, n as f64) {
+                if let Some((wave, sign)) = wave_norm(s_out, f.clone()) {
+                    out.push((with_power(j), wave), c * cj * sign);
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+impl Arena {
+    /// ∫ e dx in closed form, for `e` whose normal form is a polynomial in `x` times waves
+    /// `cos(n x + ψ)`, `sin(n x + ψ)` with coefficients free of `x` — the class of DESIGN.md
+    /// that the reduced M·G of affine and polynomial interlocks falls in. The constant of
+    /// integration is zero in the normal form (no x-free term is added).
+    pub fn integrate_trig(
+        &mut self,
+        e: ExprId,
+        x: SymId,
+        opts: &TrigOptions,
+    ) -> Result<ExprId, TrigError> {
+        let mut memo = HashMap::new();
+        let p = self.poly_of(e, &mut memo, opts)?;
+        let xe = self.sym(x);
+        let ip = p.integrate(self, xe)?;
+        if ip.0.len() > opts.max_terms {
+            return Err(TrigError::TooLarge(opts.max_terms));
+        }
+        Ok(self.expr_of_poly(&ip, opts.rel_drop))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -397,5 +501,48 @@ mod tests {
         let t2 = a.scale(0.3f64.sin(), c);
         let want = a.add(t1, t2);
         assert!(a.trig_equal(e, want, 1e-15).unwrap());
+    }
+
+    #[test]
+    fn integrates_polynomial_times_waves() {
+        let mut a = Arena::new();
+        let x = a.var("x");
+        let xs = a.find_symbol("x").unwrap();
+        let g = a.var("g");
+        // ∫ x² cos(2x − g) dx, checked by differentiating back.
+        let two_x = a.scale(2.0, x);
+        let arg = a.sub(two_x, g);
+        let c = a.cos(arg);
+        let x2 = a.pow(x, 2);
+        let e = a.mul(x2, c);
+        let i = a.integrate_trig(e, xs, &TrigOptions::default()).unwrap();
+        let back = a.diff(i, xs);
+        assert!(a.trig_equal(back, e, 1e-14).unwrap());
+        // ∫ (3 + sin x) dx = 3x − cos x.
+        let three = a.num(3.0);
+        let s = a.sin(x);
+        let e2 = a.add(three, s);
+        let i2 = a.integrate_trig(e2, xs, &TrigOptions::default()).unwrap();
+        let three_x = a.scale(3.0, x);
+        let cx = a.cos(x);
+        let want = a.sub(three_x, cx);
+        assert_eq!(i2, want);
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_integrate() {
+        let mut a = Arena::new();
+        let x = a.var("x");
+        let xs = a.find_symbol("x").unwrap();
+        let r = a.sqrt(x);
+        assert!(matches!(
+            a.integrate_trig(r, xs, &TrigOptions::default()),
+            Err(TrigError::NotIntegrable(_))
+        ));
+        let inv = a.pow(x, -1);
+        assert!(matches!(
+            a.integrate_trig(inv, xs, &TrigOptions::default()),
+            Err(TrigError::NotIntegrable(_))
+        ));
     }
 }

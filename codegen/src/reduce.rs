@@ -1,0 +1,247 @@
+//! Reduction of the full dynamics to PDAC's 1-DOF target dynamics, and the checks that make
+//! the reduction meaningful on a step's θ range.
+//!
+//! Takes the derived [`Dynamics`], the passive joint, and an interlock q = f(θ) (one expression
+//! of θ and runtime parameters per joint, paper Eq. 2), and yields, in the same arena:
+//!
+//! - M(θ) = M₁(f(θ)) · f′(θ)  (Eq. 7), M₁ the passive joint's row of the mass matrix;
+//! - G(θ) = G₁(f(θ))           (Eq. 8);
+//! - D(θ) with D′ = M·G        (Eqs. 9-11), exact in the trigonometric normal form when M·G is a
+//!   polynomial in θ times sines and cosines of integer multiples of θ (affine and polynomial
+//!   interlocks), so that θ̇ = √(2(D(θ) + C))/M(θ) (Eq. 11).
+//!
+//! Eq. (4), on which Eq. (6) rests, needs the passive joint's coordinate to be cyclic (∂T/∂q₁ = 0):
+//! it must be the joint at the root of the tree, turning the whole robot about the contact point.
+
+use crate::dynamics::Dynamics;
+use crate::model::JointKind;
+use crate::sym::{Arena, ExprId, SymId, Tape, TrigError, TrigOptions, default_values};
+
+/// The interlock of one phase: every joint coordinate as an expression of θ.
+#[derive(Debug, Clone)]
+pub struct Interlock {
+    /// The symbol θ.
+    pub theta: SymId,
+    /// f(θ), in q order.
+    pub q_of_theta: Vec<ExprId>,
+    /// The θ range of the phase.
+    pub range: (f64, f64),
+}
+
+/// The antiderivative D(θ).
+#[derive(Debug, Clone)]
+pub enum Antiderivative {
+    /// In closed form (the normal form's antiderivative, zero constant term).
+    Exact(ExprId),
+}
+
+/// The reduced model of one phase.
+#[derive(Debug, Clone)]
+pub struct Reduced {
+    /// The symbol θ.
+    pub theta: SymId,
+    /// f(θ), in q order.
+    pub q: Vec<ExprId>,
+    /// f′(θ), in q order.
+    pub dq: Vec<ExprId>,
+    /// M(θ) (Eq. 7), in normal form where it has one.
+    pub m: ExprId,
+    /// G(θ) (Eq. 8), in normal form where it has one.
+    pub g: ExprId,
+    /// M(θ)·G(θ), the integrand of D.
+    pub mg: ExprId,
+    /// D(θ) with D′ = M·G.
+    pub d: Antiderivative,
+    /// The θ range.
+    pub range: (f64, f64),
+}
+
+/// Why an interlock cannot be reduced, with the θ where it fails.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReduceError {
+    /// The passive joint does not turn the whole robot about the contact point.
+    #[error(
+        "passive joint '{0}' must be the revolute joint at the root of the tree (Eq. 4 needs \
+         the whole robot to turn about the contact point)"
+    )]
+    PassiveNotAtRoot(String),
+    /// ∂fᵢ/∂θ changes sign on the range, so fᵢ⁻¹ (Eq. 13) does not exist there.
+    #[error(
+        "interlock of joint '{joint}' is not invertible on the range: d{joint}/dθ changes sign \
+         near θ = {theta:.6}"
+    )]
+    NotInvertible {
+        /// The joint.
+        joint: String,
+        /// Where the derivative changes sign.
+        theta: f64,
+    },
+    /// M(θ) ≤ 0, so F(θ) (Eq. 11) is undefined.
+    #[error(
+        "M(θ) = {value:.6e} ≤ 0 at θ = {theta:.6}: the target dynamics (Eq. 11) is undefined there"
+    )]
+    NonPositiveInertia {
+        /// Where.
+        theta: f64,
+        /// The value of M.
+        value: f64,
+    },
+    /// A joint leaves its URDF limits.
+    #[error("joint '{joint}' = {value:.6} leaves its limits [{lower}, {upper}] at θ = {theta:.6}")]
+    JointLimit {
+        /// The joint.
+        joint: String,
+        /// Where.
+        theta: f64,
+        /// Its value there.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// An expression of the interlock has no finite value on the range.
+    #[error("{what} is not finite at θ = {theta:.6}")]
+    NotFinite {
+        /// What.
+        what: String,
+        /// Where.
+        theta: f64,
+    },
+    /// D has no closed form here.
+    #[error("no closed-form antiderivative of M·G: {0}")]
+    Integrate(TrigError),
+    /// The range is empty or not finite.
+    #[error("the θ range [{0}, {1}] is empty or not finite")]
+    BadRange(f64, f64),
+}
+
+/// Number of sample points of the range used by the checks.
+pub const CHECK_SAMPLES: usize = 2001;
+
+/// Reduce `dynamics` on `interlock`, with `passive` the index of the passive joint in q.
+pub fn reduce(
+    dynamics: &mut Dynamics,
+    passive: usize,
+    interlock: &Interlock,
+) -> Result<Reduced, ReduceError> {
+    let (lo, hi) = interlock.range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(ReduceError::BadRange(lo, hi));
+    }
+    let name = dynamics.joint_names[passive].clone();
+    if !dynamics.is_root_revolute(passive) {
+        return Err(ReduceError::PassiveNotAtRoot(name));
+    }
+    let theta = interlock.theta;
+    let a = &mut dynamics.arena;
+    let q = interlock.q_of_theta.clone();
+    let dq = a.diff_all(&q, theta);
+    let map = dynamics.q.iter().copied().zip(q.iter().copied()).collect();
+    let row = dynamics.mass_matrix[passive].clone();
+    let mut sub = a.subs_all(&row, &map);
+    sub.push(a.subs(dynamics.gravity[passive], &map));
+    let g_raw = sub.pop().expect("pushed");
+    let terms: Vec<ExprId> = sub
+        .iter()
+        .zip(&dq)
+        .map(|(&mij, &fj)| a.mul(mij, fj))
+        .collect();
+    let m_raw = a.sum(&terms);
+    let opts = TrigOptions::default();
+    let simplify = |a: &mut Arena, e: ExprId| a.simplify_trig(e, &opts).unwrap_or(e);
+    let m = simplify(a, m_raw);
+    let g = simplify(a, g_raw);
+    let mg_raw = a.mul(m, g);
+    let mg = simplify(a, mg_raw);
+    check(dynamics, theta, &q, &dq, m, interlock.range)?;
+    let a = &mut dynamics.arena;
+    let d = a
+        .integrate_trig(mg, theta, &opts)
+        .map_err(ReduceError::Integrate)?;
+    Ok(Reduced {
+        theta,
+        q,
+        dq,
+        m,
+        g,
+        mg,
+        d: Antiderivative::Exact(d),
+        range: interlock.range,
+    })
+}
+
+/// The checks of an interlock on its range, before integration, at the parameters' default values: every f′ᵢ
+/// keeps its sign (a joint held constant, f′ᵢ ≡ 0, is allowed), M(θ) > 0, joint limits hold.
+fn check(
+    dynamics: &Dynamics,
+    theta_sym: SymId,
+    q: &[ExprId],
+    dq: &[ExprId],
+    m: ExprId,
+    (lo, hi): (f64, f64),
+) -> Result<(), ReduceError> {
+    let n = q.len();
+    let mut outs = q.to_vec();
+    outs.extend(dq);
+    outs.push(m);
+    let tape = Tape::new(&dynamics.arena, &outs);
+    let mut values = default_values(&dynamics.arena);
+    let mut sign: Vec<f64> = vec![0.0; n];
+    let mut prev_theta = lo;
+    for i in 0..CHECK_SAMPLES {
+        let theta = lo + (hi - lo) * i as f64 / (CHECK_SAMPLES - 1) as f64;
+        values[theta_sym.index()] = Some(theta);
+        let v = match tape.eval(&values) {
+            Ok(v) => v,
+            Err(crate::sym::EvalError::NotFinite { index, .. }) => {
+                let what = match index {
+                    k if k < n => format!("joint '{}' of the interlock", dynamics.joint_names[k]),
+                    k if k < 2 * n => format!(
+                        "the θ-derivative of joint '{}'",
+                        dynamics.joint_names[k - n]
+                    ),
+                    _ => "M(θ)".to_string(),
+                };
+                return Err(ReduceError::NotFinite { what, theta });
+            }
+            Err(e) => {
+                return Err(ReduceError::NotFinite {
+                    what: e.to_string(),
+                    theta,
+                });
+            }
+        };
+        for (k, joint) in dynamics.joints().enumerate() {
+            let d = v[n + k];
+            let scale = 1e-12 * v[n..2 * n].iter().fold(1.0f64, |m, x| m.max(x.abs()));
+            if d.abs() > scale {
+                if sign[k] != 0.0 && d.signum() != sign[k] {
+                    return Err(ReduceError::NotInvertible {
+                        joint: joint.name.clone(),
+                        theta: 0.5 * (prev_theta + theta),
+                    });
+                }
+                sign[k] = d.signum();
+            }
+            if let JointKind::Revolute { lower, upper } | JointKind::Prismatic { lower, upper } =
+                joint.kind
+                && !(lower..=upper).contains(&v[k])
+            {
+                return Err(ReduceError::JointLimit {
+                    joint: joint.name.clone(),
+                    theta,
+                    value: v[k],
+                    lower,
+                    upper,
+                });
+            }
+        }
+        let m = v[2 * n];
+        if m <= 0.0 {
+            return Err(ReduceError::NonPositiveInertia { theta, value: m });
+        }
+        prev_theta = theta;
+    }
+    Ok(())
+}

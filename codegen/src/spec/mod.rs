@@ -1,0 +1,1 @@
+//! The robot spec (TOML) and its expression language. Work in progress.

@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod dynamics;
+pub mod integrate;
 pub mod model;
 pub mod reduce;
 pub mod spec;

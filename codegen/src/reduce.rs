@@ -8,14 +8,16 @@
 //! - G(θ) = G₁(f(θ))           (Eq. 8);
 //! - D(θ) with D′ = M·G        (Eqs. 9-11), exact in the trigonometric normal form when M·G is a
 //!   polynomial in θ times sines and cosines of integer multiples of θ (affine and polynomial
-//!   interlocks), so that θ̇ = √(2(D(θ) + C))/M(θ) (Eq. 11).
+//!   interlocks), otherwise as a Chebyshev expansion with an error bound ([`crate::integrate`]),
+//!   so that θ̇ = √(2(D(θ) + C))/M(θ) (Eq. 11).
 //!
 //! Eq. (4), on which Eq. (6) rests, needs the passive joint's coordinate to be cyclic (∂T/∂q₁ = 0):
 //! it must be the joint at the root of the tree, turning the whole robot about the contact point.
 
 use crate::dynamics::Dynamics;
+use crate::integrate::{Antiderivative, IntegrateError, antiderivative};
 use crate::model::JointKind;
-use crate::sym::{Arena, ExprId, SymId, Tape, TrigError, TrigOptions, default_values};
+use crate::sym::{Arena, ExprId, SymId, Tape, TrigOptions, default_values};
 
 /// The interlock of one phase: every joint coordinate as an expression of θ.
 #[derive(Debug, Clone)]
@@ -26,13 +28,6 @@ pub struct Interlock {
     pub q_of_theta: Vec<ExprId>,
     /// The θ range of the phase.
     pub range: (f64, f64),
-}
-
-/// The antiderivative D(θ).
-#[derive(Debug, Clone)]
-pub enum Antiderivative {
-    /// In closed form (the normal form's antiderivative, zero constant term).
-    Exact(ExprId),
 }
 
 /// The reduced model of one phase.
@@ -108,9 +103,9 @@ pub enum ReduceError {
         /// Where.
         theta: f64,
     },
-    /// D has no closed form here.
-    #[error("no closed-form antiderivative of M·G: {0}")]
-    Integrate(TrigError),
+    /// D could not be computed.
+    #[error("antiderivative of M·G: {0}")]
+    Integrate(#[from] IntegrateError),
     /// The range is empty or not finite.
     #[error("the θ range [{0}, {1}] is empty or not finite")]
     BadRange(f64, f64),
@@ -156,9 +151,7 @@ pub fn reduce(
     let mg = simplify(a, mg_raw);
     check(dynamics, theta, &q, &dq, m, interlock.range)?;
     let a = &mut dynamics.arena;
-    let d = a
-        .integrate_trig(mg, theta, &opts)
-        .map_err(ReduceError::Integrate)?;
+    let d = antiderivative(a, mg, theta, interlock.range)?;
     Ok(Reduced {
         theta,
         q,
@@ -166,7 +159,7 @@ pub fn reduce(
         m,
         g,
         mg,
-        d: Antiderivative::Exact(d),
+        d,
         range: interlock.range,
     })
 }

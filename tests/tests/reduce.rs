@@ -6,7 +6,8 @@
 use std::collections::HashMap;
 
 use pdac_codegen::dynamics::ParamMode;
-use pdac_codegen::reduce::{Antiderivative, Interlock, ReduceError, Reduced, reduce};
+use pdac_codegen::integrate::Antiderivative;
+use pdac_codegen::reduce::{Interlock, ReduceError, Reduced, reduce};
 use pdac_codegen::sym::{Arena, ExprId, Tape, default_values};
 use proptest::prelude::*;
 
@@ -107,6 +108,7 @@ fn paper_interlock(a: &mut Arena, theta: ExprId, beta: ExprId) -> Vec<ExprId> {
 fn exact(r: &Reduced) -> ExprId {
     match r.d {
         Antiderivative::Exact(d) => d,
+        Antiderivative::Chebyshev(_) => panic!("the paper's interlock has a closed-form D"),
     }
 }
 

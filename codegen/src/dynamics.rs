@@ -99,6 +99,15 @@ pub struct Dynamics {
     pub coriolis: Vec<ExprId>,
     /// The potential energy V(q).
     pub potential: ExprId,
+    /// The robot's spatial momentum at the world origin, in world coordinates, as a function of
+    /// q and q̇: angular momentum about the origin (3), then linear momentum (3). It is
+    /// Σₖ Iₖ vₖ over the bodies, with vₖ the spatial velocities of the RNEA pass.
+    pub momentum: [ExprId; 6],
+    /// The robot's mass times its centre of mass, Σ m·c, in world coordinates (with
+    /// [`Dynamics::total_mass`], the centre of mass).
+    pub first_moment: [ExprId; 3],
+    /// The robot's total mass.
+    pub total_mass: ExprId,
     robot: Robot,
     frames: Vec<Frame>,
     mode: ParamMode,
@@ -541,6 +550,11 @@ impl Dynamics {
         let coriolis: Vec<ExprId> = (1..=n)
             .map(|k| cx.dot6(subspaces[k - 1], force[k]))
             .collect();
+        let mut momentum = z6;
+        for k in 1..robot.bodies.len() {
+            let mk = cx.apply_inertia(&inertias[k], vel[k]);
+            momentum = cx.add6(momentum, mk);
+        }
 
         Dynamics {
             arena: cx.a,
@@ -551,6 +565,9 @@ impl Dynamics {
             gravity,
             coriolis,
             potential,
+            momentum,
+            first_moment: composite[0].h,
+            total_mass: composite[0].m,
             robot: robot.clone(),
             frames,
             mode: opts.params,

@@ -106,6 +106,15 @@ pub fn antiderivative(
     }
 }
 
+/// D normalised to vanish at θ₀ (0 if the range holds 0, its lower end otherwise), as the
+/// emitted `d(θ)` and `pdac eval` give it: D(θ) − D(θ₀).
+pub fn normalize(arena: &mut Arena, d: ExprId, theta: SymId, (a, b): (f64, f64)) -> ExprId {
+    let t0 = if a <= 0.0 && 0.0 <= b { 0.0 } else { a };
+    let t0e = arena.num(t0);
+    let at0 = arena.subs(d, &std::collections::HashMap::from([(theta, t0e)]));
+    arena.sub(d, at0)
+}
+
 /// Chebyshev coefficients of the degree-(n−1) interpolant of `f` at the n Chebyshev points of the
 /// first kind on [a, b] (c₀ already halved, so that p = Σ cₖ Tₖ).
 fn interpolate(

@@ -6,10 +6,14 @@
 //! link-point Jacobians).
 #![deny(missing_docs)]
 
+pub mod build;
+pub mod compile;
 pub mod dynamics;
+pub mod emit;
 pub mod integrate;
 pub mod model;
 pub mod reduce;
+pub mod report;
 pub mod spec;
 pub mod sym;
 pub mod synthetic;

@@ -143,4 +143,53 @@ impl Robot {
                 .map(|p| (k, p.chain.as_slice()))
         })
     }
+
+    /// The same robot on a free-floating base that can translate (but not turn) along the
+    /// world's x, y and z axes: three massless prismatic joints `base_x`, `base_y`, `base_z`
+    /// inserted between the root and the rest, so that q_e = (p_x, p_y, p_z, q). This is the
+    /// extended model of a rigid impact, in which the old stance foot is not pinned.
+    pub fn with_floating_translation(&self) -> Robot {
+        let unlimited = JointKind::Prismatic {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+        };
+        let mut bodies = vec![Body {
+            name: self.bodies[0].name.clone(),
+            parent: None,
+            joint: None,
+            parts: Vec::new(),
+        }];
+        for (k, (name, axis)) in [
+            ("base_x", [1.0, 0.0, 0.0]),
+            ("base_y", [0.0, 1.0, 0.0]),
+            ("base_z", [0.0, 0.0, 1.0]),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            bodies.push(Body {
+                name: name.to_string(),
+                parent: Some(k),
+                joint: Some(Joint {
+                    name: name.to_string(),
+                    kind: unlimited,
+                    parent_chain: Vec::new(),
+                    origin: Pose::IDENTITY,
+                    axis,
+                }),
+                parts: Vec::new(),
+            });
+        }
+        // The old root's links ride on the last base body.
+        bodies[3].parts = self.bodies[0].parts.clone();
+        for b in &self.bodies[1..] {
+            let mut b = b.clone();
+            b.parent = b.parent.map(|p| p + 3);
+            bodies.push(b);
+        }
+        Robot {
+            name: self.name.clone(),
+            bodies,
+        }
+    }
 }

@@ -1,6 +1,9 @@
-//! `pdac-generated` will hold the code pdac emits for each robot shipped in `robots/`, one module
-//! a robot, committed and reviewed, with a test in `pdac-tests` that regenerates it and fails on
-//! any difference.
-//!
-//! Nothing is emitted yet: the emitter arrives with issue 3.
+//! `pdac-generated`: the code pdac emits for each robot shipped in `robots/`, one module a
+//! robot, committed and reviewed. Regenerate with `pdac codegen` (the command is in each
+//! module's header); the test `generated_code_is_fresh` in `pdac-tests` fails when a module is
+//! stale, and rewrites it when run outside CI.
 #![no_std]
+
+// Emitted code is formatted by prettyplease, and the staleness test compares it byte for byte.
+#[rustfmt::skip]
+pub mod gorilla2_sagittal;

@@ -1,7 +1,16 @@
-//! `pdac-runtime` will hold, without `std` and without allocation, the traits that emitted robot
-//! code implements (full and reduced models, impact maps) and the PDAC controller that is generic
-//! over them: desired joint velocities (paper Eqs. 13-16), the PDAC constant (Eq. 40), step-length
-//! stabilisation (Eqs. 47-48), the lateral CIPM and the sagittal-lateral coupling (Eqs. 50-77).
+//! `pdac-runtime`: what emitted robot code implements and what it needs, without `std` and
+//! without allocation.
 //!
-//! Nothing is here yet: the emitted traits arrive with issue 3, the controller with issue 4.
+//! - [`model`]: the traits of an emitted robot — the full model (M(q), G(q), C(q,q̇)q̇) and the
+//!   reduced target dynamics of PDAC (M(θ), G(θ), D(θ), F(θ) = √(2(D + C))/M, paper Eqs. 7-12);
+//! - [`math`]: `sin`, `cos`, `sqrt` for `no_std` code (from `libm`), and Chebyshev evaluation.
+//!
+//! The PDAC controller (desired joint velocities, PDAC constant, step-length stabilisation,
+//! lateral CIPM and coupling, paper Eqs. 13-77) arrives with issues 4 and 5.
 #![no_std]
+#![deny(missing_docs)]
+
+pub mod math;
+pub mod model;
+
+pub use model::{FullModel, ReducedModel};

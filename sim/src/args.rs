@@ -53,6 +53,22 @@ pub fn parse_gravity(text: &str) -> Result<[f64; 3], CliError> {
     })
 }
 
+/// A `name=value` setting of a parameter.
+pub fn parse_set(text: &str) -> Result<(String, f64), CliError> {
+    let Some((name, value)) = text.split_once('=') else {
+        return Err(CliError(format!(
+            "--set: expected name=value, got '{text}'"
+        )));
+    };
+    let v = parse_vector(&format!("--set {name}"), value)?;
+    match v.as_slice() {
+        [x] => Ok((name.trim().to_string(), *x)),
+        _ => Err(CliError(format!(
+            "--set {name}: expected one number, got '{value}'"
+        ))),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +101,8 @@ mod tests {
         );
         assert_eq!(parse_gravity("0,0,-9.81").unwrap(), [0.0, 0.0, -9.81]);
         assert!(parse_gravity("0,1").is_err());
+        assert_eq!(parse_set("beta=0.1").unwrap(), ("beta".to_string(), 0.1));
+        assert!(parse_set("beta").is_err());
+        assert!(parse_set("beta=x").is_err());
     }
 }

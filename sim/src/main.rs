@@ -1,9 +1,11 @@
-//! `pdac`: the command-line tool of pdac. Today it evaluates and prints the full dynamics the
-//! compiler derives from a URDF; the walks and the simulator arrive with later issues.
+//! `pdac`: the command-line tool of pdac. Today it evaluates and prints what the compiler
+//! derives (full dynamics of a URDF, reduced target dynamics of a spec) and emits Rust for a
+//! spec; the walks and the simulator arrive with later issues.
 //!
 //! Every command returns a [`CliError`]; `main` prints it on stderr and exits with code 2.
 
 mod args;
+mod atomic;
 mod commands;
 
 use std::process::ExitCode;
@@ -35,8 +37,10 @@ struct Cli {
 enum Command {
     /// Evaluate the derived full dynamics M(q), G(q) and C(q, q̇)q̇ at one state.
     Eval(commands::eval::EvalArgs),
-    /// Print the derived full dynamics as equations, with their sizes.
+    /// Print the derived equations (full model of a URDF, or the reduced model of a spec).
     Derive(commands::derive::DeriveArgs),
+    /// Compile a spec and write the emitted Rust module.
+    Codegen(commands::codegen::CodegenArgs),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(a) => commands::eval::run(&a),
         Command::Derive(a) => commands::derive::run(&a),
+        Command::Codegen(a) => commands::codegen::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,9 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
+mod generated;
 mod golden;
 mod paper;
 mod properties;
 mod reduce;
+mod snapshots;

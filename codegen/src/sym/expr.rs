@@ -151,6 +151,11 @@ impl Arena {
         s
     }
 
+    /// Change a parameter's default value.
+    pub fn set_default(&mut self, s: SymId, value: f64) {
+        self.symbols[s.index()].default = Some(value);
+    }
+
     /// A variable symbol as an expression.
     pub fn var(&mut self, name: &str) -> ExprId {
         let s = self.declare(name, SymbolKind::Variable, None);

@@ -1,7 +1,11 @@
-//! `pdac derive --urdf FILE [--numeric]`: prints the derived M(q), G(q) and C(q, q̇)q̇ as
-//! equations (in the trigonometric normal form where it stays small) and their sizes: operations
-//! of the shared DAG (after common-subexpression elimination) and of the expressions written
-//! out as trees.
+//! `pdac derive`: prints derived equations readably.
+//!
+//! - `pdac derive --robot SPEC`: the full model's sizes and, for each phase, the interlock,
+//!   M(θ), G(θ) and D(θ) in the trigonometric normal form (the report of
+//!   `pdac_codegen::report`);
+//! - `pdac derive --urdf FILE [--numeric] [--stats]`: M(q), G(q) and C(q, q̇)q̇ of a URDF (in the
+//!   normal form where it stays small) and their sizes, operations of the shared DAG (after
+//!   common-subexpression elimination) and of the expressions written out as trees.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,15 +18,19 @@ use crate::CliError;
 
 /// Arguments of `pdac derive`.
 #[derive(Args)]
+#[command(group = clap::ArgGroup::new("model").required(true).args(["urdf", "robot"]))]
 pub struct DeriveArgs {
     /// The robot's URDF.
     #[arg(long)]
-    pub urdf: PathBuf,
-    /// Fold the URDF's numbers into the expressions instead of naming them.
+    pub urdf: Option<PathBuf>,
+    /// The robot's spec.
     #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// Fold the URDF's numbers into the expressions instead of naming them (with --urdf).
+    #[arg(long, requires = "urdf")]
     pub numeric: bool,
-    /// Print only the sizes, not the equations.
-    #[arg(long)]
+    /// Print only the sizes, not the equations (with --urdf).
+    #[arg(long, requires = "urdf")]
     pub stats: bool,
 }
 
@@ -40,7 +48,15 @@ fn fmt_ops(c: &OpCount) -> String {
 
 /// Run `pdac derive`.
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
-    let robot = pdac_codegen::load_urdf(&a.urdf)?;
+    if let Some(spec) = &a.robot {
+        let compiled = pdac_codegen::compile::compile_file(spec)?;
+        print!("{}", pdac_codegen::report::report(&compiled));
+        return Ok(());
+    }
+    let Some(urdf) = &a.urdf else {
+        return Err(CliError("give --urdf or --robot".into()));
+    };
+    let robot = pdac_codegen::load_urdf(urdf)?;
     let params = if a.numeric {
         ParamMode::Numeric
     } else {

@@ -1,32 +1,52 @@
-//! `pdac eval --urdf FILE --q … [--qd …] [--gravity x,y,z] [--json]`: evaluates the derived
-//! expressions of M(q), G(q) = −∂V/∂q and C(q, q̇)q̇ (zero without `--qd`) at one state.
+//! `pdac eval`: evaluates the derived expressions at given states. Two fixed interfaces, used by
+//! others to check our numbers:
 //!
-//! The JSON form is a fixed interface, used by others to check our numbers:
-//! `{"joints": [...], "M": [[...]...], "G": [...], "C": [...]}`, joints in q order.
+//! - `pdac eval --urdf FILE --q … [--qd …] [--gravity x,y,z] --json` prints the full model
+//!   `{"joints": [...], "M": [[...]...], "G": [...], "C": [...]}`: M(q), G(q) = −∂V/∂q and
+//!   C(q, q̇)q̇ (zero without `--qd`), joints in q order;
+//! - `pdac eval --robot SPEC --theta 0.0,0.05 [--phase NAME] [--set name=value …] --json` prints
+//!   the reduced model of a phase `{"theta": [...], "M": [...], "G": [...], "D": [...],
+//!   "q": [[...]...], "dq_dtheta": [[...]...]}` (Eqs. 2, 5, 7, 8, 9-11), D normalised so that
+//!   D(0) = 0.
 
 use std::path::PathBuf;
 
 use clap::Args;
+use pdac_codegen::compile::compile;
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
+use pdac_codegen::spec::{MAIN_PHASE, load_spec};
 
 use crate::CliError;
-use crate::args::{parse_gravity, parse_joint_vector};
+use crate::args::{parse_gravity, parse_joint_vector, parse_set, parse_vector};
 
 /// Arguments of `pdac eval`.
 #[derive(Args)]
+#[command(group = clap::ArgGroup::new("model").required(true).args(["urdf", "robot"]))]
 pub struct EvalArgs {
-    /// The robot's URDF.
+    /// The robot's URDF (full model).
     #[arg(long)]
-    pub urdf: PathBuf,
-    /// Joint coordinates, comma-separated, in q order.
-    #[arg(long, allow_hyphen_values = true)]
-    pub q: String,
-    /// Joint velocities, comma-separated, in q order (zero if absent).
-    #[arg(long, allow_hyphen_values = true)]
+    pub urdf: Option<PathBuf>,
+    /// The robot's spec (reduced model of one phase).
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+    /// Joint coordinates, comma-separated, in q order (with --urdf).
+    #[arg(long, allow_hyphen_values = true, requires = "urdf")]
+    pub q: Option<String>,
+    /// Joint velocities, comma-separated, in q order (with --urdf; zero if absent).
+    #[arg(long, allow_hyphen_values = true, requires = "urdf")]
     pub qd: Option<String>,
-    /// Gravitational acceleration in the root frame, x,y,z (default 0,0,-9.81).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Gravitational acceleration in the root frame, x,y,z (with --urdf; default 0,0,-9.81).
+    #[arg(long, allow_hyphen_values = true, requires = "urdf")]
     pub gravity: Option<String>,
+    /// Values of θ, comma-separated (with --robot).
+    #[arg(long, allow_hyphen_values = true, requires = "robot")]
+    pub theta: Option<String>,
+    /// The phase (with --robot; default: the spec's only phase).
+    #[arg(long, requires = "robot")]
+    pub phase: Option<String>,
+    /// Set a parameter, name=value (with --robot; repeatable).
+    #[arg(long = "set", requires = "robot", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -34,7 +54,15 @@ pub struct EvalArgs {
 
 /// Run `pdac eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
-    let robot = pdac_codegen::load_urdf(&a.urdf)?;
+    match (&a.urdf, &a.robot) {
+        (Some(urdf), None) => run_full(a, urdf),
+        (None, Some(spec)) => run_reduced(a, spec),
+        _ => Err(CliError("give exactly one of --urdf and --robot".into())),
+    }
+}
+
+fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
+    let robot = pdac_codegen::load_urdf(urdf)?;
     let mut opts = Options {
         params: ParamMode::Symbolic,
         ..Options::default()
@@ -43,7 +71,10 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         opts.gravity = parse_gravity(g)?;
     }
     let joints = robot.joint_names();
-    let q = parse_joint_vector("--q", &a.q, &joints)?;
+    let q = match &a.q {
+        Some(t) => parse_joint_vector("--q", t, &joints)?,
+        None => return Err(CliError("--q is required with --urdf".into())),
+    };
     let qd = match &a.qd {
         Some(t) => parse_joint_vector("--qd", t, &joints)?,
         None => vec![0.0; joints.len()],
@@ -65,14 +96,67 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
             let cells: Vec<String> = row.iter().map(|x| format!("{x:>14.8}")).collect();
             println!("  [{}]", cells.join(" "));
         }
-        let fmt = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:.8}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
         println!("G(q) = [{}]", fmt(&state.gravity));
         println!("C(q, qd) qd = [{}]", fmt(&state.coriolis));
+    }
+    Ok(())
+}
+
+fn fmt(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.8}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
+    let thetas = match &a.theta {
+        Some(t) => parse_vector("--theta", t)?,
+        None => return Err(CliError("--theta is required with --robot".into())),
+    };
+    let overrides = a
+        .set
+        .iter()
+        .map(|s| parse_set(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let spec = load_spec(path)?;
+    let phase = match &a.phase {
+        Some(p) => p.clone(),
+        None if !spec.is_phased() => MAIN_PHASE.to_string(),
+        None => {
+            let names: Vec<&str> = spec.phases.iter().map(|p| p.name.as_str()).collect();
+            return Err(CliError(format!(
+                "the spec has phases ({}): choose one with --phase",
+                names.join(", ")
+            )));
+        }
+    };
+    let compiled = compile(spec, &overrides)?;
+    let points = compiled.eval_phase(&phase, &thetas)?;
+    if a.json {
+        let out = serde_json::json!({
+            "theta": thetas,
+            "M": points.iter().map(|p| p.m).collect::<Vec<_>>(),
+            "G": points.iter().map(|p| p.g).collect::<Vec<_>>(),
+            "D": points.iter().map(|p| p.d).collect::<Vec<_>>(),
+            "q": points.iter().map(|p| p.q.clone()).collect::<Vec<_>>(),
+            "dq_dtheta": points.iter().map(|p| p.dq_dtheta.clone()).collect::<Vec<_>>(),
+        });
+        println!("{out}");
+    } else {
+        let joints = &compiled.dynamics.joint_names;
+        println!("phase {phase}; joints: {}", joints.join(", "));
+        println!("{:>12} {:>14} {:>14} {:>14}  q", "theta", "M", "G", "D");
+        for p in &points {
+            println!(
+                "{:>12.6} {:>14.8} {:>14.8} {:>14.8}  [{}]",
+                p.theta,
+                p.m,
+                p.g,
+                p.d,
+                fmt(&p.q)
+            );
+        }
     }
     Ok(())
 }

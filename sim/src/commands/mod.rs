@@ -1,4 +1,5 @@
 //! One module a subcommand.
 
+pub mod codegen;
 pub mod derive;
 pub mod eval;

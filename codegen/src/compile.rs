@@ -1,0 +1,376 @@
+//! The compiler's driver: a robot spec and its URDF to the full and reduced models.
+//!
+//! Takes a parsed [`Spec`], loads its URDF, derives the full dynamics with named parameters,
+//! checks the spec against the robot (the passive joint, every DOF joint interlocked exactly once,
+//! no unknown joints, parameter names that do not clash with the model's), builds the interlock
+//! of each phase and reduces it ([`crate::reduce`]). Every problem is reported at its place in
+//! the spec file, collected rather than first-fail where the stages allow it.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use crate::dynamics::{Dynamics, Options, ParamMode};
+use crate::integrate::{Antiderivative, normalize};
+use crate::model::Robot;
+use crate::reduce::{Interlock, Reduced, reduce};
+use crate::spec::{Located, Spec, SpecError, SpecErrors, load_spec};
+use crate::sym::{ExprId, SymId};
+
+/// One reduced phase.
+#[derive(Debug, Clone)]
+pub struct CompiledPhase {
+    /// The phase's name.
+    pub name: String,
+    /// Its reduced model.
+    pub reduced: Reduced,
+    /// D(θ) − D(θ₀) in closed form (θ₀ = 0 in the range, else its lower end), when D is exact.
+    pub d_normalized: Option<ExprId>,
+}
+
+/// A compiled robot: the spec, the URDF's tree, the full model and every phase reduced.
+#[derive(Debug, Clone)]
+pub struct Compiled {
+    /// The spec.
+    pub spec: Spec,
+    /// The robot tree from the URDF.
+    pub robot: Robot,
+    /// The full model, whose arena holds every expression here.
+    pub dynamics: Dynamics,
+    /// The symbol θ.
+    pub theta: SymId,
+    /// The passive joint's index in q.
+    pub passive: usize,
+    /// The phases, in spec order.
+    pub phases: Vec<CompiledPhase>,
+    /// The relabelling at foot contact: each joint's new value as an expression of the old
+    /// joint coordinates (q symbols), in q order; empty if the spec has no `[relabel]`.
+    pub relabel: Vec<ExprId>,
+}
+
+impl Compiled {
+    /// A phase by name.
+    pub fn phase(&self, name: &str) -> Option<&CompiledPhase> {
+        self.phases.iter().find(|p| p.name == name)
+    }
+}
+
+/// Load a spec file and compile it.
+pub fn compile_file(path: &Path) -> Result<Compiled, SpecErrors> {
+    compile(load_spec(path)?, &[])
+}
+
+/// Compile a spec. `overrides` set parameter values (the spec's runtime parameters or the
+/// URDF's named parameters) before the reduction, which matters for the checks and for a
+/// Chebyshev D, both evaluated at the parameters' values.
+pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, SpecErrors> {
+    let fail = |spec: &Spec, e: Vec<SpecError>| Err(spec.errors(e));
+    let robot = match crate::urdf::load_urdf(&spec.urdf) {
+        Ok(r) => r,
+        Err(e) => {
+            return fail(
+                &spec,
+                vec![SpecError::whole(format!("in the spec's URDF: {e}"))],
+            );
+        }
+    };
+    let mut opts = Options {
+        params: ParamMode::Symbolic,
+        ..Options::default()
+    };
+    if let Some(g) = spec.gravity {
+        opts.gravity = g;
+    }
+    let mut dynamics = Dynamics::derive(&robot, &opts);
+    let joints = dynamics.joint_names.clone();
+    let mut errors = Vec::new();
+
+    let passive = joints.iter().position(|j| *j == spec.passive.value);
+    if passive.is_none() {
+        errors.push(unknown_joint(&spec.passive, &joints));
+    }
+    // The spec's names must not clash with the model's own symbols.
+    for name in spec
+        .parameters
+        .iter()
+        .map(|(n, _)| n)
+        .chain(spec.derived.iter().map(|(n, _)| n))
+    {
+        if dynamics.arena.find_symbol(&name.value).is_some() || name.value == spec.theta {
+            errors.push(SpecError::at(
+                name.loc,
+                format!(
+                    "'{}' is already a name of the robot model; choose another",
+                    name.value
+                ),
+            ));
+        }
+    }
+    if !errors.is_empty() {
+        return fail(&spec, errors);
+    }
+    let table = spec.sym_table(&mut dynamics.arena)?;
+    let theta = dynamics
+        .arena
+        .find_symbol(&spec.theta)
+        .expect("declared by sym_table");
+
+    let mut phases_q: Vec<(String, Vec<ExprId>, (f64, f64))> = Vec::new();
+    for phase in &spec.phases {
+        let mut q: Vec<Option<ExprId>> = vec![None; joints.len()];
+        for (joint, expr) in &phase.interlock {
+            let Some(k) = joints.iter().position(|j| *j == joint.value) else {
+                errors.push(unknown_joint(joint, &joints));
+                continue;
+            };
+            if q[k].is_some() {
+                errors.push(SpecError::at(
+                    joint.loc,
+                    format!("joint '{}' is interlocked twice", joint.value),
+                ));
+                continue;
+            }
+            let mut resolve = |n: &str, _: &mut crate::sym::Arena| table.get(&spec.theta, n);
+            match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
+                Ok(e) => q[k] = Some(e),
+                Err(e) => errors.push(spec.expr_error(expr, e.span, e.message)),
+            }
+        }
+        let missing: Vec<&str> = joints
+            .iter()
+            .zip(&q)
+            .filter(|(_, e)| e.is_none())
+            .map(|(j, _)| j.as_str())
+            .filter(|j| !phase.interlock.iter().any(|(n, _)| n.value == *j))
+            .collect();
+        if !missing.is_empty() {
+            errors.push(SpecError::whole(format!(
+                "phase '{}': no interlock for joint{} {} (every DOF joint needs one, Eq. 2)",
+                phase.name,
+                if missing.len() > 1 { "s" } else { "" },
+                missing.join(", ")
+            )));
+        }
+        if q.iter().all(Option::is_some) {
+            phases_q.push((
+                phase.name.clone(),
+                q.into_iter().flatten().collect(),
+                phase.range,
+            ));
+        }
+    }
+    let relabel = relabel(&spec, &mut dynamics, &joints, &mut errors);
+    if !errors.is_empty() {
+        return fail(&spec, errors);
+    }
+    for (name, value) in overrides {
+        match dynamics.arena.find_symbol(name) {
+            Some(s) if dynamics.arena.symbol(s).default.is_some() => {
+                dynamics.arena.set_default(s, *value)
+            }
+            _ => errors.push(SpecError::whole(format!(
+                "--set: '{name}' is not a parameter of the model"
+            ))),
+        }
+    }
+    if !errors.is_empty() {
+        return fail(&spec, errors);
+    }
+    let passive = passive.expect("checked above");
+    let mut phases = Vec::new();
+    for (name, q, range) in phases_q {
+        let interlock = Interlock {
+            theta,
+            q_of_theta: q,
+            range,
+        };
+        match reduce(&mut dynamics, passive, &interlock) {
+            Ok(reduced) => {
+                let d_normalized = match reduced.d {
+                    Antiderivative::Exact(d) => {
+                        Some(normalize(&mut dynamics.arena, d, theta, range))
+                    }
+                    Antiderivative::Chebyshev(_) => None,
+                };
+                phases.push(CompiledPhase {
+                    name,
+                    reduced,
+                    d_normalized,
+                });
+            }
+            Err(e) => errors.push(SpecError::whole(format!("phase '{name}': {e}"))),
+        }
+    }
+    if !errors.is_empty() {
+        return fail(&spec, errors);
+    }
+    Ok(Compiled {
+        spec,
+        robot,
+        dynamics,
+        theta,
+        passive,
+        phases,
+        relabel,
+    })
+}
+
+/// The `[relabel]` expressions, in q order, as functions of the old joint coordinates.
+fn relabel(
+    spec: &Spec,
+    dynamics: &mut Dynamics,
+    joints: &[String],
+    errors: &mut Vec<SpecError>,
+) -> Vec<ExprId> {
+    if spec.relabel.is_empty() {
+        return Vec::new();
+    }
+    let by_name: HashMap<String, ExprId> = joints
+        .iter()
+        .zip(dynamics.q.clone())
+        .map(|(j, s)| (j.clone(), dynamics.arena.sym(s)))
+        .collect();
+    let mut out: Vec<Option<ExprId>> = vec![None; joints.len()];
+    for (joint, expr) in &spec.relabel {
+        let Some(k) = joints.iter().position(|j| *j == joint.value) else {
+            errors.push(unknown_joint(joint, joints));
+            continue;
+        };
+        let mut resolve = |n: &str, _: &mut crate::sym::Arena| by_name.get(n).copied();
+        match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
+            Ok(e) => out[k] = Some(e),
+            Err(e) => errors.push(spec.expr_error(
+                expr,
+                e.span,
+                format!("{} (relabel expressions use joint names)", e.message),
+            )),
+        }
+    }
+    for (j, e) in joints.iter().zip(&out) {
+        if e.is_none() && !spec.relabel.iter().any(|(n, _)| n.value == *j) {
+            errors.push(SpecError::whole(format!(
+                "[relabel] has no entry for joint '{j}'"
+            )));
+        }
+    }
+    out.into_iter().flatten().collect()
+}
+
+fn unknown_joint(joint: &Located<String>, joints: &[String]) -> SpecError {
+    SpecError::at(
+        joint.loc,
+        format!(
+            "unknown joint '{}' (the URDF's joints: {})",
+            joint.value,
+            joints.join(", ")
+        ),
+    )
+}
+
+/// The reduced model of one phase at one θ, as `pdac eval --robot` reports it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReducedPoint {
+    /// θ.
+    pub theta: f64,
+    /// M(θ) (Eq. 7).
+    pub m: f64,
+    /// G(θ) (Eq. 8).
+    pub g: f64,
+    /// D(θ) with D(θ₀) = 0 (θ₀ = 0 in the range, else its lower end).
+    pub d: f64,
+    /// q = f(θ).
+    pub q: Vec<f64>,
+    /// f′(θ).
+    pub dq_dtheta: Vec<f64>,
+}
+
+/// Why a reduced model could not be evaluated.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// No phase of that name.
+    #[error("no phase '{name}' (phases: {phases})")]
+    UnknownPhase {
+        /// The name asked for.
+        name: String,
+        /// The phases there are.
+        phases: String,
+    },
+    /// A θ outside the range of a phase whose D is a Chebyshev expansion.
+    #[error("θ = {theta} is outside phase '{phase}''s range [{lo}, {hi}], where its D is defined")]
+    OutOfRange {
+        /// The phase.
+        phase: String,
+        /// θ.
+        theta: f64,
+        /// Lower end.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+    },
+    /// The model has no finite value there.
+    #[error("at θ = {theta}: {error}")]
+    Eval {
+        /// θ.
+        theta: f64,
+        /// What failed.
+        error: crate::sym::EvalError,
+    },
+}
+
+impl Compiled {
+    /// Evaluate the derived expressions of a phase's reduced model at each θ, with the
+    /// parameters at their (possibly overridden) defaults.
+    pub fn eval_phase(&self, phase: &str, thetas: &[f64]) -> Result<Vec<ReducedPoint>, PointError> {
+        let ph = self.phase(phase).ok_or_else(|| PointError::UnknownPhase {
+            name: phase.to_string(),
+            phases: self
+                .phases
+                .iter()
+                .map(|p| p.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+        let r = &ph.reduced;
+        let n = r.q.len();
+        let mut outs = vec![r.m, r.g];
+        outs.extend(&r.q);
+        outs.extend(&r.dq);
+        if let Some(d) = ph.d_normalized {
+            outs.push(d);
+        }
+        let arena = &self.dynamics.arena;
+        let tape = crate::sym::Tape::new(arena, &outs);
+        let mut values = crate::sym::default_values(arena);
+        thetas
+            .iter()
+            .map(|&theta| {
+                values[r.theta.index()] = Some(theta);
+                let v = tape
+                    .eval(&values)
+                    .map_err(|error| PointError::Eval { theta, error })?;
+                let d = match &r.d {
+                    Antiderivative::Exact(_) => v[2 + 2 * n],
+                    Antiderivative::Chebyshev(c) => {
+                        let (lo, hi) = c.range;
+                        if !(lo..=hi).contains(&theta) {
+                            return Err(PointError::OutOfRange {
+                                phase: ph.name.clone(),
+                                theta,
+                                lo,
+                                hi,
+                            });
+                        }
+                        c.eval(theta)
+                    }
+                };
+                Ok(ReducedPoint {
+                    theta,
+                    m: v[0],
+                    g: v[1],
+                    d,
+                    q: v[2..2 + n].to_vec(),
+                    dq_dtheta: v[2 + n..2 + 2 * n].to_vec(),
+                })
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,516 @@
+//! Emission: the derived model of a robot as a module of straight-line Rust.
+//!
+//! Takes the full [`Dynamics`] and the [`Reduced`] model of each phase and yields Rust tokens
+//! (`quote`), formatted by `prettyplease`: a `Params` struct whose `Default` holds the URDF's and
+//! the spec's values, a `Robot` implementing `pdac_runtime::FullModel`, and one struct a phase
+//! implementing `pdac_runtime::ReducedModel`. Every shared subexpression of a function is computed
+//! once, into a `let` (the DAG's sharing is the common-subexpression elimination); nothing
+//! allocates; the code needs only `core` and `pdac-runtime` and uses absolute paths, so that it
+//! compiles wherever it is put. Output is deterministic: the same input gives the same bytes.
+
+use std::collections::{BTreeMap, HashMap};
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::dynamics::Dynamics;
+use crate::integrate::Antiderivative;
+use crate::reduce::Reduced;
+use crate::sym::{Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, tree_ops};
+
+/// Why code could not be emitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EmitError {
+    /// A constant of the model is NaN or infinite.
+    #[error("the derived {function} contains the non-finite constant {value}")]
+    NonFinite {
+        /// The function being emitted.
+        function: String,
+        /// The value.
+        value: f64,
+    },
+    /// An expression reads a symbol the function has no input for.
+    #[error("the derived {function} depends on '{symbol}', which is not one of its inputs")]
+    UnboundSymbol {
+        /// The function being emitted.
+        function: String,
+        /// The symbol.
+        symbol: String,
+    },
+    /// The tokens did not parse as a Rust file (a bug of the emitter).
+    #[error("emitted tokens do not parse as Rust: {0}")]
+    Syntax(String),
+}
+
+/// One phase to emit: its name and reduced model.
+#[derive(Debug, Clone)]
+pub struct PhaseInput<'a> {
+    /// The phase name (`main` for a spec without phases).
+    pub name: &'a str,
+    /// The reduced model.
+    pub reduced: &'a Reduced,
+    /// D(θ) normalised so that D(θ₀) = 0 (exact case), see [`crate::integrate::normalize`].
+    pub d_normalized: Option<ExprId>,
+}
+
+/// Everything the emitter needs.
+#[derive(Debug, Clone)]
+pub struct EmitInput<'a> {
+    /// Name of the robot (for docs).
+    pub robot: &'a str,
+    /// The command that regenerates the file, for its header.
+    pub command: &'a str,
+    /// The full model.
+    pub dynamics: &'a Dynamics,
+    /// The phases.
+    pub phases: Vec<PhaseInput<'a>>,
+}
+
+/// A Rust identifier for a name that may not be one: characters other than letters, digits
+/// and `_` become `_`, a leading digit gets a `_` in front, keywords become raw identifiers.
+pub fn sanitize_identifier(name: &str) -> Ident {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, '_');
+    }
+    if s == "_" {
+        s.push('_');
+    }
+    match syn::parse_str::<Ident>(&s) {
+        Ok(id) => id,
+        Err(_) if matches!(s.as_str(), "self" | "Self" | "super" | "crate") => {
+            format_ident!("{}_", s)
+        }
+        Err(_) => Ident::new_raw(&s, Span::call_site()),
+    }
+}
+
+fn float(function: &str, x: f64) -> Result<TokenStream, EmitError> {
+    if !x.is_finite() {
+        return Err(EmitError::NonFinite {
+            function: function.to_string(),
+            value: x,
+        });
+    }
+    let lit = Literal::f64_suffixed(x.abs());
+    Ok(if x < 0.0 {
+        quote!((-#lit))
+    } else {
+        quote!(#lit)
+    })
+}
+
+/// Straight-line code for `outputs`: `let` statements, then one expression per output.
+struct Lowered {
+    stmts: Vec<TokenStream>,
+    outputs: Vec<TokenStream>,
+    ops: OpCount,
+    tree: OpCount,
+    uses_params: bool,
+}
+
+fn lower(
+    arena: &Arena,
+    function: &str,
+    outputs: &[ExprId],
+    inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+) -> Result<Lowered, EmitError> {
+    let order = arena.topo_order(outputs);
+    let mut tok: HashMap<ExprId, TokenStream> = HashMap::new();
+    let mut stmts = Vec::new();
+    let mut uses_params = false;
+    let mut temp = 0usize;
+    for e in order {
+        let get = |x: &ExprId, tok: &HashMap<ExprId, TokenStream>| tok[x].clone();
+        let value = match arena.node(e) {
+            Node::Num(b) => {
+                tok.insert(e, float(function, f64::from_bits(*b))?);
+                continue;
+            }
+            Node::Sym(s) => {
+                let t = if let Some(t) = inputs.get(s) {
+                    t.clone()
+                } else if let Some(id) = params.get(s) {
+                    uses_params = true;
+                    quote!(p.#id)
+                } else {
+                    return Err(EmitError::UnboundSymbol {
+                        function: function.to_string(),
+                        symbol: arena.symbol(*s).name.clone(),
+                    });
+                };
+                tok.insert(e, t);
+                continue;
+            }
+            Node::Add(ts) => {
+                let parts: Vec<TokenStream> = ts.iter().map(|t| get(t, &tok)).collect();
+                quote!(#(#parts)+*)
+            }
+            Node::Mul(fs) => {
+                if arena.is_num(fs[0], -1.0) {
+                    let parts: Vec<TokenStream> = fs[1..].iter().map(|t| get(t, &tok)).collect();
+                    let prod = join_mul(&parts);
+                    quote!(-(#prod))
+                } else {
+                    let parts: Vec<TokenStream> = fs.iter().map(|t| get(t, &tok)).collect();
+                    join_mul(&parts)
+                }
+            }
+            Node::Pow(b, k) => {
+                let base = get(b, &tok);
+                let reps: Vec<TokenStream> = (0..k.unsigned_abs()).map(|_| base.clone()).collect();
+                let prod = join_mul(&reps);
+                if *k < 0 {
+                    quote!(1.0f64 / (#prod))
+                } else {
+                    prod
+                }
+            }
+            Node::Sin(a) => {
+                let a = get(a, &tok);
+                quote!(::pdac_runtime::math::sin(#a))
+            }
+            Node::Cos(a) => {
+                let a = get(a, &tok);
+                quote!(::pdac_runtime::math::cos(#a))
+            }
+            Node::Sqrt(a) => {
+                let a = get(a, &tok);
+                quote!(::pdac_runtime::math::sqrt(#a))
+            }
+        };
+        let name = format_ident!("t{}", temp);
+        temp += 1;
+        stmts.push(quote!(let #name: f64 = #value;));
+        tok.insert(e, quote!(#name));
+    }
+    Ok(Lowered {
+        stmts,
+        outputs: outputs.iter().map(|o| tok[o].clone()).collect(),
+        ops: dag_ops(arena, outputs),
+        tree: tree_ops(arena, outputs),
+        uses_params,
+    })
+}
+
+/// `a * b * c` (quote's `#(…)*` cannot take `*` as its separator).
+fn join_mul(parts: &[TokenStream]) -> TokenStream {
+    let mut it = parts.iter();
+    let mut out = it.next().cloned().unwrap_or_else(|| quote!(1.0f64));
+    for p in it {
+        out = quote!(#out * #p);
+    }
+    out
+}
+
+fn ops_line(name: &str, l: &Lowered) -> String {
+    format!(
+        "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos |\n",
+        l.tree.total(),
+        l.ops.total(),
+        l.ops.add,
+        l.ops.mul,
+        l.ops.div,
+        l.ops.sqrt,
+        l.ops.trig
+    )
+}
+
+fn params_prelude(l: &Lowered) -> TokenStream {
+    if l.uses_params {
+        quote!(let p = &self.params;)
+    } else {
+        TokenStream::new()
+    }
+}
+
+/// Emit the module for one robot, formatted.
+pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
+    let d = input.dynamics;
+    let a = &d.arena;
+    let n = d.dof();
+    // Parameters: every parameter symbol of the arena, in declaration order.
+    let mut params: HashMap<SymId, Ident> = HashMap::new();
+    let mut param_fields = Vec::new();
+    let mut param_defaults = Vec::new();
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    for (i, s) in a.symbols().iter().enumerate() {
+        if s.kind != SymbolKind::Parameter {
+            continue;
+        }
+        let base = sanitize_identifier(&s.name);
+        let count = seen.entry(base.to_string()).or_insert(0);
+        *count += 1;
+        let ident = if *count == 1 {
+            base
+        } else {
+            format_ident!("{}_{}", base.to_string().trim_start_matches("r#"), count)
+        };
+        let value = s.default.unwrap_or(0.0);
+        let lit = float("Params", value)?;
+        let doc = format!(" `{}` (default {value}).", s.name);
+        param_fields.push(quote!(#[doc = #doc] pub #ident: f64,));
+        param_defaults.push(quote!(#ident: #lit,));
+        params.insert(crate::sym::SymId(i as u32), ident);
+    }
+    let q_inputs: HashMap<SymId, TokenStream> =
+        d.q.iter()
+            .enumerate()
+            .map(|(i, s)| (*s, quote!(q[#i])))
+            .chain(d.qd.iter().enumerate().map(|(i, s)| (*s, quote!(qd[#i]))))
+            .collect();
+    let mut table = String::new();
+
+    let m_flat: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
+    let lm = lower(a, "mass_matrix", &m_flat, &q_inputs, &params)?;
+    let lg = lower(a, "gravity", &d.gravity, &q_inputs, &params)?;
+    let lc = lower(a, "coriolis", &d.coriolis, &q_inputs, &params)?;
+    table.push_str(&ops_line("mass_matrix", &lm));
+    table.push_str(&ops_line("gravity", &lg));
+    table.push_str(&ops_line("coriolis", &lc));
+    let rows: Vec<TokenStream> = lm.outputs.chunks(n).map(|r| quote!([#(#r),*])).collect();
+    let (sm, pm) = (&lm.stmts, params_prelude(&lm));
+    let (sg, pg, og) = (&lg.stmts, params_prelude(&lg), &lg.outputs);
+    let (sc, pc, oc) = (&lc.stmts, params_prelude(&lc), &lc.outputs);
+    let joints = &d.joint_names;
+    let full = quote! {
+        /// The full model of the robot pinned at its stance foot (paper Eq. 3).
+        #[derive(Debug, Clone, Copy, PartialEq, Default)]
+        pub struct Robot {
+            /// The model's parameters.
+            pub params: Params,
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl ::pdac_runtime::FullModel<#n> for Robot {
+            const JOINTS: [&'static str; #n] = [#(#joints),*];
+
+            /// M(q), by the composite-rigid-body algorithm.
+            fn mass_matrix(&self, q: &[f64; #n]) -> [[f64; #n]; #n] {
+                #pm
+                #(#sm)*
+                [#(#rows),*]
+            }
+
+            /// G(q) = −∂V/∂q.
+            fn gravity(&self, q: &[f64; #n]) -> [f64; #n] {
+                #pg
+                #(#sg)*
+                [#(#og),*]
+            }
+
+            /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
+            fn coriolis(&self, q: &[f64; #n], qd: &[f64; #n]) -> [f64; #n] {
+                #pc
+                #(#sc)*
+                [#(#oc),*]
+            }
+        }
+    };
+
+    let mut phase_items = Vec::new();
+    let mut phase_ctors = Vec::new();
+    for ph in &input.phases {
+        let r = ph.reduced;
+        let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
+        let fname = |f: &str| format!("{f} of phase {}", ph.name);
+        let l_m = lower(a, &fname("m"), &[r.m], &th, &params)?;
+        let l_g = lower(a, &fname("g"), &[r.g], &th, &params)?;
+        let l_q = lower(a, &fname("q"), &r.q, &th, &params)?;
+        let l_dq = lower(a, &fname("dq_dtheta"), &r.dq, &th, &params)?;
+        let pname = ph.name;
+        table.push_str(&ops_line(&format!("{pname}: m"), &l_m));
+        table.push_str(&ops_line(&format!("{pname}: g"), &l_g));
+        table.push_str(&ops_line(&format!("{pname}: q"), &l_q));
+        table.push_str(&ops_line(&format!("{pname}: dq_dtheta"), &l_dq));
+        let d_fn = match (&r.d, ph.d_normalized) {
+            (Antiderivative::Exact(_), Some(dn)) => {
+                let l_d = lower(a, &fname("d"), &[dn], &th, &params)?;
+                table.push_str(&ops_line(&format!("{pname}: d"), &l_d));
+                let (s, p, o) = (&l_d.stmts, params_prelude(&l_d), &l_d.outputs[0]);
+                quote! {
+                    /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
+                    fn d(&self, theta: f64) -> f64 {
+                        #p
+                        #(#s)*
+                        #o
+                    }
+                }
+            }
+            (Antiderivative::Chebyshev(c), _) => {
+                let coeffs: Vec<TokenStream> = c
+                    .coeffs
+                    .iter()
+                    .map(|&x| float(&fname("d"), x))
+                    .collect::<Result<_, _>>()?;
+                let len = coeffs.len();
+                let (lo, hi) = (float("range", c.range.0)?, float("range", c.range.1)?);
+                let doc = format!(
+                    " D(θ) as a Chebyshev expansion of degree {} on the phase's range (the integrand has no closed-form antiderivative); |error| ≤ {:e} at the parameters' defaults.",
+                    len - 1,
+                    c.error_bound
+                );
+                quote! {
+                    #[doc = #doc]
+                    fn d(&self, theta: f64) -> f64 {
+                        const COEFFS: [f64; #len] = [#(#coeffs),*];
+                        let x = (2.0f64 * theta - #lo - #hi) / (#hi - #lo);
+                        ::pdac_runtime::math::chebyshev(&COEFFS, x)
+                    }
+                }
+            }
+            (Antiderivative::Exact(_), None) => {
+                return Err(EmitError::Syntax(format!(
+                    "phase {pname}: missing normalised D"
+                )));
+            }
+        };
+        let ty = format_ident!("Phase{}", upper_camel(pname));
+        let ctor = format_ident!(
+            "phase_{}",
+            sanitize_identifier(pname)
+                .to_string()
+                .trim_start_matches("r#")
+        );
+        let (lo, hi) = (float("range", r.range.0)?, float("range", r.range.1)?);
+        let (sm, pm, om) = (&l_m.stmts, params_prelude(&l_m), &l_m.outputs[0]);
+        let (sg, pg, og) = (&l_g.stmts, params_prelude(&l_g), &l_g.outputs[0]);
+        let (sq, pq, oq) = (&l_q.stmts, params_prelude(&l_q), &l_q.outputs);
+        let (sd, pd, od) = (&l_dq.stmts, params_prelude(&l_dq), &l_dq.outputs);
+        let doc = format!(" The reduced target dynamics of phase `{pname}` (paper Eqs. 7-12).");
+        phase_items.push(quote! {
+            #[doc = #doc]
+            #[derive(Debug, Clone, Copy, PartialEq, Default)]
+            pub struct #ty {
+                /// The model's parameters.
+                pub params: Params,
+            }
+
+            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+            impl ::pdac_runtime::ReducedModel<#n> for #ty {
+                const RANGE: (f64, f64) = (#lo, #hi);
+
+                /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
+                fn m(&self, theta: f64) -> f64 {
+                    #pm
+                    #(#sm)*
+                    #om
+                }
+
+                /// G(θ) = G₁(f(θ)) (Eq. 8).
+                fn g(&self, theta: f64) -> f64 {
+                    #pg
+                    #(#sg)*
+                    #og
+                }
+
+                #d_fn
+
+                /// The interlock q = f(θ) (Eq. 2).
+                fn q(&self, theta: f64) -> [f64; #n] {
+                    #pq
+                    #(#sq)*
+                    [#(#oq),*]
+                }
+
+                /// f′(θ) (Eq. 5).
+                fn dq_dtheta(&self, theta: f64) -> [f64; #n] {
+                    #pd
+                    #(#sd)*
+                    [#(#od),*]
+                }
+            }
+        });
+        let cdoc = format!(" The reduced model of phase `{pname}` with these parameters.");
+        phase_ctors.push(quote! {
+            #[doc = #cdoc]
+            pub fn #ctor(&self) -> #ty {
+                #ty { params: self.params }
+            }
+        });
+    }
+
+    let file = quote! {
+        /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
+        /// by name. `Default` gives the values they were compiled with.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        #[allow(non_snake_case)]
+        pub struct Params {
+            #(#param_fields)*
+        }
+
+        impl Default for Params {
+            fn default() -> Self {
+                Params { #(#param_defaults)* }
+            }
+        }
+
+        #full
+
+        impl Robot {
+            #(#phase_ctors)*
+        }
+
+        #(#phase_items)*
+    };
+    let text = file.to_string();
+    let parsed: syn::File =
+        syn::parse2(file).map_err(|e| EmitError::Syntax(format!("{e} in {text}")))?;
+    let body = prettyplease::unparse(&parsed);
+    let header = format!(
+        "//! The `{}` robot, emitted by pdac. Generated by `{}`, do not edit by hand.\n//!\n//! Operations per function, written out as trees and as emitted (after common-subexpression\n//! elimination):\n//!\n//! | function | as trees | emitted | emitted, by kind |\n//! |---|---:|---:|---|\n{table}\n",
+        input.robot, input.command
+    );
+    Ok(header + &body)
+}
+
+fn upper_camel(name: &str) -> String {
+    let mut out = String::new();
+    let mut up = true;
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            if up {
+                out.extend(c.to_uppercase());
+            } else {
+                out.push(c);
+            }
+            up = false;
+        } else {
+            up = true;
+        }
+    }
+    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert(0, 'P');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identifiers_are_sanitized() {
+        assert_eq!(sanitize_identifier("m_trunk").to_string(), "m_trunk");
+        assert_eq!(sanitize_identifier("1_hip").to_string(), "_1_hip");
+        assert_eq!(sanitize_identifier("type").to_string(), "r#type");
+        assert_eq!(
+            sanitize_identifier("left-knee.z").to_string(),
+            "left_knee_z"
+        );
+        assert_eq!(sanitize_identifier("self").to_string(), "self_");
+        assert_eq!(sanitize_identifier("").to_string(), "__");
+        assert_eq!(upper_camel("main"), "Main");
+        assert_eq!(upper_camel("phase_a"), "PhaseA");
+    }
+}

@@ -1,0 +1,46 @@
+//! The traits that emitted robot code implements. `N` is the number of joints.
+
+/// The full rigid-body model of a robot pinned at its stance foot: M(q) q̈ + C(q,q̇)q̇ − G(q) = τ
+/// (paper Eq. 3, with G = −∂V/∂q).
+pub trait FullModel<const N: usize> {
+    /// Joint names in q order.
+    const JOINTS: [&'static str; N];
+    /// M(q).
+    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; N]; N];
+    /// G(q) = −∂V/∂q.
+    fn gravity(&self, q: &[f64; N]) -> [f64; N];
+    /// C(q, q̇) q̇.
+    fn coriolis(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N];
+}
+
+/// The reduced 1-DOF target dynamics of one phase of an interlocked robot (paper Eqs. 7-12).
+pub trait ReducedModel<const N: usize> {
+    /// The θ range of the phase (rad).
+    const RANGE: (f64, f64);
+    /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
+    fn m(&self, theta: f64) -> f64;
+    /// G(θ) = G₁(f(θ)) (Eq. 8).
+    fn g(&self, theta: f64) -> f64;
+    /// D(θ), with D′ = M·G and D(0) = 0 (Eqs. 9-11; D(a) = 0 if the range [a, b] excludes 0).
+    fn d(&self, theta: f64) -> f64;
+    /// The interlock q = f(θ) (Eq. 2).
+    fn q(&self, theta: f64) -> [f64; N];
+    /// f′(θ) (Eq. 5).
+    fn dq_dtheta(&self, theta: f64) -> [f64; N];
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11) for the PDAC constant `c`;
+    /// `None` where D(θ) + C < 0 (the robot cannot get there) or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let e = 2.0 * (self.d(theta) + c);
+        let m = self.m(theta);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(crate::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant of a state (θ, θ̇): C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40).
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let p = self.m(theta) * theta_dot;
+        0.5 * p * p - self.d(theta)
+    }
+}

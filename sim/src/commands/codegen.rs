@@ -1,0 +1,33 @@
+//! `pdac codegen --robot SPEC -o FILE`: compiles a spec and writes the emitted Rust module.
+//! The write is atomic (a temporary file in the same folder, then a rename), so that a failed
+//! run never leaves a half-written file.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::CliError;
+
+/// Arguments of `pdac codegen`.
+#[derive(Args)]
+pub struct CodegenArgs {
+    /// The robot's spec.
+    #[arg(long)]
+    pub robot: PathBuf,
+    /// Where to write the module.
+    #[arg(short = 'o', long = "out")]
+    pub out: PathBuf,
+}
+
+/// Run `pdac codegen`.
+pub fn run(a: &CodegenArgs) -> Result<(), CliError> {
+    let command = format!(
+        "pdac codegen --robot {} -o {}",
+        a.robot.display(),
+        a.out.display()
+    );
+    let source = pdac_codegen::build::generate(&a.robot, &command)?;
+    crate::atomic::write(&a.out, source.as_bytes())?;
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}

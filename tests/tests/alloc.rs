@@ -1,0 +1,52 @@
+//! Zero allocations in the emitted code: a counting global allocator around a loop that calls
+//! every emitted function of every shipped robot. (Its own test binary, so that no other test
+//! allocates on another thread while it counts.)
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use pdac_generated::gorilla2_sagittal::Robot;
+use pdac_runtime::{FullModel, ReducedModel};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn emitted_code_never_allocates() {
+    let robot = Robot::default();
+    let phase = robot.phase_main();
+    let mut sink = 0.0;
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for i in 0..1000 {
+        let t = -0.3 + 0.0006 * i as f64;
+        let q = [t, 2.0 * t, t];
+        let qd = [1.0, -0.5, 0.25];
+        let m = robot.mass_matrix(&q);
+        let g = robot.gravity(&q);
+        let c = robot.coriolis(&q, &qd);
+        sink += m[0][0] + g[1] + c[2];
+        sink += phase.m(t) + phase.g(t) + phase.d(t) + phase.q(t)[1] + phase.dq_dtheta(t)[0];
+        sink += phase.f(t, 3.0).unwrap_or(0.0) + phase.pdac_constant(t, 1.0);
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(sink.is_finite());
+    assert_eq!(after - before, 0, "the emitted code allocated");
+}

@@ -10,6 +10,7 @@ pub mod build;
 pub mod compile;
 pub mod dynamics;
 pub mod emit;
+pub mod impact;
 pub mod integrate;
 pub mod model;
 pub mod reduce;

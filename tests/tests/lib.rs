@@ -3,8 +3,10 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
+mod constrained;
 mod generated;
 mod golden;
+mod impact;
 mod paper;
 mod properties;
 mod reduce;

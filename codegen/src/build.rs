@@ -13,7 +13,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::compile::{Compiled, compile_file};
-use crate::emit::{EmitInput, PhaseInput, emit};
+use crate::emit::{ContactInput, EmitInput, PhaseInput, emit};
+use crate::reduced_impact::reduced_impact;
 use crate::spec::SpecErrors;
 
 /// Why generation failed.
@@ -38,15 +39,39 @@ pub enum BuildError {
     NoOutDir,
 }
 
-/// The emitted module of a compiled robot.
+/// The emitted module of a compiled robot: its full model with the spec's contact points and
+/// their Jacobians, and every phase with its reduced impact maps where the spec allows them
+/// (see [`crate::reduced_impact`]).
 pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> {
+    let mut c = c.clone();
+    let mut contacts = Vec::new();
+    for k in c.spec.contacts.clone() {
+        let point = match c.dynamics.link_point(&k.link.value, k.point) {
+            Ok(p) => p,
+            Err(e) => {
+                let err = crate::spec::SpecError::at(k.link.loc, e.to_string());
+                return Err(BuildError::Spec(c.spec.errors(vec![err])));
+            }
+        };
+        let jacobian = c.dynamics.jacobian(point);
+        contacts.push(ContactInput {
+            name: k.name.clone(),
+            point,
+            jacobian,
+        });
+    }
+    let impacts: Vec<_> = (0..c.phases.len())
+        .map(|i| reduced_impact(&mut c, i).ok())
+        .collect();
     let phases = c
         .phases
         .iter()
-        .map(|p| PhaseInput {
+        .zip(impacts)
+        .map(|(p, impact)| PhaseInput {
             name: &p.name,
             reduced: &p.reduced,
             d_normalized: p.d_normalized,
+            impact,
         })
         .collect();
     Ok(emit(&EmitInput {
@@ -54,6 +79,7 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
         command,
         dynamics: &c.dynamics,
         phases,
+        contacts,
     })?)
 }
 

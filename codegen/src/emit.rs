@@ -51,6 +51,19 @@ pub struct PhaseInput<'a> {
     pub reduced: &'a Reduced,
     /// D(θ) normalised so that D(θ₀) = 0 (exact case), see [`crate::integrate::normalize`].
     pub d_normalized: Option<ExprId>,
+    /// The reduced impact maps, if the spec allows them.
+    pub impact: Option<crate::reduced_impact::ReducedImpact>,
+}
+
+/// A named contact point of the full model and its Jacobian.
+#[derive(Debug, Clone)]
+pub struct ContactInput {
+    /// The contact's name in the spec.
+    pub name: String,
+    /// Its world position as expressions of q.
+    pub point: [ExprId; 3],
+    /// ∂point/∂q: three rows, one column per joint.
+    pub jacobian: [Vec<ExprId>; 3],
 }
 
 /// Everything the emitter needs.
@@ -64,6 +77,8 @@ pub struct EmitInput<'a> {
     pub dynamics: &'a Dynamics,
     /// The phases.
     pub phases: Vec<PhaseInput<'a>>,
+    /// The contact points.
+    pub contacts: Vec<ContactInput>,
 }
 
 /// A Rust identifier for a name that may not be one: characters other than letters, digits
@@ -318,6 +333,64 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         }
     };
 
+    let mut contact_fns = Vec::new();
+    for k in &input.contacts {
+        let id = sanitize_identifier(&k.name).to_string();
+        let id = id.trim_start_matches("r#");
+        let (pname, jname) = (
+            format_ident!("contact_{}", id),
+            format_ident!("contact_{}_jacobian", id),
+        );
+        let lp = lower(
+            a,
+            &format!("contact {}", k.name),
+            &k.point,
+            &q_inputs,
+            &params,
+        )?;
+        let jflat: Vec<ExprId> = k.jacobian.iter().flatten().copied().collect();
+        let lj = lower(
+            a,
+            &format!("jacobian of contact {}", k.name),
+            &jflat,
+            &q_inputs,
+            &params,
+        )?;
+        table.push_str(&ops_line(&format!("contact_{id}"), &lp));
+        table.push_str(&ops_line(&format!("contact_{id}_jacobian"), &lj));
+        let (sp, pp, op) = (&lp.stmts, params_prelude(&lp), &lp.outputs);
+        let (sj, pj) = (&lj.stmts, params_prelude(&lj));
+        let jrows: Vec<TokenStream> = lj
+            .outputs
+            .chunks(n.max(1))
+            .map(|r| quote!([#(#r),*]))
+            .collect();
+        let (dp, dj) = (
+            format!(" World position of the contact point `{}`.", k.name),
+            format!(
+                " ∂/∂q of the world position of the contact point `{}` (rows x, y, z).",
+                k.name
+            ),
+        );
+        contact_fns.push(quote! {
+            #[doc = #dp]
+            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+            pub fn #pname(&self, q: &[f64; #n]) -> [f64; 3] {
+                #pp
+                #(#sp)*
+                [#(#op),*]
+            }
+
+            #[doc = #dj]
+            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+            pub fn #jname(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
+                #pj
+                #(#sj)*
+                [#(#jrows),*]
+            }
+        });
+    }
+
     let mut phase_items = Vec::new();
     let mut phase_ctors = Vec::new();
     for ph in &input.phases {
@@ -376,6 +449,36 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             }
         };
         let ty = format_ident!("Phase{}", upper_camel(pname));
+        let impact_fns = match &ph.impact {
+            None => TokenStream::new(),
+            Some(im) => {
+                let li = lower(
+                    a,
+                    &fname("impact maps"),
+                    &[im.theta_plus, im.paper_gain, im.exact_gain],
+                    &th,
+                    &params,
+                )?;
+                table.push_str(&ops_line(&format!("{pname}: impact maps"), &li));
+                let (si, pi, oi) = (&li.stmts, params_prelude(&li), &li.outputs);
+                let (tp, hp, he) = (&oi[0], &oi[1], &oi[2]);
+                quote! {
+                    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+                    impl #ty {
+                        /// The foot-contact maps at θ⁻ = `theta`: θ⁺ after the impact and the
+                        /// relabelling, the paper's gain H_s = θ̇⁺/θ̇⁻ (Eqs. 36-39, from the
+                        /// pendulums from each foot to the centre of mass), and the exact gain on
+                        /// the interlock (angular momentum about the new contact conserved, the
+                        /// velocities before and after on the interlock): `(θ⁺, H_s, exact)`.
+                        pub fn impact(&self, theta: f64) -> (f64, f64, f64) {
+                            #pi
+                            #(#si)*
+                            (#tp, #hp, #he)
+                        }
+                    }
+                }
+            }
+        };
         let ctor = format_ident!(
             "phase_{}",
             sanitize_identifier(pname)
@@ -430,6 +533,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                     [#(#od),*]
                 }
             }
+
+            #impact_fns
         });
         let cdoc = format!(" The reduced model of phase `{pname}` with these parameters.");
         phase_ctors.push(quote! {
@@ -459,6 +564,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
         impl Robot {
             #(#phase_ctors)*
+            #(#contact_fns)*
         }
 
         #(#phase_items)*

@@ -14,6 +14,7 @@ pub mod impact;
 pub mod integrate;
 pub mod model;
 pub mod reduce;
+pub mod reduced_impact;
 pub mod report;
 pub mod spec;
 pub mod sym;

@@ -8,11 +8,16 @@
 //! | `mass_matrix` | 767 | 147 | 39 add, 100 mul, 0 div, 0 sqrt, 8 sin/cos |
 //! | `gravity` | 98 | 50 | 10 add, 32 mul, 0 div, 0 sqrt, 8 sin/cos |
 //! | `coriolis` | 760 | 202 | 42 add, 152 mul, 0 div, 0 sqrt, 8 sin/cos |
+//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
+//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
+//! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos |
+//! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos |
 //! | `main: m` | 22 | 22 | 7 add, 14 mul, 0 div, 0 sqrt, 1 sin/cos |
 //! | `main: g` | 34 | 27 | 7 add, 17 mul, 0 div, 0 sqrt, 3 sin/cos |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos |
 //! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
 //! | `main: d` | 658 | 475 | 79 add, 385 mul, 0 div, 0 sqrt, 11 sin/cos |
+//! | `main: impact maps` | 908 | 189 | 57 add, 119 mul, 3 div, 0 sqrt, 10 sin/cos |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -351,6 +356,68 @@ impl Robot {
     pub fn phase_main(&self) -> PhaseMain {
         PhaseMain { params: self.params }
     }
+    /// World position of the contact point `stance_foot`.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn contact_stance_foot(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        [0f64, 0f64, 0f64]
+    }
+    /// ∂/∂q of the world position of the contact point `stance_foot` (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn contact_stance_foot_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
+        [[0f64, 0f64, 0f64], [0f64, 0f64, 0f64], [0f64, 0f64, 0f64]]
+    }
+    /// World position of the contact point `swing_foot`.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn contact_swing_foot(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        let p = &self.params;
+        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
+        let t1: f64 = t0 * p.z_hip_swing;
+        let t2: f64 = ::pdac_runtime::math::cos(q[0usize]);
+        let t3: f64 = ::pdac_runtime::math::sin(q[1usize]);
+        let t4: f64 = -(t2 * t3);
+        let t5: f64 = ::pdac_runtime::math::cos(q[1usize]);
+        let t6: f64 = t0 * t5;
+        let t7: f64 = t4 + t6;
+        let t8: f64 = t7 * p.z_swing_foot_fixed;
+        let t9: f64 = t1 + t8;
+        let t10: f64 = t2 * p.z_hip_swing;
+        let t11: f64 = t2 * t5;
+        let t12: f64 = t0 * t3;
+        let t13: f64 = t11 + t12;
+        let t14: f64 = t13 * p.z_swing_foot_fixed;
+        let t15: f64 = t10 + t14;
+        [t9, 0f64, t15]
+    }
+    /// ∂/∂q of the world position of the contact point `swing_foot` (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn contact_swing_foot_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
+        let p = &self.params;
+        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
+        let t1: f64 = t0 * p.z_hip_swing;
+        let t2: f64 = ::pdac_runtime::math::cos(q[1usize]);
+        let t3: f64 = t0 * t2;
+        let t4: f64 = ::pdac_runtime::math::sin(q[0usize]);
+        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
+        let t6: f64 = t4 * t5;
+        let t7: f64 = t3 + t6;
+        let t8: f64 = t7 * p.z_swing_foot_fixed;
+        let t9: f64 = t1 + t8;
+        let t10: f64 = -(t0 * t2);
+        let t11: f64 = -(t4 * t5);
+        let t12: f64 = t10 + t11;
+        let t13: f64 = p.z_swing_foot_fixed * t12;
+        let t14: f64 = -(t4 * p.z_hip_swing);
+        let t15: f64 = t0 * t5;
+        let t16: f64 = -(t4 * t2);
+        let t17: f64 = t15 + t16;
+        let t18: f64 = t17 * p.z_swing_foot_fixed;
+        let t19: f64 = t14 + t18;
+        let t20: f64 = -(t0 * t5);
+        let t21: f64 = t4 * t2;
+        let t22: f64 = t20 + t21;
+        let t23: f64 = t22 * p.z_swing_foot_fixed;
+        [[t9, t13, 0f64], [0f64, 0f64, 0f64], [t19, t23, 0f64]]
+    }
 }
 /// The reduced target dynamics of phase `main` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -542,5 +609,137 @@ impl ::pdac_runtime::ReducedModel<3usize> for PhaseMain {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 3usize] {
         [1f64, 2f64, 1f64]
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl PhaseMain {
+    /// The foot-contact maps at θ⁻ = `theta`: θ⁺ after the impact and the
+    /// relabelling, the paper's gain H_s = θ̇⁺/θ̇⁻ (Eqs. 36-39, from the
+    /// pendulums from each foot to the centre of mass), and the exact gain on
+    /// the interlock (angular momentum about the new contact conserved, the
+    /// velocities before and after on the interlock): `(θ⁺, H_s, exact)`.
+    pub fn impact(&self, theta: f64) -> (f64, f64, f64) {
+        let p = &self.params;
+        let t0: f64 = -(theta);
+        let t1: f64 = -(p.Iyy_swing_leg);
+        let t2: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t3: f64 = p.m_stance_leg * t2;
+        let t4: f64 = p.z_hip_swing * p.z_hip_swing;
+        let t5: f64 = p.m_swing_leg * t4;
+        let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t7: f64 = -(p.m_swing_leg * t6);
+        let t8: f64 = p.pitch_hip_trunk + t0;
+        let t9: f64 = ::pdac_runtime::math::cos(t8);
+        let t10: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t9;
+        let t11: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t12: f64 = p.m_trunk * t11;
+        let t13: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t10 + t12;
+        let t14: f64 = -(p.beta);
+        let t15: f64 = theta + t14;
+        let t16: f64 = ::pdac_runtime::math::sin(t15);
+        let t17: f64 = p.m_stance_leg * p.cz_stance_leg * t16;
+        let t18: f64 = p.z_hip_swing * t16;
+        let t19: f64 = ::pdac_runtime::math::cos(t15);
+        let t20: f64 = 2f64 * theta;
+        let t21: f64 = ::pdac_runtime::math::sin(t20);
+        let t22: f64 = -(t19 * t21);
+        let t23: f64 = ::pdac_runtime::math::cos(t20);
+        let t24: f64 = t16 * t23;
+        let t25: f64 = t22 + t24;
+        let t26: f64 = p.cz_swing_leg * t25;
+        let t27: f64 = t18 + t26;
+        let t28: f64 = p.m_swing_leg * t27;
+        let t29: f64 = p.z_hip_trunk * t16;
+        let t30: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
+        let t31: f64 = t30 * t19;
+        let t32: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
+        let t33: f64 = -(t32 * t16);
+        let t34: f64 = t31 + t33;
+        let t35: f64 = ::pdac_runtime::math::sin(theta);
+        let t36: f64 = -(t34 * t35);
+        let t37: f64 = t32 * t19;
+        let t38: f64 = t30 * t16;
+        let t39: f64 = t37 + t38;
+        let t40: f64 = ::pdac_runtime::math::cos(theta);
+        let t41: f64 = t39 * t40;
+        let t42: f64 = t36 + t41;
+        let t43: f64 = p.cz_trunk * t42;
+        let t44: f64 = t29 + t43;
+        let t45: f64 = p.m_trunk * t44;
+        let t46: f64 = t17 + t28 + t45;
+        let t47: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
+        let t48: f64 = 1.0f64 / (t47);
+        let t49: f64 = t46 * t48;
+        let t50: f64 = -(p.z_hip_swing * t16);
+        let t51: f64 = -(p.z_swing_foot_fixed * t25);
+        let t52: f64 = t49 + t50 + t51;
+        let t53: f64 = t46 * t48 * t52;
+        let t54: f64 = p.m_stance_leg * p.cz_stance_leg * t19;
+        let t55: f64 = p.z_hip_swing * t19;
+        let t56: f64 = t19 * t23;
+        let t57: f64 = t16 * t21;
+        let t58: f64 = t56 + t57;
+        let t59: f64 = p.cz_swing_leg * t58;
+        let t60: f64 = t55 + t59;
+        let t61: f64 = p.m_swing_leg * t60;
+        let t62: f64 = p.z_hip_trunk * t19;
+        let t63: f64 = t34 * t40;
+        let t64: f64 = -(t30 * t16);
+        let t65: f64 = -(t32 * t19);
+        let t66: f64 = t64 + t65;
+        let t67: f64 = -(t35 * t66);
+        let t68: f64 = t63 + t67;
+        let t69: f64 = p.cz_trunk * t68;
+        let t70: f64 = t62 + t69;
+        let t71: f64 = p.m_trunk * t70;
+        let t72: f64 = t54 + t61 + t71;
+        let t73: f64 = t72 * t48;
+        let t74: f64 = -(p.z_hip_swing * t19);
+        let t75: f64 = -(p.z_swing_foot_fixed * t58);
+        let t76: f64 = t73 + t74 + t75;
+        let t77: f64 = t72 * t48 * t76;
+        let t78: f64 = t53 + t77;
+        let t79: f64 = p.pitch_hip_trunk + theta;
+        let t80: f64 = ::pdac_runtime::math::cos(t79);
+        let t81: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t80;
+        let t82: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t12 + t81;
+        let t83: f64 = 1.0f64 / (t82);
+        let t84: f64 = t52 * t52;
+        let t85: f64 = t76 * t76;
+        let t86: f64 = t84 + t85;
+        let t87: f64 = 1.0f64 / (t86);
+        let t88: f64 = t13 * t78 * t83 * t87;
+        let t89: f64 = t16 * t16;
+        let t90: f64 = t2 * t89;
+        let t91: f64 = t19 * t19;
+        let t92: f64 = t2 * t91;
+        let t93: f64 = t90 + t92;
+        let t94: f64 = p.m_stance_leg * t93;
+        let t95: f64 = t27 * t27;
+        let t96: f64 = t60 * t60;
+        let t97: f64 = t95 + t96;
+        let t98: f64 = -(p.m_swing_leg * t97);
+        let t99: f64 = p.z_hip_trunk * p.m_trunk * t19 * t70;
+        let t100: f64 = p.z_hip_trunk * p.m_trunk * t16 * t44;
+        let t101: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t19 * t60;
+        let t102: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t16 * t27;
+        let t103: f64 = p.z_swing_foot_fixed * t25;
+        let t104: f64 = t18 + t103;
+        let t105: f64 = -(p.m_stance_leg * p.cz_stance_leg * t16);
+        let t106: f64 = (-2f64) * p.z_hip_swing * p.m_swing_leg * t16;
+        let t107: f64 = -(p.z_hip_trunk * p.m_trunk * t16);
+        let t108: f64 = t28 + t105 + t106 + t107;
+        let t109: f64 = t104 * t108;
+        let t110: f64 = p.z_swing_foot_fixed * t58;
+        let t111: f64 = t55 + t110;
+        let t112: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t19;
+        let t113: f64 = -(p.m_swing_leg * t60);
+        let t114: f64 = p.z_hip_trunk * p.m_trunk * t19;
+        let t115: f64 = t54 + t112 + t113 + t114;
+        let t116: f64 = -(t111 * t115);
+        let t117: f64 = p.Iyy_stance_leg + t1 + t94 + t98 + t99 + t100 + t101 + t102
+            + t109 + t116;
+        let t118: f64 = t83 * t117;
+        (t0, t88, t118)
     }
 }

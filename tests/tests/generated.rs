@@ -106,3 +106,61 @@ fn target_dynamics_and_pdac_constant() {
     assert_eq!(PhaseMain::RANGE, (-0.35, 0.35));
     assert_eq!(Robot::JOINTS, ["ankle", "hip_swing", "hip_trunk"]);
 }
+
+/// The emitted reduced impact maps (expressions of θ⁻, `reduced_impact`) against the numeric
+/// `ImpactModel`, which evaluates the pendulum geometry and the momenta separately.
+#[test]
+fn emitted_impact_maps_match_the_numeric_maps() {
+    let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
+    let reduced = c.phases[0].reduced.clone();
+    let relabel = c.relabel.clone();
+    let robot = c.robot.clone();
+    let model = pdac_codegen::impact::ImpactModel::new(
+        &robot,
+        &mut c.dynamics,
+        &reduced,
+        c.passive,
+        "swing_foot",
+        [0.0; 3],
+        &relabel,
+        &pdac_codegen::dynamics::Options::default(),
+    )
+    .unwrap();
+    let ph = PhaseMain::default();
+    for &theta in &[0.05, 0.1, 0.15, 0.25] {
+        let (theta_plus, paper, exact) = ph.impact(theta);
+        let p = model.paper_gain(theta).unwrap();
+        assert!(
+            (theta_plus - p.theta_plus).abs() < 1e-12,
+            "θ⁺ {theta_plus} vs {}",
+            p.theta_plus
+        );
+        assert!((paper - p.gain).abs() < 1e-12, "H_s {paper} vs {}", p.gain);
+        let e = model.exact_gain(theta).unwrap();
+        assert!((exact - e).abs() < 1e-12, "exact {exact} vs {e}");
+    }
+    // Contact points: the stance foot is the origin, the swing foot l₂ from the hip.
+    let robot = Robot::default();
+    let q = [0.15, 0.3, 0.15];
+    assert_eq!(robot.contact_stance_foot(&q), [0.0, 0.0, 0.0]);
+    let w = robot.contact_swing_foot(&q);
+    assert!(
+        w[2].abs() < 1e-15,
+        "mirrored legs put the swing foot on the ground: {w:?}"
+    );
+    assert!(
+        (w[0] - 2.0 * 0.5 * f64::sin(0.15)).abs() < 1e-14,
+        "step length 2 l sin θ: {w:?}"
+    );
+    let j = robot.contact_swing_foot_jacobian(&q);
+    let h = 1e-6;
+    for k in 0..3 {
+        let (mut qp, mut qm) = (q, q);
+        qp[k] += h;
+        qm[k] -= h;
+        let (wp, wm) = (robot.contact_swing_foot(&qp), robot.contact_swing_foot(&qm));
+        for r in 0..3 {
+            assert!((j[r][k] - (wp[r] - wm[r]) / (2.0 * h)).abs() < 1e-8);
+        }
+    }
+}

@@ -1,0 +1,166 @@
+//! The reduced foot-contact maps as expressions of θ⁻, for emission: θ⁺ and the gain
+//! θ̇⁺/θ̇⁻ of the paper's map H_s (Eqs. 36-39) and of the exact map on the interlock.
+//!
+//! Takes a compiled robot whose spec names the contacts `stance_foot` and `swing_foot` and has a
+//! `[relabel]`, and whose passive joint is interlocked affinely (θ_p = aθ + b, so that
+//! θ⁺ = (R_p(f(θ⁻)) − b)/a in closed form). Yields, with q⁻ = f(θ⁻) and q̇⁻ = f′(θ⁻)θ̇⁻:
+//!
+//! - the paper's H_s = l⁻M(θ⁻) cos(ξ⁻ + ξ⁺) / (l⁺M(θ⁺)), written without angles: with S and W the
+//!   old and new stance feet and c the centre of mass, all projected on the plane normal to the
+//!   passive axis, cos(ξ⁻ + ξ⁺) = (c − S)·(c − W)/(l⁻l⁺), so H_s = M(θ⁻)(c − S)·(c − W)/(M(θ⁺) l⁺²);
+//! - the exact gain L_W/M(θ⁺), L_W = a·(L_O − W × P) the angular momentum about the new contact
+//!   along the passive axis a, which the impulse at W cannot change (Eq. 36 after the impact).
+//!
+//! The numeric [`crate::impact::ImpactModel`] computes the same maps (and the full rigid one)
+//! from evaluated building blocks; a test checks that the two agree.
+
+use std::collections::HashMap;
+
+use crate::compile::Compiled;
+use crate::sym::{ExprId, SymId, TrigOptions};
+
+/// The reduced impact maps of one phase, as expressions of its θ (standing for θ⁻).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReducedImpact {
+    /// θ⁺ after the impact and relabelling.
+    pub theta_plus: ExprId,
+    /// The paper's gain H_s (Eqs. 36-39).
+    pub paper_gain: ExprId,
+    /// The exact gain on the interlock.
+    pub exact_gain: ExprId,
+}
+
+/// Why a robot has no reduced impact maps (not an error: emission then leaves them out).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NoImpact {
+    /// The spec lacks a contact.
+    #[error("the spec has no contact named '{0}'")]
+    MissingContact(&'static str),
+    /// The spec has no `[relabel]`.
+    #[error("the spec has no [relabel]")]
+    NoRelabel,
+    /// The passive joint's interlock is not affine in θ.
+    #[error("the passive joint's interlock is not affine in θ, so θ⁺ has no closed form")]
+    NotAffine,
+    /// A contact link is not in the URDF.
+    #[error("{0}")]
+    Link(#[from] crate::dynamics::UnknownLink),
+}
+
+/// The world axis of the passive (root) joint.
+fn passive_axis(c: &Compiled) -> [f64; 3] {
+    let joint = c.robot.bodies[c.passive + 1]
+        .joint
+        .as_ref()
+        .expect("a DOF body has a joint");
+    let mut r = nalgebra::Rotation3::identity();
+    for pose in joint
+        .parent_chain
+        .iter()
+        .map(|p| &p.pose)
+        .chain(std::iter::once(&joint.origin))
+    {
+        r *= nalgebra::Rotation3::from_euler_angles(pose.rpy[0], pose.rpy[1], pose.rpy[2]);
+    }
+    let a = r * nalgebra::Vector3::from(joint.axis);
+    [a.x, a.y, a.z]
+}
+
+/// Build the maps for phase `phase` of `c` (in its arena).
+pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, NoImpact> {
+    if c.relabel.is_empty() {
+        return Err(NoImpact::NoRelabel);
+    }
+    let contact = |c: &Compiled, name: &'static str| {
+        c.spec
+            .contacts
+            .iter()
+            .find(|k| k.name == name)
+            .map(|k| (k.link.value.clone(), k.point))
+            .ok_or(NoImpact::MissingContact(name))
+    };
+    let (stance_link, stance_point) = contact(c, "stance_foot")?;
+    let (swing_link, swing_point) = contact(c, "swing_foot")?;
+    let axis = passive_axis(c);
+    let r = c.phases[phase].reduced.clone();
+    let theta: SymId = r.theta;
+    let d = &mut c.dynamics;
+    // θ_p = a θ + b, a and b free of θ.
+    let fp = r.q[c.passive];
+    let a_coef = d.arena.diff(fp, theta);
+    if d.arena.free_symbols(&[a_coef]).contains(&theta) {
+        return Err(NoImpact::NotAffine);
+    }
+    let th = d.arena.sym(theta);
+    let at = d.arena.mul(a_coef, th);
+    let b_raw = d.arena.sub(fp, at);
+    let b = d
+        .arena
+        .simplify_trig(b_raw, &TrigOptions::default())
+        .unwrap_or(b_raw);
+    if d.arena.free_symbols(&[b]).contains(&theta) {
+        return Err(NoImpact::NotAffine);
+    }
+    // Everything at q⁻ = f(θ), q̇⁻ = f′(θ) (θ̇⁻ = 1).
+    let mut on: HashMap<SymId, ExprId> = d.q.iter().copied().zip(r.q.iter().copied()).collect();
+    on.extend(d.qd.iter().copied().zip(r.dq.iter().copied()));
+    let s_pt = d.link_point(&stance_link, stance_point)?;
+    let w_pt = d.link_point(&swing_link, swing_point)?;
+    let mut exprs: Vec<ExprId> = s_pt.to_vec();
+    exprs.extend(w_pt);
+    exprs.extend(d.first_moment);
+    exprs.push(d.total_mass);
+    exprs.extend(d.momentum);
+    exprs.push(c.relabel[c.passive]);
+    let v = d.arena.subs_all(&exprs, &on);
+    let a = &mut d.arena;
+    let (s, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+    let mass_inv = a.pow(v[9], -1);
+    let com = [v[6], v[7], v[8]].map(|h| a.mul(h, mass_inv));
+    let (l_o, p_lin) = ([v[10], v[11], v[12]], [v[13], v[14], v[15]]);
+    let relabelled_passive = v[16];
+    // θ⁺ = (R_p(f(θ)) − b) / a.
+    let num = a.sub(relabelled_passive, b);
+    let theta_plus_raw = a.div(num, a_coef);
+    let theta_plus = a
+        .simplify_trig(theta_plus_raw, &TrigOptions::default())
+        .unwrap_or(theta_plus_raw);
+    let m_plus = a.subs(r.m, &HashMap::from([(theta, theta_plus)]));
+    // Projections on the plane normal to the passive axis.
+    let ax = axis.map(|x| a.num(x));
+    let proj = |a: &mut crate::sym::Arena, x: [ExprId; 3]| -> [ExprId; 3] {
+        let t: Vec<ExprId> = (0..3).map(|i| a.mul(x[i], ax[i])).collect();
+        let dot = a.sum(&t);
+        [0, 1, 2].map(|i| {
+            let s = a.mul(dot, ax[i]);
+            a.sub(x[i], s)
+        })
+    };
+    let dot = |a: &mut crate::sym::Arena, x: [ExprId; 3], y: [ExprId; 3]| {
+        let t: Vec<ExprId> = (0..3).map(|i| a.mul(x[i], y[i])).collect();
+        a.sum(&t)
+    };
+    let cs = [0, 1, 2].map(|i| a.sub(com[i], s[i]));
+    let cw = [0, 1, 2].map(|i| a.sub(com[i], w[i]));
+    let (cs, cw) = (proj(a, cs), proj(a, cw));
+    let cos_num = dot(a, cs, cw);
+    let l_plus_sq = dot(a, cw, cw);
+    let num = a.mul(r.m, cos_num);
+    let den = a.mul(m_plus, l_plus_sq);
+    let paper_gain = a.div(num, den);
+    // L_W = a · (L_O − W × P).
+    let wxp = [0, 1, 2].map(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let p = a.mul(w[j], p_lin[k]);
+        let q = a.mul(w[k], p_lin[j]);
+        a.sub(p, q)
+    });
+    let l_w = [0, 1, 2].map(|i| a.sub(l_o[i], wxp[i]));
+    let l_axis = dot(a, ax, l_w);
+    let exact_gain = a.div(l_axis, m_plus);
+    Ok(ReducedImpact {
+        theta_plus,
+        paper_gain,
+        exact_gain,
+    })
+}

@@ -11,3 +11,4 @@ mod paper;
 mod properties;
 mod reduce;
 mod snapshots;
+mod spec_checks;

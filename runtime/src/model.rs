@@ -43,4 +43,52 @@ pub trait ReducedModel<const N: usize> {
         let p = self.m(theta) * theta_dot;
         0.5 * p * p - self.d(theta)
     }
+
+    /// The interlock's inverse θ = fⱼ⁻¹(qⱼ) on the phase's range (needed by Eq. 13), by Newton's
+    /// method kept inside a bracket that bisection shrinks. `None` if joint `j` does not exist,
+    /// is held constant, or `value` is not reached on the range. The compiler has checked that
+    /// fⱼ is monotone there.
+    fn theta_of(&self, j: usize, value: f64) -> Option<f64> {
+        if j >= N || !value.is_finite() {
+            return None;
+        }
+        let (mut lo, mut hi) = Self::RANGE;
+        let g = |t: f64| self.q(t)[j] - value;
+        let (mut glo, ghi) = (g(lo), g(hi));
+        if glo == 0.0 {
+            return Some(lo);
+        }
+        if ghi == 0.0 {
+            return Some(hi);
+        }
+        if glo.signum() == ghi.signum() || !(glo.is_finite() && ghi.is_finite()) {
+            return None;
+        }
+        let mut t = 0.5 * (lo + hi);
+        for _ in 0..100 {
+            let gt = g(t);
+            if gt == 0.0 {
+                return Some(t);
+            }
+            if gt.signum() == glo.signum() {
+                lo = t;
+                glo = gt;
+            } else {
+                hi = t;
+            }
+            let d = self.dq_dtheta(t)[j];
+            let newton = t - gt / d;
+            t = if d != 0.0 && newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (hi - lo).abs() <= 4.0 * f64::EPSILON * t.abs().max(1.0)
+                || gt.abs() <= 1e-15 * value.abs().max(1.0)
+            {
+                return Some(t);
+            }
+        }
+        Some(t)
+    }
 }

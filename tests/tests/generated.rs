@@ -164,3 +164,22 @@ fn emitted_impact_maps_match_the_numeric_maps() {
         }
     }
 }
+
+#[test]
+fn interlock_inverse_is_exact_on_the_range() {
+    let ph = PhaseMain::default();
+    for &theta in &[-0.34, -0.1, 0.0, 0.123, 0.34] {
+        let q = ph.q(theta);
+        for (j, &qj) in q.iter().enumerate() {
+            let t = ph.theta_of(j, qj).expect("on the range");
+            assert!((t - theta).abs() < 1e-12, "joint {j}: {t} vs {theta}");
+        }
+    }
+    assert_eq!(
+        ph.theta_of(1, 5.0),
+        None,
+        "hip_swing = 2θ never reaches 5 on ±0.35"
+    );
+    assert_eq!(ph.theta_of(7, 0.0), None, "no joint 7");
+    assert_eq!(ph.theta_of(0, f64::NAN), None);
+}

@@ -9,13 +9,19 @@
 //!     .expect("robot compiles");
 //! // then, in the crate: include!(concat!(env!("OUT_DIR"), "/walker_sagittal.rs"));
 //! ```
+//!
+//! `include!` expands to items, among which inner doc comments (`//!`) are not allowed, so the
+//! [`Builder`] writes the emitted header as plain `//` comments unless told otherwise
+//! ([`Builder::inner_docs`]).
 
 use std::path::{Path, PathBuf};
 
 use crate::compile::{Compiled, compile_file};
-use crate::emit::{ContactInput, EmitInput, PhaseInput, emit};
+use crate::dynamics::{Dynamics, Options};
+use crate::emit::{ContactInput, EmitInput, PhaseInput, RigidInput, emit};
 use crate::reduced_impact::reduced_impact;
 use crate::spec::SpecErrors;
+use crate::sym::ExprId;
 
 /// Why generation failed.
 #[derive(Debug, thiserror::Error)]
@@ -63,6 +69,7 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
     let impacts: Vec<_> = (0..c.phases.len())
         .map(|i| reduced_impact(&mut c, i).ok())
         .collect();
+    let extended = rigid_parts(&mut c);
     let phases = c
         .phases
         .iter()
@@ -80,7 +87,69 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
         dynamics: &c.dynamics,
         phases,
         contacts,
+        rigid: extended.as_ref().map(|(ext, parts)| RigidInput {
+            arena: &ext.arena,
+            q: ext.q.clone(),
+            mass_matrix: ext.mass_matrix.clone(),
+            swing_jacobian: parts.swing_jacobian.clone(),
+            swing_rows: parts.swing_rows.clone(),
+            stance_jacobian: parts.stance_jacobian.clone(),
+            relabel: c.relabel.clone(),
+            relabel_jacobian: parts.relabel_jacobian.clone(),
+        }),
     })?)
+}
+
+/// What the rigid impact needs beyond the extended model's mass matrix.
+struct RigidParts {
+    swing_jacobian: Vec<Vec<ExprId>>,
+    swing_rows: Vec<usize>,
+    stance_jacobian: Vec<Vec<ExprId>>,
+    relabel_jacobian: Vec<Vec<ExprId>>,
+}
+
+/// The extended (floating-base) model and the Jacobians of the rigid impact, when the spec has
+/// `stance_foot` and `swing_foot` contacts and a `[relabel]`.
+fn rigid_parts(c: &mut Compiled) -> Option<(Dynamics, RigidParts)> {
+    if c.relabel.is_empty() {
+        return None;
+    }
+    let find = |name: &str| {
+        c.spec
+            .contacts
+            .iter()
+            .find(|k| k.name == name)
+            .map(|k| (k.link.value.clone(), k.point))
+    };
+    let (swing_link, swing_point) = find("swing_foot")?;
+    let (stance_link, stance_point) = find("stance_foot")?;
+    let mut ext = Dynamics::derive(&c.robot.with_floating_translation(), &Options::default());
+    let sw = ext.link_point(&swing_link, swing_point).ok()?;
+    let st = ext.link_point(&stance_link, stance_point).ok()?;
+    let jsw = ext.jacobian(sw);
+    let jst = ext.jacobian(st);
+    let mut swing_jacobian = Vec::new();
+    let mut swing_rows = Vec::new();
+    for (r, row) in jsw.iter().enumerate() {
+        if row.iter().any(|&e| !ext.arena.is_num(e, 0.0)) {
+            swing_jacobian.push(row.clone());
+            swing_rows.push(r);
+        }
+    }
+    let q = c.dynamics.q.clone();
+    let relabel_jacobian = c
+        .relabel
+        .clone()
+        .into_iter()
+        .map(|e| q.iter().map(|&s| c.dynamics.arena.diff(e, s)).collect())
+        .collect();
+    let parts = RigidParts {
+        swing_jacobian,
+        swing_rows,
+        stance_jacobian: jst.to_vec(),
+        relabel_jacobian,
+    };
+    Some((ext, parts))
 }
 
 /// Compile a spec file and emit its module; `command` goes in the header.
@@ -95,6 +164,7 @@ pub fn generate(spec: &Path, command: &str) -> Result<String, BuildError> {
 pub struct Builder {
     specs: Vec<PathBuf>,
     out_dir: Option<PathBuf>,
+    inner_docs: bool,
 }
 
 impl Builder {
@@ -115,6 +185,14 @@ impl Builder {
         self
     }
 
+    /// Keep the emitted header as inner doc comments (`//!`), for a file that becomes a module
+    /// of its own (`#[path = "…"] mod walker;`). The default, `false`, writes it as plain `//`
+    /// comments, so that the file can be `include!`d (where `//!` is refused).
+    pub fn inner_docs(mut self, keep: bool) -> Builder {
+        self.inner_docs = keep;
+        self
+    }
+
     /// Compile every spec and write its module; returns the files written.
     pub fn compile(self) -> Result<Vec<PathBuf>, BuildError> {
         let out = match self
@@ -130,7 +208,10 @@ impl Builder {
             println!("cargo:rerun-if-changed={}", spec.display());
             let c = compile_file(spec)?;
             println!("cargo:rerun-if-changed={}", c.spec.urdf.display());
-            let source = emit_compiled(&c, "pdac_codegen::build::Builder")?;
+            let mut source = emit_compiled(&c, "pdac_codegen::build::Builder")?;
+            if !self.inner_docs {
+                source = outer_header(&source);
+            }
             let path = out.join(format!(
                 "{}.rs",
                 crate::emit::sanitize_identifier(&c.spec.name)
@@ -147,5 +228,36 @@ impl Builder {
             written.push(path);
         }
         Ok(written)
+    }
+}
+
+/// `source` with its leading inner doc comments (`//!` lines) turned into plain `//` comments.
+fn outer_header(source: &str) -> String {
+    let mut out = String::with_capacity(source.len());
+    let mut header = true;
+    for line in source.split_inclusive('\n') {
+        header = header && line.starts_with("//!");
+        match line.strip_prefix("//!") {
+            Some(rest) if header => {
+                out.push_str("//");
+                out.push_str(rest);
+            }
+            _ => out.push_str(line),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::outer_header;
+
+    #[test]
+    fn the_header_becomes_plain_comments() {
+        let src = "//! A robot.\n//!\n//! | table |\n\n/// Doc.\npub struct Params;\n//! kept\n";
+        assert_eq!(
+            outer_header(src),
+            "// A robot.\n//\n// | table |\n\n/// Doc.\npub struct Params;\n//! kept\n"
+        );
     }
 }

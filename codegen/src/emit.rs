@@ -55,6 +55,28 @@ pub struct PhaseInput<'a> {
     pub impact: Option<crate::reduced_impact::ReducedImpact>,
 }
 
+/// The full rigid-impact map's ingredients: the extended (floating-base) model's mass matrix and
+/// foot Jacobians, in the extended model's own arena, and the relabelling in the main arena.
+#[derive(Debug, Clone)]
+pub struct RigidInput<'a> {
+    /// The extended model's arena.
+    pub arena: &'a Arena,
+    /// The extended model's coordinates: three base translations, then the joints.
+    pub q: Vec<SymId>,
+    /// M_e(q).
+    pub mass_matrix: Vec<Vec<ExprId>>,
+    /// Rows of the new stance (swing) foot's Jacobian that are not structurally zero.
+    pub swing_jacobian: Vec<Vec<ExprId>>,
+    /// Which world axes (0 x, 1 y, 2 z) those rows are.
+    pub swing_rows: Vec<usize>,
+    /// The old stance foot's Jacobian (three rows).
+    pub stance_jacobian: Vec<Vec<ExprId>>,
+    /// The relabelling R(q), main arena.
+    pub relabel: Vec<ExprId>,
+    /// ∂R/∂q, main arena, row-major.
+    pub relabel_jacobian: Vec<Vec<ExprId>>,
+}
+
 /// A named contact point of the full model and its Jacobian.
 #[derive(Debug, Clone)]
 pub struct ContactInput {
@@ -79,6 +101,8 @@ pub struct EmitInput<'a> {
     pub phases: Vec<PhaseInput<'a>>,
     /// The contact points.
     pub contacts: Vec<ContactInput>,
+    /// The full rigid-impact map, if the spec has the contacts and the relabelling it needs.
+    pub rigid: Option<RigidInput<'a>>,
 }
 
 /// A Rust identifier for a name that may not be one: characters other than letters, digits
@@ -136,6 +160,7 @@ struct Lowered {
 fn lower(
     arena: &Arena,
     function: &str,
+    prefix: &str,
     outputs: &[ExprId],
     inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
@@ -204,7 +229,7 @@ fn lower(
                 quote!(::pdac_runtime::math::sqrt(#a))
             }
         };
-        let name = format_ident!("t{}", temp);
+        let name = format_ident!("{}{}", prefix, temp);
         temp += 1;
         stmts.push(quote!(let #name: f64 = #value;));
         tok.insert(e, quote!(#name));
@@ -216,6 +241,17 @@ fn lower(
         tree: tree_ops(arena, outputs),
         uses_params,
     })
+}
+
+/// [`lower`] with the usual temporary prefix `t`.
+fn lower_t(
+    arena: &Arena,
+    function: &str,
+    outputs: &[ExprId],
+    inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+) -> Result<Lowered, EmitError> {
+    lower(arena, function, "t", outputs, inputs, params)
 }
 
 /// `a * b * c` (quote's `#(…)*` cannot take `*` as its separator).
@@ -287,9 +323,9 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let mut table = String::new();
 
     let m_flat: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
-    let lm = lower(a, "mass_matrix", &m_flat, &q_inputs, &params)?;
-    let lg = lower(a, "gravity", &d.gravity, &q_inputs, &params)?;
-    let lc = lower(a, "coriolis", &d.coriolis, &q_inputs, &params)?;
+    let lm = lower_t(a, "mass_matrix", &m_flat, &q_inputs, &params)?;
+    let lg = lower_t(a, "gravity", &d.gravity, &q_inputs, &params)?;
+    let lc = lower_t(a, "coriolis", &d.coriolis, &q_inputs, &params)?;
     table.push_str(&ops_line("mass_matrix", &lm));
     table.push_str(&ops_line("gravity", &lg));
     table.push_str(&ops_line("coriolis", &lc));
@@ -341,7 +377,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             format_ident!("contact_{}", id),
             format_ident!("contact_{}_jacobian", id),
         );
-        let lp = lower(
+        let lp = lower_t(
             a,
             &format!("contact {}", k.name),
             &k.point,
@@ -349,7 +385,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             &params,
         )?;
         let jflat: Vec<ExprId> = k.jacobian.iter().flatten().copied().collect();
-        let lj = lower(
+        let lj = lower_t(
             a,
             &format!("jacobian of contact {}", k.name),
             &jflat,
@@ -391,16 +427,20 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         });
     }
 
+    if let Some(rg) = &input.rigid {
+        contact_fns.push(emit_rigid(rg, n, &q_inputs, &params, a, &mut table)?);
+    }
+
     let mut phase_items = Vec::new();
     let mut phase_ctors = Vec::new();
     for ph in &input.phases {
         let r = ph.reduced;
         let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
         let fname = |f: &str| format!("{f} of phase {}", ph.name);
-        let l_m = lower(a, &fname("m"), &[r.m], &th, &params)?;
-        let l_g = lower(a, &fname("g"), &[r.g], &th, &params)?;
-        let l_q = lower(a, &fname("q"), &r.q, &th, &params)?;
-        let l_dq = lower(a, &fname("dq_dtheta"), &r.dq, &th, &params)?;
+        let l_m = lower_t(a, &fname("m"), &[r.m], &th, &params)?;
+        let l_g = lower_t(a, &fname("g"), &[r.g], &th, &params)?;
+        let l_q = lower_t(a, &fname("q"), &r.q, &th, &params)?;
+        let l_dq = lower_t(a, &fname("dq_dtheta"), &r.dq, &th, &params)?;
         let pname = ph.name;
         table.push_str(&ops_line(&format!("{pname}: m"), &l_m));
         table.push_str(&ops_line(&format!("{pname}: g"), &l_g));
@@ -408,7 +448,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         table.push_str(&ops_line(&format!("{pname}: dq_dtheta"), &l_dq));
         let d_fn = match (&r.d, ph.d_normalized) {
             (Antiderivative::Exact(_), Some(dn)) => {
-                let l_d = lower(a, &fname("d"), &[dn], &th, &params)?;
+                let l_d = lower_t(a, &fname("d"), &[dn], &th, &params)?;
                 table.push_str(&ops_line(&format!("{pname}: d"), &l_d));
                 let (s, p, o) = (&l_d.stmts, params_prelude(&l_d), &l_d.outputs[0]);
                 quote! {
@@ -452,7 +492,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         let impact_fns = match &ph.impact {
             None => TokenStream::new(),
             Some(im) => {
-                let li = lower(
+                let li = lower_t(
                     a,
                     &fname("impact maps"),
                     &[im.theta_plus, im.paper_gain, im.exact_gain],
@@ -484,6 +524,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             sanitize_identifier(pname)
                 .to_string()
                 .trim_start_matches("r#")
+                .to_lowercase()
         );
         let (lo, hi) = (float("range", r.range.0)?, float("range", r.range.1)?);
         let (sm, pm, om) = (&l_m.stmts, params_prelude(&l_m), &l_m.outputs[0]);
@@ -578,6 +619,181 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         input.robot, input.command
     );
     Ok(header + &body)
+}
+
+/// `Robot::rigid_impact`: the standard rigid-impact system on the extended model,
+/// [M_e −Jᵀ; J 0] [q̇_e⁺; Λ] = [M_e q̇_e⁻; 0] with q̇_e⁻ = (0, 0, 0, q̇⁻), solved in place, then
+/// the relabelling q⁺ = R(q⁻), q̇⁺ = (∂R/∂q) q̇⁺.
+fn emit_rigid(
+    rg: &RigidInput,
+    n: usize,
+    q_inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+    main: &Arena,
+    table: &mut String,
+) -> Result<TokenStream, EmitError> {
+    let e = n + 3;
+    let rows = rg.swing_rows.len();
+    let k = e + rows;
+    // The extended model's parameters are the main model's, by name.
+    let by_name: HashMap<&str, &Ident> = params
+        .iter()
+        .map(|(s, id)| (main.symbol(*s).name.as_str(), id))
+        .collect();
+    let mut ext_params = HashMap::new();
+    for (i, s) in rg.arena.symbols().iter().enumerate() {
+        if s.kind == SymbolKind::Parameter {
+            match by_name.get(s.name.as_str()) {
+                Some(id) => {
+                    ext_params.insert(SymId(i as u32), (*id).clone());
+                }
+                None => {
+                    return Err(EmitError::UnboundSymbol {
+                        function: "rigid_impact".into(),
+                        symbol: s.name.clone(),
+                    });
+                }
+            }
+        }
+    }
+    let mut ext_inputs: HashMap<SymId, TokenStream> = HashMap::new();
+    for (i, s) in rg.q.iter().enumerate() {
+        ext_inputs.insert(
+            *s,
+            if i < 3 {
+                quote!(0.0f64)
+            } else {
+                let j = i - 3;
+                quote!(q[#j])
+            },
+        );
+    }
+    let mut outs: Vec<ExprId> = rg.mass_matrix.iter().flatten().copied().collect();
+    outs.extend(rg.swing_jacobian.iter().flatten());
+    outs.extend(rg.stance_jacobian.iter().flatten());
+    let le = lower(
+        rg.arena,
+        "rigid_impact",
+        "e",
+        &outs,
+        &ext_inputs,
+        &ext_params,
+    )?;
+    let mut routs = rg.relabel.clone();
+    routs.extend(rg.relabel_jacobian.iter().flatten());
+    let lr = lower(
+        main,
+        "rigid_impact (relabelling)",
+        "r",
+        &routs,
+        q_inputs,
+        params,
+    )?;
+    table.push_str(&ops_line("rigid_impact: extended model", &le));
+    table.push_str(&ops_line("rigid_impact: relabelling", &lr));
+    let o = &le.outputs;
+    let (me, js, jst) = (
+        &o[..e * e],
+        &o[e * e..e * e + rows * e],
+        &o[e * e + rows * e..],
+    );
+    let mut fill = Vec::new();
+    for i in 0..e {
+        for j in 0..e {
+            let v = &me[i * e + j];
+            fill.push(quote!(a[#i][#j] = #v;));
+        }
+    }
+    for r in 0..rows {
+        for j in 0..e {
+            let v = &js[r * e + j];
+            let row = e + r;
+            fill.push(quote!(a[#row][#j] = #v; a[#j][#row] = -(#v);));
+        }
+    }
+    let mut rhs = Vec::new();
+    for i in 0..e {
+        let terms: Vec<TokenStream> = (3..e)
+            .map(|j| {
+                let v = &me[i * e + j];
+                let jj = j - 3;
+                quote!(#v * qd[#jj])
+            })
+            .collect();
+        rhs.push(quote!(b[#i] = #(#terms)+*;));
+    }
+    let stance_vel: Vec<TokenStream> = (0..3)
+        .map(|r| {
+            let terms: Vec<TokenStream> = (0..e)
+                .map(|j| {
+                    let v = &jst[r * e + j];
+                    quote!(#v * b[#j])
+                })
+                .collect();
+            quote!(#(#terms)+*)
+        })
+        .collect();
+    let impulse: Vec<TokenStream> = (0..3)
+        .map(|axis| match rg.swing_rows.iter().position(|&r| r == axis) {
+            Some(r) => {
+                let idx = e + r;
+                quote!(b[#idx])
+            }
+            None => quote!(0.0f64),
+        })
+        .collect();
+    let qd_plus: Vec<TokenStream> = (0..n)
+        .map(|j| {
+            let i = j + 3;
+            quote!(b[#i])
+        })
+        .collect();
+    let ro = &lr.outputs;
+    let q_rel = &ro[..n];
+    let qd_rel: Vec<TokenStream> = (0..n)
+        .map(|i| {
+            let terms: Vec<TokenStream> = (0..n)
+                .map(|j| {
+                    let v = &ro[n + i * n + j];
+                    quote!(#v * qd_plus[#j])
+                })
+                .collect();
+            quote!(#(#terms)+*)
+        })
+        .collect();
+    let (se, sr) = (&le.stmts, &lr.stmts);
+    let p = if le.uses_params || lr.uses_params {
+        quote!(let p = &self.params;)
+    } else {
+        TokenStream::new()
+    };
+    Ok(quote! {
+        /// The full rigid impact of the swing foot on the ground (the standard rigid-impact
+        /// model on the floating extended model, Eqs. 36-39 being its pendulum approximation):
+        /// solves [M_e −Jᵀ; J 0] [q̇_e⁺; Λ] = [M_e q̇_e⁻; 0] with the old stance foot at rest
+        /// before, then relabels. `None` if the contact system is singular.
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        pub fn rigid_impact(&self, q: &[f64; #n], qd: &[f64; #n]) -> Option<::pdac_runtime::RigidImpact<#n>> {
+            #p
+            #(#se)*
+            #(#sr)*
+            let mut a = [[0.0f64; #k]; #k];
+            let mut b = [0.0f64; #k];
+            #(#fill)*
+            #(#rhs)*
+            if !::pdac_runtime::linalg::solve(&mut a, &mut b) {
+                return None;
+            }
+            let qd_plus = [#(#qd_plus),*];
+            Some(::pdac_runtime::RigidImpact {
+                qd_plus,
+                stance_foot_velocity: [#(#stance_vel),*],
+                impulse: [#(#impulse),*],
+                q_relabelled: [#(#q_rel),*],
+                qd_relabelled: [#(#qd_rel),*],
+            })
+        }
+    })
 }
 
 fn upper_camel(name: &str) -> String {

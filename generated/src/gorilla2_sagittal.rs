@@ -12,6 +12,8 @@
 //! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
 //! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos |
 //! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos |
+//! | `rigid_impact: extended model` | 1769 | 202 | 73 add, 121 mul, 0 div, 0 sqrt, 8 sin/cos |
+//! | `rigid_impact: relabelling` | 5 | 3 | 2 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos |
 //! | `main: m` | 22 | 22 | 7 add, 14 mul, 0 div, 0 sqrt, 1 sin/cos |
 //! | `main: g` | 34 | 27 | 7 add, 17 mul, 0 div, 0 sqrt, 3 sin/cos |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos |
@@ -417,6 +419,258 @@ impl Robot {
         let t22: f64 = t20 + t21;
         let t23: f64 = t22 * p.z_swing_foot_fixed;
         [[t9, t13, 0f64], [0f64, 0f64, 0f64], [t19, t23, 0f64]]
+    }
+    /// The full rigid impact of the swing foot on the ground (the standard rigid-impact
+    /// model on the floating extended model, Eqs. 36-39 being its pendulum approximation):
+    /// solves [M_e −Jᵀ; J 0] [q̇_e⁺; Λ] = [M_e q̇_e⁻; 0] with the old stance foot at rest
+    /// before, then relabels. `None` if the contact system is singular.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn rigid_impact(
+        &self,
+        q: &[f64; 3usize],
+        qd: &[f64; 3usize],
+    ) -> Option<::pdac_runtime::RigidImpact<3usize>> {
+        let p = &self.params;
+        let e0: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
+        let e1: f64 = ::pdac_runtime::math::cos(q[0usize]);
+        let e2: f64 = e1 * p.cz_stance_leg;
+        let e3: f64 = 0.0f64 + e2;
+        let e4: f64 = p.m_stance_leg * e3;
+        let e5: f64 = e1 * p.z_hip_swing;
+        let e6: f64 = ::pdac_runtime::math::cos(q[1usize]);
+        let e7: f64 = e1 * e6;
+        let e8: f64 = ::pdac_runtime::math::sin(q[0usize]);
+        let e9: f64 = ::pdac_runtime::math::sin(q[1usize]);
+        let e10: f64 = e8 * e9;
+        let e11: f64 = e7 + e10;
+        let e12: f64 = e11 * p.cz_swing_leg;
+        let e13: f64 = 0.0f64 + e5 + e12;
+        let e14: f64 = p.m_swing_leg * e13;
+        let e15: f64 = e1 * p.z_hip_trunk;
+        let e16: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
+        let e17: f64 = e1 * e16;
+        let e18: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
+        let e19: f64 = -(e8 * e18);
+        let e20: f64 = e17 + e19;
+        let e21: f64 = ::pdac_runtime::math::cos(q[2usize]);
+        let e22: f64 = e20 * e21;
+        let e23: f64 = -(e8 * e16);
+        let e24: f64 = -(e1 * e18);
+        let e25: f64 = e23 + e24;
+        let e26: f64 = ::pdac_runtime::math::sin(q[2usize]);
+        let e27: f64 = -(e25 * e26);
+        let e28: f64 = e22 + e27;
+        let e29: f64 = e28 * p.cz_trunk;
+        let e30: f64 = 0.0f64 + e15 + e29;
+        let e31: f64 = p.m_trunk * e30;
+        let e32: f64 = -(0.0f64 * e0);
+        let e33: f64 = e4 + e14 + e31 + e32;
+        let e34: f64 = -(p.m_swing_leg * e13);
+        let e35: f64 = 0.0f64 + e5;
+        let e36: f64 = e35 * p.m_swing_leg;
+        let e37: f64 = e34 + e36;
+        let e38: f64 = -(p.m_trunk * e30);
+        let e39: f64 = 0.0f64 + e15;
+        let e40: f64 = e39 * p.m_trunk;
+        let e41: f64 = e38 + e40;
+        let e42: f64 = e8 * p.cz_stance_leg;
+        let e43: f64 = 0.0f64 + e42;
+        let e44: f64 = -(p.m_stance_leg * e43);
+        let e45: f64 = e8 * p.z_hip_swing;
+        let e46: f64 = -(e1 * e9);
+        let e47: f64 = e8 * e6;
+        let e48: f64 = e46 + e47;
+        let e49: f64 = e48 * p.cz_swing_leg;
+        let e50: f64 = 0.0f64 + e45 + e49;
+        let e51: f64 = -(p.m_swing_leg * e50);
+        let e52: f64 = e8 * p.z_hip_trunk;
+        let e53: f64 = -(e20 * e26);
+        let e54: f64 = e1 * e18;
+        let e55: f64 = e8 * e16;
+        let e56: f64 = e54 + e55;
+        let e57: f64 = e56 * e21;
+        let e58: f64 = e53 + e57;
+        let e59: f64 = e58 * p.cz_trunk;
+        let e60: f64 = 0.0f64 + e52 + e59;
+        let e61: f64 = -(p.m_trunk * e60);
+        let e62: f64 = 0.0f64 * e0;
+        let e63: f64 = e44 + e51 + e61 + e62;
+        let e64: f64 = p.m_swing_leg * e50;
+        let e65: f64 = -(0.0f64);
+        let e66: f64 = -(e8 * p.z_hip_swing);
+        let e67: f64 = e65 + e66;
+        let e68: f64 = e67 * p.m_swing_leg;
+        let e69: f64 = e64 + e68;
+        let e70: f64 = p.m_trunk * e60;
+        let e71: f64 = -(e8 * p.z_hip_trunk);
+        let e72: f64 = e65 + e71;
+        let e73: f64 = e72 * p.m_trunk;
+        let e74: f64 = e70 + e73;
+        let e75: f64 = e43 * e43;
+        let e76: f64 = e3 * e3;
+        let e77: f64 = e75 + e76;
+        let e78: f64 = p.m_stance_leg * e77;
+        let e79: f64 = e50 * e50;
+        let e80: f64 = e13 * e13;
+        let e81: f64 = e79 + e80;
+        let e82: f64 = p.m_swing_leg * e81;
+        let e83: f64 = e60 * e60;
+        let e84: f64 = e30 * e30;
+        let e85: f64 = e83 + e84;
+        let e86: f64 = p.m_trunk * e85;
+        let e87: f64 = e4 + e14 + e31;
+        let e88: f64 = -(0.0f64 * e87);
+        let e89: f64 = p.m_stance_leg * e43;
+        let e90: f64 = e89 + e64 + e70;
+        let e91: f64 = -(0.0f64 * e90);
+        let e92: f64 = -(0.0f64 * e33);
+        let e93: f64 = 0.0f64 * e63;
+        let e94: f64 = p.Iyy_stance_leg + e78 + p.Iyy_swing_leg + e82 + p.Iyy_trunk + e86
+            + e88 + e91 + e92 + e93;
+        let e95: f64 = -(p.Iyy_swing_leg);
+        let e96: f64 = -(p.m_swing_leg * e81);
+        let e97: f64 = e35 * p.m_swing_leg * e13;
+        let e98: f64 = -(e67 * p.m_swing_leg * e50);
+        let e99: f64 = -(0.0f64 * e37);
+        let e100: f64 = 0.0f64 * e69;
+        let e101: f64 = e95 + e96 + e97 + e98 + e99 + e100;
+        let e102: f64 = -(p.Iyy_trunk);
+        let e103: f64 = -(p.m_trunk * e85);
+        let e104: f64 = e39 * p.m_trunk * e30;
+        let e105: f64 = -(e72 * p.m_trunk * e60);
+        let e106: f64 = -(0.0f64 * e41);
+        let e107: f64 = 0.0f64 * e74;
+        let e108: f64 = e102 + e103 + e104 + e105 + e106 + e107;
+        let e109: f64 = e67 * p.m_swing_leg * e50;
+        let e110: f64 = -(e35 * p.m_swing_leg * e13);
+        let e111: f64 = e35 * e37;
+        let e112: f64 = e67 * e69;
+        let e113: f64 = p.Iyy_swing_leg + e82 + e109 + e110 + e111 + e112;
+        let e114: f64 = e72 * p.m_trunk * e60;
+        let e115: f64 = -(e39 * p.m_trunk * e30);
+        let e116: f64 = e39 * e41;
+        let e117: f64 = e72 * e74;
+        let e118: f64 = p.Iyy_trunk + e86 + e114 + e115 + e116 + e117;
+        let e119: f64 = e11 * p.z_swing_foot_fixed;
+        let e120: f64 = e5 + e119;
+        let e121: f64 = -(e1 * e6);
+        let e122: f64 = -(e8 * e9);
+        let e123: f64 = e121 + e122;
+        let e124: f64 = p.z_swing_foot_fixed * e123;
+        let e125: f64 = e1 * e9;
+        let e126: f64 = -(e8 * e6);
+        let e127: f64 = e125 + e126;
+        let e128: f64 = e127 * p.z_swing_foot_fixed;
+        let e129: f64 = e66 + e128;
+        let e130: f64 = e48 * p.z_swing_foot_fixed;
+        let r0: f64 = -(q[1usize]);
+        let r1: f64 = q[0usize] + r0;
+        let r2: f64 = q[2usize] + r0;
+        let mut a = [[0.0f64; 9usize]; 9usize];
+        let mut b = [0.0f64; 9usize];
+        a[0usize][0usize] = e0;
+        a[0usize][1usize] = 0f64;
+        a[0usize][2usize] = 0f64;
+        a[0usize][3usize] = e33;
+        a[0usize][4usize] = e37;
+        a[0usize][5usize] = e41;
+        a[1usize][0usize] = 0f64;
+        a[1usize][1usize] = e0;
+        a[1usize][2usize] = 0f64;
+        a[1usize][3usize] = 0f64;
+        a[1usize][4usize] = 0f64;
+        a[1usize][5usize] = 0f64;
+        a[2usize][0usize] = 0f64;
+        a[2usize][1usize] = 0f64;
+        a[2usize][2usize] = e0;
+        a[2usize][3usize] = e63;
+        a[2usize][4usize] = e69;
+        a[2usize][5usize] = e74;
+        a[3usize][0usize] = e33;
+        a[3usize][1usize] = 0f64;
+        a[3usize][2usize] = e63;
+        a[3usize][3usize] = e94;
+        a[3usize][4usize] = e101;
+        a[3usize][5usize] = e108;
+        a[4usize][0usize] = e37;
+        a[4usize][1usize] = 0f64;
+        a[4usize][2usize] = e69;
+        a[4usize][3usize] = e101;
+        a[4usize][4usize] = e113;
+        a[4usize][5usize] = 0f64;
+        a[5usize][0usize] = e41;
+        a[5usize][1usize] = 0f64;
+        a[5usize][2usize] = e74;
+        a[5usize][3usize] = e108;
+        a[5usize][4usize] = 0f64;
+        a[5usize][5usize] = e118;
+        a[6usize][0usize] = 1f64;
+        a[0usize][6usize] = -(1f64);
+        a[6usize][1usize] = 0f64;
+        a[1usize][6usize] = -(0f64);
+        a[6usize][2usize] = 0f64;
+        a[2usize][6usize] = -(0f64);
+        a[6usize][3usize] = e120;
+        a[3usize][6usize] = -(e120);
+        a[6usize][4usize] = e124;
+        a[4usize][6usize] = -(e124);
+        a[6usize][5usize] = 0f64;
+        a[5usize][6usize] = -(0f64);
+        a[7usize][0usize] = 0f64;
+        a[0usize][7usize] = -(0f64);
+        a[7usize][1usize] = 1f64;
+        a[1usize][7usize] = -(1f64);
+        a[7usize][2usize] = 0f64;
+        a[2usize][7usize] = -(0f64);
+        a[7usize][3usize] = 0f64;
+        a[3usize][7usize] = -(0f64);
+        a[7usize][4usize] = 0f64;
+        a[4usize][7usize] = -(0f64);
+        a[7usize][5usize] = 0f64;
+        a[5usize][7usize] = -(0f64);
+        a[8usize][0usize] = 0f64;
+        a[0usize][8usize] = -(0f64);
+        a[8usize][1usize] = 0f64;
+        a[1usize][8usize] = -(0f64);
+        a[8usize][2usize] = 1f64;
+        a[2usize][8usize] = -(1f64);
+        a[8usize][3usize] = e129;
+        a[3usize][8usize] = -(e129);
+        a[8usize][4usize] = e130;
+        a[4usize][8usize] = -(e130);
+        a[8usize][5usize] = 0f64;
+        a[5usize][8usize] = -(0f64);
+        b[0usize] = e33 * qd[0usize] + e37 * qd[1usize] + e41 * qd[2usize];
+        b[1usize] = 0f64 * qd[0usize] + 0f64 * qd[1usize] + 0f64 * qd[2usize];
+        b[2usize] = e63 * qd[0usize] + e69 * qd[1usize] + e74 * qd[2usize];
+        b[3usize] = e94 * qd[0usize] + e101 * qd[1usize] + e108 * qd[2usize];
+        b[4usize] = e101 * qd[0usize] + e113 * qd[1usize] + 0f64 * qd[2usize];
+        b[5usize] = e108 * qd[0usize] + 0f64 * qd[1usize] + e118 * qd[2usize];
+        if !::pdac_runtime::linalg::solve(&mut a, &mut b) {
+            return None;
+        }
+        let qd_plus = [b[3usize], b[4usize], b[5usize]];
+        Some(::pdac_runtime::RigidImpact {
+            qd_plus,
+            stance_foot_velocity: [
+                1f64 * b[0usize] + 0f64 * b[1usize] + 0f64 * b[2usize] + 0f64 * b[3usize]
+                    + 0f64 * b[4usize] + 0f64 * b[5usize],
+                0f64 * b[0usize] + 1f64 * b[1usize] + 0f64 * b[2usize] + 0f64 * b[3usize]
+                    + 0f64 * b[4usize] + 0f64 * b[5usize],
+                0f64 * b[0usize] + 0f64 * b[1usize] + 1f64 * b[2usize] + 0f64 * b[3usize]
+                    + 0f64 * b[4usize] + 0f64 * b[5usize],
+            ],
+            impulse: [b[6usize], b[7usize], b[8usize]],
+            q_relabelled: [r1, r0, r2],
+            qd_relabelled: [
+                1f64 * qd_plus[0usize] + (-1f64) * qd_plus[1usize]
+                    + 0f64 * qd_plus[2usize],
+                0f64 * qd_plus[0usize] + (-1f64) * qd_plus[1usize]
+                    + 0f64 * qd_plus[2usize],
+                0f64 * qd_plus[0usize] + (-1f64) * qd_plus[1usize]
+                    + 1f64 * qd_plus[2usize],
+            ],
+        })
     }
 }
 /// The reduced target dynamics of phase `main` (paper Eqs. 7-12).

@@ -13,6 +13,23 @@ pub trait FullModel<const N: usize> {
     fn coriolis(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N];
 }
 
+/// The result of a full rigid impact (see the emitted `Robot::rigid_impact`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidImpact<const N: usize> {
+    /// Joint velocities just after the impact, in the old labels.
+    pub qd_plus: [f64; N],
+    /// The velocity of the old stance foot just after the impact (it lifts off when its
+    /// vertical component is ≥ 0).
+    pub stance_foot_velocity: [f64; 3],
+    /// The impulse of the ground on the new stance foot (N·s); it pushes when its vertical
+    /// component is > 0.
+    pub impulse: [f64; 3],
+    /// The joint coordinates after relabelling (the new stance leg is the old swing leg).
+    pub q_relabelled: [f64; N],
+    /// The joint velocities after relabelling.
+    pub qd_relabelled: [f64; N],
+}
+
 /// The reduced 1-DOF target dynamics of one phase of an interlocked robot (paper Eqs. 7-12).
 pub trait ReducedModel<const N: usize> {
     /// The θ range of the phase (rad).

@@ -183,3 +183,52 @@ fn interlock_inverse_is_exact_on_the_range() {
     assert_eq!(ph.theta_of(7, 0.0), None, "no joint 7");
     assert_eq!(ph.theta_of(0, f64::NAN), None);
 }
+
+/// The emitted full rigid impact against the numeric `ImpactModel::rigid` at the reference
+/// gait's contact state, and its physics: the new stance foot ends at rest, the ground pushes,
+/// the old stance foot lifts off.
+#[test]
+fn emitted_rigid_impact_matches_the_numeric_map() {
+    let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
+    let reduced = c.phases[0].reduced.clone();
+    let relabel = c.relabel.clone();
+    let robot_tree = c.robot.clone();
+    let model = pdac_codegen::impact::ImpactModel::new(
+        &robot_tree,
+        &mut c.dynamics,
+        &reduced,
+        c.passive,
+        "swing_foot",
+        [0.0; 3],
+        &relabel,
+        &pdac_codegen::dynamics::Options::default(),
+    )
+    .unwrap();
+    let robot = Robot::default();
+    let theta = 0.15;
+    let q = PhaseMain::default().q(theta);
+    let qd = PhaseMain::default().dq_dtheta(theta).map(|d| 1.2 * d);
+    let got = robot.rigid_impact(&q, &qd).expect("nonsingular");
+    let want = model.rigid(&q, &qd).unwrap();
+    for j in 0..3 {
+        assert!(
+            (got.qd_relabelled[j] - want.qd_relabelled[j]).abs() < 1e-10,
+            "{got:?} vs {want:?}"
+        );
+        assert!((got.q_relabelled[j] - want.q_relabelled[j]).abs() < 1e-12);
+        assert!((got.impulse[j] - want.impulse[j]).abs() < 1e-9);
+    }
+    assert!(got.impulse[2] > 0.0, "the ground pushes: {:?}", got.impulse);
+    assert!(
+        got.stance_foot_velocity[2] >= 0.0,
+        "the old stance foot lifts off"
+    );
+    // The new stance foot is at rest: the base (the old stance foot) moves with
+    // `stance_foot_velocity`, so the swing foot's velocity is that plus J q̇⁺.
+    let j = robot.contact_swing_foot_jacobian(&q);
+    for (r, row) in j.iter().enumerate() {
+        let v: f64 =
+            got.stance_foot_velocity[r] + (0..3).map(|k| row[k] * got.qd_plus[k]).sum::<f64>();
+        assert!(v.abs() < 1e-12, "swing foot velocity {v}");
+    }
+}

@@ -27,22 +27,20 @@ pub fn solve<const K: usize>(a: &mut [[f64; K]; K], b: &mut [f64; K]) -> bool {
         }
         a.swap(col, piv);
         b.swap(col, piv);
-        for r in col + 1..K {
-            let f = a[r][col] / a[col][col];
+        let (pivot_row, pivot_b) = (a[col], b[col]);
+        for (row, br) in a.iter_mut().zip(b.iter_mut()).skip(col + 1) {
+            let f = row[col] / pivot_row[col];
             if f != 0.0 {
-                for c in col..K {
-                    a[r][c] -= f * a[col][c];
+                for (x, p) in row.iter_mut().zip(pivot_row.iter()).skip(col) {
+                    *x -= f * p;
                 }
-                b[r] -= f * b[col];
+                *br -= f * pivot_b;
             }
         }
     }
     for col in (0..K).rev() {
-        let mut s = b[col];
-        for c in col + 1..K {
-            s -= a[col][c] * b[c];
-        }
-        b[col] = s / a[col][col];
+        let tail: f64 = a[col].iter().zip(b.iter()).skip(col + 1).map(|(x, y)| x * y).sum();
+        b[col] = (b[col] - tail) / a[col][col];
     }
     b.iter().all(|x| x.is_finite())
 }

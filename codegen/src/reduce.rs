@@ -17,7 +17,7 @@
 use crate::dynamics::Dynamics;
 use crate::integrate::{Antiderivative, IntegrateError, antiderivative};
 use crate::model::JointKind;
-use crate::sym::{Arena, ExprId, SymId, Tape, TrigOptions, default_values};
+use crate::sym::{Arena, ExprId, SymId, Tape, TrigOptions, dag_ops, default_values};
 
 /// The interlock of one phase: every joint coordinate as an expression of θ.
 #[derive(Debug, Clone)]
@@ -39,9 +39,9 @@ pub struct Reduced {
     pub q: Vec<ExprId>,
     /// f′(θ), in q order.
     pub dq: Vec<ExprId>,
-    /// M(θ) (Eq. 7), in normal form where it has one.
+    /// M(θ) (Eq. 7), in normal form where it has one that is not larger.
     pub m: ExprId,
-    /// G(θ) (Eq. 8), in normal form where it has one.
+    /// G(θ) (Eq. 8), in normal form where it has one that is not larger.
     pub g: ExprId,
     /// M(θ)·G(θ), the integrand of D.
     pub mg: ExprId,
@@ -145,8 +145,18 @@ pub fn reduce(
     let m_raw = a.sum(&terms);
     let opts = TrigOptions::default();
     let simplify = |a: &mut Arena, e: ExprId| a.simplify_trig(e, &opts).unwrap_or(e);
-    let m = simplify(a, m_raw);
-    let g = simplify(a, g_raw);
+    // M and G are emitted: keep the normal form only where it is not larger (it expands
+    // products of waves of a non-affine interlock's angles, which it treats as atoms).
+    let smaller = |a: &mut Arena, e: ExprId| {
+        let s = simplify(a, e);
+        if dag_ops(a, &[s]).total() <= dag_ops(a, &[e]).total() {
+            s
+        } else {
+            e
+        }
+    };
+    let m = smaller(a, m_raw);
+    let g = smaller(a, g_raw);
     let mg_raw = a.mul(m, g);
     let mg = simplify(a, mg_raw);
     check(dynamics, theta, &q, &dq, m, interlock.range)?;

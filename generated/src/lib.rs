@@ -7,3 +7,9 @@
 // Emitted code is formatted by prettyplease, and the staleness test compares it byte for byte.
 #[rustfmt::skip]
 pub mod gorilla2_sagittal;
+#[rustfmt::skip]
+pub mod gorilla2_lateral;
+#[rustfmt::skip]
+pub mod compass;
+#[rustfmt::skip]
+pub mod rabbit;

@@ -39,7 +39,12 @@ pub fn solve<const K: usize>(a: &mut [[f64; K]; K], b: &mut [f64; K]) -> bool {
         }
     }
     for col in (0..K).rev() {
-        let tail: f64 = a[col].iter().zip(b.iter()).skip(col + 1).map(|(x, y)| x * y).sum();
+        let tail: f64 = a[col]
+            .iter()
+            .zip(b.iter())
+            .skip(col + 1)
+            .map(|(x, y)| x * y)
+            .sum();
         b[col] = (b[col] - tail) / a[col][col];
     }
     b.iter().all(|x| x.is_finite())

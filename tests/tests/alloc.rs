@@ -46,7 +46,43 @@ fn emitted_code_never_allocates() {
         sink += phase.m(t) + phase.g(t) + phase.d(t) + phase.q(t)[1] + phase.dq_dtheta(t)[0];
         sink += phase.f(t, 3.0).unwrap_or(0.0) + phase.pdac_constant(t, 1.0);
     }
+    other_shipped_robots(&mut sink);
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());
     assert_eq!(after - before, 0, "the emitted code allocated");
+}
+
+/// Every trait function of a robot's full model and of one reduced phase, across the phase's
+/// range, on the interlock and off it.
+fn exercise<const N: usize, P: ReducedModel<N>>(
+    robot: &impl FullModel<N>,
+    phase: &P,
+    sink: &mut f64,
+) {
+    let (lo, hi) = P::RANGE;
+    for i in 0..500 {
+        let t = lo + (hi - lo) * i as f64 / 499.0;
+        let mut q = phase.q(t);
+        let qd = phase.dq_dtheta(t);
+        q[0] += 0.01;
+        let m = robot.mass_matrix(&q);
+        let g = robot.gravity(&q);
+        let c = robot.coriolis(&q, &qd);
+        *sink += m[0][0] + m[N - 1][0] + g[N - 1] + c[0];
+        *sink += phase.m(t) + phase.g(t) + phase.d(t) + phase.q(t)[N - 1];
+        *sink += phase.dq_dtheta(t)[N - 1];
+        *sink += phase.f(t, 3.0).unwrap_or(0.0) + phase.pdac_constant(t, 1.0);
+    }
+}
+
+/// The robots shipped after the reference robot's sagittal model.
+fn other_shipped_robots(sink: &mut f64) {
+    use pdac_generated::{compass, gorilla2_lateral, rabbit};
+    let lateral = gorilla2_lateral::Robot::default();
+    exercise(&lateral, &lateral.phase_a(), sink);
+    exercise(&lateral, &lateral.phase_b(), sink);
+    let compass = compass::Robot::default();
+    exercise(&compass, &compass.phase_main(), sink);
+    let rabbit = rabbit::Robot::default();
+    exercise(&rabbit, &rabbit.phase_main(), sink);
 }

@@ -10,10 +10,18 @@ use proptest::prelude::*;
 use crate::common::root;
 
 /// Every shipped robot: its spec and its committed module, relative to the workspace root.
-const SHIPPED: &[(&str, &str)] = &[(
-    "robots/gorilla2/sagittal.toml",
-    "generated/src/gorilla2_sagittal.rs",
-)];
+const SHIPPED: &[(&str, &str)] = &[
+    (
+        "robots/gorilla2/sagittal.toml",
+        "generated/src/gorilla2_sagittal.rs",
+    ),
+    (
+        "robots/gorilla2/lateral.toml",
+        "generated/src/gorilla2_lateral.rs",
+    ),
+    ("robots/compass/compass.toml", "generated/src/compass.rs"),
+    ("robots/rabbit/rabbit.toml", "generated/src/rabbit.rs"),
+];
 
 fn command(spec: &str, out: &str) -> String {
     format!("pdac codegen --robot {spec} -o {out}")

@@ -3,12 +3,16 @@
 #![allow(clippy::needless_range_loop)]
 
 mod common;
+mod compass;
 mod constrained;
 mod generated;
 mod golden;
 mod impact;
+mod lateral;
 mod paper;
 mod properties;
+mod rabbit;
 mod reduce;
+mod shipped;
 mod snapshots;
 mod spec_checks;

@@ -264,7 +264,14 @@ impl Arena {
                                 r.push((inv, Wave::One), c.powi(k));
                                 r
                             }
-                            _ => Poly::atom(n),
+                            // Any other base: the |k|-th power of one atom, its inverse, so
+                            // that s⁻² and (s⁻¹)² have the same form.
+                            _ => {
+                                let inv = if k == -1 { n } else { self.pow(b, -1) };
+                                let mut r = Poly::default();
+                                r.push((vec![(inv, -k)], Wave::One), 1.0);
+                                r
+                            }
                         }
                     }
                 }

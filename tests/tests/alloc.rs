@@ -1,6 +1,7 @@
 //! Zero allocations in the emitted code: a counting global allocator around a loop that calls
-//! every emitted function of every shipped robot. (Its own test binary, so that no other test
-//! allocates on another thread while it counts.)
+//! every emitted function of every shipped robot (full and reduced models, contacts, impact
+//! maps, the rigid impact's fixed-size solve, the interlock's inverse). It is its own test
+//! binary, so that no other test allocates on another thread while it counts.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -45,6 +46,14 @@ fn emitted_code_never_allocates() {
         sink += m[0][0] + g[1] + c[2];
         sink += phase.m(t) + phase.g(t) + phase.d(t) + phase.q(t)[1] + phase.dq_dtheta(t)[0];
         sink += phase.f(t, 3.0).unwrap_or(0.0) + phase.pdac_constant(t, 1.0);
+        sink += phase.theta_of(1, 2.0 * t).unwrap_or(0.0);
+        let (theta_plus, paper, exact) = phase.impact(t);
+        sink += theta_plus + paper + exact;
+        sink += robot.contact_swing_foot(&q)[0] + robot.contact_swing_foot_jacobian(&q)[2][1];
+        if let Some(r) = robot.rigid_impact(&q, &qd) {
+            sink += r.qd_relabelled[0] + r.impulse[2] + r.stance_foot_velocity[2];
+        }
+        sink += pdac_runtime::cipm::paper_impact_gain(0.01, 0.602, 0.598, 0.15, -0.1);
     }
     other_shipped_robots(&mut sink);
     let after = ALLOCATIONS.load(Ordering::SeqCst);

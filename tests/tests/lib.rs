@@ -2,6 +2,7 @@
 // Index loops read like the equations they check (G[k], C[k], J[r][k]).
 #![allow(clippy::needless_range_loop)]
 
+mod cipm;
 mod common;
 mod compass;
 mod constrained;

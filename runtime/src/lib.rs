@@ -5,10 +5,15 @@
 //!   reduced target dynamics of PDAC (M(θ), G(θ), D(θ), F(θ) = √(2(D + C))/M, paper Eqs. 7-12);
 //! - [`math`]: `sin`, `cos`, `sqrt` for `no_std` code (from `libm`), and Chebyshev evaluation;
 //! - [`linalg`]: a fixed-size linear solve (the rigid impact's contact system);
-//! - [`cipm`]: the lateral pendulum's foot-contact map (Eqs. 63-67).
+//! - [`cipm`]: the lateral pendulum's foot-contact map (Eqs. 63-67);
+//! - [`sagittal`]: the sagittal PDAC controller's equations — desired joint velocities
+//!   (Eqs. 13-16, 33-35), the constant after an impact (Eq. 40), the period (Eq. 49), the
+//!   desired constant (Eqs. 43-46, exact and Taylor), the gait design (Eqs. 44-45 for C and γ),
+//!   step-length stabilisation (Eqs. 47-48) — with [`quadrature`] for integrals with
+//!   inverse-square-root endpoints and [`roots`] (Brent) beneath them.
 //!
-//! The PDAC controller (desired joint velocities, PDAC constant, step-length stabilisation,
-//! lateral CIPM and coupling, paper Eqs. 13-77) arrives with issues 4 and 5.
+//! The simulator that runs them (issue 4) and the lateral controller and coupling (issue 5)
+//! are not here yet.
 #![no_std]
 #![deny(missing_docs)]
 
@@ -16,5 +21,8 @@ pub mod cipm;
 pub mod linalg;
 pub mod math;
 pub mod model;
+pub mod quadrature;
+pub mod roots;
+pub mod sagittal;
 
 pub use model::{FullModel, ReducedModel, RigidImpact};

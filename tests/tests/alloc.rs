@@ -1,6 +1,7 @@
 //! Zero allocations in the emitted code: a counting global allocator around a loop that calls
 //! every emitted function of every shipped robot (full and reduced models, contacts, impact
-//! maps, the rigid impact's fixed-size solve, the interlock's inverse). It is its own test
+//! maps, the rigid impact's fixed-size solve, the interlock's inverse) and the sagittal
+//! controller's per-tick and per-impact functions. It is its own test
 //! binary, so that no other test allocates on another thread while it counts.
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -54,6 +55,33 @@ fn emitted_code_never_allocates() {
             sink += r.qd_relabelled[0] + r.impulse[2] + r.stance_foot_velocity[2];
         }
         sink += pdac_runtime::cipm::paper_impact_gain(0.01, 0.602, 0.598, 0.15, -0.1);
+    }
+    // The controller's per-tick and per-impact paths (Eqs. 13-16, 40, 44, 47-49).
+    use pdac_runtime::sagittal;
+    for i in 0..50 {
+        let t = -0.1 + 0.004 * i as f64;
+        let joints = [t, 2.0 * t + 0.01, t - 0.005];
+        if let Some(v) =
+            sagittal::desired_joint_velocities(&phase, 1.75, 0, &joints, t, &[0.0, 10.0, 10.0])
+        {
+            sink += v[1];
+        }
+        sink += sagittal::constant_after_impact(&phase, -0.15, 0.965, 1.0 + 0.01 * i as f64);
+        sink += sagittal::period(&phase, 1.75, -0.15, 0.15).unwrap_or(0.0);
+        if let Ok(choice) = sagittal::stabilising_step(
+            &phase,
+            |th| phase.impact(th).1,
+            1.6 + 0.01 * i as f64,
+            1.75,
+            0.02,
+            0.15,
+        ) {
+            sink += match choice {
+                sagittal::StepChoice::Exact(th) => th,
+                sagittal::StepChoice::Clamped { theta, .. } => theta,
+            };
+        }
+        sink += sagittal::constant_for_period(&phase, -0.15, 0.15, 0.7).unwrap_or(0.0);
     }
     other_shipped_robots(&mut sink);
     let after = ALLOCATIONS.load(Ordering::SeqCst);

@@ -14,6 +14,7 @@ mod paper;
 mod properties;
 mod rabbit;
 mod reduce;
+mod sagittal_controller;
 mod shipped;
 mod snapshots;
 mod spec_checks;

@@ -1,0 +1,147 @@
+//! Quadrature for the periods of the target dynamics (paper Eqs. 43 and 49,
+//! T = ∫ dθ / F(θ)), allocation-free.
+//!
+//! 1/F = M/√(2(D + C)) has an inverse-square-root singularity where D + C → 0 at an end of the
+//! interval (a turning point), and a sharp, integrable-in-the-limit peak inside where D + C has
+//! a near-double zero (close to the separatrix). [`integrate_endpoint_singular`] maps
+//! θ = a + (b − a)(1 − cos u)/2, u ∈ [0, π], which turns an inverse-square-root endpoint
+//! singularity into a smooth integrand, and integrates in u by adaptive 10-point Gauss–Legendre
+//! (fixed precomputed nodes, a fixed-size panel stack) so that interior peaks are resolved too.
+
+/// The positive nodes of the 10-point Gauss–Legendre rule on [−1, 1].
+pub const GL10_NODES: [f64; 5] = [
+    0.973_906_528_517_171_7,
+    0.865_063_366_688_984_5,
+    0.679_409_568_299_024_4,
+    0.433_395_394_129_247_2,
+    0.148_874_338_981_631_2,
+];
+/// The weights of [`GL10_NODES`].
+pub const GL10_WEIGHTS: [f64; 5] = [
+    0.066_671_344_308_688_14,
+    0.149_451_349_150_580_6,
+    0.219_086_362_515_982_04,
+    0.269_266_719_309_996_36,
+    0.295_524_224_714_752_87,
+];
+
+/// Why a quadrature failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum QuadError {
+    /// The integrand is undefined (returned `None` or a non-finite value) at this abscissa.
+    Undefined {
+        /// Where (in the integrand's own variable).
+        at: f64,
+    },
+    /// The panel budget ran out before the requested tolerance was met.
+    NotConverged {
+        /// The estimate when the budget ran out.
+        estimate: f64,
+    },
+}
+
+/// The 10-point Gauss–Legendre rule on [a, b].
+pub fn gauss_legendre10<F: FnMut(f64) -> Option<f64>>(
+    f: &mut F,
+    a: f64,
+    b: f64,
+) -> Result<f64, QuadError> {
+    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut s = 0.0;
+    for k in 0..5 {
+        for x in [c - h * GL10_NODES[k], c + h * GL10_NODES[k]] {
+            match f(x) {
+                Some(v) if v.is_finite() => s += GL10_WEIGHTS[k] * v,
+                _ => return Err(QuadError::Undefined { at: x }),
+            }
+        }
+    }
+    Ok(s * h)
+}
+
+const STACK: usize = 64;
+const MAX_PANELS: usize = 20_000;
+
+/// ∫ₐᵇ f by adaptive 10-point Gauss–Legendre: a panel is accepted when its two halves agree with
+/// it to `rel_tol` × |estimate of the whole integral| × √(its share of the interval). No
+/// allocation: the panels wait on a fixed stack of 64.
+pub fn adaptive_gauss_legendre<F: FnMut(f64) -> Option<f64>>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    rel_tol: f64,
+) -> Result<f64, QuadError> {
+    if a == b {
+        return Ok(0.0);
+    }
+    let whole = gauss_legendre10(&mut f, a, b)?;
+    let mut scale = whole.abs();
+    let width = b - a;
+    let mut stack = [(0.0f64, 0.0f64, 0.0f64); STACK];
+    stack[0] = (a, b, whole);
+    let mut top = 1;
+    let mut total = 0.0;
+    let mut panels = 0;
+    while top > 0 {
+        top -= 1;
+        let (lo, hi, est) = stack[top];
+        let mid = 0.5 * (lo + hi);
+        let left = gauss_legendre10(&mut f, lo, mid)?;
+        let right = gauss_legendre10(&mut f, mid, hi)?;
+        let refined = left + right;
+        panels += 1;
+        let share = ((hi - lo) / width).abs();
+        // √share, not share: rounding noise in the integrand (D + C near a separatrix) must not
+        // make the panels split without end; the error bound is rel_tol·scale·Σ√share.
+        let tol =
+            rel_tol * scale.max(refined.abs()).max(f64::MIN_POSITIVE) * crate::math::sqrt(share);
+        let tiny = (hi - lo).abs() <= 1e-14 * (a.abs() + b.abs()).max(1.0);
+        if (refined - est).abs() <= tol || tiny || top + 2 > STACK {
+            total += refined;
+            scale = scale.max(total.abs());
+        } else if panels > MAX_PANELS {
+            return Err(QuadError::NotConverged {
+                estimate: total + refined,
+            });
+        } else {
+            stack[top] = (mid, hi, right);
+            stack[top + 1] = (lo, mid, left);
+            top += 2;
+        }
+    }
+    Ok(total)
+}
+
+/// ∫ₐᵇ f(θ) dθ for an f that may have inverse-square-root singularities at a and b (the period
+/// integrals of Eqs. 43 and 49): θ = a + (b − a)(1 − cos u)/2, dθ = (b − a)/2 · sin u du, then
+/// [`adaptive_gauss_legendre`] on u ∈ [0, π]. The nodes never touch the ends. `f` returns
+/// `None` where it is undefined; that is reported as [`QuadError::Undefined`] with θ.
+pub fn integrate_endpoint_singular<F: FnMut(f64) -> Option<f64>>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    rel_tol: f64,
+) -> Result<f64, QuadError> {
+    let half = 0.5 * (b - a);
+    let mut bad = f64::NAN;
+    let r = adaptive_gauss_legendre(
+        |u| {
+            let (s, c) = crate::math::sin_cos(u);
+            let theta = a + half * (1.0 - c);
+            match f(theta) {
+                Some(v) if v.is_finite() => Some(v * half * s),
+                _ => {
+                    bad = theta;
+                    None
+                }
+            }
+        },
+        0.0,
+        core::f64::consts::PI,
+        rel_tol,
+    );
+    match r {
+        Err(QuadError::Undefined { .. }) => Err(QuadError::Undefined { at: bad }),
+        other => other,
+    }
+}

@@ -115,15 +115,13 @@ fn target_dynamics_and_pdac_constant() {
     assert_eq!(Robot::JOINTS, ["ankle", "hip_swing", "hip_trunk"]);
 }
 
-/// The emitted reduced impact maps (expressions of θ⁻, `reduced_impact`) against the numeric
-/// `ImpactModel`, which evaluates the pendulum geometry and the momenta separately.
-#[test]
-fn emitted_impact_maps_match_the_numeric_maps() {
+/// The numeric impact maps of the reference robot (`pdac_codegen::impact`), from its spec.
+fn reference_impact_model() -> pdac_codegen::impact::ImpactModel {
     let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
     let reduced = c.phases[0].reduced.clone();
     let relabel = c.relabel.clone();
     let robot = c.robot.clone();
-    let model = pdac_codegen::impact::ImpactModel::new(
+    pdac_codegen::impact::ImpactModel::new(
         &robot,
         &mut c.dynamics,
         &reduced,
@@ -133,7 +131,14 @@ fn emitted_impact_maps_match_the_numeric_maps() {
         &relabel,
         &pdac_codegen::dynamics::Options::default(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// The emitted reduced impact maps (expressions of θ⁻, `reduced_impact`) against the numeric
+/// `ImpactModel`, which evaluates the pendulum geometry and the momenta separately.
+#[test]
+fn emitted_impact_maps_match_the_numeric_maps() {
+    let model = reference_impact_model();
     let ph = PhaseMain::default();
     for &theta in &[0.05, 0.1, 0.15, 0.25] {
         let (theta_plus, paper, exact) = ph.impact(theta);
@@ -197,21 +202,7 @@ fn interlock_inverse_is_exact_on_the_range() {
 /// the old stance foot lifts off.
 #[test]
 fn emitted_rigid_impact_matches_the_numeric_map() {
-    let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
-    let reduced = c.phases[0].reduced.clone();
-    let relabel = c.relabel.clone();
-    let robot_tree = c.robot.clone();
-    let model = pdac_codegen::impact::ImpactModel::new(
-        &robot_tree,
-        &mut c.dynamics,
-        &reduced,
-        c.passive,
-        "swing_foot",
-        [0.0; 3],
-        &relabel,
-        &pdac_codegen::dynamics::Options::default(),
-    )
-    .unwrap();
+    let model = reference_impact_model();
     let robot = Robot::default();
     let theta = 0.15;
     let q = PhaseMain::default().q(theta);

@@ -223,10 +223,10 @@ proptest! {
         let v = eval_at(&s, &[dd, s.r.m, s.r.g, d], theta, beta);
         let mg = v[1] * v[2];
         prop_assert!((v[0] - mg).abs() <= 1e-10 * mg.abs().max(1.0), "D' {} vs MG {mg}", v[0]);
-        let (x, w) = gauss_legendre_64();
+        let rule = crate::shipped::gauss_legendre(64);
         let (lo, hi) = (-0.2, theta);
         let mut integral = 0.0;
-        for (xi, wi) in x.iter().zip(&w) {
+        for &(xi, wi) in &rule {
             let t = 0.5 * (hi - lo) * xi + 0.5 * (hi + lo);
             let r = eval_at(&s, &[s.r.m, s.r.g], t, beta);
             integral += 0.5 * (hi - lo) * wi * r[0] * r[1];
@@ -234,35 +234,6 @@ proptest! {
         let d_lo = eval_at(&s, &[d], lo, beta)[0];
         prop_assert!((v[3] - d_lo - integral).abs() <= 1e-10 * integral.abs().max(1.0));
     }
-}
-
-/// Nodes and weights of 64-point Gauss–Legendre quadrature on [−1, 1], by Newton's method on
-/// the Legendre polynomial.
-fn gauss_legendre_64() -> (Vec<f64>, Vec<f64>) {
-    let n = 64;
-    let mut x = Vec::with_capacity(n);
-    let mut w = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 0.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-16 {
-                break;
-            }
-        }
-        x.push(z);
-        w.push(2.0 / ((1.0 - z * z) * dp * dp));
-    }
-    (x, w)
 }
 
 #[test]

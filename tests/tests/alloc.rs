@@ -1,10 +1,12 @@
 //! Zero allocations in the emitted code: a counting global allocator around a loop that calls
 //! every emitted function of every shipped robot (full and reduced models, contacts, impact
 //! maps, the rigid impact's fixed-size solve, the interlock's inverse) and the sagittal
-//! controller's per-tick and per-impact functions. It is its own test
-//! binary, so that no other test allocates on another thread while it counts.
+//! controller's per-tick and per-impact functions. Only allocations made by the measuring
+//! thread while it measures are counted (a thread-local switch), so that the test harness's own
+//! threads cannot make the count flaky.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pdac_generated::gorilla2_sagittal::Robot;
@@ -14,16 +16,27 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread is measuring (const-initialised: reading it does not allocate).
+    static MEASURING: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if MEASURING.with(Cell::get) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -37,6 +50,7 @@ fn emitted_code_never_allocates() {
     let phase = robot.phase_main();
     let mut sink = 0.0;
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    MEASURING.with(|m| m.set(true));
     for i in 0..1000 {
         let t = -0.3 + 0.0006 * i as f64;
         let q = [t, 2.0 * t, t];
@@ -84,6 +98,7 @@ fn emitted_code_never_allocates() {
         sink += sagittal::constant_for_period(&phase, -0.15, 0.15, 0.7).unwrap_or(0.0);
     }
     other_shipped_robots(&mut sink);
+    MEASURING.with(|m| m.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());
     assert_eq!(after - before, 0, "the emitted code allocated");

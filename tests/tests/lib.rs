@@ -10,6 +10,7 @@ mod generated;
 mod golden;
 mod impact;
 mod lateral;
+mod lateral_controller;
 mod paper;
 mod properties;
 mod rabbit;

@@ -1,12 +1,13 @@
 //! `pdac`: the command-line tool of pdac. Today it evaluates and prints what the compiler
 //! derives (full dynamics of a URDF, reduced target dynamics of a spec) and emits Rust for a
-//! spec; the walks and the simulator arrive with later issues.
+//! spec; and walks a shipped robot on the reduced or full plant (`pdac walk`).
 //!
 //! Every command returns a [`CliError`]; `main` prints it on stderr and exits with code 2.
 
 mod args;
 mod atomic;
 mod commands;
+mod plot;
 
 use std::process::ExitCode;
 
@@ -41,6 +42,8 @@ enum Command {
     Derive(commands::derive::DeriveArgs),
     /// Compile a spec and write the emitted Rust module.
     Codegen(commands::codegen::CodegenArgs),
+    /// Walk a shipped robot on the reduced or the full plant with the sagittal PDAC controller.
+    Walk(commands::walk::WalkArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +52,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => commands::eval::run(&a),
         Command::Derive(a) => commands::derive::run(&a),
         Command::Codegen(a) => commands::codegen::run(&a),
+        Command::Walk(a) => commands::walk::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,3 +3,4 @@
 pub mod codegen;
 pub mod derive;
 pub mod eval;
+pub mod walk;

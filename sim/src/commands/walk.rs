@@ -1,0 +1,383 @@
+//! `pdac walk`: walks a shipped robot on the reduced or the full plant with the sagittal PDAC
+//! controller and prints one row per step. Fixed interface:
+//!
+//! `pdac walk --robot robots/gorilla2/sagittal.toml --plant reduced|full --steps 25
+//! --step-length 0.15 --period 0.7 [--ramp-steps 5] [--out DIR] [--json]`
+//!
+//! With `--json` it prints `{"steps": [{"step", "step_length", "period", "c_before",
+//! "c_after", "velocity", …}…], "fell": bool, "fall_reason": string|null, …}` (keys may be
+//! added, never renamed). With `--out DIR` it writes `DIR/trajectory.csv` (t, step, θ, θ̇, q,
+//! q̇, C) atomically, and the plots `joints.{svg,png}` (joint angles and velocities over time,
+//! the paper's Figs. 13b/14b) and `phase.{svg,png}` (θ–θ̇ with the impacts marked).
+
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use pdac_sim::plant::reduced::ImpactGain;
+use pdac_sim::robot::{Gorilla2, SagittalRobot, Shipped};
+use pdac_sim::walk::{self, Command, PlantKind, Walk, WalkOptions};
+
+use crate::CliError;
+
+/// The plant to walk on.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PlantArg {
+    /// θ̇ = F(θ) and the reduced impact map.
+    Reduced,
+    /// The full Lagrangian dynamics, velocity servos, the rigid impact.
+    Full,
+}
+
+/// The impact gain of the reduced plant and of the stabiliser.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum GainArg {
+    /// The paper's H_s (Eq. 38).
+    Paper,
+    /// The exact gain on the interlock.
+    Exact,
+    /// The full rigid impact's angular momentum about the new foot, on the interlock state.
+    Rigid,
+}
+
+/// Arguments of `pdac walk`.
+#[derive(Args)]
+pub struct WalkArgs {
+    /// The robot's spec (a shipped one: robots/gorilla2/sagittal.toml).
+    #[arg(long)]
+    pub robot: String,
+    /// The plant.
+    #[arg(long, value_enum, default_value = "reduced")]
+    pub plant: PlantArg,
+    /// Number of steps.
+    #[arg(long, default_value_t = 25)]
+    pub steps: usize,
+    /// Desired step length λᵈ (m).
+    #[arg(long, default_value_t = 0.15)]
+    pub step_length: f64,
+    /// Desired foot-contact period Tᵈ (s).
+    #[arg(long, default_value_t = 0.7)]
+    pub period: f64,
+    /// Steps over which the desired step length is ramped up to λᵈ.
+    #[arg(long, default_value_t = 5)]
+    pub ramp_steps: usize,
+    /// Write the trajectory (CSV) and plots into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Impact gain of the reduced plant and the stabiliser.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub gain: GainArg,
+    /// Walk with the designed periodic trunk lean instead of the robot's own.
+    #[arg(long)]
+    pub design_gamma: bool,
+    /// Initial θ̇ (rad/s) at the start (the top of the pendulum).
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
+    pub start_speed: f64,
+    /// The shortest step angle the stabiliser may choose (rad).
+    #[arg(long, default_value_t = 0.005)]
+    pub theta_min: f64,
+    /// Integration step (s); default 1e-3 (reduced) or 2e-4 (full).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Full plant: velocity-servo bandwidth K_v (1/s).
+    #[arg(long, default_value_t = 300.0)]
+    pub kv: f64,
+    /// Full plant: the servos re-measure the PDAC constant continuously (default: the one
+    /// measured after each impact, held for the step).
+    #[arg(long)]
+    pub continuous_constant: bool,
+    /// Full plant: connection gains k₂ = k₃ of Eqs. (34)-(35) (1/s).
+    #[arg(long, default_value_t = 10.0)]
+    pub connection_gain: f64,
+    /// Full plant: torque limit of the active joints (N·m).
+    #[arg(long, default_value_t = 300.0)]
+    pub torque_limit: f64,
+}
+
+/// Run `pdac walk`.
+pub fn run(a: &WalkArgs) -> Result<(), CliError> {
+    let robot = match Shipped::from_spec(&a.robot) {
+        Some(Shipped::Gorilla2Sagittal) => Gorilla2::default(),
+        None => {
+            return Err(CliError(format!(
+                "{}: pdac walk runs the shipped sagittal robots only (for now: \
+                 robots/gorilla2/sagittal.toml); emit the robot with `pdac codegen` and add it \
+                 to pdac-sim's robot adapter",
+                a.robot
+            )));
+        }
+    };
+    for (flag, v) in [
+        ("--step-length", a.step_length),
+        ("--period", a.period),
+        ("--kv", a.kv),
+        ("--torque-limit", a.torque_limit),
+        ("--theta-min", a.theta_min),
+        ("--connection-gain", a.connection_gain),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CliError(format!("{flag}: must be positive, got {v}")));
+        }
+    }
+    if !a.start_speed.is_finite() {
+        return Err(CliError("--start-speed: must be finite".into()));
+    }
+    if let Some(dt) = a.dt
+        && !(dt.is_finite() && dt > 0.0 && dt <= 0.01)
+    {
+        return Err(CliError(format!("--dt: must be in (0, 0.01], got {dt}")));
+    }
+    let cmd = Command {
+        period: a.period,
+        step_length: a.step_length,
+        steps: a.steps,
+        ramp_steps: a.ramp_steps,
+    };
+    let mut opts = WalkOptions {
+        gain: match a.gain {
+            GainArg::Paper => ImpactGain::Paper,
+            GainArg::Exact => ImpactGain::Exact,
+            GainArg::Rigid => ImpactGain::Rigid,
+        },
+        theta_min: a.theta_min,
+        start_theta_dot: a.start_speed,
+        design_gamma: a.design_gamma,
+        ..WalkOptions::default()
+    };
+    opts.full.kv = a.kv;
+    opts.full.torque_limit = a.torque_limit;
+    opts.full.continuous_constant = a.continuous_constant;
+    opts.full.connection = a.connection_gain;
+    let kind = match a.plant {
+        PlantArg::Reduced => PlantKind::Reduced,
+        PlantArg::Full => PlantKind::Full,
+    };
+    if let Some(dt) = a.dt {
+        match kind {
+            PlantKind::Reduced => opts.reduced_dt = dt,
+            PlantKind::Full => opts.full.dt = dt,
+        }
+    }
+    let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(cmd.steps as u64);
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("walking {bar:40} {pos}/{len} steps")
+        {
+            b.set_style(style);
+        }
+        b
+    });
+    let w = walk::walk_with_progress(&robot, kind, &cmd, &opts, |i| {
+        if let Some(b) = &bar {
+            b.set_position(i as u64);
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &w)?;
+    }
+    let text = if a.json {
+        format!("{}\n", to_json(&robot, &w, &opts))
+    } else {
+        table(&robot, &w)
+    };
+    // A closed pipe (`pdac walk … | head`) is not an error of the walk.
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn plant_name(k: PlantKind) -> &'static str {
+    match k {
+        PlantKind::Reduced => "reduced",
+        PlantKind::Full => "full",
+    }
+}
+
+fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'static str> {
+    c.map(|c| match c {
+        pdac_runtime::sagittal::Clamp::TooMuchEnergy => "too_much_energy",
+        pdac_runtime::sagittal::Clamp::TooLittleEnergy => "too_little_energy",
+    })
+}
+
+fn to_json<R: SagittalRobot<N>, const N: usize>(
+    robot: &R,
+    w: &Walk<N>,
+    opts: &WalkOptions,
+) -> serde_json::Value {
+    let steps: Vec<_> = w
+        .steps
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "step": s.step,
+                "step_length": s.step_length,
+                "period": s.period,
+                "c_before": s.c_before,
+                "c_after": s.c_after,
+                "velocity": s.velocity,
+                "time": s.time,
+                "theta_minus": s.theta_minus,
+                "theta_dot_plus": s.theta_dot_plus,
+                "c_target": s.c_target,
+                "clamped": clamp_name(s.clamped),
+                "impact_admissible": s.impact_admissible,
+                "peak_torque": s.peak_torque,
+            })
+        })
+        .collect();
+    let d = &w.design;
+    serde_json::json!({
+        "steps": steps,
+        "fell": w.fell.is_some(),
+        "fall_reason": w.fell.map(|f| f.to_string()),
+        "robot": robot.name(),
+        "plant": plant_name(w.plant),
+        "command": {
+            "period": w.command.period,
+            "step_length": w.command.step_length,
+            "steps": w.command.steps,
+            "ramp_steps": w.command.ramp_steps,
+        },
+        "design": {
+            "gamma": d.gamma,
+            "gamma_source": d.gamma_source,
+            "gamma_periodic": d.gamma_periodic,
+            "c_desired": d.c_desired,
+            "c_convention": "D(0) = 0",
+            "theta_hat": d.theta_hat,
+            "gain": d.gain,
+            "periodicity_residual": d.periodicity_residual,
+        },
+        "options": {
+            "gain": format!("{:?}", opts.gain).to_lowercase(),
+            "theta_min": opts.theta_min,
+            "start_theta_dot": opts.start_theta_dot,
+            "reduced_dt": opts.reduced_dt,
+            "full": {
+                "kv": opts.full.kv,
+                "connection_gain": opts.full.connection,
+                "torque_limit": opts.full.torque_limit,
+                "dt": opts.full.dt,
+                "continuous_constant": opts.full.continuous_constant,
+            },
+        },
+        "stability": w.stability.map(|s| serde_json::json!({
+            "fixed_point_c": s.fixed_point_c,
+            "eigenvalue": s.eigenvalue,
+            "open_loop_fixed_point_c": s.open_loop_fixed_point_c,
+            "open_loop_eigenvalue": s.open_loop_eigenvalue,
+        })),
+    })
+}
+
+fn table<R: SagittalRobot<N>, const N: usize>(robot: &R, w: &Walk<N>) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let d = &w.design;
+    let _ = writeln!(
+        out,
+        "{} on the {} plant: T^d = {} s, lambda^d = {} m, ramp {} steps",
+        robot.name(),
+        plant_name(w.plant),
+        w.command.period,
+        w.command.step_length,
+        w.command.ramp_steps
+    );
+    let periodic = d
+        .gamma_periodic
+        .map(|g| format!("{g:.9}"))
+        .unwrap_or_else(|| "none".into());
+    let _ = writeln!(
+        out,
+        "gamma = {:.9} rad ({}; periodic gamma {periodic}), C^d = {:.9} (D(0) = 0), \
+         theta_hat = {:.6} rad, H = {:.6}, Eq. 45 residual {:.2e}",
+        d.gamma, d.gamma_source, d.c_desired, d.theta_hat, d.gain, d.periodicity_residual
+    );
+    let _ = writeln!(
+        out,
+        "{:>4} {:>10} {:>9} {:>12} {:>12} {:>9} {:>9} {:>10} {:>9}  note",
+        "step",
+        "length_m",
+        "period_s",
+        "C_before",
+        "C_after",
+        "vel_m/s",
+        "time_s",
+        "theta-",
+        "tau_max"
+    );
+    for s in &w.steps {
+        let mut note = clamp_name(s.clamped).unwrap_or("").to_string();
+        if !s.impact_admissible {
+            note.push_str(" inadmissible-impact");
+        }
+        let _ = writeln!(
+            out,
+            "{:>4} {:>10.5} {:>9.5} {:>12.6} {:>12.6} {:>9.4} {:>9.4} {:>10.6} {:>9.2}  {}",
+            s.step,
+            s.step_length,
+            s.period,
+            s.c_before,
+            s.c_after,
+            s.velocity,
+            s.time,
+            s.theta_minus,
+            s.peak_torque,
+            note.trim()
+        );
+    }
+    match &w.fell {
+        Some(f) => {
+            let _ = writeln!(out, "FELL after {} steps: {f}", w.steps.len());
+        }
+        None => {
+            let _ = writeln!(out, "walked {} steps without falling", w.steps.len());
+        }
+    }
+    if let Some(s) = &w.stability {
+        let _ = writeln!(
+            out,
+            "reduced step-to-step map of C: stabilised fixed point {:.9}, eigenvalue {:.3e}; \
+             fixed step theta_hat: fixed point {:.9}, eigenvalue {:.6}",
+            s.fixed_point_c, s.eigenvalue, s.open_loop_fixed_point_c, s.open_loop_eigenvalue
+        );
+    }
+    out
+}
+
+fn write_outputs<const N: usize>(dir: &std::path::Path, w: &Walk<N>) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError(format!("cannot create {}: {e}", dir.display())))?;
+    let mut csv = String::from("t,step,theta,theta_dot");
+    for j in &w.joints {
+        csv.push_str(&format!(",q_{j}"));
+    }
+    for j in &w.joints {
+        csv.push_str(&format!(",qd_{j}"));
+    }
+    csv.push_str(",c\n");
+    for s in &w.trace {
+        csv.push_str(&format!("{},{},{},{}", s.t, s.step, s.theta, s.theta_dot));
+        for v in s.q.iter().chain(s.qd.iter()) {
+            csv.push_str(&format!(",{v}"));
+        }
+        csv.push_str(&format!(",{}\n", s.c));
+    }
+    crate::atomic::write(&dir.join("trajectory.csv"), csv.as_bytes())?;
+    crate::plot::write_plots(dir, w)?;
+    Ok(())
+}

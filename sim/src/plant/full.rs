@@ -1,0 +1,348 @@
+//! The full plant: the robot's complete Lagrangian dynamics from the emitted model,
+//! M(q) q̈ + C(q, q̇)q̇ − G(q) = τ (Eq. 3), with the passive stance ankle (τ = 0), the active
+//! joints as stiff velocity servos tracking the controller's θ̇ᵢᵈ (Eqs. 13-16, 33-35), the
+//! emitted rigid impact at contact, and fall detection.
+//!
+//! - **Integration.** Fixed-step RK4 on (q, q̇), q̈ from `pdac_runtime::linalg::solve`; the
+//!   servo torques are re-evaluated at every stage (a continuous-time controller).
+//! - **Servos.** τᵢ = K_v Mᵢᵢ(q) (θ̇ᵢᵈ − q̇ᵢ) for the active joints, clipped to ±`torque_limit`:
+//!   scaled by the diagonal of M so that K_v is a bandwidth (s⁻¹) whatever the link's inertia.
+//!   θ̇ᵢᵈ from `desired_joint_velocities` with the controller's PDAC constant of the step and
+//!   connection gains kᵢ; where D + C < 0 at a joint's θᵢ′ (the measured state is a little
+//!   below the target's energy) the constant is raised to the least one that defines F there
+//!   (the servo then asks for θ̇ᵢ′ = 0 instead of failing).
+//! - **Contact.** θ (the passive joint + slope) reaching the step angle, located by bisection
+//!   on the last RK4 step; then the emitted `rigid_impact` (with relabelling) and the constant
+//!   of the new step from the measured angular momentum about the new stance foot,
+//!   C = ½P² − D(θ), P = Σⱼ M₁ⱼ(q) q̇ⱼ (Eq. 40 with P = M(θ)θ̇).
+//! - **Falls.** θ̇ < 0 below the step's start (fell backward), θ outside the phase's range, the
+//!   hip below `min_hip_height`, the controller undefined, a step longer than
+//!   `max_step_time`, a singular impact, a non-finite state: a [`FallReason`], never a panic.
+
+use pdac_runtime::sagittal::desired_joint_velocities;
+use pdac_runtime::{FullModel, ReducedModel};
+
+use super::{Contact, FallReason, Plant, Sample};
+use crate::robot::SagittalRobot;
+
+/// The servo and integration settings of the full plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FullSettings {
+    /// Velocity-servo bandwidth K_v (s⁻¹).
+    pub kv: f64,
+    /// Connection gains kᵢ of Eqs. (15), (34)-(35) (s⁻¹), one per joint (the passive one is
+    /// unused).
+    pub connection: f64,
+    /// Torque limit of each active joint (N·m).
+    pub torque_limit: f64,
+    /// RK4 step (s).
+    pub dt: f64,
+    /// Record every this many integration steps.
+    pub record_every: usize,
+    /// The longest a step may take (s).
+    pub max_step_time: f64,
+    /// The lowest hip height allowed, as a fraction of l₁.
+    pub min_hip_fraction: f64,
+    /// The servos' PDAC constant: `false` (default) the constant measured just after the
+    /// impact that began the step, held for the step; `true` re-measured from the angular
+    /// momentum at every evaluation, C = ½P² − D(θ).
+    pub continuous_constant: bool,
+}
+
+impl Default for FullSettings {
+    fn default() -> Self {
+        FullSettings {
+            kv: 300.0,
+            connection: 10.0,
+            torque_limit: 300.0,
+            dt: 2e-4,
+            record_every: 10,
+            max_step_time: 10.0,
+            min_hip_fraction: 0.7,
+            continuous_constant: false,
+        }
+    }
+}
+
+/// The full plant of a robot.
+#[derive(Debug, Clone)]
+pub struct FullPlant<R: SagittalRobot<N>, const N: usize> {
+    robot: R,
+    full: R::Full,
+    phase: R::Phase,
+    /// Servo and integration settings.
+    pub settings: FullSettings,
+    t: f64,
+    q: [f64; N],
+    qd: [f64; N],
+}
+
+/// The angular momentum about the stance foot, P = Σⱼ M_pj(q) q̇ⱼ (p the passive joint).
+fn momentum<F: FullModel<N>, const N: usize>(
+    full: &F,
+    passive: usize,
+    q: &[f64; N],
+    qd: &[f64; N],
+) -> f64 {
+    let m = full.mass_matrix(q);
+    (0..N).map(|j| m[passive][j] * qd[j]).sum()
+}
+
+impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
+    /// A plant on the interlock at θ with velocity θ̇: q = f(θ), q̇ = f′(θ) θ̇.
+    pub fn new(robot: R, theta: f64, theta_dot: f64) -> Self {
+        let phase = robot.phase();
+        let q = phase.q(theta);
+        let dq = phase.dq_dtheta(theta);
+        let mut qd = [0.0; N];
+        for i in 0..N {
+            qd[i] = dq[i] * theta_dot;
+        }
+        FullPlant {
+            full: robot.full(),
+            robot,
+            phase,
+            settings: FullSettings::default(),
+            t: 0.0,
+            q,
+            qd,
+        }
+    }
+
+    /// The joint state (q, q̇).
+    pub fn state(&self) -> ([f64; N], [f64; N]) {
+        (self.q, self.qd)
+    }
+
+    /// θ̇ measured: the passive joint's velocity.
+    fn theta_dot(&self) -> f64 {
+        self.qd[self.robot.passive()]
+    }
+}
+
+/// θ̇ᵢᵈ with the constant raised, where needed, to the least one that defines F at every
+/// active joint's θᵢ′. `None` if a joint's fᵢ⁻¹ is outside the range.
+fn servo_targets<P: ReducedModel<N>, const N: usize>(
+    phase: &P,
+    c: f64,
+    passive: usize,
+    q: &[f64; N],
+    theta: f64,
+    gains: &[f64; N],
+) -> Option<[f64; N]> {
+    if let Some(v) = desired_joint_velocities(phase, c, passive, q, theta, gains) {
+        return Some(v);
+    }
+    let dq = phase.dq_dtheta(theta);
+    let mut c_eff = c;
+    for i in 0..N {
+        if dq[i] != 0.0 {
+            let ti = phase.theta_of(i, q[i])?;
+            c_eff = c_eff.max(-phase.d(ti));
+        }
+    }
+    desired_joint_velocities(phase, c_eff, passive, q, theta, gains)
+}
+
+impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn theta(&self) -> f64 {
+        self.robot.theta_of_q(&self.q)
+    }
+    fn measured_constant(&self) -> f64 {
+        let p = momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
+        0.5 * p * p - self.phase.d(self.theta())
+    }
+    fn sample(&self, step: usize) -> Sample<N> {
+        Sample {
+            t: self.t,
+            theta: self.theta(),
+            theta_dot: self.theta_dot(),
+            q: self.q,
+            qd: self.qd,
+            c: self.measured_constant(),
+            step,
+        }
+    }
+
+    fn step(
+        &mut self,
+        step: usize,
+        theta_minus: f64,
+        c_ctrl: f64,
+        trace: &mut Vec<Sample<N>>,
+    ) -> Result<Contact, FallReason> {
+        let s = self.settings;
+        let (lo, hi) = <R::Phase as ReducedModel<N>>::RANGE;
+        let passive = self.robot.passive();
+        let mut gains = [s.connection; N];
+        gains[passive] = 0.0;
+        let (full, phase, robot) = (self.full, self.phase, self.robot.clone());
+        let undefined = std::cell::Cell::new(false);
+        let peak = std::cell::Cell::new(0.0f64);
+        // x = [q, q̇].
+        let mut f = |x: &[[f64; N]; 2]| -> Option<[[f64; N]; 2]> {
+            let (q, qd) = (&x[0], &x[1]);
+            let theta = robot.theta_of_q(q);
+            let c = if s.continuous_constant {
+                let p = momentum(&full, passive, q, qd);
+                0.5 * p * p - phase.d(theta)
+            } else {
+                c_ctrl
+            };
+            let Some(want) = servo_targets(&phase, c, passive, q, theta, &gains) else {
+                undefined.set(true);
+                return None;
+            };
+            let m = full.mass_matrix(q);
+            let g = full.gravity(q);
+            let cq = full.coriolis(q, qd);
+            let mut rhs = [0.0; N];
+            for i in 0..N {
+                let tau = if i == passive {
+                    0.0
+                } else {
+                    let raw = s.kv * m[i][i] * (want[i] - qd[i]);
+                    peak.set(peak.get().max(raw.abs()));
+                    raw.clamp(-s.torque_limit, s.torque_limit)
+                };
+                rhs[i] = tau + g[i] - cq[i];
+            }
+            let mut a = m;
+            if !pdac_runtime::linalg::solve(&mut a, &mut rhs) {
+                return None;
+            }
+            Some([*qd, rhs])
+        };
+        let t0 = self.t;
+        let theta_start = self.theta();
+        let mut x = [self.q, self.qd];
+        let mut n = 0usize;
+        let fail = |undefined: &std::cell::Cell<bool>, theta: f64| {
+            if undefined.get() {
+                FallReason::ControllerUndefined { theta }
+            } else {
+                FallReason::NumericalFailure
+            }
+        };
+        let th = |x: &[[f64; N]; 2]| robot.theta_of_q(&x[0]);
+        if th(&x) < theta_minus {
+            loop {
+                let y = rk4_pair(&x, s.dt, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                if th(&y) >= theta_minus {
+                    let (h, z) = locate_pair(&x, s.dt, &mut f, |v| th(v) - theta_minus)
+                        .ok_or_else(|| fail(&undefined, th(&x)))?;
+                    self.t += h;
+                    x = z;
+                    break;
+                }
+                x = y;
+                self.t += s.dt;
+                self.q = x[0];
+                self.qd = x[1];
+                n += 1;
+                if n.is_multiple_of(s.record_every) {
+                    trace.push(self.sample(step));
+                }
+                let theta = th(&x);
+                if x[1][passive] < 0.0 && theta < theta_start - 0.02 {
+                    return Err(FallReason::FellBackward { theta });
+                }
+                if theta < lo || theta > hi {
+                    return Err(FallReason::ThetaOutOfRange { theta });
+                }
+                let height = robot.hip_height(&x[0]);
+                if height < s.min_hip_fraction * robot.leg_length() {
+                    return Err(FallReason::HipTooLow { height });
+                }
+                if self.t - t0 > s.max_step_time {
+                    return Err(FallReason::Stalled { time: self.t - t0 });
+                }
+            }
+        }
+        self.q = x[0];
+        self.qd = x[1];
+        trace.push(self.sample(step));
+        let c_before = self.measured_constant();
+        let theta_minus_reached = self.theta();
+        let td_minus = self.theta_dot();
+        let step_length = robot.swing_foot(&self.q)[0];
+        let imp = robot
+            .rigid_impact(&self.q, &self.qd)
+            .ok_or(FallReason::SingularImpact)?;
+        let admissible = imp.impulse[2] > 0.0 && imp.stance_foot_velocity[2] >= -1e-9;
+        self.q = imp.q_relabelled;
+        self.qd = imp.qd_relabelled;
+        if !(self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite())) {
+            return Err(FallReason::NumericalFailure);
+        }
+        let c_after = self.measured_constant();
+        trace.push(self.sample(step + 1));
+        Ok(Contact {
+            t: self.t,
+            theta_minus: theta_minus_reached,
+            theta_dot_minus: td_minus,
+            theta_plus: self.theta(),
+            theta_dot_plus: self.theta_dot(),
+            c_before,
+            c_after,
+            step_length,
+            impact_admissible: admissible,
+            peak_torque: peak.get(),
+        })
+    }
+}
+
+fn rk4_pair<const N: usize>(
+    x: &[[f64; N]; 2],
+    h: f64,
+    f: &mut impl FnMut(&[[f64; N]; 2]) -> Option<[[f64; N]; 2]>,
+) -> Option<[[f64; N]; 2]> {
+    // The generic RK4 works on flat arrays; (q, q̇) are two arrays of N.
+    let add = |a: &[[f64; N]; 2], b: &[[f64; N]; 2], s: f64| {
+        let mut o = *a;
+        for r in 0..2 {
+            for i in 0..N {
+                o[r][i] += s * b[r][i];
+            }
+        }
+        o
+    };
+    let k1 = f(x)?;
+    let k2 = f(&add(x, &k1, 0.5 * h))?;
+    let k3 = f(&add(x, &k2, 0.5 * h))?;
+    let k4 = f(&add(x, &k3, h))?;
+    let mut o = *x;
+    for r in 0..2 {
+        for i in 0..N {
+            o[r][i] += h / 6.0 * (k1[r][i] + 2.0 * k2[r][i] + 2.0 * k3[r][i] + k4[r][i]);
+        }
+    }
+    o.iter().flatten().all(|v| v.is_finite()).then_some(o)
+}
+
+fn locate_pair<const N: usize>(
+    x: &[[f64; N]; 2],
+    h_max: f64,
+    f: &mut impl FnMut(&[[f64; N]; 2]) -> Option<[[f64; N]; 2]>,
+    event: impl Fn(&[[f64; N]; 2]) -> f64,
+) -> Option<(f64, [[f64; N]; 2])> {
+    let (mut lo, mut hi) = (0.0, h_max);
+    let mut best = rk4_pair(x, h_max, f)?;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let y = rk4_pair(x, mid, f)?;
+        if event(&y) >= 0.0 {
+            hi = mid;
+            best = y;
+        } else {
+            lo = mid;
+        }
+        if hi - lo <= 1e-15 * h_max {
+            break;
+        }
+    }
+    Some((hi, best))
+}

@@ -1,0 +1,221 @@
+//! The reduced plant: the target dynamics θ̇ = F(θ) of the phase (Eq. 11) between contacts and
+//! the reduced impact map at contact (Eqs. 38-40) — the paper's own model of the walk.
+//!
+//! Integrated in the momentum form θ̇ = P/M(θ), Ṗ = G(θ) (P = M(θ)θ̇; differentiating
+//! C = ½P² − D(θ) with D′ = M·G gives Ṗ = G), which has C as its first integral, starts from
+//! rest without the square root's non-uniqueness at a turning point, and lets a motion that
+//! lacks the energy to get over the top turn back (a fall, not a NaN). Fixed-step RK4 with the
+//! contact located by bisection on the last step. At contact θ⁺ and the gain H come from the
+//! emitted `impact` map (the paper's H_s, or the exact gain on the interlock), θ̇⁺ = H θ̇⁻ and
+//! C⁺ = ½(M(θ⁺)θ̇⁺)² − D(θ⁺) (Eq. 40).
+
+use pdac_runtime::ReducedModel;
+
+use super::{Contact, FallReason, Plant, Sample, locate, rk4};
+use crate::robot::SagittalRobot;
+
+/// Which impact gain the reduced plant (and the stabiliser) uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ImpactGain {
+    /// The paper's H_s (Eq. 38, from the pendulums from each foot to the centre of mass).
+    #[default]
+    Paper,
+    /// The exact gain on the interlock (angular momentum about the new contact conserved).
+    Exact,
+    /// The emitted full rigid impact applied to the state on the interlock:
+    /// H = P⁺/(M(θ⁺) θ̇⁻) with P⁺ the angular momentum about the new stance foot just after
+    /// the impact (the joint velocities after it are off the interlock; P⁺ is what the full
+    /// plant's controller measures).
+    Rigid,
+}
+
+impl ImpactGain {
+    /// (θ⁺, H) at θ⁻ for a robot. `Rigid` falls back to the exact gain where the contact system
+    /// is singular.
+    pub fn at<R: SagittalRobot<N>, const N: usize>(
+        self,
+        robot: &R,
+        theta_minus: f64,
+    ) -> (f64, f64) {
+        let maps = robot.impact(theta_minus);
+        match self {
+            ImpactGain::Paper => (maps.0, maps.1),
+            ImpactGain::Exact => (maps.0, maps.2),
+            ImpactGain::Rigid => (maps.0, rigid_gain(robot, theta_minus).unwrap_or(maps.2)),
+        }
+    }
+    /// H at θ⁻ for a robot.
+    pub fn gain<R: SagittalRobot<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> f64 {
+        self.at(robot, theta_minus).1
+    }
+}
+
+/// The gain of the full rigid impact on the interlock state at θ⁻ (see [`ImpactGain::Rigid`]).
+pub fn rigid_gain<R: SagittalRobot<N>, const N: usize>(robot: &R, theta_minus: f64) -> Option<f64> {
+    let phase = robot.phase();
+    let q = phase.q(theta_minus);
+    let qd = phase.dq_dtheta(theta_minus);
+    let imp = robot.rigid_impact(&q, &qd)?;
+    let full = robot.full();
+    let m = pdac_runtime::FullModel::mass_matrix(&full, &imp.q_relabelled);
+    let p = robot.passive();
+    let momentum: f64 = (0..N).map(|j| m[p][j] * imp.qd_relabelled[j]).sum();
+    let theta_plus = robot.theta_of_q(&imp.q_relabelled);
+    let h = momentum / phase.m(theta_plus);
+    h.is_finite().then_some(h)
+}
+
+/// The reduced plant of a robot.
+#[derive(Debug, Clone)]
+pub struct ReducedPlant<R: SagittalRobot<N>, const N: usize> {
+    robot: R,
+    phase: R::Phase,
+    /// The impact gain used at contact.
+    pub gain: ImpactGain,
+    /// The RK4 step (s).
+    pub dt: f64,
+    /// Record every this many integration steps.
+    pub record_every: usize,
+    /// The longest a step may take (s).
+    pub max_step_time: f64,
+    t: f64,
+    theta: f64,
+    p: f64,
+}
+
+impl<R: SagittalRobot<N>, const N: usize> ReducedPlant<R, N> {
+    /// A plant at θ with velocity θ̇ at time 0.
+    pub fn new(robot: R, theta: f64, theta_dot: f64) -> Self {
+        let phase = robot.phase();
+        let p = phase.m(theta) * theta_dot;
+        ReducedPlant {
+            robot,
+            phase,
+            gain: ImpactGain::Paper,
+            dt: 1e-3,
+            record_every: 1,
+            max_step_time: 10.0,
+            t: 0.0,
+            theta,
+            p,
+        }
+    }
+
+    /// θ̇ of the current state.
+    pub fn theta_dot(&self) -> f64 {
+        self.p / self.phase.m(self.theta)
+    }
+
+    fn rhs(phase: &R::Phase) -> impl FnMut(&[f64; 2]) -> Option<[f64; 2]> + '_ {
+        move |x: &[f64; 2]| {
+            let m = phase.m(x[0]);
+            if m.is_nan() || m <= 0.0 {
+                return None;
+            }
+            Some([x[1] / m, phase.g(x[0])])
+        }
+    }
+}
+
+impl<R: SagittalRobot<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn theta(&self) -> f64 {
+        self.theta
+    }
+    fn measured_constant(&self) -> f64 {
+        0.5 * self.p * self.p - self.phase.d(self.theta)
+    }
+    fn sample(&self, step: usize) -> Sample<N> {
+        let td = self.theta_dot();
+        let dq = self.phase.dq_dtheta(self.theta);
+        let mut qd = [0.0; N];
+        for i in 0..N {
+            qd[i] = dq[i] * td;
+        }
+        Sample {
+            t: self.t,
+            theta: self.theta,
+            theta_dot: td,
+            q: self.phase.q(self.theta),
+            qd,
+            c: self.measured_constant(),
+            step,
+        }
+    }
+
+    fn step(
+        &mut self,
+        step: usize,
+        theta_minus: f64,
+        _c_ctrl: f64,
+        trace: &mut Vec<Sample<N>>,
+    ) -> Result<Contact, FallReason> {
+        let (lo, hi) = <R::Phase as ReducedModel<N>>::RANGE;
+        let t0 = self.t;
+        let mut x = [self.theta, self.p];
+        let mut n = 0usize;
+        let phase = self.phase;
+        let mut f = Self::rhs(&phase);
+        loop {
+            if x[0] >= theta_minus {
+                break;
+            }
+            let y = rk4(&x, self.dt, &mut f).ok_or(FallReason::NumericalFailure)?;
+            if y[0] >= theta_minus {
+                let (h, z) = locate(&x, self.dt, &mut f, |s| s[0] - theta_minus)
+                    .ok_or(FallReason::NumericalFailure)?;
+                self.t += h;
+                x = z;
+                break;
+            }
+            x = y;
+            self.t += self.dt;
+            self.theta = x[0];
+            self.p = x[1];
+            n += 1;
+            if n.is_multiple_of(self.record_every) {
+                trace.push(self.sample(step));
+            }
+            if x[1] <= 0.0 {
+                return Err(FallReason::FellBackward { theta: x[0] });
+            }
+            if x[0] < lo || x[0] > hi {
+                return Err(FallReason::ThetaOutOfRange { theta: x[0] });
+            }
+            if self.t - t0 > self.max_step_time {
+                return Err(FallReason::Stalled { time: self.t - t0 });
+            }
+        }
+        self.theta = x[0];
+        self.p = x[1];
+        trace.push(self.sample(step));
+        let c_before = self.measured_constant();
+        let td_minus = self.theta_dot();
+        let (theta_plus, h) = self.gain.at(&self.robot, self.theta);
+        let td_plus = h * td_minus;
+        let q_minus = self.phase.q(self.theta);
+        let step_length = self.robot.swing_foot(&q_minus)[0];
+        let theta_minus_reached = self.theta;
+        self.theta = theta_plus;
+        self.p = self.phase.m(theta_plus) * td_plus;
+        let c_after = self.measured_constant();
+        if !(c_after.is_finite() && self.p.is_finite()) {
+            return Err(FallReason::NumericalFailure);
+        }
+        trace.push(self.sample(step + 1));
+        Ok(Contact {
+            t: self.t,
+            theta_minus: theta_minus_reached,
+            theta_dot_minus: td_minus,
+            theta_plus,
+            theta_dot_plus: td_plus,
+            c_before,
+            c_after,
+            step_length,
+            impact_admissible: true,
+            peak_torque: 0.0,
+        })
+    }
+}

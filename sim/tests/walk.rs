@@ -1,0 +1,360 @@
+//! The walk on both plants (`pdac_sim::walk`) and its CLI (`pdac walk`): the reference robot
+//! with the paper's command (Tᵈ = 0.7 s, λᵈ = 0.15 m, 5 ramp steps, Sec. 4.2).
+
+use std::process::Command as Process;
+
+use pdac_runtime::ReducedModel;
+use pdac_sim::plant::FallReason;
+use pdac_sim::plant::Plant;
+use pdac_sim::plant::reduced::ReducedPlant;
+use pdac_sim::robot::{Gorilla2, SagittalRobot};
+use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, walk};
+
+fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn pdac(args: &[&str]) -> std::process::Output {
+    Process::new(env!("CARGO_BIN_EXE_pdac"))
+        .current_dir(root())
+        .args(args)
+        .output()
+        .expect("pdac runs")
+}
+
+fn print_steps(w: &pdac_sim::walk::Walk<3>) {
+    for s in &w.steps {
+        println!(
+            "{:>3} λ = {:.5} T = {:.5} C⁻ = {:.6} C⁺ = {:.6} v = {:.4} {:?}",
+            s.step, s.step_length, s.period, s.c_before, s.c_after, s.velocity, s.clamped
+        );
+    }
+    println!("fell: {:?}", w.fell);
+}
+
+#[test]
+fn reduced_plant_walks_the_paper_command() {
+    let cmd = Command::default();
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Reduced,
+        &cmd,
+        &WalkOptions::default(),
+    )
+    .unwrap();
+    print_steps(&w);
+    assert!(w.fell.is_none(), "{:?}", w.fell);
+    assert_eq!(w.steps.len(), 25);
+    assert_eq!(w.design.gamma_source, "robot");
+    assert!(
+        (w.design.c_desired - 1.7513).abs() < 1e-3,
+        "{}",
+        w.design.c_desired
+    );
+    for s in &w.steps[20..] {
+        assert!((s.step_length - 0.15).abs() < 0.1 * 0.15, "{s:?}");
+        assert!((s.period - 0.7).abs() < 0.05 * 0.7, "{s:?}");
+        assert!((s.c_after - w.design.c_desired).abs() < 1e-6, "{s:?}");
+    }
+    // The start: short steps first, the stabiliser at its largest energy gain.
+    assert!(w.steps[0].step_length < 0.1);
+    assert!(w.steps[1..5].iter().any(|s| s.clamped.is_some()));
+}
+
+#[test]
+fn reduced_plant_conserves_the_constant_between_contacts() {
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Reduced,
+        &Command::default(),
+        &WalkOptions::default(),
+    )
+    .unwrap();
+    assert!(w.fell.is_none());
+    let mut worst = 0.0f64;
+    for k in 1..=w.steps.len() {
+        let c0 = if k == 1 {
+            w.trace[0].c
+        } else {
+            w.steps[k - 2].c_after
+        };
+        let samples: Vec<_> = w.trace.iter().filter(|s| s.step == k).collect();
+        assert!(samples.len() > 10, "step {k}: {} samples", samples.len());
+        for s in samples {
+            worst = worst.max((s.c - c0).abs());
+        }
+    }
+    println!("largest drift of C within a step: {worst:e}");
+    assert!(worst < 1e-9, "{worst}");
+}
+
+/// Starts at θ⁺ = −θ̂ with θ̇ = scale × the designed θ̇⁺ and walks 8 steps without a ramp.
+fn perturbed(scale: f64) -> (f64, pdac_sim::walk::Walk<3>) {
+    let robot = Gorilla2::default();
+    let cmd = Command {
+        ramp_steps: 0,
+        steps: 8,
+        ..Command::default()
+    };
+    let (_, d) = design(&robot, &cmd, false).unwrap();
+    let v0 = robot.phase().f(-d.theta_hat, d.c_desired).unwrap();
+    let opts = WalkOptions {
+        start_theta: Some(-d.theta_hat),
+        start_theta_dot: scale * v0,
+        ..WalkOptions::default()
+    };
+    (
+        d.c_desired,
+        walk(&robot, PlantKind::Reduced, &cmd, &opts).unwrap(),
+    )
+}
+
+#[test]
+fn perturbed_speeds_return_to_the_desired_constant() {
+    // +20 % and +10 % in θ̇⁺; below, the kinetic energy at −θ̂ is barely above the hump at θ*
+    // (D(−θ̂) ≈ 7.1 against ½(Mθ̇⁺)² ≈ 8.9): θ̇⁺ more than ≈ 10.5 % low cannot get over the
+    // top, so the low side is tested at −3 % and −5 % and −20 % is a (typed) fall.
+    for scale in [0.95, 0.97, 1.1, 1.2] {
+        let (cd, w) = perturbed(scale);
+        let mut errs = vec![(w.trace[0].c - cd).abs()];
+        errs.extend(w.steps.iter().map(|s| (s.c_after - cd).abs()));
+        println!("θ̇₀ × {scale}: |C − C^d| = {errs:.3?}");
+        assert!(w.fell.is_none(), "{:?}", w.fell);
+        assert!(errs[0] > 0.2, "perturbed: {errs:?}");
+        // Contraction: each error at most the previous one (to rounding), and back within
+        // a few steps.
+        for p in errs.windows(2) {
+            assert!(p[1] <= p[0] + 1e-9, "{errs:?}");
+        }
+        assert!(errs[4] < 1e-6, "{errs:?}");
+    }
+    let (_, w) = perturbed(0.8);
+    assert!(
+        matches!(w.fell, Some(FallReason::FellBackward { .. })),
+        "{:?}",
+        w.fell
+    );
+    assert!(w.steps.is_empty());
+}
+
+#[test]
+fn perturbed_constants_return_to_the_desired_constant() {
+    // ±20 % in C itself (the stance energy), from θ⁺ = −θ̂.
+    let robot = Gorilla2::default();
+    let cmd = Command {
+        ramp_steps: 0,
+        steps: 8,
+        ..Command::default()
+    };
+    let (_, d) = design(&robot, &cmd, false).unwrap();
+    let phase = robot.phase();
+    for scale in [0.8, 1.2] {
+        let c0 = scale * d.c_desired;
+        let v0 = phase.f(-d.theta_hat, c0).unwrap();
+        let opts = WalkOptions {
+            start_theta: Some(-d.theta_hat),
+            start_theta_dot: v0,
+            ..WalkOptions::default()
+        };
+        let w = walk(&robot, PlantKind::Reduced, &cmd, &opts).unwrap();
+        let mut errs = vec![(w.trace[0].c - d.c_desired).abs()];
+        errs.extend(w.steps.iter().map(|s| (s.c_after - d.c_desired).abs()));
+        println!("C₀ × {scale}: |C − C^d| = {errs:.3?}");
+        assert!(w.fell.is_none(), "{:?}", w.fell);
+        for p in errs.windows(2) {
+            assert!(p[1] <= p[0] + 1e-9, "{errs:?}");
+        }
+        assert!(errs[3] < 1e-6, "{errs:?}");
+    }
+}
+
+#[test]
+fn stability_of_the_reduced_map() {
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Reduced,
+        &Command {
+            steps: 1,
+            ..Command::default()
+        },
+        &WalkOptions::default(),
+    )
+    .unwrap();
+    let s = w.stability.expect("stability");
+    println!("{s:?}");
+    assert!((s.fixed_point_c - w.design.c_desired).abs() < 1e-9);
+    assert!(s.eigenvalue.abs() < 1e-6, "dead-beat: {}", s.eigenvalue);
+    assert!(s.open_loop_eigenvalue > 0.0 && s.open_loop_eigenvalue < 1.0);
+}
+
+#[test]
+fn too_little_energy_is_a_typed_fall() {
+    let robot = Gorilla2::default();
+    // At rest behind the top: it falls back, never reaches the step angle.
+    let mut p = ReducedPlant::new(robot, -0.1, 0.0);
+    let mut trace = Vec::new();
+    let r = p.step(1, 0.1, 0.0, &mut trace);
+    assert!(matches!(r, Err(FallReason::FellBackward { .. })), "{r:?}");
+    assert!(trace.iter().all(|s| s.theta.is_finite() && s.c.is_finite()));
+}
+
+#[test]
+fn full_plant_falls_with_a_reason() {
+    use pdac_sim::plant::full::FullPlant;
+    // At rest behind the top of the pendulum: it falls back, typed, no NaN.
+    let mut p = FullPlant::new(Gorilla2::default(), -0.1, 0.0);
+    let mut trace = Vec::new();
+    let r = p.step(1, 0.1, 0.0, &mut trace);
+    println!("{r:?}");
+    assert!(
+        matches!(
+            r,
+            Err(FallReason::FellBackward { .. }
+                | FallReason::ThetaOutOfRange { .. }
+                | FallReason::HipTooLow { .. })
+        ),
+        "{r:?}"
+    );
+    assert!(trace.iter().all(|s| s.q.iter().all(|v| v.is_finite())));
+}
+
+#[test]
+fn full_plant_walks_25_steps() {
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Full,
+        &Command::default(),
+        &WalkOptions::default(),
+    )
+    .unwrap();
+    print_steps(&w);
+    assert!(w.fell.is_none(), "{:?}", w.fell);
+    assert_eq!(w.steps.len(), 25);
+    assert!(w.trace.iter().all(|s| s.q.iter().all(|v| v.is_finite())));
+    // Steady, if not exactly at the command (see the report: the rigid impact leaves more
+    // constant than H_s predicts).
+    let last = &w.steps[24];
+    let prev = &w.steps[23];
+    assert!((last.step_length - prev.step_length).abs() < 1e-3);
+    assert!((last.step_length - 0.15).abs() < 0.15 * 0.15, "{last:?}");
+    assert!((last.period - 0.7).abs() < 0.05 * 0.7, "{last:?}");
+}
+
+#[test]
+fn stiffer_servos_bring_the_full_plant_to_the_command() {
+    // The steady offset of the default servos (K_v = 300 1/s, k = 10 1/s: steps ≈ 10 % long)
+    // is their tracking error: off the interlock the measured constant drifts within the step.
+    let mut opts = WalkOptions::default();
+    opts.full.kv = 1000.0;
+    opts.full.connection = 100.0;
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Full,
+        &Command::default(),
+        &opts,
+    )
+    .unwrap();
+    print_steps(&w);
+    assert!(w.fell.is_none(), "{:?}", w.fell);
+    for s in &w.steps[20..] {
+        assert!((s.step_length - 0.15).abs() < 0.03 * 0.15, "{s:?}");
+        assert!((s.period - 0.7).abs() < 0.01 * 0.7, "{s:?}");
+    }
+}
+
+#[test]
+fn cli_json_has_the_fixed_keys() {
+    let out = pdac(&[
+        "walk",
+        "--robot",
+        "robots/gorilla2/sagittal.toml",
+        "--plant",
+        "reduced",
+        "--steps",
+        "10",
+        "--step-length",
+        "0.15",
+        "--period",
+        "0.7",
+        "--ramp-steps",
+        "5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stderr.is_empty(), "no progress bar with --json");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let steps = v["steps"].as_array().unwrap();
+    assert_eq!(steps.len(), 10);
+    for s in steps {
+        for k in [
+            "step",
+            "step_length",
+            "period",
+            "c_before",
+            "c_after",
+            "velocity",
+        ] {
+            assert!(s[k].is_number(), "{k} in {s}");
+        }
+    }
+    assert_eq!(v["fell"], serde_json::Value::Bool(false));
+    assert!(v["fall_reason"].is_null());
+    assert!(v["stability"]["fixed_point_c"].is_number());
+    assert!(v["stability"]["eigenvalue"].is_number());
+    assert_eq!(v["design"]["gamma_source"], "robot");
+}
+
+#[test]
+fn cli_full_plant_and_outputs() {
+    let dir = std::env::temp_dir().join(format!("pdac-walk-{}", std::process::id()));
+    let out = pdac(&[
+        "walk",
+        "--robot",
+        "robots/gorilla2/sagittal.toml",
+        "--plant",
+        "full",
+        "--steps",
+        "6",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("{text}");
+    assert!(text.contains("walked 6 steps without falling"));
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("t,step,theta,theta_dot,q_"), "{header}");
+    let n = header.split(',').count();
+    assert!(lines.clone().count() > 100);
+    assert!(lines.all(|l| l.split(',').count() == n));
+    for f in ["joints.svg", "phase.svg"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn cli_refuses_unknown_robots_and_bad_flags() {
+    let out = pdac(&["walk", "--robot", "robots/rabbit/rabbit.toml"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shipped sagittal robots only"));
+    let out = pdac(&[
+        "walk",
+        "--robot",
+        "robots/gorilla2/sagittal.toml",
+        "--step-length",
+        "1.5",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--step-length"));
+}

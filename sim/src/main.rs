@@ -42,6 +42,8 @@ enum Command {
     Derive(commands::derive::DeriveArgs),
     /// Compile a spec and write the emitted Rust module.
     Codegen(commands::codegen::CodegenArgs),
+    /// The gait design of a command (T^d, lambda^d): C^d and the trunk lean of a periodic gait.
+    Design(commands::design::DesignArgs),
     /// Walk a shipped robot on the reduced or the full plant with the sagittal PDAC controller.
     Walk(commands::walk::WalkArgs),
 }
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => commands::eval::run(&a),
         Command::Derive(a) => commands::derive::run(&a),
         Command::Codegen(a) => commands::codegen::run(&a),
+        Command::Design(a) => commands::design::run(&a),
         Command::Walk(a) => commands::walk::run(&a),
     };
     match result {

@@ -151,3 +151,53 @@ fn derive_prints_the_paper_terms() {
         "{text}"
     );
 }
+
+#[test]
+fn design_reproduces_the_reference_lean() {
+    // reference-params.json: gamma = 0.013181 is the lean that makes (0.7 s, 0.15 m) periodic.
+    let out = pdac(&[
+        "design",
+        "--robot",
+        "robots/gorilla2/sagittal.toml",
+        "--period",
+        "0.7",
+        "--step-length",
+        "0.15",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let got: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let gamma = got["gamma"].as_f64().unwrap();
+    assert!((gamma - 0.013181).abs() < 1e-5, "{gamma}");
+    for key in ["c_desired", "theta_hat", "gain", "period", "step_length"] {
+        assert!(got[key].is_number(), "{key} missing");
+    }
+    assert_refused(
+        &[
+            "design",
+            "--robot",
+            "robots/rabbit/rabbit.toml",
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+        ],
+        "not a shipped robot",
+    );
+    assert_refused(
+        &[
+            "design",
+            "--robot",
+            "robots/gorilla2/sagittal.toml",
+            "--period",
+            "0.7",
+            "--step-length",
+            "2.5",
+        ],
+        "step-length",
+    );
+}

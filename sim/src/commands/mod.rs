@@ -2,5 +2,6 @@
 
 pub mod codegen;
 pub mod derive;
+pub mod design;
 pub mod eval;
 pub mod walk;

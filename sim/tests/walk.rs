@@ -231,19 +231,40 @@ fn full_plant_walks_25_steps() {
     assert!(w.fell.is_none(), "{:?}", w.fell);
     assert_eq!(w.steps.len(), 25);
     assert!(w.trace.iter().all(|s| s.q.iter().all(|v| v.is_finite())));
-    // Steady, if not exactly at the command (see the report: the rigid impact leaves more
-    // constant than H_s predicts).
+    // Steady, within 10 % of the step length and 5 % of the period (issue 4's criterion).
     let last = &w.steps[24];
     let prev = &w.steps[23];
     assert!((last.step_length - prev.step_length).abs() < 1e-3);
-    assert!((last.step_length - 0.15).abs() < 0.15 * 0.15, "{last:?}");
+    assert!((last.step_length - 0.15).abs() < 0.10 * 0.15, "{last:?}");
     assert!((last.period - 0.7).abs() < 0.05 * 0.7, "{last:?}");
 }
 
 #[test]
+fn design_md_servos_walk_but_lag() {
+    // K_v = 300 1/s, k = 10 1/s (DESIGN.md's first walk): 25 steps, but the servos lag the
+    // interlock and the steady step is about 10 % long; documented, not hidden.
+    let mut opts = WalkOptions::default();
+    opts.full.kv = 300.0;
+    opts.full.connection = 10.0;
+    let w = walk(
+        &Gorilla2::default(),
+        PlantKind::Full,
+        &Command::default(),
+        &opts,
+    )
+    .unwrap();
+    assert!(w.fell.is_none(), "{:?}", w.fell);
+    let last = &w.steps[24];
+    assert!(
+        last.step_length > 0.16 && last.step_length < 0.17,
+        "{last:?}"
+    );
+}
+
+#[test]
 fn stiffer_servos_bring_the_full_plant_to_the_command() {
-    // The steady offset of the default servos (K_v = 300 1/s, k = 10 1/s: steps ≈ 10 % long)
-    // is their tracking error: off the interlock the measured constant drifts within the step.
+    // The steady offset of soft servos (K_v = 300 1/s, k = 10 1/s: steps ≈ 10 % long) is
+    // their tracking error: off the interlock the measured constant drifts within the step.
     let mut opts = WalkOptions::default();
     opts.full.kv = 1000.0;
     opts.full.connection = 100.0;

@@ -83,17 +83,17 @@ pub struct WalkArgs {
     #[arg(long)]
     pub dt: Option<f64>,
     /// Full plant: velocity-servo bandwidth K_v (1/s).
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().kv)]
     pub kv: f64,
     /// Full plant: the servos re-measure the PDAC constant continuously (default: the one
     /// measured after each impact, held for the step).
     #[arg(long)]
     pub continuous_constant: bool,
     /// Full plant: connection gains k₂ = k₃ of Eqs. (34)-(35) (1/s).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().connection)]
     pub connection_gain: f64,
     /// Full plant: torque limit of the active joints (N·m).
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().torque_limit)]
     pub torque_limit: f64,
 }
 

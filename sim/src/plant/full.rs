@@ -49,11 +49,15 @@ pub struct FullSettings {
     pub continuous_constant: bool,
 }
 
+/// The default servos are stiffer than the K_v = 300 s⁻¹, k = 10 s⁻¹ with which an independent
+/// computation first walked this robot (DESIGN.md): those walk too, but they lag the interlock
+/// enough that the steady step is 10.1 % long (0.1651 m, 0.7193 s); K_v = 600 s⁻¹, k = 30 s⁻¹
+/// give 0.1550 m and 0.7069 s with at most 185 N·m (docs/CONTROLLER.md).
 impl Default for FullSettings {
     fn default() -> Self {
         FullSettings {
-            kv: 300.0,
-            connection: 10.0,
+            kv: 600.0,
+            connection: 30.0,
             torque_limit: 300.0,
             dt: 2e-4,
             record_every: 10,

@@ -231,6 +231,21 @@ fn full_plant_walks_25_steps() {
     assert!(w.fell.is_none(), "{:?}", w.fell);
     assert_eq!(w.steps.len(), 25);
     assert!(w.trace.iter().all(|s| s.q.iter().all(|v| v.is_finite())));
+    // The interlock error stays bounded: after each rigid impact the swing leg starts off the
+    // interlock (it is left nearly at rest) and the servos bring it back.
+    let phase = Gorilla2::default().phase();
+    let worst = w
+        .trace
+        .iter()
+        .map(|s| {
+            let want = phase.q(s.theta);
+            (0..3)
+                .map(|i| (want[i] - s.q[i]).abs())
+                .fold(0.0f64, f64::max)
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!("largest interlock position error over the walk: {worst:.4} rad");
+    assert!(worst < 0.05, "interlock error {worst}");
     // Steady, within 10 % of the step length and 5 % of the period (issue 4's criterion).
     let last = &w.steps[24];
     let prev = &w.steps[23];

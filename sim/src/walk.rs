@@ -359,9 +359,24 @@ pub fn walk_with_progress<R: SagittalRobot<N>, const N: usize>(
     kind: PlantKind,
     cmd: &Command,
     opts: &WalkOptions,
+    progress: impl FnMut(usize),
+) -> Result<Walk<N>, WalkError> {
+    walk_on_plant(robot, None, kind, cmd, opts, progress)
+}
+
+/// [`walk_with_progress`] on a plant whose parameters differ from the controller's model
+/// (`plant`; `None`: the controller's model, after the gait design): the controller designs,
+/// plans and servos with `robot`, the plant integrates, impacts and measures with `plant`.
+pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
+    robot: &R,
+    plant_robot: Option<&R>,
+    kind: PlantKind,
+    cmd: &Command,
+    opts: &WalkOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<Walk<N>, WalkError> {
     let (robot, design) = design(robot, cmd, opts.design_gamma)?;
+    let plant_robot = plant_robot.cloned().unwrap_or_else(|| robot.clone());
     let phase = robot.phase();
     let l1 = robot.leg_length();
     let th = design.theta_hat;
@@ -376,7 +391,7 @@ pub fn walk_with_progress<R: SagittalRobot<N>, const N: usize>(
     }
     let mut plant: Box<dyn Plant<N>> = match kind {
         PlantKind::Reduced => {
-            let mut p = ReducedPlant::new(robot.clone(), theta0, opts.start_theta_dot);
+            let mut p = ReducedPlant::new(plant_robot.clone(), theta0, opts.start_theta_dot);
             p.gain = opts.gain;
             p.dt = opts.reduced_dt;
             if opts.record_every > 0 {
@@ -385,7 +400,8 @@ pub fn walk_with_progress<R: SagittalRobot<N>, const N: usize>(
             Box::new(p)
         }
         PlantKind::Full => {
-            let mut p = FullPlant::new(robot.clone(), theta0, opts.start_theta_dot);
+            let mut p = FullPlant::new(robot.clone(), theta0, opts.start_theta_dot)
+                .with_plant(plant_robot.clone());
             p.settings = opts.full;
             if opts.record_every > 0 {
                 p.settings.record_every = opts.record_every;

@@ -394,3 +394,59 @@ fn cli_refuses_unknown_robots_and_bad_flags() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--step-length"));
 }
+
+/// The plant's parameters may differ from the controller's (model error): a trunk 5 % heavier
+/// than the controller believes. The walk survives on both plants and settles near the command;
+/// with an identical plant the result is the unperturbed walk, bit for bit. (Measured once, not
+/// asserted: 0.95 and 0.90 also walk on both plants; 1.10 walks on the reduced plant but the
+/// full plant falls backward at θ = −0.19 — a first data point for issue 7's model-error study.)
+#[test]
+fn plant_and_controller_models_can_differ() {
+    use pdac_sim::walk::walk_on_plant;
+    let controller = Gorilla2::default();
+    let mut heavy = Gorilla2::default();
+    heavy.params.m_trunk *= 1.05;
+    for kind in [PlantKind::Reduced, PlantKind::Full] {
+        let same = walk_on_plant(
+            &controller,
+            Some(&controller),
+            kind,
+            &Command::default(),
+            &WalkOptions::default(),
+            |_| {},
+        )
+        .unwrap();
+        let plain = walk(
+            &controller,
+            kind,
+            &Command::default(),
+            &WalkOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(
+            same.steps.last().map(|s| s.step_length),
+            plain.steps.last().map(|s| s.step_length)
+        );
+        let w = walk_on_plant(
+            &controller,
+            Some(&heavy),
+            kind,
+            &Command::default(),
+            &WalkOptions::default(),
+            |_| {},
+        )
+        .unwrap();
+        assert!(w.fell.is_none(), "{kind:?}: {:?}", w.fell);
+        let last = w.steps.last().unwrap();
+        eprintln!(
+            "{kind:?} plant with a 5 % heavier trunk: steady {:.4} m, {:.4} s",
+            last.step_length, last.period
+        );
+        assert!((last.step_length - 0.15).abs() < 0.2 * 0.15, "{last:?}");
+        assert_ne!(
+            Some(last.step_length),
+            plain.steps.last().map(|s| s.step_length),
+            "the plant's model is used"
+        );
+    }
+}

@@ -71,7 +71,11 @@ impl Default for FullSettings {
 /// The full plant of a robot.
 #[derive(Debug, Clone)]
 pub struct FullPlant<R: SagittalRobot<N>, const N: usize> {
+    /// The controller's model of the robot (servo targets, the constant's D).
     robot: R,
+    /// The robot as simulated (its dynamics, impacts, feet); the controller's model unless
+    /// [`FullPlant::with_plant`] says otherwise, for model-error studies.
+    plant: R,
     full: R::Full,
     phase: R::Phase,
     /// Servo and integration settings.
@@ -104,6 +108,7 @@ impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
         }
         FullPlant {
             full: robot.full(),
+            plant: robot.clone(),
             robot,
             phase,
             settings: FullSettings::default(),
@@ -111,6 +116,15 @@ impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
             q,
             qd,
         }
+    }
+
+    /// Simulate `plant` (its M, C, G, rigid impact and feet) while the controller keeps its own
+    /// model: the plant's parameters differ from the controller's. The angular momentum that
+    /// the controller's constant is measured from is the plant's true one (perfect sensing).
+    pub fn with_plant(mut self, plant: R) -> Self {
+        self.full = plant.full();
+        self.plant = plant;
+        self
     }
 
     /// The joint state (q, q̇).
@@ -183,7 +197,7 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let passive = self.robot.passive();
         let mut gains = [s.connection; N];
         gains[passive] = 0.0;
-        let (full, phase, robot) = (self.full, self.phase, self.robot.clone());
+        let (full, phase, robot) = (self.full, self.phase, self.plant.clone());
         let undefined = std::cell::Cell::new(false);
         let peak = std::cell::Cell::new(0.0f64);
         // x = [q, q̇].

@@ -7,18 +7,20 @@
 //! - [`linalg`]: a fixed-size linear solve (the rigid impact's contact system);
 //! - [`cipm`]: the lateral pendulum's foot-contact map (Eqs. 63-67);
 //! - [`lateral`]: the lateral PDAC controller: Eqs. 57-62, Δl (Eqs. 68-69), φ₀ᵈ(Tᵈ) (Eqs. 70-71);
+//! - [`coupling`]: the foot-width adjustment ε that gives the lateral motion the sagittal
+//!   period (Eqs. 72-77);
 //! - [`sagittal`]: the sagittal PDAC controller's equations — desired joint velocities
 //!   (Eqs. 13-16, 33-35), the constant after an impact (Eq. 40), the period (Eq. 49), the
 //!   desired constant (Eqs. 43-46, exact and Taylor), the gait design (Eqs. 44-45 for C and γ),
 //!   step-length stabilisation (Eqs. 47-48) — with [`quadrature`] for integrals with
 //!   inverse-square-root endpoints and [`roots`] (Brent) beneath them.
 //!
-//! The simulator that runs them is `pdac-sim`. Not here yet: the sagittal-lateral coupling
-//! through the foot width (Eqs. 72-77).
+//! The simulator that runs them is `pdac-sim`.
 #![no_std]
 #![deny(missing_docs)]
 
 pub mod cipm;
+pub mod coupling;
 pub mod lateral;
 pub mod linalg;
 pub mod math;

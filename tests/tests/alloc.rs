@@ -138,3 +138,71 @@ fn other_shipped_robots(sink: &mut f64) {
     let rabbit = rabbit::Robot::default();
     exercise(&rabbit, &rabbit.phase_main(), sink);
 }
+
+/// The lateral controller's per-contact path: Δl (Eq. 68), and the foot-width opening of the
+/// coupling (Eqs. 75-77) with the quadratures and root finds beneath it.
+#[test]
+fn lateral_controller_and_coupling_never_allocate() {
+    use pdac_generated::gorilla2_lateral::{Params, PhaseA, PhaseB};
+    use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
+    use pdac_runtime::lateral::{Contact, Gain, Options, Step, solve_dl};
+    let make = |s: &Step| {
+        let params = Params {
+            phi0: s.phi0,
+            phi1: s.phi1,
+            phi2: s.phi2,
+            phi3: s.phi3,
+            dl: s.dl,
+            ..Params::default()
+        };
+        (PhaseA { params }, PhaseB { params })
+    };
+    let lateral = Options {
+        gain: Gain::Paper,
+        contact: Contact::FootWidth {
+            l0: 0.6,
+            width: 0.16,
+        },
+        dl_scale: 0.15,
+        dl_step: 1e-6,
+    };
+    let o = CouplingOptions {
+        lateral,
+        l0: 0.6,
+        width: 0.16,
+        phi0_d: 0.0641812,
+        exact_dl: true,
+        eps_max: 0.2,
+    };
+    let pre = PreContact {
+        phi1: 0.1355466,
+        phi1_dot: 0.4648847,
+        l_a: 0.6001465,
+        a1: 0.0020532,
+    };
+    let mut sink = 0.0;
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    MEASURING.with(|m| m.set(true));
+    for i in 0..5 {
+        let t_s = 0.6 + 0.04 * i as f64;
+        for exact in [true, false] {
+            if let Ok(a) = foot_width_adjustment(&make, &pre, t_s, &o, exact) {
+                sink += a.eps + a.period;
+            }
+        }
+        let s = Step {
+            phi0: 0.05 + 0.005 * i as f64,
+            phi1: 0.1,
+            phi2: -0.1,
+            phi3: -0.0641812,
+            dl: 0.0,
+        };
+        if let Ok(s) = solve_dl(&make, &s, &lateral) {
+            sink += s.dl;
+        }
+    }
+    MEASURING.with(|m| m.set(false));
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(sink.is_finite() && sink != 0.0);
+    assert_eq!(after - before, 0, "the lateral controller allocated");
+}

@@ -6,6 +6,7 @@ mod cipm;
 mod common;
 mod compass;
 mod constrained;
+mod coupling;
 mod generated;
 mod golden;
 mod impact;

@@ -1,6 +1,8 @@
 //! `pdac-sim`: the generic simulator behind the `pdac` binary — the robot adapter
-//! ([`robot`]), the reduced and full plants ([`plant`]) and the walk ([`walk`]).
+//! ([`robot`]), the reduced and full plants ([`plant`], sagittal and lateral), the sagittal walk
+//! ([`walk`]) and the 3-D walk that couples both planes ([`walk3d`]).
 
 pub mod plant;
 pub mod robot;
 pub mod walk;
+pub mod walk3d;

@@ -8,6 +8,7 @@ mod args;
 mod atomic;
 mod commands;
 mod plot;
+mod plot3d;
 
 use std::process::ExitCode;
 
@@ -44,7 +45,8 @@ enum Command {
     Codegen(commands::codegen::CodegenArgs),
     /// The gait design of a command (T^d, lambda^d): C^d and the trunk lean of a periodic gait.
     Design(commands::design::DesignArgs),
-    /// Walk a shipped robot on the reduced or the full plant with the sagittal PDAC controller.
+    /// Walk a shipped robot on the reduced or the full plant: robots/gorilla2 in 3-D, or a
+    /// sagittal model alone.
     Walk(commands::walk::WalkArgs),
 }
 

@@ -19,7 +19,7 @@ pub const FONT_PATHS: [&str; 3] = [
 ];
 
 /// Registers a font once; whether text can be drawn.
-fn fonts() -> bool {
+pub(crate) fn fonts() -> bool {
     static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *FONT.get_or_init(|| {
         let env = std::env::var("PDAC_FONT").ok();
@@ -36,11 +36,11 @@ fn fonts() -> bool {
     })
 }
 
-type PlotResult = Result<(), Box<dyn std::error::Error>>;
+pub(crate) type PlotResult = Result<(), Box<dyn std::error::Error>>;
 
-const COLOURS: [RGBColor; 6] = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
+pub(crate) const COLOURS: [RGBColor; 6] = [RED, BLUE, GREEN, MAGENTA, CYAN, BLACK];
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
     });
@@ -183,7 +183,10 @@ fn wrap(what: &Path, r: PlotResult) -> Result<(), CliError> {
 }
 
 /// Renders to a temporary file beside the target and renames it over the target.
-fn atomically(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> Result<(), CliError> {
+pub(crate) fn atomically(
+    path: &Path,
+    draw: impl FnOnce(&Path) -> PlotResult,
+) -> Result<(), CliError> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -105,16 +105,21 @@ impl SagittalRobot<3> for Gorilla2 {
 pub enum Shipped {
     /// `robots/gorilla2/sagittal.toml`.
     Gorilla2Sagittal,
+    /// `robots/gorilla2`: the folder with both plane models (`sagittal.toml`, `lateral.toml`),
+    /// walked in 3-D.
+    Gorilla2,
 }
 
 impl Shipped {
-    /// The robot of a spec path (`robots/gorilla2/sagittal.toml`) or name
-    /// (`gorilla2_sagittal`); `None` for any other robot.
+    /// The robot of a spec path (`robots/gorilla2/sagittal.toml`), a robot folder
+    /// (`robots/gorilla2`) or a name (`gorilla2_sagittal`, `gorilla2`); `None` for any other.
     pub fn from_spec(spec: &str) -> Option<Shipped> {
         let s = spec.replace('\\', "/");
         let s = s.trim_end_matches('/');
         if s == "gorilla2_sagittal" || s.ends_with("gorilla2/sagittal.toml") {
             Some(Shipped::Gorilla2Sagittal)
+        } else if s == "gorilla2" || s.ends_with("/gorilla2") {
+            Some(Shipped::Gorilla2)
         } else {
             None
         }
@@ -136,6 +141,11 @@ mod tests {
             Some(Shipped::Gorilla2Sagittal)
         );
         assert_eq!(Shipped::from_spec("robots/rabbit/rabbit.toml"), None);
+        assert_eq!(
+            Shipped::from_spec("robots/gorilla2/"),
+            Some(Shipped::Gorilla2)
+        );
+        assert_eq!(Shipped::from_spec("gorilla2"), Some(Shipped::Gorilla2));
         let r = Gorilla2::default();
         assert_eq!(r.joint_names().len(), 3);
         assert!((r.leg_length() - 0.5).abs() < 1e-15);

@@ -378,7 +378,6 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
     let (robot, design) = design(robot, cmd, opts.design_gamma)?;
     let plant_robot = plant_robot.cloned().unwrap_or_else(|| robot.clone());
     let phase = robot.phase();
-    let l1 = robot.leg_length();
     let th = design.theta_hat;
     let theta0 = opts
         .start_theta
@@ -389,78 +388,18 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
             opts.theta_min
         )));
     }
-    let mut plant: Box<dyn Plant<N>> = match kind {
-        PlantKind::Reduced => {
-            let mut p = ReducedPlant::new(plant_robot.clone(), theta0, opts.start_theta_dot);
-            p.gain = opts.gain;
-            p.dt = opts.reduced_dt;
-            if opts.record_every > 0 {
-                p.record_every = opts.record_every;
-            }
-            Box::new(p)
-        }
-        PlantKind::Full => {
-            let mut p = FullPlant::new(robot.clone(), theta0, opts.start_theta_dot)
-                .with_plant(plant_robot.clone());
-            p.settings = opts.full;
-            if opts.record_every > 0 {
-                p.settings.record_every = opts.record_every;
-            }
-            Box::new(p)
-        }
-    };
-    // The ramp: λᵢ and the constant aimed at for step i.
-    let ramp = cmd.ramp_steps;
-    let lambda_of = |i: usize| {
-        if ramp == 0 || i >= ramp {
-            cmd.step_length
-        } else {
-            cmd.step_length * i as f64 / ramp as f64
-        }
-    };
-    let target_of = |i: usize| {
-        let lam = lambda_of(i);
-        if lam == cmd.step_length {
-            return design.c_desired;
-        }
-        step_angle(lam, l1)
-            .and_then(|t| constant_for_period(&phase, -t, t, cmd.period).ok())
-            .unwrap_or(design.c_desired)
-    };
+    let mut plant = make_plant(&robot, &plant_robot, kind, theta0, opts);
+    let ramp = Ramp::new(&robot, cmd, &design);
     let mut trace = vec![plant.sample(1)];
     let mut steps = Vec::with_capacity(cmd.steps);
     let mut fell = None;
     let mut c = plant.measured_constant();
     let mut t_prev = 0.0;
     for i in 1..=cmd.steps {
-        let nominal = step_angle(lambda_of(i), l1)
-            .unwrap_or(th)
-            .max(opts.theta_min);
-        let c_target = target_of(i + 1);
-        let choice = match stabilising_step(
-            &phase,
-            |t| opts.gain.gain(&robot, t),
-            c,
-            c_target,
-            opts.theta_min,
-            nominal,
-        ) {
-            Ok(ch) => ch,
-            Err(_) => {
-                fell = Some(FallReason::StabiliserUnreachable);
-                break;
-            }
-        };
-        let (clamped, theta_minus) = match choice {
-            StepChoice::Exact(t) => (None, t),
-            StepChoice::Clamped {
-                why: Clamp::TooLittleEnergy,
-                theta,
-            } if opts.max_gain_when_short => (
-                Some(Clamp::TooLittleEnergy),
-                max_gain_step(&robot, opts.gain, c, opts.theta_min).unwrap_or(theta),
-            ),
-            StepChoice::Clamped { why, theta } => (Some(why), theta),
+        let c_target = ramp.target_of(i + 1);
+        let Some((clamped, theta_minus)) = choose_step(&robot, &ramp, opts, i, c) else {
+            fell = Some(FallReason::StabiliserUnreachable);
+            break;
         };
         let contact = match plant.step(i, theta_minus, c, &mut trace) {
             Ok(k) => k,
@@ -503,5 +442,119 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
         trace,
         stability,
         joints: robot.joint_names(),
+    })
+}
+
+/// The plant of a walk, started on the interlock at θ₀ with the options' initial speed.
+pub(crate) fn make_plant<'a, R: SagittalRobot<N> + 'a, const N: usize>(
+    robot: &R,
+    plant_robot: &R,
+    kind: PlantKind,
+    theta0: f64,
+    opts: &WalkOptions,
+) -> Box<dyn Plant<N> + 'a> {
+    match kind {
+        PlantKind::Reduced => {
+            let mut p = ReducedPlant::new(plant_robot.clone(), theta0, opts.start_theta_dot);
+            p.gain = opts.gain;
+            p.dt = opts.reduced_dt;
+            if opts.record_every > 0 {
+                p.record_every = opts.record_every;
+            }
+            Box::new(p)
+        }
+        PlantKind::Full => {
+            let mut p = FullPlant::new(robot.clone(), theta0, opts.start_theta_dot)
+                .with_plant(plant_robot.clone());
+            p.settings = opts.full;
+            if opts.record_every > 0 {
+                p.settings.record_every = opts.record_every;
+            }
+            Box::new(p)
+        }
+    }
+}
+
+/// The start's ramp (Sec. 4.2): the desired step length λᵢ = λᵈ·min(1, i/ramp_steps) of step i
+/// and the constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ)).
+pub(crate) struct Ramp<P> {
+    phase: P,
+    l1: f64,
+    cmd: Command,
+    c_desired: f64,
+}
+
+impl<P> Ramp<P> {
+    pub(crate) fn new<R: SagittalRobot<N, Phase = P>, const N: usize>(
+        robot: &R,
+        cmd: &Command,
+        design: &Design,
+    ) -> Self {
+        Ramp {
+            phase: robot.phase(),
+            l1: robot.leg_length(),
+            cmd: *cmd,
+            c_desired: design.c_desired,
+        }
+    }
+
+    /// λᵢ.
+    pub(crate) fn lambda_of(&self, i: usize) -> f64 {
+        let (ramp, lam) = (self.cmd.ramp_steps, self.cmd.step_length);
+        if ramp == 0 || i >= ramp {
+            lam
+        } else {
+            lam * i as f64 / ramp as f64
+        }
+    }
+
+    /// The constant aimed at for step i.
+    pub(crate) fn target_of<const N: usize>(&self, i: usize) -> f64
+    where
+        P: ReducedModel<N>,
+    {
+        let lam = self.lambda_of(i);
+        if lam == self.cmd.step_length {
+            return self.c_desired;
+        }
+        step_angle(lam, self.l1)
+            .and_then(|t| constant_for_period(&self.phase, -t, t, self.cmd.period).ok())
+            .unwrap_or(self.c_desired)
+    }
+}
+
+/// The stabiliser's step angle for step `i` that starts with constant `c` (Eqs. 47-48), and
+/// whether it was clamped; `None` if no step angle is reachable.
+pub(crate) fn choose_step<R: SagittalRobot<N>, const N: usize>(
+    robot: &R,
+    ramp: &Ramp<R::Phase>,
+    opts: &WalkOptions,
+    i: usize,
+    c: f64,
+) -> Option<(Option<Clamp>, f64)> {
+    let th = step_angle(ramp.cmd.step_length, ramp.l1)?;
+    let nominal = step_angle(ramp.lambda_of(i), ramp.l1)
+        .unwrap_or(th)
+        .max(opts.theta_min);
+    let c_target = ramp.target_of(i + 1);
+    let choice = stabilising_step(
+        &ramp.phase,
+        |t| opts.gain.gain(robot, t),
+        c,
+        c_target,
+        opts.theta_min,
+        nominal,
+    )
+    .ok()?;
+    Some(match choice {
+        StepChoice::Exact(t) => (None, t),
+        StepChoice::Clamped {
+            why: Clamp::TooLittleEnergy,
+            theta,
+        } if opts.max_gain_when_short => (
+            Some(Clamp::TooLittleEnergy),
+            max_gain_step(robot, opts.gain, c, opts.theta_min).unwrap_or(theta),
+        ),
+        StepChoice::Clamped { why, theta } => (Some(why), theta),
     })
 }

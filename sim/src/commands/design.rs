@@ -32,7 +32,7 @@ pub struct DesignArgs {
 /// Run `pdac design`.
 pub fn run(a: &DesignArgs) -> Result<(), CliError> {
     let robot = match Shipped::from_spec(&a.robot) {
-        Some(Shipped::Gorilla2Sagittal) => Gorilla2::default(),
+        Some(Shipped::Gorilla2Sagittal | Shipped::Gorilla2) => Gorilla2::default(),
         None => {
             return Err(CliError(format!(
                 "'{}' is not a shipped robot the simulator knows (robots/gorilla2/sagittal.toml)",

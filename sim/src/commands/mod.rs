@@ -5,3 +5,4 @@ pub mod derive;
 pub mod design;
 pub mod eval;
 pub mod walk;
+pub mod walk3d;

@@ -1,7 +1,9 @@
-//! `pdac walk`: walks a shipped robot on the reduced or the full plant with the sagittal PDAC
-//! controller and prints one row per step. Fixed interface:
+//! `pdac walk`: walks a shipped robot on the reduced or the full plant and prints one row per
+//! step. `--robot robots/gorilla2` (the robot folder with both plane models) walks in 3-D
+//! ([`super::walk3d`]); `--robot robots/gorilla2/sagittal.toml` walks the sagittal model alone
+//! with the sagittal PDAC controller. Fixed interface:
 //!
-//! `pdac walk --robot robots/gorilla2/sagittal.toml --plant reduced|full --steps 25
+//! `pdac walk --robot robots/gorilla2[/sagittal.toml] --plant reduced|full --steps 25
 //! --step-length 0.15 --period 0.7 [--ramp-steps 5] [--out DIR] [--json]`
 //!
 //! With `--json` it prints `{"steps": [{"step", "step_length", "period", "c_before",
@@ -95,21 +97,77 @@ pub struct WalkArgs {
     /// Full plant: torque limit of the active joints (N·m).
     #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().torque_limit)]
     pub torque_limit: f64,
+    /// 3-D walk: the distance between the feet before the coupling's adjustment (m).
+    #[arg(long, default_value_t = 0.16)]
+    pub foot_width: f64,
+    /// 3-D walk: no foot-width adjustment (ε = 0 at every contact).
+    #[arg(long)]
+    pub no_coupling: bool,
+    /// 3-D walk: the paper's approximations of the lateral controller, Δl linear in Eq. (68)
+    /// (Eq. 69) and φ₀ᵈ from the second-order expansion (Eq. 71); default: exact solves.
+    #[arg(long)]
+    pub approximate: bool,
+    /// 3-D walk: the opening ε from the linearisation of Eq. (76) in ε (one Newton step from
+    /// ε = 0) instead of its exact root.
+    #[arg(long)]
+    pub linear_coupling: bool,
 }
 
 /// Run `pdac walk`.
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
     let robot = match Shipped::from_spec(&a.robot) {
         Some(Shipped::Gorilla2Sagittal) => Gorilla2::default(),
+        Some(Shipped::Gorilla2) => return super::walk3d::run(a),
         None => {
             return Err(CliError(format!(
-                "{}: pdac walk runs the shipped sagittal robots only (for now: \
-                 robots/gorilla2/sagittal.toml); emit the robot with `pdac codegen` and add it \
-                 to pdac-sim's robot adapter",
+                "{}: pdac walk runs the shipped robots only (for now: robots/gorilla2, the \
+                 3-D walk, and robots/gorilla2/sagittal.toml, the sagittal one); emit the robot \
+                 with `pdac codegen` and add it to pdac-sim's robot adapter",
                 a.robot
             )));
         }
     };
+    let (cmd, opts, kind) = settings(a)?;
+    let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(cmd.steps as u64);
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("walking {bar:40} {pos}/{len} steps")
+        {
+            b.set_style(style);
+        }
+        b
+    });
+    let w = walk::walk_with_progress(&robot, kind, &cmd, &opts, |i| {
+        if let Some(b) = &bar {
+            b.set_position(i as u64);
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some(dir) = &a.out {
+        write_outputs(dir, &w)?;
+    }
+    let text = if a.json {
+        format!("{}\n", to_json(&robot, &w, &opts))
+    } else {
+        table(&robot, &w)
+    };
+    // A closed pipe (`pdac walk … | head`) is not an error of the walk.
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The command, the options and the plant of the arguments, checked.
+pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind), CliError> {
     for (flag, v) in [
         ("--step-length", a.step_length),
         ("--period", a.period),
@@ -161,52 +219,17 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
             PlantKind::Full => opts.full.dt = dt,
         }
     }
-    let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(cmd.steps as u64);
-        if let Ok(style) =
-            indicatif::ProgressStyle::with_template("walking {bar:40} {pos}/{len} steps")
-        {
-            b.set_style(style);
-        }
-        b
-    });
-    let w = walk::walk_with_progress(&robot, kind, &cmd, &opts, |i| {
-        if let Some(b) = &bar {
-            b.set_position(i as u64);
-        }
-    })?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    if let Some(dir) = &a.out {
-        write_outputs(dir, &w)?;
-    }
-    let text = if a.json {
-        format!("{}\n", to_json(&robot, &w, &opts))
-    } else {
-        table(&robot, &w)
-    };
-    // A closed pipe (`pdac walk … | head`) is not an error of the walk.
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    Ok((cmd, opts, kind))
 }
 
-fn plant_name(k: PlantKind) -> &'static str {
+pub(crate) fn plant_name(k: PlantKind) -> &'static str {
     match k {
         PlantKind::Reduced => "reduced",
         PlantKind::Full => "full",
     }
 }
 
-fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'static str> {
+pub(crate) fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'static str> {
     c.map(|c| match c {
         pdac_runtime::sagittal::Clamp::TooMuchEnergy => "too_much_energy",
         pdac_runtime::sagittal::Clamp::TooLittleEnergy => "too_little_energy",

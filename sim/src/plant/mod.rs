@@ -4,6 +4,7 @@
 //! current state until θ reaches the step angle the stabiliser chose, then the impact.
 
 pub mod full;
+pub mod lateral;
 pub mod reduced;
 
 use std::fmt;
@@ -43,6 +44,13 @@ pub enum FallReason {
     SingularImpact,
     /// A non-finite number appeared in the state.
     NumericalFailure,
+    /// The lateral pendulum fell sideways (passed over a foot, or out of its range).
+    LateralFell {
+        /// φ in the world frame (rad).
+        phi: f64,
+    },
+    /// The lateral controller found no Δl or no foot-width opening (a short code says why).
+    LateralController(&'static str),
 }
 
 impl FallReason {
@@ -57,6 +65,8 @@ impl FallReason {
             FallReason::StabiliserUnreachable => "stabiliser_unreachable",
             FallReason::SingularImpact => "singular_impact",
             FallReason::NumericalFailure => "numerical_failure",
+            FallReason::LateralFell { .. } => "lateral_fell",
+            FallReason::LateralController(_) => "lateral_controller",
         }
     }
 }
@@ -70,6 +80,8 @@ impl fmt::Display for FallReason {
             | FallReason::ControllerUndefined { theta } => write!(f, " (theta = {theta:.6} rad)"),
             FallReason::HipTooLow { height } => write!(f, " (hip height {height:.4} m)"),
             FallReason::Stalled { time } => write!(f, " (after {time:.3} s in the step)"),
+            FallReason::LateralFell { phi } => write!(f, " (phi = {phi:.6} rad)"),
+            FallReason::LateralController(why) => write!(f, " ({why})"),
             _ => Ok(()),
         }
     }

@@ -59,7 +59,7 @@
 //! **Eqs. (64)-(67)** print `l + Δl` for l_A = f_A(φ₁) = l₀ + Δl (see [`crate::cipm`]); here
 //! l_A, a₁ = f_A′ and l_B are read off the phase models at φ₁ and φ₂.
 //!
-//! **Eqs. (72)-(74)** (not implemented here): Eq. (73) keeps φ₂ in the numerator of b₂ where
+//! **Eqs. (72)-(74)** (in [`crate::coupling`]): Eq. (73) keeps φ₂ in the numerator of b₂ where
 //! the shifted start φ₂ + δφ₂ is meant (f_B′(φ₂ + δφ₂) = 0 needs b₂ = −2(φ₂ + δφ₂)a₂), and
 //! Fig. 8 writes l − Δl + δl for l₀ − Δl + δl.
 //!

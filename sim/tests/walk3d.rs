@@ -159,3 +159,58 @@ fn paper_approximations_walk_too() {
         assert!((w.lateral_design.phi0_d - exact.lateral_design.phi0_d).abs() < 1e-4);
     }
 }
+
+/// `pdac walk --robot robots/gorilla2 --json`: the sagittal walk's keys plus the lateral ones.
+#[test]
+fn cli_json_has_the_sagittal_and_the_lateral_keys() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pdac"))
+        .args([
+            "walk",
+            "--robot",
+            "robots/gorilla2",
+            "--plant",
+            "reduced",
+            "--steps",
+            "8",
+        ])
+        .arg("--json")
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["fell"], false);
+    assert_eq!(v["steps"].as_array().unwrap().len(), 8);
+    for key in [
+        "step",
+        "step_length",
+        "period",
+        "c_before",
+        "c_after",
+        "velocity",
+        "foot_width",
+        "eps",
+        "sagittal_period",
+        "lateral_period",
+        "c_s",
+        "c_l",
+    ] {
+        assert!(v["steps"][0].get(key).is_some(), "{key}");
+    }
+    for key in ["phi0_d", "period", "dl", "start_phi0", "foot_width"] {
+        assert!(v["lateral_design"].get(key).is_some(), "{key}");
+    }
+    // A bad foot width is refused with a message and exit code 2.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pdac"))
+        .args(["walk", "--robot", "robots/gorilla2", "--foot-width", "-1"])
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--foot-width"));
+}

@@ -527,9 +527,12 @@ pub fn step_residual<R: ReducedModel<N>, const N: usize>(
 
 /// Step-length stabilisation, Eqs. (47)-(48): the step angle θ = ᵢ₊₁θ⁻ (level ground,
 /// ᵢ₊₁θ⁺ = −θ) after which the PDAC constant is Cᵈ, given the current step's constant ᵢC.
-/// `gain_at(θ)` is the impact gain H at θ⁻ = θ. Searched on [θ_min, min(RANGE.1, −RANGE.0)]:
-/// a 64-point scan for sign changes of [`step_residual`], the bracket nearest `theta_nominal`
-/// refined by Brent's method. When there is none, the step is clamped (see [`Clamp`]).
+/// `gain_at(θ)` is the impact gain H at θ⁻ = θ. Searched on [θ_min, min(RANGE.1, −RANGE.0)]
+/// on a 64-interval grid: from the grid point nearest `theta_nominal` outward on both sides in
+/// turn to the first sign change of [`step_residual`] (the bracket nearest the nominal step,
+/// where defined values connect it to the nominal point), refined by Brent's method; if there
+/// is none that way, the whole grid's nearest bracket. When there is none at all, the step is
+/// clamped (see [`Clamp`]).
 /// Error [`SagittalError::Unreachable`] when no θ in the range is reached with ᵢC.
 pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64>(
     model: &R,
@@ -549,17 +552,60 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
     };
     const K: usize = 64;
     let step = (theta_max - theta_min) / K as f64;
+    // The grid θ_min + i·step, i = 0…K. First walk outward from the grid point nearest the
+    // nominal angle, both sides in turn, to the first sign change: in a walk the root is next
+    // to the nominal step and this costs a few evaluations. Only when there is none is the
+    // whole grid scanned, for the clamp.
+    let at = |i: usize| {
+        if i == K {
+            theta_max
+        } else {
+            theta_min + step * i as f64
+        }
+    };
+    let centre = (libm::round((theta_nominal - theta_min) / step).max(0.0) as usize).min(K);
+    if let Some(v0) = r(at(centre)) {
+        if v0 == 0.0 {
+            return Ok(StepChoice::Exact(at(centre)));
+        }
+        let (mut lo_prev, mut hi_prev) = (Some((centre, v0)), Some((centre, v0)));
+        for _ in 1..=K {
+            for side in [1isize, -1] {
+                let prev = if side > 0 { &mut hi_prev } else { &mut lo_prev };
+                let Some((ip, vp)) = *prev else { continue };
+                let i = ip as isize + side;
+                if i < 0 || i > K as isize {
+                    *prev = None;
+                    continue;
+                }
+                let i = i as usize;
+                match r(at(i)) {
+                    Some(0.0) => return Ok(StepChoice::Exact(at(i))),
+                    Some(v) if v.signum() != vp.signum() => {
+                        let (a, b) = if side > 0 {
+                            (at(ip), at(i))
+                        } else {
+                            (at(i), at(ip))
+                        };
+                        let t = brent(&mut r, a, b, 1e-15)?;
+                        return Ok(StepChoice::Exact(t));
+                    }
+                    Some(v) => *prev = Some((i, v)),
+                    None => *prev = None,
+                }
+            }
+            if lo_prev.is_none() && hi_prev.is_none() {
+                break;
+            }
+        }
+    }
     let mut prev: Option<(f64, f64)> = None;
     let mut best: Option<(f64, f64, f64, f64)> = None;
     let (mut any_pos, mut any_neg) = (false, false);
     let mut last_defined = None;
     let mut first_defined = None;
     for i in 0..=K {
-        let t = if i == K {
-            theta_max
-        } else {
-            theta_min + step * i as f64
-        };
+        let t = at(i);
         let v = r(t);
         if let Some(v) = v {
             if v == 0.0 {

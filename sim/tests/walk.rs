@@ -383,7 +383,7 @@ fn cli_full_plant_and_outputs() {
 fn cli_refuses_unknown_robots_and_bad_flags() {
     let out = pdac(&["walk", "--robot", "robots/rabbit/rabbit.toml"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("shipped sagittal robots only"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shipped robots only"));
     let out = pdac(&[
         "walk",
         "--robot",

@@ -157,6 +157,38 @@ pub struct StepRecord {
     pub peak_torque: f64,
 }
 
+impl StepRecord {
+    /// The record of step `step`, ended by `contact`, begun at `t_prev`.
+    pub fn of_contact(
+        step: usize,
+        contact: &crate::plant::Contact,
+        t_prev: f64,
+        c_target: f64,
+        clamped: Option<Clamp>,
+    ) -> Self {
+        let period = contact.t - t_prev;
+        StepRecord {
+            step,
+            step_length: contact.step_length,
+            period,
+            c_before: contact.c_before,
+            c_after: contact.c_after,
+            c_target,
+            velocity: if period > 0.0 {
+                contact.step_length / period
+            } else {
+                0.0
+            },
+            time: contact.t,
+            theta_minus: contact.theta_minus,
+            theta_dot_plus: contact.theta_dot_plus,
+            clamped,
+            impact_admissible: contact.impact_admissible,
+            peak_torque: contact.peak_torque,
+        }
+    }
+}
+
 /// The stability of the reduced plant's step-to-step map of the PDAC constant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stability {
@@ -408,27 +440,10 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
                 break;
             }
         };
-        let period = contact.t - t_prev;
+        steps.push(StepRecord::of_contact(
+            i, &contact, t_prev, c_target, clamped,
+        ));
         t_prev = contact.t;
-        steps.push(StepRecord {
-            step: i,
-            step_length: contact.step_length,
-            period,
-            c_before: contact.c_before,
-            c_after: contact.c_after,
-            c_target,
-            velocity: if period > 0.0 {
-                contact.step_length / period
-            } else {
-                0.0
-            },
-            time: contact.t,
-            theta_minus: contact.theta_minus,
-            theta_dot_plus: contact.theta_dot_plus,
-            clamped,
-            impact_admissible: contact.impact_admissible,
-            peak_torque: contact.peak_torque,
-        });
         progress(i);
         c = contact.c_after;
     }

@@ -419,28 +419,10 @@ pub fn walk3d<R: SagittalRobot<3>>(
             }
         };
         lat_trace.push(lat.sample(i + 1));
-        let period = contact.t - t_prev;
+        let t_start = t_prev;
         t_prev = contact.t;
         steps.push(Step3d {
-            sagittal: StepRecord {
-                step: i,
-                step_length: contact.step_length,
-                period,
-                c_before: contact.c_before,
-                c_after: contact.c_after,
-                c_target,
-                velocity: if period > 0.0 {
-                    contact.step_length / period
-                } else {
-                    0.0
-                },
-                time: contact.t,
-                theta_minus: contact.theta_minus,
-                theta_dot_plus: contact.theta_dot_plus,
-                clamped,
-                impact_admissible: contact.impact_admissible,
-                peak_torque: contact.peak_torque,
-            },
+            sagittal: StepRecord::of_contact(i, &contact, t_start, c_target, clamped),
             foot_width: (lat.foot_y() - old_foot).abs(),
             eps,
             lateral_period,

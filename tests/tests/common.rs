@@ -39,3 +39,23 @@ pub fn assert_close(what: &str, a: f64, b: f64, tol: f64) {
         "{what}: {a} vs {b} (difference {err:e}, tolerance {tol:e})"
     );
 }
+
+/// The shipped lateral model's two phases for the run-time parameters of a lateral step (the
+/// `make` of `pdac_runtime::lateral` and `::coupling`).
+pub fn lateral_phases(
+    s: &pdac_runtime::lateral::Step,
+) -> (
+    pdac_generated::gorilla2_lateral::PhaseA,
+    pdac_generated::gorilla2_lateral::PhaseB,
+) {
+    use pdac_generated::gorilla2_lateral::{Params, PhaseA, PhaseB};
+    let params = Params {
+        phi0: s.phi0,
+        phi1: s.phi1,
+        phi2: s.phi2,
+        phi3: s.phi3,
+        dl: s.dl,
+        ..Params::default()
+    };
+    (PhaseA { params }, PhaseB { params })
+}

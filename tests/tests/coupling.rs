@@ -3,7 +3,7 @@
 //! Oracles: the direct geometric construction of Fig. 8, Eq. (75) evaluated on the emitted
 //! models, and phase B integrated in time by RK4 (not by the quadrature the solver uses).
 
-use pdac_generated::gorilla2_lateral::{Params, PhaseA, PhaseB};
+use pdac_generated::gorilla2_lateral::{Params, PhaseB};
 use pdac_runtime::ReducedModel;
 use pdac_runtime::coupling::{
     CouplingOptions, PreContact, foot_width_adjustment, interval_time, open_swing_leg,
@@ -15,17 +15,7 @@ use proptest::prelude::*;
 const T_D: f64 = 0.7;
 const FOOT_WIDTH: f64 = 0.16;
 
-fn make(s: &Step) -> (PhaseA, PhaseB) {
-    let params = Params {
-        phi0: s.phi0,
-        phi1: s.phi1,
-        phi2: s.phi2,
-        phi3: s.phi3,
-        dl: s.dl,
-        ..Params::default()
-    };
-    (PhaseA { params }, PhaseB { params })
-}
+use crate::common::lateral_phases as make;
 
 fn options() -> CouplingOptions {
     let p = Params::default();

@@ -4,7 +4,7 @@
 //! the paper's linear approximation (Eq. 69), and the amplitude φ₀ᵈ of Eq. (70) gives a periodic
 //! rocking with the desired foot-contact period (Tᵈ = 0.7 s, shared/robots/reference-params.json).
 
-use pdac_generated::gorilla2_lateral::{Params, PhaseA, PhaseB};
+use pdac_generated::gorilla2_lateral::Params;
 use pdac_runtime::ReducedModel;
 use pdac_runtime::lateral::{
     Contact, Gain, Options, Step, amplitude_for_period, approx_amplitude_for_period,
@@ -16,17 +16,7 @@ use pdac_runtime::roots::brent;
 const T_D: f64 = 0.7;
 const FOOT_WIDTH: f64 = 0.16;
 
-fn make(s: &Step) -> (PhaseA, PhaseB) {
-    let params = Params {
-        phi0: s.phi0,
-        phi1: s.phi1,
-        phi2: s.phi2,
-        phi3: s.phi3,
-        dl: s.dl,
-        ..Params::default()
-    };
-    (PhaseA { params }, PhaseB { params })
-}
+use crate::common::lateral_phases as make;
 
 fn defaults() -> Step {
     let p = Params::default();

@@ -153,17 +153,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
     } else {
         table(&robot, &w)
     };
-    // A closed pipe (`pdac walk … | head`) is not an error of the walk.
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    print(&text)
 }
 
 /// The command, the options and the plant of the arguments, checked.
@@ -222,6 +212,39 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
     Ok((cmd, opts, kind))
 }
 
+/// The fixed JSON keys of one sagittal step (`pdac walk … --json`).
+pub(crate) fn step_json(s: &pdac_sim::walk::StepRecord) -> serde_json::Value {
+    serde_json::json!({
+        "step": s.step,
+        "step_length": s.step_length,
+        "period": s.period,
+        "c_before": s.c_before,
+        "c_after": s.c_after,
+        "velocity": s.velocity,
+        "time": s.time,
+        "theta_minus": s.theta_minus,
+        "theta_dot_plus": s.theta_dot_plus,
+        "c_target": s.c_target,
+        "clamped": clamp_name(s.clamped),
+        "impact_admissible": s.impact_admissible,
+        "peak_torque": s.peak_torque,
+    })
+}
+
+/// Prints the result; a closed pipe (`pdac walk … | head`) is not an error of the walk.
+pub(crate) fn print(text: &str) -> Result<(), CliError> {
+    let mut stdout = std::io::stdout().lock();
+    match stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+    {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(CliError(format!("cannot write to stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
 pub(crate) fn plant_name(k: PlantKind) -> &'static str {
     match k {
         PlantKind::Reduced => "reduced",
@@ -241,27 +264,7 @@ fn to_json<R: SagittalRobot<N>, const N: usize>(
     w: &Walk<N>,
     opts: &WalkOptions,
 ) -> serde_json::Value {
-    let steps: Vec<_> = w
-        .steps
-        .iter()
-        .map(|s| {
-            serde_json::json!({
-                "step": s.step,
-                "step_length": s.step_length,
-                "period": s.period,
-                "c_before": s.c_before,
-                "c_after": s.c_after,
-                "velocity": s.velocity,
-                "time": s.time,
-                "theta_minus": s.theta_minus,
-                "theta_dot_plus": s.theta_dot_plus,
-                "c_target": s.c_target,
-                "clamped": clamp_name(s.clamped),
-                "impact_admissible": s.impact_admissible,
-                "peak_torque": s.peak_torque,
-            })
-        })
-        .collect();
+    let steps: Vec<_> = w.steps.iter().map(step_json).collect();
     let d = &w.design;
     serde_json::json!({
         "steps": steps,

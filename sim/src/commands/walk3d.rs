@@ -10,13 +10,13 @@
 //! velocities), `fig7c.{svg,png}` (the CIPM phase portrait) and `walk.svg` (the stick-figure
 //! animation, side and front views), each written atomically.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 
 use pdac_runtime::lateral::Gain;
 use pdac_sim::robot::Gorilla2;
 use pdac_sim::walk3d::{Walk3d, Walk3dOptions, walk3d};
 
-use super::walk::{WalkArgs, clamp_name, plant_name, settings};
+use super::walk::{WalkArgs, clamp_name, plant_name, print, settings, step_json};
 use crate::CliError;
 
 /// Run the 3-D walk.
@@ -78,16 +78,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         }
         t
     };
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    print(&text)
 }
 
 /// Mean of the last `k` values (the steady state).
@@ -184,20 +175,8 @@ fn to_json(w: &Walk3d, opts: &Walk3dOptions) -> serde_json::Value {
         .iter()
         .map(|s| {
             let g = &s.sagittal;
-            serde_json::json!({
-                "step": g.step,
-                "step_length": g.step_length,
-                "period": g.period,
-                "c_before": g.c_before,
-                "c_after": g.c_after,
-                "velocity": g.velocity,
-                "time": g.time,
-                "theta_minus": g.theta_minus,
-                "theta_dot_plus": g.theta_dot_plus,
-                "c_target": g.c_target,
-                "clamped": clamp_name(g.clamped),
-                "impact_admissible": g.impact_admissible,
-                "peak_torque": g.peak_torque,
+            let mut v = step_json(g);
+            let lateral = serde_json::json!({
                 "c_s": g.c_after,
                 "foot_width": s.foot_width,
                 "eps": s.eps,
@@ -212,7 +191,11 @@ fn to_json(w: &Walk3d, opts: &Walk3dOptions) -> serde_json::Value {
                 "phi_contact": s.phi_contact,
                 "phi3_planned": s.phi3_planned,
                 "coupling_failed": s.coupling_failed,
-            })
+            });
+            if let (Some(v), serde_json::Value::Object(l)) = (v.as_object_mut(), lateral) {
+                v.extend(l);
+            }
+            v
         })
         .collect();
     let d = &w.design;

@@ -39,7 +39,7 @@ use crate::cipm::{exact_impact_gain, paper_impact_gain};
 use crate::lateral::{Gain, LateralError, Options, Step, linear_dl, phase_time, solve_dl};
 use crate::math::{cos, sin};
 use crate::model::ReducedModel;
-use crate::roots::brent_with;
+use crate::roots::{bracket_outward, brent_with};
 
 /// The new stance leg after opening the swing leg by ε (Fig. 8).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -353,33 +353,17 @@ where
     })
 }
 
-/// The root of `r` nearest 0 in [−max, max] (r(0) = `r0`): a scan outward in steps of max/32,
-/// then Brent's method on the first bracket.
+/// The root of `r` nearest 0 in [−max, max] (r(0) = `r0`): [`bracket_outward`] in 32 steps,
+/// then Brent's method.
 fn find_bracketed<R: FnMut(f64) -> Option<f64>>(
     mut r: R,
     r0: f64,
     max: f64,
 ) -> Result<f64, CouplingError> {
-    const K: usize = 32;
-    let h = max / K as f64;
-    let (mut prev_p, mut prev_n) = ((0.0, r0), (0.0, r0));
-    for i in 1..=K {
-        for (prev, x) in [(&mut prev_p, h * i as f64), (&mut prev_n, -h * i as f64)] {
-            if let Some(v) = r(x) {
-                if v.signum() != prev.1.signum() {
-                    let (lo, hi, flo, fhi) = if prev.0 < x {
-                        (prev.0, x, prev.1, v)
-                    } else {
-                        (x, prev.0, v, prev.1)
-                    };
-                    return brent_with(&mut r, lo, hi, flo, fhi, 1e-14)
-                        .map_err(|e| CouplingError::Lateral(LateralError::Root(e)));
-                }
-                *prev = (x, v);
-            }
-        }
-    }
-    Err(CouplingError::NoBracket)
+    let (lo, hi, flo, fhi) =
+        bracket_outward(&mut r, r0, max, 32).ok_or(CouplingError::NoBracket)?;
+    brent_with(&mut r, lo, hi, flo, fhi, 1e-14)
+        .map_err(|e| CouplingError::Lateral(LateralError::Root(e)))
 }
 
 #[cfg(test)]

@@ -86,7 +86,7 @@ use crate::math::sin_cos;
 use crate::math::sqrt;
 use crate::model::ReducedModel;
 use crate::quadrature::{GL10_NODES, GL10_WEIGHTS, QuadError, adaptive_gauss_legendre};
-use crate::roots::{RootError, brent_with};
+use crate::roots::{RootError, bracket_outward, brent_with};
 use crate::sagittal::TaylorModel;
 
 /// The run-time parameters of one lateral step (Fig. 7(a)).
@@ -303,7 +303,7 @@ where
     if !(scale > 0.0 && scale.is_finite()) {
         return Err(LateralError::BadArgument);
     }
-    let r = |dl: f64| dl_residual(make, &Step { dl, ..*s }, o);
+    let mut r = |dl: f64| dl_residual(make, &Step { dl, ..*s }, o);
     let done = |dl: f64| {
         o.contact
             .apply(&Step { dl, ..*s })
@@ -313,27 +313,10 @@ where
     if r0 == 0.0 {
         return done(0.0);
     }
-    const K: usize = 64;
-    let h = scale / K as f64;
-    let (mut prev_p, mut prev_n) = ((0.0, r0), (0.0, r0));
-    for i in 1..=K {
-        for (prev, x) in [(&mut prev_p, h * i as f64), (&mut prev_n, -h * i as f64)] {
-            if let Some(v) = r(x) {
-                if v.signum() != prev.1.signum() {
-                    let (lo, hi, flo, fhi) = if prev.0 < x {
-                        (prev.0, x, prev.1, v)
-                    } else {
-                        (x, prev.0, v, prev.1)
-                    };
-                    let mut f = |dl: f64| r(dl);
-                    let dl = brent_with(&mut f, lo, hi, flo, fhi, 1e-17)?;
-                    return done(dl);
-                }
-                *prev = (x, v);
-            }
-        }
-    }
-    Err(LateralError::NoBracket)
+    let (lo, hi, flo, fhi) =
+        bracket_outward(&mut r, r0, scale, 64).ok_or(LateralError::NoBracket)?;
+    let dl = brent_with(&mut r, lo, hi, flo, fhi, 1e-17)?;
+    done(dl)
 }
 
 /// The paper's linear approximation of Δl (Eq. 69): the residual of Eq. (68) linearised about

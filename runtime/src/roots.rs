@@ -44,6 +44,38 @@ pub fn brent<F: FnMut(f64) -> Option<f64>>(
     brent_with(&mut f, a, b, fa, fb, xtol)
 }
 
+/// The sign change of f nearest x = 0 in [−max, max]: a scan outward from 0 (where f is `f0`)
+/// in `k` steps of max/k on both sides in turn, skipping points where f is undefined. Returns
+/// the bracket (lo, hi, f(lo), f(hi)), or `None` if f keeps its sign. A zero of f at a scan
+/// point is returned as the bracket (x, x, 0, 0).
+pub fn bracket_outward<F: FnMut(f64) -> Option<f64>>(
+    f: &mut F,
+    f0: f64,
+    max: f64,
+    k: usize,
+) -> Option<(f64, f64, f64, f64)> {
+    let h = max / k as f64;
+    let (mut prev_p, mut prev_n) = ((0.0, f0), (0.0, f0));
+    for i in 1..=k {
+        for (prev, x) in [(&mut prev_p, h * i as f64), (&mut prev_n, -h * i as f64)] {
+            if let Some(v) = f(x).filter(|v| v.is_finite()) {
+                if v == 0.0 {
+                    return Some((x, x, 0.0, 0.0));
+                }
+                if v.signum() != prev.1.signum() {
+                    return Some(if prev.0 < x {
+                        (prev.0, x, prev.1, v)
+                    } else {
+                        (x, prev.0, v, prev.1)
+                    });
+                }
+                *prev = (x, v);
+            }
+        }
+    }
+    None
+}
+
 /// [`brent`] with f(a) and f(b) already known.
 pub fn brent_with<F: FnMut(f64) -> Option<f64>>(
     f: &mut F,
@@ -173,5 +205,21 @@ pub fn minimise<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64) -> (f64, f64) {
         (b, fb)
     } else {
         (x, v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bracket_outward_finds_the_root_nearest_zero() {
+        let mut f = |x: f64| Some((x - 0.3) * (x + 0.5));
+        let (lo, hi, flo, fhi) = bracket_outward(&mut f, -0.15, 1.0, 10).unwrap();
+        assert!(lo <= 0.3 && 0.3 <= hi && hi - lo <= 0.1 + 1e-15 && flo * fhi < 0.0);
+        let mut g = |x: f64| (x.abs() > 0.05).then_some(x - 0.45);
+        let (lo, hi, ..) = bracket_outward(&mut g, -0.45, 1.0, 10).unwrap();
+        assert!(lo < 0.45 && 0.45 < hi);
+        assert!(bracket_outward(&mut |x: f64| Some(1.0 + x * x), 1.0, 1.0, 10).is_none());
     }
 }

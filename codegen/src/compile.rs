@@ -64,7 +64,13 @@ pub fn compile_file(path: &Path) -> Result<Compiled, SpecErrors> {
 /// Chebyshev D, both evaluated at the parameters' values.
 pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, SpecErrors> {
     let fail = |spec: &Spec, e: Vec<SpecError>| Err(spec.errors(e));
-    let robot = match crate::urdf::load_urdf(&spec.urdf) {
+    let robot = match crate::urdf::load_urdf(&spec.urdf).and_then(|r| {
+        crate::urdf::check_for_dynamics(&r).map_err(|error| crate::urdf::UrdfError::InFile {
+            path: spec.urdf.clone(),
+            error: Box::new(error),
+        })?;
+        Ok(r)
+    }) {
         Ok(r) => r,
         Err(e) => {
             return fail(
@@ -87,6 +93,25 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
     let passive = joints.iter().position(|j| *j == spec.passive.value);
     if passive.is_none() {
         errors.push(unknown_joint(&spec.passive, &joints));
+    }
+    for contact in &spec.contacts {
+        if robot.find_link(&contact.link.value).is_none() {
+            let mut links: Vec<&str> = robot
+                .bodies
+                .iter()
+                .flat_map(|b| b.parts.iter().map(|p| p.link.as_str()))
+                .collect();
+            links.truncate(20);
+            errors.push(SpecError::at(
+                contact.link.loc,
+                format!(
+                    "contact '{}': unknown link '{}' (the URDF's links: {})",
+                    contact.name,
+                    contact.link.value,
+                    links.join(", ")
+                ),
+            ));
+        }
     }
     // The spec's names must not clash with the model's own symbols.
     for name in spec
@@ -163,6 +188,12 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
         return fail(&spec, errors);
     }
     for (name, value) in overrides {
+        if !value.is_finite() {
+            errors.push(SpecError::whole(format!(
+                "--set: the value {value} of '{name}' is not finite"
+            )));
+            continue;
+        }
         match dynamics.arena.find_symbol(name) {
             Some(s) if dynamics.arena.symbol(s).default.is_some() => {
                 dynamics.arena.set_default(s, *value)
@@ -170,6 +201,21 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             _ => errors.push(SpecError::whole(format!(
                 "--set: '{name}' is not a parameter of the model"
             ))),
+        }
+    }
+    if !errors.is_empty() {
+        return fail(&spec, errors);
+    }
+    for phase in &spec.phases {
+        for (_, expr) in &phase.interlock {
+            errors.extend(vanishing_divisors(
+                &spec,
+                &table,
+                &mut dynamics.arena,
+                theta,
+                phase,
+                expr,
+            ));
         }
     }
     if !errors.is_empty() {
@@ -212,6 +258,93 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
         phases,
         relabel,
     })
+}
+
+/// Samples of θ per phase at which a divisor of the interlock is checked for a zero.
+const DIVISOR_SAMPLES: usize = 4096;
+
+/// Errors for the divisors of `expr` (the `b` of `a/b`, the base of `a^-k`) that vanish, or
+/// change sign, somewhere on the phase's range: the interlock divides by zero there.
+/// A divisor that folds to the number 0 has been refused by the parser already.
+fn vanishing_divisors(
+    spec: &Spec,
+    table: &crate::spec::SymTable,
+    arena: &mut crate::sym::Arena,
+    theta: SymId,
+    phase: &crate::spec::Phase,
+    expr: &Located<crate::spec::Expr>,
+) -> Vec<SpecError> {
+    use crate::spec::ExprKind;
+    let mut divisors: Vec<&crate::spec::Expr> = Vec::new();
+    let mut stack = vec![&expr.value];
+    let mut resolve = |n: &str, _: &mut crate::sym::Arena| table.get(&spec.theta, n);
+    while let Some(e) = stack.pop() {
+        match &e.kind {
+            ExprKind::Div(_, b) => divisors.push(b),
+            ExprKind::Pow(a, k) => {
+                let negative = k
+                    .to_sym(arena, &mut resolve)
+                    .ok()
+                    .and_then(|k| arena.as_num(k))
+                    .is_some_and(|k| k < 0.0);
+                if negative {
+                    divisors.push(a);
+                }
+            }
+            _ => {}
+        }
+        stack.extend(e.children());
+    }
+    let (lo, hi) = phase.range;
+    let mut errors = Vec::new();
+    for d in divisors {
+        let Ok(id) = d.to_sym(arena, &mut resolve) else {
+            continue;
+        };
+        let tape = crate::sym::Tape::new(arena, &[id]);
+        let mut values = crate::sym::default_values(arena);
+        let mut at = |t: f64| {
+            values[theta.index()] = Some(t);
+            tape.eval(&values).ok().map(|v| v[0])
+        };
+        let mut previous: Option<(f64, f64)> = None;
+        for k in 0..=DIVISOR_SAMPLES {
+            let t = lo + (hi - lo) * k as f64 / DIVISOR_SAMPLES as f64;
+            let v = at(t);
+            let vanishes = match (v, previous) {
+                // Not finite there: the reduction reports it.
+                (None, _) => None,
+                (Some(0.0), _) => Some(t),
+                (Some(v), Some((tp, vp))) if v.signum() != vp.signum() => {
+                    // The zero between the two samples, by bisection.
+                    let (mut a, mut b) = (tp, t);
+                    for _ in 0..60 {
+                        let m = 0.5 * (a + b);
+                        match at(m) {
+                            Some(w) if w.signum() == vp.signum() && w != 0.0 => a = m,
+                            _ => b = m,
+                        }
+                    }
+                    Some(0.5 * (a + b))
+                }
+                _ => None,
+            };
+            if let Some(t) = vanishes {
+                errors.push(spec.expr_error(
+                    expr,
+                    d.span,
+                    format!(
+                        "division by zero: the divisor '{d}' vanishes at θ = {t:.6} in phase \
+                         '{}''s range [{lo}, {hi}]",
+                        phase.name
+                    ),
+                ));
+                break;
+            }
+            previous = v.map(|v| (t, v));
+        }
+    }
+    errors
 }
 
 /// The `[relabel]` expressions, in q order, as functions of the old joint coordinates.

@@ -8,7 +8,12 @@
 //! documents older than URDF 1.1 (which urdf-rs silently ignores). After parsing it refuses
 //! unsupported joint types, mimic joints, dangling or duplicate names, anything but a single tree,
 //! non-finite numbers and physically impossible masses and inertia tensors, collecting every
-//! problem it finds rather than stopping at the first.
+//! problem it finds rather than stopping at the first. The pre-scan also refuses what would make
+//! urdf-rs fail without a place (unclosed elements, mismatched end tags, numbers that are not
+//! numbers, unknown joint types) or overflow its stack (nesting deeper than 100 elements), and
+//! the fold refuses chains of more than [`MAX_FIXED_CHAIN`] fixed joints. [`check_for_dynamics`]
+//! is the further check of the commands that derive M(q): at most [`MAX_DOF`] degrees of freedom,
+//! and no joint that moves no mass.
 //!
 //! Revolute, continuous and prismatic joints are degrees of freedom; a fixed joint merges its
 //! child link into the parent's [`Body`] as a further [`LinkPart`]. Bodies come in depth-first
@@ -55,6 +60,18 @@ pub enum UrdfError {
         /// The element path inside it, e.g. `inertial/origin`.
         element: String,
         /// The attribute, `xyz` or `rpy`.
+        attr: String,
+        /// The attribute's text.
+        value: String,
+    },
+    /// A numeric attribute (a mass, an inertia entry, a limit, …) that is not a number.
+    #[error("{owner}: {element} {attr}=\"{value}\" is not a number")]
+    NotANumber {
+        /// The link or joint, e.g. `link 'shin'`.
+        owner: String,
+        /// The element path inside it, e.g. `inertial/mass`.
+        element: String,
+        /// The attribute.
         attr: String,
         /// The attribute's text.
         value: String,
@@ -255,9 +272,114 @@ pub enum UrdfError {
         /// The upper limit given.
         upper: f64,
     },
+    /// A degree-of-freedom joint that moves no mass (a missing `<inertial>` reads as mass 0):
+    /// its column of M(q) is zero, M is singular.
+    #[error(
+        "joint '{joint}' moves link{} {} with no mass{} (a missing <inertial>?): M(q) would be \
+         singular",
+        if links.len() > 1 { "s" } else { "" },
+        quoted(links),
+        if *prismatic { "" } else { " and no inertia" }
+    )]
+    MovesNoMass {
+        /// The joint.
+        joint: String,
+        /// The links it moves (its child body and everything below it).
+        links: Vec<String>,
+        /// Whether the joint is prismatic (then inertia alone does not help).
+        prismatic: bool,
+    },
+    /// More degrees of freedom than the symbolic derivation handles in reasonable time.
+    #[error(
+        "the robot '{robot}' has {dof} degrees of freedom; pdac derives symbolic dynamics for at \
+         most {max}"
+    )]
+    TooManyDof {
+        /// The robot's name.
+        robot: String,
+        /// Its degrees of freedom.
+        dof: usize,
+        /// [`MAX_DOF`].
+        max: usize,
+    },
+    /// A link at the end of a very long chain of fixed joints (each merged link keeps its
+    /// chain, so such chains cost quadratic time and memory).
+    #[error(
+        "link '{link}' hangs from a chain of more than {max} fixed joints (from link '{body}')"
+    )]
+    FixedChainTooLong {
+        /// The link.
+        link: String,
+        /// The body the chain starts at.
+        body: String,
+        /// [`MAX_FIXED_CHAIN`].
+        max: usize,
+    },
     /// Several of the above, one per line.
     #[error("{}", join_lines(.0))]
     Many(Vec<UrdfError>),
+}
+
+/// The longest chain of fixed joints the front end merges into one body.
+pub const MAX_FIXED_CHAIN: usize = 1000;
+
+/// The most degrees of freedom [`check_for_dynamics`] lets through to the symbolic derivation.
+pub const MAX_DOF: usize = 64;
+
+/// Checks that the dynamics of a validated tree can be derived: at most [`MAX_DOF`] degrees of
+/// freedom, and every degree-of-freedom joint moves some mass (a revolute or continuous joint
+/// may also move a massless body with inertia). [`parse_urdf`] does not check this, so that
+/// kinematic trees load; the commands that derive M(q) do.
+pub fn check_for_dynamics(robot: &Robot) -> Result<(), UrdfError> {
+    let dof = robot.dof();
+    if dof > MAX_DOF {
+        return Err(UrdfError::TooManyDof {
+            robot: robot.name.clone(),
+            dof,
+            max: MAX_DOF,
+        });
+    }
+    let n = robot.bodies.len();
+    // Bodies are in depth-first order: children after parents, so a backward sweep sums subtrees.
+    let mut mass = vec![false; n];
+    let mut inertia = vec![false; n];
+    for (k, body) in robot.bodies.iter().enumerate() {
+        mass[k] = body.parts.iter().any(|p| p.inertial.mass > 0.0);
+        inertia[k] = body
+            .parts
+            .iter()
+            .any(|p| p.inertial.inertia.iter().any(|&v| v != 0.0));
+    }
+    for k in (1..n).rev() {
+        if let Some(p) = robot.bodies[k].parent {
+            mass[p] |= mass[k];
+            inertia[p] |= inertia[k];
+        }
+    }
+    let mut errors = Vec::new();
+    for (k, body) in robot.bodies.iter().enumerate() {
+        let Some(joint) = &body.joint else { continue };
+        let prismatic = matches!(joint.kind, JointKind::Prismatic { .. });
+        if mass[k] || (!prismatic && inertia[k]) {
+            continue;
+        }
+        let mut in_subtree = vec![false; n];
+        in_subtree[k] = true;
+        let mut links = Vec::new();
+        for (i, b) in robot.bodies.iter().enumerate().skip(k) {
+            if i > k && !b.parent.is_some_and(|p| in_subtree[p]) {
+                continue;
+            }
+            in_subtree[i] = true;
+            links.extend(b.parts.iter().map(|p| p.link.clone()));
+        }
+        errors.push(UrdfError::MovesNoMass {
+            joint: joint.name.clone(),
+            links,
+            prismatic,
+        });
+    }
+    gather(errors)
 }
 
 fn prefix_lines(path: &Path, error: &UrdfError) -> String {
@@ -674,7 +796,7 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
             roots.iter().map(|&k| link_name(k)).collect(),
         ));
     };
-    Ok(fold(urdf, root, &children, &ends, &connections))
+    fold(urdf, root, &children, &ends, &connections)
 }
 
 /// The error for the cycle of parent pointers through link `on`.
@@ -710,7 +832,7 @@ fn fold(
     children: &[Vec<usize>],
     ends: &[Option<(usize, usize)>],
     connections: &[Option<Connection>],
-) -> Robot {
+) -> Result<Robot, UrdfError> {
     let part = |k: usize, chain: Vec<NamedPose>| {
         let link = &urdf.links[k];
         let i = &link.inertial;
@@ -754,6 +876,13 @@ fn fold(
         };
         match connection {
             Connection::Fixed => {
+                if chain.len() >= MAX_FIXED_CHAIN {
+                    return Err(UrdfError::FixedChainTooLong {
+                        link: urdf.links[child].name.clone(),
+                        body: bodies[body].name.clone(),
+                        max: MAX_FIXED_CHAIN,
+                    });
+                }
                 let mut chain = chain;
                 chain.push(NamedPose {
                     name: joint.name.clone(),
@@ -779,10 +908,10 @@ fn fold(
             }
         }
     }
-    Robot {
+    Ok(Robot {
         name: urdf.name.clone(),
         bodies,
-    }
+    })
 }
 
 /// A small scan of the raw XML for what urdf-rs accepts silently. It tolerates anything: on
@@ -805,7 +934,34 @@ mod prescan {
     struct Tags<'a> {
         src: &'a str,
         pos: usize,
+        /// Where the last token started.
+        start: usize,
+        /// Where the scan stopped on markup it does not understand (not at the end).
+        stuck: Option<usize>,
     }
+
+    impl<'a> Tags<'a> {
+        fn new(src: &'a str) -> Self {
+            Tags {
+                src,
+                pos: 0,
+                start: 0,
+                stuck: None,
+            }
+        }
+    }
+
+    /// Line and column (1-based, columns in characters) of byte `at` of `src`.
+    fn line_col(src: &str, at: usize) -> (usize, usize) {
+        let before = src.get(..at).unwrap_or(src);
+        let line = before.matches('\n').count() + 1;
+        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        (line, col)
+    }
+
+    /// Elements nested deeper than this are refused before urdf-rs, whose recursive descent
+    /// would overflow the stack on deep enough nesting. URDF needs about 6 levels.
+    pub(super) const MAX_NESTING: usize = 100;
 
     fn is_space(b: u8) -> bool {
         matches!(b, b' ' | b'\t' | b'\r' | b'\n')
@@ -815,8 +971,22 @@ mod prescan {
         type Item = Token<'a>;
 
         fn next(&mut self) -> Option<Token<'a>> {
+            let token = self.scan();
+            if token.is_none()
+                && self.stuck.is_none()
+                && let Some(k) = self.src.get(self.pos..).and_then(|rest| rest.find('<'))
+            {
+                self.stuck = Some(self.pos + k);
+            }
+            token
+        }
+    }
+
+    impl<'a> Tags<'a> {
+        fn scan(&mut self) -> Option<Token<'a>> {
             'outer: loop {
                 let start = self.pos + self.src.get(self.pos..)?.find('<')?;
+                self.start = start;
                 let rest = self.src.get(start..)?;
                 for (open, close) in [
                     ("<!--", "-->"),
@@ -899,6 +1069,8 @@ mod prescan {
     /// An open element: its name and, for a top-level link or joint, what the scan tracks.
     struct Open<'a> {
         name: &'a str,
+        /// Where its start tag is.
+        at: usize,
         ident: &'a str,
         joint_type: &'a str,
         has_limit: bool,
@@ -932,6 +1104,17 @@ mod prescan {
                 )));
             }
         }
+        match open.joint_type {
+            "revolute" | "continuous" | "prismatic" | "fixed" | "floating" | "planar"
+            | "spherical" => {}
+            "" => errors.push(UrdfError::Xml(format!(
+                "joint '{joint}' has no type attribute"
+            ))),
+            kind => errors.push(UrdfError::UnsupportedJoint {
+                joint: joint.to_owned(),
+                kind: kind.to_owned(),
+            }),
+        }
         if matches!(open.joint_type, "revolute" | "prismatic") && !open.has_limit {
             errors.push(UrdfError::MissingLimit {
                 joint: joint.to_owned(),
@@ -946,10 +1129,19 @@ mod prescan {
         let mut stack: Vec<Open<'_>> = Vec::new();
         let mut urdf_version = (1, 0);
         let mut seen_root = false;
-        for token in (Tags { src: xml, pos: 0 }) {
+        let mut tags = Tags::new(xml);
+        while let Some(token) = tags.next() {
             match token {
                 Token::Start { name, attrs, empty } => {
                     let depth = stack.len();
+                    if depth >= MAX_NESTING {
+                        let (line, col) = line_col(xml, tags.start);
+                        errors.push(UrdfError::Xml(format!(
+                            "line {line}, column {col}: <{name}> is nested more than \
+                             {MAX_NESTING} elements deep"
+                        )));
+                        return errors;
+                    }
                     if depth == 0 {
                         if seen_root {
                             break;
@@ -988,6 +1180,14 @@ mod prescan {
                                     value: value.to_owned(),
                                 });
                             }
+                            if is_numeric(name, a) && value.trim().parse::<f64>().is_err() {
+                                errors.push(UrdfError::NotANumber {
+                                    owner: owner.clone(),
+                                    element: element(),
+                                    attr: a.to_owned(),
+                                    value: value.to_owned(),
+                                });
+                            }
                             if a == "quat_xyzw" && urdf_version < (1, 1) {
                                 errors.push(UrdfError::IgnoredQuaternion {
                                     owner: owner.clone(),
@@ -998,6 +1198,7 @@ mod prescan {
                     }
                     let open = Open {
                         name,
+                        at: tags.start,
                         ident: attr(&attrs, "name").unwrap_or(""),
                         joint_type: attr(&attrs, "type").unwrap_or(""),
                         has_limit: false,
@@ -1011,6 +1212,18 @@ mod prescan {
                     }
                 }
                 Token::End(name) => {
+                    if let Some(open) = stack.last()
+                        && open.name != name
+                    {
+                        let (line, col) = line_col(xml, tags.start);
+                        let (l, c) = line_col(xml, open.at);
+                        errors.push(UrdfError::Xml(format!(
+                            "line {line}, column {col}: </{name}> does not close <{}> (opened at \
+                             line {l}, column {c})",
+                            open.name
+                        )));
+                        return errors;
+                    }
                     if let Some(k) = stack.iter().rposition(|o| o.name == name) {
                         while stack.len() > k {
                             let depth = stack.len() - 1;
@@ -1022,7 +1235,39 @@ mod prescan {
                 }
             }
         }
+        if tags.stuck.is_none()
+            && let Some(open) = stack.last()
+        {
+            let (line, col) = line_col(xml, open.at);
+            errors.push(UrdfError::Xml(format!(
+                "line {line}, column {col}: <{}> is never closed",
+                open.name
+            )));
+            return errors;
+        }
+        if let Some(at) = tags.stuck {
+            // Markup the scan cannot read is not well-formed XML; saying so here also keeps
+            // whatever follows it (e.g. deep nesting) from urdf-rs.
+            let (line, col) = line_col(xml, at);
+            let excerpt: String = xml[at..].chars().take(24).collect();
+            errors.push(UrdfError::Xml(format!(
+                "line {line}, column {col}: not well-formed XML at '{}'",
+                excerpt.escape_debug()
+            )));
+        }
         errors
+    }
+
+    /// Whether attribute `attr` of element `element` (inside a link or joint) holds one number.
+    fn is_numeric(element: &str, attr: &str) -> bool {
+        match element {
+            "mass" => attr == "value",
+            "inertia" => matches!(attr, "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz"),
+            "limit" => matches!(attr, "lower" | "upper" | "effort" | "velocity"),
+            "dynamics" => matches!(attr, "damping" | "friction"),
+            "mimic" => matches!(attr, "multiplier" | "offset"),
+            _ => false,
+        }
     }
 
     fn three_numbers(value: &str) -> bool {

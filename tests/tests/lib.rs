@@ -16,6 +16,7 @@ mod paper;
 mod properties;
 mod rabbit;
 mod reduce;
+mod reliability;
 mod sagittal_controller;
 mod shipped;
 mod snapshots;

@@ -33,6 +33,10 @@ use crate::sym::{Arena, ExprId};
 /// conversion and the destructor within a small stack).
 pub const MAX_DEPTH: usize = 200;
 
+/// The largest magnitude of an integer exponent: the reduction expands powers (products,
+/// derivatives, antiderivatives of θᵏ · trig terms), which takes time growing with k.
+pub const MAX_EXPONENT: i32 = 64;
+
 /// A byte range `start..end` of an expression's text.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct Span {
@@ -640,8 +644,11 @@ impl Expr {
                     Some(k) if k.fract() == 0.0 => k,
                     _ => return Err(not_integer()),
                 };
-                if k.abs() > f64::from(i32::MAX) {
-                    return Err(LangError::new("exponent is too large", b.span));
+                if k.abs() > f64::from(MAX_EXPONENT) {
+                    return Err(LangError::new(
+                        format!("exponent {k} is too large (at most {MAX_EXPONENT} in magnitude)"),
+                        b.span,
+                    ));
                 }
                 let k = k as i32;
                 let base = a.to_sym(arena, resolve)?;

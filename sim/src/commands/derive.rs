@@ -49,6 +49,19 @@ fn fmt_ops(c: &OpCount) -> String {
 /// Run `pdac derive`.
 pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     if let Some(spec) = &a.robot {
+        // clap's `requires` lets these through with --robot, where they would be ignored.
+        let urdf_only: Vec<&str> = [("--numeric", a.numeric), ("--stats", a.stats)]
+            .iter()
+            .filter(|(_, given)| *given)
+            .map(|(flag, _)| *flag)
+            .collect();
+        if !urdf_only.is_empty() {
+            return Err(CliError(format!(
+                "{} go{} with --urdf, not with --robot",
+                urdf_only.join(", "),
+                if urdf_only.len() == 1 { "es" } else { "" }
+            )));
+        }
         let compiled = pdac_codegen::compile::compile_file(spec)?;
         print!("{}", pdac_codegen::report::report(&compiled));
         return Ok(());
@@ -57,6 +70,8 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         return Err(CliError("give --urdf or --robot".into()));
     };
     let robot = pdac_codegen::load_urdf(urdf)?;
+    pdac_codegen::urdf::check_for_dynamics(&robot)
+        .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
     let params = if a.numeric {
         ParamMode::Numeric
     } else {

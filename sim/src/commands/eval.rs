@@ -52,8 +52,43 @@ pub struct EvalArgs {
     pub json: bool,
 }
 
+/// The flags given of those named, for the error about flags of the other model.
+fn given(flags: &[(&str, bool)]) -> Vec<String> {
+    flags
+        .iter()
+        .filter(|(_, present)| *present)
+        .map(|(f, _)| f.to_string())
+        .collect()
+}
+
 /// Run `pdac eval`.
 pub fn run(a: &EvalArgs) -> Result<(), CliError> {
+    // clap's `requires` does not stop these flags from being given with the other model, where
+    // they would be ignored without a word.
+    let full_only = given(&[
+        ("--q", a.q.is_some()),
+        ("--qd", a.qd.is_some()),
+        ("--gravity", a.gravity.is_some()),
+    ]);
+    let reduced_only = given(&[
+        ("--theta", a.theta.is_some()),
+        ("--phase", a.phase.is_some()),
+        ("--set", !a.set.is_empty()),
+    ]);
+    if a.robot.is_some() && !full_only.is_empty() {
+        return Err(CliError(format!(
+            "{} go{} with --urdf, not with --robot (a spec is evaluated at --theta)",
+            full_only.join(", "),
+            if full_only.len() == 1 { "es" } else { "" }
+        )));
+    }
+    if a.urdf.is_some() && !reduced_only.is_empty() {
+        return Err(CliError(format!(
+            "{} go{} with --robot, not with --urdf (a URDF is evaluated at --q)",
+            reduced_only.join(", "),
+            if reduced_only.len() == 1 { "es" } else { "" }
+        )));
+    }
     match (&a.urdf, &a.robot) {
         (Some(urdf), None) => run_full(a, urdf),
         (None, Some(spec)) => run_reduced(a, spec),
@@ -63,6 +98,8 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
 
 fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf(urdf)?;
+    pdac_codegen::urdf::check_for_dynamics(&robot)
+        .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
     let mut opts = Options {
         params: ParamMode::Symbolic,
         ..Options::default()

@@ -1,0 +1,536 @@
+//! Bad command lines and bad files through the `pdac` binary (docs/RELIABILITY.md): every
+//! refusal exits with code 2, says on stderr what is wrong and where, prints nothing on stdout,
+//! never panics, and never leaves a half-written or stale output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn path(rel: &str) -> String {
+    root().join(rel).to_string_lossy().into_owned()
+}
+
+fn pdac(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pdac"))
+        .args(args)
+        .output()
+        .expect("pdac runs")
+}
+
+/// A scratch folder of its own for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("pdac-relcli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+/// Runs `args`, which must fail cleanly: exit code 2, every needle on stderr, no panic, nothing
+/// on stdout. Returns stderr.
+#[track_caller]
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = pdac(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "exit code for {args:?}: {err}");
+    assert!(!err.contains("panicked"), "panic for {args:?}: {err}");
+    for needle in needles {
+        assert!(
+            err.contains(needle),
+            "stderr of {args:?} lacks {needle:?}:\n{err}"
+        );
+    }
+    assert!(
+        out.stdout.is_empty(),
+        "stdout on error: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    err
+}
+
+const SAGITTAL: &str = "robots/gorilla2/sagittal.toml";
+const LATERAL: &str = "robots/gorilla2/lateral.toml";
+const URDF: &str = "robots/gorilla2/sagittal.urdf";
+
+/// Files in `dir` (to check that no temporary or partial file is left).
+fn files(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|d| {
+            d.map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+// ---------------------------------------------------------------------------------------------
+// Numbers on the command line
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn eval_q_too_long() {
+    refused(
+        &["eval", "--urdf", &path(URDF), "--q", "0,0,0,0", "--json"],
+        &["--q", "expected 3 values", "got 4"],
+    );
+}
+
+#[test]
+fn eval_qd_wrong_length() {
+    refused(
+        &["eval", "--urdf", &path(URDF), "--q", "0,0,0", "--qd", "1"],
+        &["--qd", "expected 3 values"],
+    );
+}
+
+#[test]
+fn eval_empty_q() {
+    refused(
+        &["eval", "--urdf", &path(URDF), "--q", ""],
+        &["--q", "got nothing"],
+    );
+}
+
+#[test]
+fn eval_q_nan() {
+    refused(
+        &["eval", "--urdf", &path(URDF), "--q", "0,NaN,0"],
+        &["--q", "entry 2", "not finite"],
+    );
+}
+
+#[test]
+fn eval_q_with_trailing_comma() {
+    refused(
+        &["eval", "--urdf", &path(URDF), "--q", "0,0,0,"],
+        &["--q", "entry 4 ('')", "not a number"],
+    );
+}
+
+#[test]
+fn eval_gravity_wrong_count() {
+    refused(
+        &[
+            "eval",
+            "--urdf",
+            &path(URDF),
+            "--q",
+            "0,0,0",
+            "--gravity",
+            "0,-9.81",
+        ],
+        &["--gravity", "expected 3 values"],
+    );
+}
+
+#[test]
+fn eval_theta_not_a_number() {
+    refused(
+        &["eval", "--robot", &path(SAGITTAL), "--theta", "0.1,abc"],
+        &["--theta", "entry 2 ('abc')", "not a number"],
+    );
+}
+
+#[test]
+fn eval_theta_infinite() {
+    refused(
+        &["eval", "--robot", &path(SAGITTAL), "--theta", "-inf"],
+        &["--theta", "not finite"],
+    );
+}
+
+#[test]
+fn eval_set_malformed() {
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--set",
+            "beta",
+        ],
+        &["--set", "name=value"],
+    );
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--set",
+            "beta=1,2",
+        ],
+        &["--set beta", "one number"],
+    );
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--set",
+            "beta=nan",
+        ],
+        &["--set beta", "not finite"],
+    );
+}
+
+#[test]
+fn eval_set_unknown_parameter() {
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--set",
+            "betta=0.1",
+        ],
+        &["'betta' is not a parameter"],
+    );
+}
+
+#[test]
+fn eval_set_that_leaves_the_joint_limits() {
+    // β = 10 rad puts the ankle far outside its limits on the whole range.
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--set",
+            "beta=10",
+        ],
+        &["sagittal.toml", "ankle"],
+    );
+}
+
+#[test]
+fn eval_unknown_phase() {
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(LATERAL),
+            "--theta",
+            "0.05",
+            "--phase",
+            "C",
+        ],
+        &["no phase 'C'", "A, B"],
+    );
+}
+
+#[test]
+fn eval_phased_spec_without_phase() {
+    refused(
+        &["eval", "--robot", &path(LATERAL), "--theta", "0.05"],
+        &["choose one with --phase", "A, B"],
+    );
+}
+
+#[test]
+fn eval_flags_of_the_other_model() {
+    // --q belongs to --urdf, --theta to --robot: refused rather than silently ignored.
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--q",
+            "0,0,0",
+        ],
+        &["--q goes with --urdf, not with --robot"],
+    );
+    refused(
+        &[
+            "eval",
+            "--urdf",
+            &path(URDF),
+            "--q",
+            "0,0,0",
+            "--theta",
+            "1",
+            "--set",
+            "beta=1",
+        ],
+        &["--theta, --set go with --robot, not with --urdf"],
+    );
+    refused(
+        &["eval", "--urdf", &path(URDF), "--robot", &path(SAGITTAL)],
+        &["--robot"],
+    );
+}
+
+#[test]
+fn derive_flags_of_the_other_model() {
+    refused(
+        &["derive", "--robot", &path(SAGITTAL), "--numeric"],
+        &["--numeric goes with --urdf, not with --robot"],
+    );
+    refused(
+        &["derive", "--robot", &path(SAGITTAL), "--numeric", "--stats"],
+        &["--numeric, --stats go with --urdf, not with --robot"],
+    );
+}
+
+#[test]
+fn unknown_command_and_flag() {
+    refused(&["evaluate"], &["evaluate"]);
+    refused(&["eval", "--urdf", &path(URDF), "--kew", "0"], &["--kew"]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad files through the commands
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn eval_urdf_not_utf8() {
+    refused(
+        &[
+            "eval",
+            "--urdf",
+            &path("tests/data/bad/not_utf8.urdf"),
+            "--q",
+            "0",
+        ],
+        &["not_utf8.urdf", "UTF-8"],
+    );
+}
+
+#[test]
+fn eval_urdf_is_a_folder() {
+    refused(
+        &["eval", "--urdf", &path("tests/data"), "--q", "0"],
+        &["tests/data"],
+    );
+}
+
+#[test]
+fn eval_urdf_with_huge_values_prints_no_infinity() {
+    let dir = scratch("huge");
+    let urdf = dir.join("huge.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="base"/>
+           <link name="arm"><inertial><origin xyz="1e200 0 0"/><mass value="1e300"/>
+             <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+           <joint name="shoulder" type="continuous"><parent link="base"/><child link="arm"/>
+             <axis xyz="0 1 0"/></joint></robot>"#,
+    )
+    .unwrap();
+    refused(
+        &[
+            "eval",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--q",
+            "0.3",
+            "--json",
+        ],
+        &["not finite"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn eval_urdf_with_a_massless_moving_link() {
+    let dir = scratch("massless");
+    let urdf = dir.join("massless.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="base"/><link name="arm"/>
+           <joint name="shoulder" type="continuous"><parent link="base"/><child link="arm"/>
+             <axis xyz="0 1 0"/></joint></robot>"#,
+    )
+    .unwrap();
+    refused(
+        &["eval", "--urdf", urdf.to_str().unwrap(), "--q", "0.3"],
+        &["massless.urdf", "joint 'shoulder'", "no mass"],
+    );
+    refused(
+        &["derive", "--urdf", urdf.to_str().unwrap()],
+        &["massless.urdf", "joint 'shoulder'", "no mass"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn derive_urdf_with_a_hundred_thousand_joints_does_not_hang() {
+    let dir = scratch("long");
+    let urdf = dir.join("long.urdf");
+    let mut xml = String::from("<robot name=\"long\">\n");
+    let n = 100_000;
+    for k in 0..n {
+        xml.push_str(&format!(
+            "<link name=\"l{k}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" \
+             ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>\n"
+        ));
+    }
+    for k in 1..n {
+        xml.push_str(&format!(
+            "<joint name=\"j{k}\" type=\"continuous\"><parent link=\"l{}\"/>\
+             <child link=\"l{k}\"/><origin xyz=\"0 0 0.1\"/></joint>\n",
+            k - 1
+        ));
+    }
+    xml.push_str("</robot>\n");
+    std::fs::write(&urdf, xml).unwrap();
+    let start = std::time::Instant::now();
+    refused(
+        &["derive", "--urdf", urdf.to_str().unwrap(), "--stats"],
+        &["long.urdf", "99999 degrees of freedom", "at most"],
+    );
+    assert!(start.elapsed().as_secs() < 60, "{:?}", start.elapsed());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn derive_spec_that_does_not_parse() {
+    let dir = scratch("derive-bad-spec");
+    let spec = dir.join("bad.toml");
+    std::fs::write(&spec, "[robot\nname = 1\n").unwrap();
+    refused(
+        &["derive", "--robot", spec.to_str().unwrap()],
+        &["bad.toml:1:"],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output files
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn codegen_into_a_missing_folder() {
+    let dir = scratch("missing-folder");
+    let out = dir.join("no/such/folder/robot.rs");
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            &path(SAGITTAL),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["cannot write", "no/such/folder/robot.rs"],
+    );
+    assert_eq!(files(&dir), Vec::<String>::new());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn codegen_into_an_unwritable_folder() {
+    // /proc refuses new files even to root (a chmod'ed folder would not stop root).
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            &path(SAGITTAL),
+            "-o",
+            "/proc/pdac-robot.rs",
+        ],
+        &["cannot write", "/proc/pdac-robot.rs"],
+    );
+}
+
+#[test]
+fn codegen_below_a_file() {
+    let dir = scratch("below-file");
+    let file = dir.join("plain");
+    std::fs::write(&file, "x").unwrap();
+    let out = file.join("robot.rs");
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            &path(SAGITTAL),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["cannot write", "plain/robot.rs"],
+    );
+    assert_eq!(files(&dir), ["plain"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn codegen_onto_a_folder() {
+    let dir = scratch("onto-folder");
+    let target = dir.join("taken");
+    std::fs::create_dir(&target).unwrap();
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            &path(SAGITTAL),
+            "-o",
+            target.to_str().unwrap(),
+        ],
+        &["cannot write", "taken"],
+    );
+    assert_eq!(files(&dir), ["taken"], "no temporary file left");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn codegen_of_a_bad_spec_keeps_the_old_output() {
+    let dir = scratch("keeps-old");
+    let spec = dir.join("sagittal.toml");
+    let text = std::fs::read_to_string(root().join(SAGITTAL))
+        .unwrap()
+        .replace(
+            "urdf = \"sagittal.urdf\"",
+            &format!("urdf = {:?}", path(URDF)),
+        )
+        .replace("hip_swing = \"2*theta\"", "hip_swing = \"2*thetta\"");
+    std::fs::write(&spec, text).unwrap();
+    let out = dir.join("robot.rs");
+    std::fs::write(&out, "// the previous output\n").unwrap();
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            spec.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["sagittal.toml:", "unknown name 'thetta'"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        "// the previous output\n"
+    );
+    assert_eq!(files(&dir), ["robot.rs", "sagittal.toml"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn codegen_missing_spec() {
+    let dir = scratch("missing-spec");
+    let out = dir.join("robot.rs");
+    refused(
+        &[
+            "codegen",
+            "--robot",
+            "/no/such/spec.toml",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &["/no/such/spec.toml"],
+    );
+    assert_eq!(files(&dir), Vec::<String>::new());
+    let _ = std::fs::remove_dir_all(&dir);
+}

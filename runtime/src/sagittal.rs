@@ -108,7 +108,7 @@ impl From<RootError> for SagittalError {
 /// θ̇ᵢᵈ = kᵢ(fᵢ(θ) − θᵢ) for joints held constant (fᵢ′(θ) = 0, where fᵢ⁻¹ does not exist).
 /// `joints` are the measured angles, `theta` the measured θ (from θ₁ and the ground slope),
 /// `c` the PDAC constant. `None` where a joint's fᵢ⁻¹(θᵢ) is outside the phase's range or F is
-/// undefined there (D + C < 0).
+/// undefined there (D + C < 0), or where an input or an output is not finite.
 pub fn desired_joint_velocities<R: ReducedModel<N>, const N: usize>(
     model: &R,
     c: f64,
@@ -117,6 +117,12 @@ pub fn desired_joint_velocities<R: ReducedModel<N>, const N: usize>(
     theta: f64,
     gains: &[f64; N],
 ) -> Option<[f64; N]> {
+    let inputs_finite = theta.is_finite()
+        && c.is_finite()
+        && joints.iter().chain(gains.iter()).all(|v| v.is_finite());
+    if !inputs_finite {
+        return None;
+    }
     let q = model.q(theta);
     let dq = model.dq_dtheta(theta);
     let mut out = [0.0; N];
@@ -130,18 +136,20 @@ pub fn desired_joint_velocities<R: ReducedModel<N>, const N: usize>(
         let v = model.dq_dtheta(ti)[i] * model.f(ti, c)?;
         out[i] = if i == passive { v } else { v + connection };
     }
-    Some(out)
+    out.iter().all(|v| v.is_finite()).then_some(out)
 }
 
 /// The PDAC constant after a foot contact, Eqs. (38)-(40): θ̇⁺ = H θ̇⁻ (Eq. 39) and
 /// C⁺ = ½(M(θ⁺) H θ̇⁻)² − D(θ⁺) (Eq. 40). `gain` is H (e.g. the paper's H_s of Eq. 38).
+/// `None` if an input or the result is not finite.
 pub fn constant_after_impact<R: ReducedModel<N>, const N: usize>(
     model: &R,
     theta_plus: f64,
     gain: f64,
     theta_dot_minus: f64,
-) -> f64 {
-    model.pdac_constant(theta_plus, gain * theta_dot_minus)
+) -> Option<f64> {
+    let c = model.pdac_constant(theta_plus, gain * theta_dot_minus);
+    c.is_finite().then_some(c)
 }
 
 /// The step angle of a step length, Eq. (43): θ̂ = asin(λ/(2 l₁)). `None` unless
@@ -389,7 +397,7 @@ pub fn periodicity_residual<R: ReducedModel<N>, const N: usize>(
     c: f64,
 ) -> Option<f64> {
     let v = model.f(theta_hat, c)?;
-    Some(constant_after_impact(model, -theta_hat, gain, v) - c)
+    Some(constant_after_impact(model, -theta_hat, gain, v)? - c)
 }
 
 /// Eq. (45) alone solved for C (it is affine in C): C = (αD(θ̂) − D(−θ̂))/(1 − α),
@@ -400,6 +408,9 @@ pub fn periodic_constant<R: ReducedModel<N>, const N: usize>(
     theta_hat: f64,
     gain: f64,
 ) -> Result<f64, SagittalError> {
+    if !(gain.is_finite() && theta_hat.is_finite()) {
+        return Err(SagittalError::BadArgument);
+    }
     let r = gain * model.m(-theta_hat) / model.m(theta_hat);
     let alpha = r * r;
     if !(alpha.is_finite()) || (1.0 - alpha).abs() < 1e-15 {
@@ -508,7 +519,7 @@ impl StepChoice {
 
 /// The residual of Eq. (47) at θ⁻ = θ, θ⁺ = −θ: H(θ)²(D(θ) + ᵢC)/M(θ)² − (Cᵈ + D(−θ))/M(−θ)²,
 /// i.e. ½θ̇⁺² reached minus ½θ̇⁺² wanted. `None` where θ is not reached with ᵢC
-/// (D(θ) + ᵢC < 0) or Cᵈ does not exist at −θ (Cᵈ + D(−θ) < 0).
+/// (D(θ) + ᵢC < 0), Cᵈ does not exist at −θ (Cᵈ + D(−θ) < 0), or the value is not finite.
 pub fn step_residual<R: ReducedModel<N>, const N: usize>(
     model: &R,
     gain: f64,
@@ -522,7 +533,8 @@ pub fn step_residual<R: ReducedModel<N>, const N: usize>(
         return None;
     }
     let (mm, mp) = (model.m(theta), model.m(-theta));
-    Some(gain * gain * reached / (mm * mm) - wanted / (mp * mp))
+    let v = gain * gain * reached / (mm * mm) - wanted / (mp * mp);
+    v.is_finite().then_some(v)
 }
 
 /// Step-length stabilisation, Eqs. (47)-(48): the step angle θ = ᵢ₊₁θ⁻ (level ground,
@@ -543,7 +555,8 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
     theta_nominal: f64,
 ) -> Result<StepChoice, SagittalError> {
     let theta_max = R::RANGE.1.min(-R::RANGE.0);
-    if !(theta_min > 0.0 && theta_min < theta_max) {
+    if !(theta_min > 0.0 && theta_min < theta_max && c_actual.is_finite() && c_desired.is_finite())
+    {
         return Err(SagittalError::BadArgument);
     }
     let mut r = |t: f64| {

@@ -761,6 +761,50 @@ mod runtime {
     }
 
     #[test]
+    fn desired_velocities_with_a_nan_theta_is_none() {
+        let m = sagittal();
+        let q = m.q(0.05);
+        for theta in [f64::NAN, f64::INFINITY] {
+            let v = sagittal::desired_joint_velocities(&m, 1.0, 0, &q, theta, &[0.0, 10.0, 10.0]);
+            assert_eq!(v, None, "θ = {theta}");
+        }
+        let v = sagittal::desired_joint_velocities(&m, 1.0, 0, &q, 0.05, &[0.0, f64::NAN, 10.0]);
+        assert_eq!(v, None, "a NaN gain");
+    }
+
+    #[test]
+    fn constant_after_impact_with_nan_velocity_or_gain_is_none() {
+        let m = sagittal();
+        assert_eq!(
+            sagittal::constant_after_impact(&m, -0.1, 0.9, f64::NAN),
+            None
+        );
+        assert_eq!(
+            sagittal::constant_after_impact(&m, -0.1, f64::NAN, 1.0),
+            None
+        );
+        assert_eq!(
+            sagittal::constant_after_impact(&m, f64::NAN, 0.9, 1.0),
+            None
+        );
+        assert_eq!(sagittal::periodicity_residual(&m, 0.1, f64::NAN, 1.0), None);
+        assert!(sagittal::constant_after_impact(&m, -0.1, 0.9, 1.0).is_some());
+    }
+
+    #[test]
+    fn nan_gain_or_constants_are_bad_arguments() {
+        let m = sagittal();
+        assert_eq!(
+            sagittal::periodic_constant(&m, 0.1, f64::NAN),
+            Err(SagittalError::BadArgument)
+        );
+        for (c_actual, c_desired) in [(f64::NAN, 1.0), (1.0, f64::NAN), (f64::INFINITY, 1.0)] {
+            let r = sagittal::stabilising_step(&m, |_| 0.9, c_actual, c_desired, 0.02, 0.07);
+            assert_eq!(r, Err(SagittalError::BadArgument), "{c_actual} {c_desired}");
+        }
+    }
+
+    #[test]
     fn lateral_nan_angles_are_bad_arguments() {
         let o = options();
         for k in 0..5 {

@@ -153,7 +153,7 @@ fn design_reproduces_the_reference_lean() {
     assert!((t - T_D).abs() < 1e-9, "{t}");
     // Eq. (45): the constant after the impact is C^d again.
     let v = m.f(g.theta_hat, g.c).unwrap();
-    let c_plus = constant_after_impact(&m, -g.theta_hat, g.gain, v);
+    let c_plus = constant_after_impact(&m, -g.theta_hat, g.gain, v).unwrap();
     assert!((c_plus - g.c).abs() < 1e-9, "{c_plus} {}", g.c);
     assert!(
         periodicity_residual(&m, g.theta_hat, g.gain, g.c)
@@ -273,7 +273,7 @@ fn stabiliser_keeps_the_designed_step_and_lengthens_with_energy() {
     for (ci, s) in [(g.c + 0.2, more), (g.c - 0.2, less)] {
         // After the chosen step the constant is C^d.
         let t = s.theta();
-        let c_after = constant_after_impact(&m, -t, gain(t), m.f(t, ci).unwrap());
+        let c_after = constant_after_impact(&m, -t, gain(t), m.f(t, ci).unwrap()).unwrap();
         assert!((c_after - g.c).abs() < 1e-9, "{c_after}");
     }
     // Far too much energy: clamped at the longest step.

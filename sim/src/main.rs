@@ -48,6 +48,9 @@ enum Command {
     /// Walk a shipped robot on the reduced or the full plant: robots/gorilla2 in 3-D, or a
     /// sagittal model alone.
     Walk(commands::walk::WalkArgs),
+    /// Robustness studies on the full plant (model error, sensing, pushes, stability), paper
+    /// and exact impact gains side by side; `merge` joins shards.
+    Study(commands::study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
         Command::Codegen(a) => commands::codegen::run(&a),
         Command::Design(a) => commands::design::run(&a),
         Command::Walk(a) => commands::walk::run(&a),
+        Command::Study(a) => commands::study::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -18,6 +18,20 @@
 //! - **Falls.** θ̇ < 0 below the step's start (fell backward), θ outside the phase's range, the
 //!   hip below `min_hip_height`, the controller undefined, a step longer than
 //!   `max_step_time`, a singular impact, a non-finite state: a [`FallReason`], never a panic.
+//! - **Disturbance hooks (robustness studies, `pdac study`; all off by default, and then the
+//!   plant is bit-for-bit the one without them).** [`Sensing`]: the controller reads the joints
+//!   through encoders with Gaussian noise (drawn once per integration step, i.e. a sensor sample
+//!   held for `dt`, from a seeded SplitMix64), quantisation of the angles, a bias on the passive
+//!   ankle's reading, and a contact signal `contact_delay` late (> 0) or early (< 0): the
+//!   servos, the step-angle event and the constant after the impact all use the sensed state,
+//!   the dynamics and the fall checks the true one. [`Push`]: a horizontal impulse p at the hip
+//!   at a phase of a step, Δq̇ = M(q)⁻¹ J_hipᵀ p. The emitted model has Jacobians of the contact
+//!   points only (the feet), so the hip's is derived here by hand: the hip is at
+//!   l₁ (sin q_p, cos q_p) from the stance foot (q_p the passive ankle, as in
+//!   [`SagittalRobot::hip_height`]), so its x row is J = l₁ cos q_p · e_p (zero for the other
+//!   joints). [`Kick`]: a perturbation of the state just after the impact ending a given step,
+//!   before the constant is measured (Δq, Δq̇ and/or a change ΔC of the constant made by scaling
+//!   q̇): the step-to-step return map's finite differences.
 
 use pdac_runtime::sagittal::desired_joint_velocities;
 use pdac_runtime::{FullModel, ReducedModel};
@@ -47,6 +61,105 @@ pub struct FullSettings {
     /// impact that began the step, held for the step; `true` re-measured from the angular
     /// momentum at every evaluation, C = ½P² − D(θ).
     pub continuous_constant: bool,
+    /// Sensing errors of the controller's joint readings (default: none).
+    pub sensing: Sensing,
+    /// A horizontal impulse at the hip during one step (default: none).
+    pub push: Option<Push>,
+    /// A perturbation of the post-impact state of one step (default: none).
+    pub kick: Option<Kick>,
+}
+
+/// The controller's sensing errors (all zero: perfect sensing, the default).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sensing {
+    /// Standard deviation of the encoder noise on every joint angle (rad).
+    pub encoder_noise: f64,
+    /// Standard deviation of the noise on every joint velocity reading (rad/s).
+    pub velocity_noise: f64,
+    /// Quantum of the angle readings (rad; 0: none), applied after noise and bias.
+    pub quantum: f64,
+    /// Bias added to the passive ankle's reading (rad).
+    pub ankle_bias: f64,
+    /// The contact signal's delay (s): > 0 the impact comes this long after the sensed θ reached
+    /// the step angle, < 0 this long before.
+    pub contact_delay: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+impl Sensing {
+    /// Whether any reading is disturbed.
+    pub fn is_active(&self) -> bool {
+        self.encoder_noise != 0.0
+            || self.velocity_noise != 0.0
+            || self.quantum != 0.0
+            || self.ankle_bias != 0.0
+    }
+}
+
+/// A horizontal impulse at the hip.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// The step it happens in (1-based).
+    pub step: usize,
+    /// Where in the step: the fraction of the step's sweep of θ (from its start to the step
+    /// angle) after which it is applied, in [0, 1).
+    pub phase: f64,
+    /// The impulse (N·s, + forward).
+    pub impulse: f64,
+}
+
+/// Joints a [`Kick`] can perturb.
+pub const KICK_JOINTS: usize = 8;
+
+/// A perturbation of the state just after the impact ending step `after_step` (after the
+/// relabelling, before the next step's constant is measured).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kick {
+    /// The step whose ending impact is followed by the kick (1-based).
+    pub after_step: usize,
+    /// Δq (the first N entries are used).
+    pub dq: [f64; KICK_JOINTS],
+    /// Δq̇ (the first N entries are used).
+    pub dqd: [f64; KICK_JOINTS],
+    /// ΔC: then q̇ is scaled so that the constant from the angular momentum changes by ΔC (to
+    /// P = 0 if C + ΔC + D(θ) < 0).
+    pub delta_c: f64,
+}
+
+impl Kick {
+    /// A kick of the constant alone.
+    pub fn constant(after_step: usize, delta_c: f64) -> Self {
+        Kick {
+            after_step,
+            dq: [0.0; KICK_JOINTS],
+            dqd: [0.0; KICK_JOINTS],
+            delta_c,
+        }
+    }
+}
+
+/// SplitMix64: the sensing noise's generator.
+#[derive(Debug, Clone, Copy)]
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in (0, 1).
+    fn uniform(&mut self) -> f64 {
+        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    /// Standard normal (Box–Muller).
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
 }
 
 /// The default servos are stiffer than the K_v = 300 s⁻¹, k = 10 s⁻¹ with which an independent
@@ -64,6 +177,9 @@ impl Default for FullSettings {
             max_step_time: 10.0,
             min_hip_fraction: 0.7,
             continuous_constant: false,
+            sensing: Sensing::default(),
+            push: None,
+            kick: None,
         }
     }
 }
@@ -83,6 +199,8 @@ pub struct FullPlant<R: SagittalRobot<N>, const N: usize> {
     t: f64,
     q: [f64; N],
     qd: [f64; N],
+    /// The sensing noise's generator, seeded from `settings.sensing.seed` at the first step.
+    rng: Option<SplitMix>,
 }
 
 /// The angular momentum about the stance foot, P = Σⱼ M_pj(q) q̇ⱼ (p the passive joint).
@@ -115,6 +233,7 @@ impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
             t: 0.0,
             q,
             qd,
+            rng: None,
         }
     }
 
@@ -200,17 +319,52 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let (full, phase, robot) = (self.full, self.phase, self.plant.clone());
         let undefined = std::cell::Cell::new(false);
         let peak = std::cell::Cell::new(0.0f64);
+        let sens = s.sensing;
+        let sensing = sens.is_active();
+        let mut rng = self.rng.unwrap_or(SplitMix(sens.seed));
+        // The sensor noise of the current sample (held for one integration step).
+        let noise = std::cell::Cell::new([[0.0f64; N]; 2]);
+        let sense = |q: &[f64; N], qd: &[f64; N]| -> ([f64; N], [f64; N]) {
+            if !sensing {
+                return (*q, *qd);
+            }
+            let n = noise.get();
+            let (mut qs, mut qds) = (*q, *qd);
+            for i in 0..N {
+                qs[i] += n[0][i];
+                if i == passive {
+                    qs[i] += sens.ankle_bias;
+                }
+                if sens.quantum > 0.0 {
+                    qs[i] = (qs[i] / sens.quantum).round() * sens.quantum;
+                }
+                qds[i] += n[1][i];
+            }
+            (qs, qds)
+        };
+        let draw = |rng: &mut SplitMix| {
+            if sens.encoder_noise != 0.0 || sens.velocity_noise != 0.0 {
+                let mut n = [[0.0f64; N]; 2];
+                let [nq, nv] = &mut n;
+                for (a, b) in nq.iter_mut().zip(nv.iter_mut()) {
+                    *a = sens.encoder_noise * rng.normal();
+                    *b = sens.velocity_noise * rng.normal();
+                }
+                noise.set(n);
+            }
+        };
         // x = [q, q̇].
         let mut f = |x: &[[f64; N]; 2]| -> Option<[[f64; N]; 2]> {
             let (q, qd) = (&x[0], &x[1]);
-            let theta = robot.theta_of_q(q);
+            let (qs, qds) = sense(q, qd);
+            let theta = robot.theta_of_q(&qs);
             let c = if s.continuous_constant {
-                let p = momentum(&full, passive, q, qd);
+                let p = momentum(&full, passive, &qs, &qds);
                 0.5 * p * p - phase.d(theta)
             } else {
                 c_ctrl
             };
-            let Some(want) = servo_targets(&phase, c, passive, q, theta, &gains) else {
+            let Some(want) = servo_targets(&phase, c, passive, &qs, theta, &gains) else {
                 undefined.set(true);
                 return None;
             };
@@ -222,7 +376,7 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 let tau = if i == passive {
                     0.0
                 } else {
-                    let raw = s.kv * m[i][i] * (want[i] - qd[i]);
+                    let raw = s.kv * m[i][i] * (want[i] - qds[i]);
                     peak.set(peak.get().max(raw.abs()));
                     raw.clamp(-s.torque_limit, s.torque_limit)
                 };
@@ -246,11 +400,31 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             }
         };
         let th = |x: &[[f64; N]; 2]| robot.theta_of_q(&x[0]);
-        if th(&x) < theta_minus {
+        // The θ the controller reads (the step-angle event).
+        let th_sensed = |x: &[[f64; N]; 2]| robot.theta_of_q(&sense(&x[0], &x[1]).0);
+        let push = s.push.filter(|p| p.step == step);
+        let push_theta = push.map(|p| theta_start + p.phase * (theta_minus - theta_start));
+        let mut pushed = false;
+        // The recent states, for a contact signal that comes early.
+        let keep = if s.contact_delay_early() {
+            (-sens.contact_delay / s.dt).ceil() as usize + 2
+        } else {
+            0
+        };
+        let mut history: std::collections::VecDeque<(f64, [[f64; N]; 2])> =
+            std::collections::VecDeque::with_capacity(keep + 1);
+        draw(&mut rng);
+        if th_sensed(&x) < theta_minus {
             loop {
+                if keep > 0 {
+                    if history.len() > keep {
+                        history.pop_front();
+                    }
+                    history.push_back((self.t, x));
+                }
                 let y = rk4_pair(&x, s.dt, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
-                if th(&y) >= theta_minus {
-                    let (h, z) = locate_pair(&x, s.dt, &mut f, |v| th(v) - theta_minus)
+                if th_sensed(&y) >= theta_minus {
+                    let (h, z) = locate_pair(&x, s.dt, &mut f, |v| th_sensed(v) - theta_minus)
                         .ok_or_else(|| fail(&undefined, th(&x)))?;
                     self.t += h;
                     x = z;
@@ -258,6 +432,22 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 }
                 x = y;
                 self.t += s.dt;
+                if let (Some(p), Some(at)) = (push, push_theta)
+                    && !pushed
+                    && th(&x) >= at
+                {
+                    pushed = true;
+                    let m = full.mass_matrix(&x[0]);
+                    let mut jt = [0.0; N];
+                    jt[passive] = robot.leg_length() * x[0][passive].cos() * p.impulse;
+                    let mut a = m;
+                    if !pdac_runtime::linalg::solve(&mut a, &mut jt) {
+                        return Err(FallReason::NumericalFailure);
+                    }
+                    for i in 0..N {
+                        x[1][i] += jt[i];
+                    }
+                }
                 self.q = x[0];
                 self.qd = x[1];
                 n += 1;
@@ -278,12 +468,46 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 if self.t - t0 > s.max_step_time {
                     return Err(FallReason::Stalled { time: self.t - t0 });
                 }
+                draw(&mut rng);
+            }
+        }
+        if sens.contact_delay > 0.0 {
+            // The contact signal comes late: the step goes on for the delay.
+            let t_end = self.t + sens.contact_delay;
+            while self.t < t_end {
+                let h = s.dt.min(t_end - self.t);
+                x = rk4_pair(&x, h, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                self.t += h;
+                let theta = th(&x);
+                if theta < lo || theta > hi {
+                    return Err(FallReason::ThetaOutOfRange { theta });
+                }
+                draw(&mut rng);
+            }
+        } else if keep > 0 {
+            // Early: the impact at the state `-contact_delay` before the event (the step's
+            // start if the step was shorter).
+            let t_at = (self.t + sens.contact_delay).max(t0);
+            while history.len() > 1 && history.back().is_some_and(|(t, _)| *t > t_at) {
+                history.pop_back();
+            }
+            if let Some((tb, xb)) = history.back().copied() {
+                let h = t_at - tb;
+                x = if h > 0.0 {
+                    rk4_pair(&xb, h, &mut f).ok_or_else(|| fail(&undefined, th(&xb)))?
+                } else {
+                    xb
+                };
+                self.t = tb + h.max(0.0);
+                while trace.last().is_some_and(|p| p.t > self.t) {
+                    trace.pop();
+                }
             }
         }
         self.q = x[0];
         self.qd = x[1];
         trace.push(self.sample(step));
-        let c_before = self.measured_constant();
+        let c_before = self.sensed_constant(&sense);
         let theta_minus_reached = self.theta();
         let td_minus = self.theta_dot();
         let step_length = robot.swing_foot(&self.q)[0];
@@ -293,10 +517,15 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let admissible = imp.impulse[2] > 0.0 && imp.stance_foot_velocity[2] >= -1e-9;
         self.q = imp.q_relabelled;
         self.qd = imp.qd_relabelled;
+        if let Some(k) = s.kick.filter(|k| k.after_step == step) {
+            self.apply_kick(&k);
+        }
         if !(self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite())) {
             return Err(FallReason::NumericalFailure);
         }
-        let c_after = self.measured_constant();
+        draw(&mut rng);
+        let c_after = self.sensed_constant(&sense);
+        self.rng = Some(rng);
         trace.push(self.sample(step + 1));
         Ok(Contact {
             t: self.t,
@@ -310,6 +539,47 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             impact_admissible: admissible,
             peak_torque: peak.get(),
         })
+    }
+}
+
+impl FullSettings {
+    /// Whether the contact signal comes early.
+    fn contact_delay_early(&self) -> bool {
+        self.sensing.contact_delay < 0.0
+    }
+}
+
+impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
+    /// The constant the controller measures: from the sensed state (the true one without
+    /// sensing errors).
+    fn sensed_constant(
+        &self,
+        sense: &impl Fn(&[f64; N], &[f64; N]) -> ([f64; N], [f64; N]),
+    ) -> f64 {
+        if !self.settings.sensing.is_active() {
+            return self.measured_constant();
+        }
+        let (q, qd) = sense(&self.q, &self.qd);
+        let p = momentum(&self.full, self.robot.passive(), &q, &qd);
+        0.5 * p * p - self.phase.d(self.robot.theta_of_q(&q))
+    }
+
+    /// Apply a [`Kick`] to the current state.
+    fn apply_kick(&mut self, k: &Kick) {
+        for i in 0..N.min(KICK_JOINTS) {
+            self.q[i] += k.dq[i];
+            self.qd[i] += k.dqd[i];
+        }
+        if k.delta_c != 0.0 {
+            let p = momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
+            let d = self.phase.d(self.theta());
+            let c = 0.5 * p * p - d;
+            let want = (2.0 * (c + k.delta_c + d)).max(0.0).sqrt();
+            let scale = if p != 0.0 { want / p.abs() } else { 0.0 };
+            for v in self.qd.iter_mut() {
+                *v *= scale;
+            }
+        }
     }
 }
 

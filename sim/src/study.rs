@@ -1,0 +1,984 @@
+//! Robustness studies of the sagittal walk on the full plant (issue 7, part 3; `pdac study`):
+//! model error, sensing error, pushes and the stability of the step-to-step map, each as many
+//! seeded trials walked with the paper's approximate impact gain ([`ImpactGain::Paper`]) and
+//! with the exact one ([`ImpactGain::Exact`]) side by side, plus a map over two of the
+//! disturbance's sizes.
+//!
+//! - **Jobs.** A study is a list of jobs: `trials` random trials (job i, trial i, draws its
+//!   disturbance from SplitMix64 seeded with `seed + i`) followed by the map's cells (a grid,
+//!   deterministic, `map_reps` repetitions each with seeds after the trials'). Every job walks
+//!   the same disturbance twice, once per gain. `--shard i/n` runs the jobs whose index is
+//!   ≡ i (mod n); the JSON of the shards [`merge`]s into exactly the unsharded result.
+//! - **Survival.** A walk survives when it completes `steps` steps without a [`FallReason`].
+//! - **Model error** ([`StudyKind::ModelError`]): the plant's parameters differ from the
+//!   controller's model. The two legs are the same hardware (they swap roles at every impact,
+//!   and the emitted model keeps one parameter set), so a leg's error is shared by both:
+//!   mass, COM distance from the hip, inertia (each ±20 %), length l (±5 %; the hip joints'
+//!   offsets and the swing foot move with it, the stance leg's COM stays at its distance from
+//!   the hip); the trunk's mass, COM offset and inertia (each ±20 %). Map: trunk mass error ×
+//!   leg length error (the trunk is 14 of the 22 kg; scaling every mass alike would change
+//!   nothing but the torque limit's reach).
+//! - **Sensing** ([`StudyKind::Sensing`]): encoder noise σ_q ∈ [0, 2] mrad and velocity noise
+//!   σ_q̇ ∈ [0, 0.02] rad/s on every joint, angle quantum 0 or 2π/2ᵇ with b ∈ {10, 12, 14}, an
+//!   ankle bias in ±0.02 rad, a contact signal up to 10 ms late or early. Map: ankle bias ×
+//!   contact delay.
+//! - **Push** ([`StudyKind::Push`]): a horizontal impulse at the hip of up to ±8 N·s (the robot's
+//!   momentum is about 22 kg × 0.22 m/s ≈ 4.8 N·s) at a random phase of a random step after the
+//!   start's ramp. Map: impulse × phase at step `ramp + 2`.
+//! - **Stability** ([`StudyKind::Stability`]): trials perturb the constant just after a random
+//!   impact by ΔC ∈ ±1.8 (about ±C*); the analysis ([`Analysis`], on the shard that holds job 0) computes
+//!   the 2N × 2N Jacobian of the full plant's return map on the post-impact state by central
+//!   differences, its eigenvalues, the derivative of the measured constant's map, the reduced
+//!   model's eigenvalue ([`walk::stability`]) beside them, and the largest ΔC either way that the
+//!   stabiliser recovers from (bisection).
+
+use nalgebra::DMatrix;
+use pdac_runtime::ReducedModel;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use crate::plant::full::{Kick, Push, Sensing};
+use crate::plant::reduced::ImpactGain;
+use crate::robot::{Gorilla2, SagittalRobot};
+use crate::walk::{self, Command, PlantKind, WalkOptions};
+
+/// The kinds of study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudyKind {
+    /// Plant parameters off the controller's model.
+    ModelError,
+    /// Encoder noise, quantisation, ankle bias, contact timing.
+    Sensing,
+    /// A horizontal impulse at the hip.
+    Push,
+    /// Perturbations of the constant, eigenvalues of the return map, recovered bound.
+    Stability,
+}
+
+impl StudyKind {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyKind::ModelError => "model-error",
+            StudyKind::Sensing => "sensing",
+            StudyKind::Push => "push",
+            StudyKind::Stability => "stability",
+        }
+    }
+    /// From the CLI name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        [
+            StudyKind::ModelError,
+            StudyKind::Sensing,
+            StudyKind::Push,
+            StudyKind::Stability,
+        ]
+        .into_iter()
+        .find(|k| k.name() == s)
+    }
+    /// The map's axes: (name, low, high) for x and y.
+    pub fn map_axes(self) -> Option<[(&'static str, f64, f64); 2]> {
+        match self {
+            StudyKind::ModelError => Some([
+                ("trunk mass error", -0.2, 0.2),
+                ("leg length error", -0.05, 0.05),
+            ]),
+            StudyKind::Sensing => Some([
+                ("ankle bias (rad)", -0.02, 0.02),
+                ("contact delay (s)", -0.01, 0.01),
+            ]),
+            StudyKind::Push => Some([
+                ("impulse (N s)", -8.0, 8.0),
+                ("phase of the step", 0.0, 1.0),
+            ]),
+            StudyKind::Stability => None,
+        }
+    }
+}
+
+/// A study's settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyConfig {
+    /// The kind.
+    pub kind: StudyKind,
+    /// Random trials.
+    pub trials: usize,
+    /// Trial i draws from seed + i.
+    pub seed: u64,
+    /// (i, n): run the jobs with index ≡ i (mod n).
+    pub shard: (usize, usize),
+    /// Steps per walk.
+    pub steps: usize,
+    /// The full plant's RK4 step (s).
+    pub dt: f64,
+    /// The disturbances' sizes are multiplied by this (0: no disturbance).
+    pub scale: f64,
+    /// The map's grid points per axis (0: no map).
+    pub map_n: usize,
+    /// Walks per map cell.
+    pub map_reps: usize,
+    /// Compute the stability analysis (stability study only).
+    pub analysis: bool,
+    /// Bisection halvings of the recovered-perturbation bound.
+    pub bisect_iters: usize,
+}
+
+impl StudyConfig {
+    /// The defaults of a kind: 1000 trials, 15 steps (ramp 5), an 11 × 11 map.
+    pub fn new(kind: StudyKind) -> Self {
+        StudyConfig {
+            kind,
+            trials: 1000,
+            seed: 1,
+            shard: (0, 1),
+            steps: 15,
+            dt: 2e-4,
+            scale: 1.0,
+            map_n: if kind == StudyKind::Stability { 0 } else { 11 },
+            map_reps: 1,
+            analysis: kind == StudyKind::Stability,
+            bisect_iters: 20,
+        }
+    }
+
+    fn to_json(self) -> Value {
+        json!({
+            "kind": self.kind.name(), "trials": self.trials, "seed": self.seed,
+            "steps": self.steps, "dt": self.dt, "scale": self.scale, "map_n": self.map_n,
+            "map_reps": self.map_reps, "analysis": self.analysis,
+            "bisect_iters": self.bisect_iters,
+        })
+    }
+
+    fn from_json(v: &Value) -> Option<Self> {
+        let u = |k: &str| v.get(k)?.as_u64();
+        let f = |k: &str| v.get(k)?.as_f64();
+        Some(StudyConfig {
+            kind: StudyKind::from_name(v.get("kind")?.as_str()?)?,
+            trials: u("trials")? as usize,
+            seed: u("seed")?,
+            shard: (0, 1),
+            steps: u("steps")? as usize,
+            dt: f("dt")?,
+            scale: f("scale")?,
+            map_n: u("map_n")? as usize,
+            map_reps: u("map_reps")? as usize,
+            analysis: v.get("analysis")?.as_bool()?,
+            bisect_iters: u("bisect_iters")? as usize,
+        })
+    }
+
+    /// Number of jobs (trials, then map cells × repetitions).
+    pub fn jobs(&self) -> usize {
+        self.trials + self.map_n * self.map_n * self.map_reps
+    }
+
+    fn command(&self) -> Command {
+        Command {
+            steps: self.steps,
+            ..Command::default()
+        }
+    }
+}
+
+/// SplitMix64.
+#[derive(Debug, Clone, Copy)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// Seeded.
+    pub fn new(seed: u64) -> Self {
+        Rng(seed)
+    }
+    /// The next 64 bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [-a, a].
+    pub fn sym(&mut self, a: f64) -> f64 {
+        a * (2.0 * self.unit() - 1.0)
+    }
+    /// Uniform integer in [lo, hi].
+    pub fn int(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next_u64() % (hi - lo + 1) as u64) as usize
+    }
+}
+
+/// One walk's outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Completed every step.
+    pub survived: bool,
+    /// Steps completed.
+    pub steps: usize,
+    /// The fall's code, if it fell.
+    pub fall: Option<String>,
+    /// The last step's length (m; 0 if none).
+    pub last_step_length: f64,
+}
+
+/// One job's disturbance (named numbers) and its two walks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobResult {
+    /// The job's index.
+    pub index: usize,
+    /// The map cell (ix, iy) for map jobs; `None` for random trials.
+    pub cell: Option<(usize, usize)>,
+    /// The disturbance.
+    pub params: Vec<(String, f64)>,
+    /// With the paper's H_s.
+    pub paper: Outcome,
+    /// With the exact impact gain.
+    pub exact: Outcome,
+}
+
+/// A disturbance of one walk.
+#[derive(Debug, Clone, Copy, Default)]
+struct Disturbance {
+    plant: Option<Gorilla2>,
+    sensing: Sensing,
+    push: Option<Push>,
+    kick: Option<Kick>,
+}
+
+/// The model error of a plant: relative errors of the legs' (mass, COM from the hip, inertia,
+/// length) and the trunk's (mass, COM, inertia).
+fn perturbed_robot(e: &[(String, f64)]) -> Gorilla2 {
+    let get = |k: &str| e.iter().find(|(n, _)| n == k).map_or(0.0, |(_, v)| *v);
+    let mut p = Gorilla2::default().params;
+    let leg_d = -p.cz_swing_leg * (1.0 + get("leg_com"));
+    let l = p.z_hip_swing * (1.0 + get("leg_length"));
+    p.m_stance_leg *= 1.0 + get("leg_mass");
+    p.m_swing_leg *= 1.0 + get("leg_mass");
+    let il = 1.0 + get("leg_inertia");
+    for v in [
+        &mut p.Ixx_stance_leg,
+        &mut p.Iyy_stance_leg,
+        &mut p.Izz_stance_leg,
+        &mut p.Ixx_swing_leg,
+        &mut p.Iyy_swing_leg,
+        &mut p.Izz_swing_leg,
+    ] {
+        *v *= il;
+    }
+    p.z_hip_swing = l;
+    p.z_hip_trunk = l;
+    p.z_swing_foot_fixed = -l;
+    p.cz_stance_leg = l - leg_d;
+    p.cz_swing_leg = -leg_d;
+    p.m_trunk *= 1.0 + get("trunk_mass");
+    p.cz_trunk *= 1.0 + get("trunk_com");
+    let it = 1.0 + get("trunk_inertia");
+    for v in [&mut p.Ixx_trunk, &mut p.Iyy_trunk, &mut p.Izz_trunk] {
+        *v *= it;
+    }
+    Gorilla2 { params: p }
+}
+
+/// The disturbance of job `j` (its named numbers and what they do).
+/// A job's map cell and named numbers.
+type JobSpec = (Option<(usize, usize)>, Vec<(String, f64)>);
+
+fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
+    let k = cfg.scale;
+    let mut rng = Rng::new(cfg.seed.wrapping_add(j as u64));
+    let ramp = Command::default().ramp_steps;
+    let first = (ramp + 1).min(cfg.steps.max(1));
+    let last = cfg.steps.saturating_sub(3).max(first);
+    let p = |v: &[(&str, f64)]| v.iter().map(|(n, x)| (n.to_string(), *x)).collect();
+    if j < cfg.trials {
+        let v: Vec<(String, f64)> = match cfg.kind {
+            StudyKind::ModelError => p(&[
+                ("leg_mass", rng.sym(0.2 * k)),
+                ("leg_com", rng.sym(0.2 * k)),
+                ("leg_inertia", rng.sym(0.2 * k)),
+                ("leg_length", rng.sym(0.05 * k)),
+                ("trunk_mass", rng.sym(0.2 * k)),
+                ("trunk_com", rng.sym(0.2 * k)),
+                ("trunk_inertia", rng.sym(0.2 * k)),
+            ]),
+            StudyKind::Sensing => {
+                let bits = [0.0, 10.0, 12.0, 14.0][rng.int(0, 3)];
+                let quantum = if bits > 0.0 && k > 0.0 {
+                    std::f64::consts::TAU / 2f64.powf(bits)
+                } else {
+                    0.0
+                };
+                p(&[
+                    ("encoder_noise", 2e-3 * k * rng.unit()),
+                    ("velocity_noise", 0.02 * k * rng.unit()),
+                    ("quantum", quantum),
+                    ("ankle_bias", rng.sym(0.02 * k)),
+                    ("contact_delay", rng.sym(0.01 * k)),
+                    ("noise_seed", (rng.next_u64() >> 12) as f64),
+                ])
+            }
+            StudyKind::Push => p(&[
+                ("impulse", rng.sym(8.0 * k)),
+                ("phase", rng.unit()),
+                ("step", rng.int(first, last) as f64),
+            ]),
+            StudyKind::Stability => p(&[
+                ("delta_c", rng.sym(1.8 * k)),
+                ("after_step", rng.int(first, last) as f64),
+            ]),
+        };
+        return (None, v);
+    }
+    let c = (j - cfg.trials) / cfg.map_reps.max(1);
+    let (ix, iy) = (c % cfg.map_n, c / cfg.map_n);
+    let [(_, x0, x1), (_, y0, y1)] = cfg.kind.map_axes().unwrap_or([("", 0.0, 0.0); 2]);
+    let at = |i: usize, a: f64, b: f64| {
+        if cfg.map_n < 2 {
+            0.5 * (a + b)
+        } else {
+            a + (b - a) * i as f64 / (cfg.map_n - 1) as f64
+        }
+    };
+    let (x, y) = (at(ix, x0, x1) * k, at(iy, y0, y1));
+    let v = match cfg.kind {
+        StudyKind::ModelError => p(&[("trunk_mass", x), ("leg_length", y * k)]),
+        StudyKind::Sensing => p(&[
+            ("ankle_bias", x),
+            ("contact_delay", y * k),
+            ("noise_seed", (rng.next_u64() >> 12) as f64),
+        ]),
+        StudyKind::Push => p(&[
+            ("impulse", x),
+            ("phase", y.min(0.999)),
+            ("step", (ramp + 2).min(cfg.steps) as f64),
+        ]),
+        StudyKind::Stability => p(&[("delta_c", x), ("after_step", (ramp + 2) as f64)]),
+    };
+    (Some((ix, iy)), v)
+}
+
+fn disturbance(kind: StudyKind, v: &[(String, f64)]) -> Disturbance {
+    let get = |k: &str| v.iter().find(|(n, _)| n == k).map_or(0.0, |(_, x)| *x);
+    let mut d = Disturbance::default();
+    match kind {
+        StudyKind::ModelError => d.plant = Some(perturbed_robot(v)),
+        StudyKind::Sensing => {
+            d.sensing = Sensing {
+                encoder_noise: get("encoder_noise"),
+                velocity_noise: get("velocity_noise"),
+                quantum: get("quantum"),
+                ankle_bias: get("ankle_bias"),
+                contact_delay: get("contact_delay"),
+                seed: get("noise_seed") as u64,
+            }
+        }
+        StudyKind::Push => {
+            d.push = Some(Push {
+                step: get("step") as usize,
+                phase: get("phase"),
+                impulse: get("impulse"),
+            })
+        }
+        StudyKind::Stability => {
+            d.kick = Some(Kick::constant(get("after_step") as usize, get("delta_c")))
+        }
+    }
+    d
+}
+
+fn options(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> WalkOptions {
+    let mut o = WalkOptions {
+        gain,
+        record_every: 1 << 40,
+        ..WalkOptions::default()
+    };
+    o.full.dt = cfg.dt;
+    o.full.sensing = d.sensing;
+    o.full.push = d.push;
+    o.full.kick = d.kick;
+    o
+}
+
+fn walk_once(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> Outcome {
+    let robot = Gorilla2::default();
+    let opts = options(cfg, gain, d);
+    match walk::walk_on_plant(
+        &robot,
+        d.plant.as_ref(),
+        PlantKind::Full,
+        &cfg.command(),
+        &opts,
+        |_| {},
+    ) {
+        Ok(w) => Outcome {
+            survived: w.fell.is_none() && w.steps.len() == cfg.steps,
+            steps: w.steps.len(),
+            fall: w.fell.map(|f| f.code().to_string()),
+            last_step_length: w.steps.last().map_or(0.0, |s| s.step_length),
+        },
+        Err(e) => Outcome {
+            survived: false,
+            steps: 0,
+            fall: Some(format!("walk_error: {e}")),
+            last_step_length: 0.0,
+        },
+    }
+}
+
+/// Run job `j`.
+pub fn run_job(cfg: &StudyConfig, j: usize) -> JobResult {
+    let (cell, params) = job_disturbance(cfg, j);
+    let d = disturbance(cfg.kind, &params);
+    JobResult {
+        index: j,
+        cell,
+        paper: walk_once(cfg, ImpactGain::Paper, &d),
+        exact: walk_once(cfg, ImpactGain::Exact, &d),
+        params,
+    }
+}
+
+/// The stability analysis of one gain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainAnalysis {
+    /// The gain's name.
+    pub gain: &'static str,
+    /// The reduced model's stabilised eigenvalue and the open-loop one (step fixed at θ̂).
+    pub reduced_eigenvalue: f64,
+    /// The reduced model's eigenvalue with the step held at θ̂ (no stabiliser).
+    pub reduced_open_loop_eigenvalue: f64,
+    /// d C_{k+1} / d C_k of the full plant (the measured constant, ΔC kick).
+    pub full_c_derivative: f64,
+    /// The same two steps on: d C_{k+2} / d C_k.
+    pub full_c_derivative_2: f64,
+    /// Eigenvalues (re, im) of the 2N × 2N Jacobian of the post-impact return map, by modulus.
+    pub eigenvalues: Vec<(f64, f64)>,
+    /// The Jacobian (rows = outputs q⁺, q̇⁺).
+    pub jacobian: Vec<Vec<f64>>,
+    /// The largest ΔC > 0 recovered from.
+    pub recovered_up: f64,
+    /// The largest |ΔC| of a ΔC < 0 recovered from.
+    pub recovered_down: f64,
+    /// The constant just after the impact that is perturbed (unperturbed walk).
+    pub c_nominal: f64,
+}
+
+/// The stability analysis (both gains).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// The step after whose impact the state is perturbed.
+    pub after_step: usize,
+    /// Paper, exact.
+    pub gains: Vec<GainAnalysis>,
+}
+
+/// The post-impact state after step `k` (the first sample of step k + 1) and the constants.
+fn post_impact_states(
+    cfg: &StudyConfig,
+    gain: ImpactGain,
+    kick: Option<Kick>,
+    steps: usize,
+) -> Option<(Vec<[f64; 6]>, Vec<f64>)> {
+    let robot = Gorilla2::default();
+    let d = Disturbance {
+        kick,
+        ..Disturbance::default()
+    };
+    let mut opts = options(cfg, gain, &d);
+    opts.record_every = 1 << 40;
+    let cmd = Command {
+        steps,
+        ..cfg.command()
+    };
+    let w = walk::walk_on_plant(&robot, None, PlantKind::Full, &cmd, &opts, |_| {}).ok()?;
+    if w.fell.is_some() {
+        return None;
+    }
+    let mut states = vec![];
+    for i in 1..=steps {
+        let s = w.trace.iter().find(|s| s.step == i + 1)?;
+        states.push([s.q[0], s.q[1], s.q[2], s.qd[0], s.qd[1], s.qd[2]]);
+    }
+    Some((states, w.steps.iter().map(|s| s.c_after).collect()))
+}
+
+/// Whether the walk recovers from ΔC after step k: no fall in the `tail` steps after it and
+/// the last step's length within 1 % of the unperturbed walk's.
+fn recovers(
+    cfg: &StudyConfig,
+    gain: ImpactGain,
+    k: usize,
+    tail: usize,
+    dc: f64,
+    nominal: f64,
+) -> bool {
+    let c = StudyConfig {
+        steps: k + tail,
+        ..*cfg
+    };
+    let d = Disturbance {
+        kick: Some(Kick::constant(k, dc)),
+        ..Disturbance::default()
+    };
+    let o = walk_once(&c, gain, &d);
+    o.survived && (o.last_step_length - nominal).abs() <= 0.01 * nominal
+}
+
+fn bisect_bound(
+    cfg: &StudyConfig,
+    gain: ImpactGain,
+    k: usize,
+    tail: usize,
+    sign: f64,
+    nominal: f64,
+    limit: f64,
+) -> f64 {
+    let (mut ok, mut bad) = (0.0, 0.25);
+    while bad < limit && recovers(cfg, gain, k, tail, sign * bad, nominal) {
+        ok = bad;
+        bad *= 2.0;
+    }
+    if bad >= limit {
+        bad = limit;
+        if recovers(cfg, gain, k, tail, sign * bad, nominal) {
+            return limit;
+        }
+    }
+    for _ in 0..cfg.bisect_iters {
+        let mid = 0.5 * (ok + bad);
+        if recovers(cfg, gain, k, tail, sign * mid, nominal) {
+            ok = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    ok
+}
+
+/// The stability analysis of the full plant's return map (see the module doc).
+pub fn analysis(cfg: &StudyConfig) -> Option<Analysis> {
+    let k = (Command::default().ramp_steps + 5).min(cfg.steps.max(2) - 1);
+    let tail = 10;
+    let mut gains = vec![];
+    for (name, gain) in [("paper", ImpactGain::Paper), ("exact", ImpactGain::Exact)] {
+        let robot = Gorilla2::default();
+        let opts = options(cfg, gain, &Disturbance::default());
+        let (r, design) = walk::design(&robot, &cfg.command(), false).ok()?;
+        let red = walk::stability(&r, &design, &opts)?;
+        let (_, c0) = post_impact_states(cfg, gain, None, k + 2)?;
+        let c_nominal = c0[k - 1];
+        let hc = 1e-3;
+        let (_, cp) = post_impact_states(cfg, gain, Some(Kick::constant(k, hc)), k + 2)?;
+        let (_, cm) = post_impact_states(cfg, gain, Some(Kick::constant(k, -hc)), k + 2)?;
+        let dc1 = (cp[k] - cm[k]) / (2.0 * hc);
+        let dc2 = (cp[k + 1] - cm[k + 1]) / (2.0 * hc);
+        let mut jac = vec![vec![0.0; 6]; 6];
+        for j in 0..6 {
+            let h = if j < 3 { 1e-4 } else { 1e-3 };
+            let kick = |s: f64| {
+                let mut kk = Kick::constant(k, 0.0);
+                if j < 3 {
+                    kk.dq[j] = s * h;
+                } else {
+                    kk.dqd[j - 3] = s * h;
+                }
+                kk
+            };
+            let (xp, _) = post_impact_states(cfg, gain, Some(kick(1.0)), k + 1)?;
+            let (xm, _) = post_impact_states(cfg, gain, Some(kick(-1.0)), k + 1)?;
+            for (i, row) in jac.iter_mut().enumerate() {
+                row[j] = (xp[k][i] - xm[k][i]) / (2.0 * h);
+            }
+        }
+        let m = DMatrix::from_fn(6, 6, |i, j| jac[i][j]);
+        let mut eig: Vec<(f64, f64)> = m
+            .complex_eigenvalues()
+            .iter()
+            .map(|z| (z.re, z.im))
+            .collect();
+        eig.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+        let nominal_len = walk_once(
+            &StudyConfig {
+                steps: k + tail,
+                ..*cfg
+            },
+            gain,
+            &Disturbance::default(),
+        )
+        .last_step_length;
+        let phase = robot.phase();
+        let floor = c_nominal + phase.d(-design.theta_hat);
+        let up = bisect_bound(cfg, gain, k, tail, 1.0, nominal_len, 64.0);
+        let down = bisect_bound(cfg, gain, k, tail, -1.0, nominal_len, floor.max(0.25));
+        gains.push(GainAnalysis {
+            gain: name,
+            reduced_eigenvalue: red.eigenvalue,
+            reduced_open_loop_eigenvalue: red.open_loop_eigenvalue,
+            full_c_derivative: dc1,
+            full_c_derivative_2: dc2,
+            eigenvalues: eig,
+            jacobian: jac,
+            recovered_up: up,
+            recovered_down: down,
+            c_nominal,
+        });
+    }
+    Some(Analysis {
+        after_step: k,
+        gains,
+    })
+}
+
+/// A study's (or a shard's) result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyResult {
+    /// The settings (the shard is the part this result holds; (0, 1) after a merge).
+    pub config: StudyConfig,
+    /// The shards merged into this result (indices of n).
+    pub shards: Vec<usize>,
+    /// The jobs, by index.
+    pub jobs: Vec<JobResult>,
+    /// The stability analysis, if computed.
+    pub analysis: Option<Analysis>,
+}
+
+/// Run a study (its shard), calling `progress` after each job.
+pub fn run(cfg: &StudyConfig, progress: impl Fn() + Sync) -> StudyResult {
+    let (i, n) = cfg.shard;
+    let idx: Vec<usize> = (0..cfg.jobs()).filter(|j| j % n == i).collect();
+    let mut jobs: Vec<JobResult> = idx
+        .par_iter()
+        .map(|&j| {
+            let r = run_job(cfg, j);
+            progress();
+            r
+        })
+        .collect();
+    jobs.sort_by_key(|r| r.index);
+    let analysis = (cfg.analysis && i == 0).then(|| analysis(cfg)).flatten();
+    StudyResult {
+        config: *cfg,
+        shards: vec![i],
+        jobs,
+        analysis,
+    }
+}
+
+/// Merge shards of one study. Errors if their settings differ, a shard is repeated or missing.
+pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, String> {
+    let first = parts.first().ok_or("nothing to merge")?;
+    let n = first.config.shard.1;
+    let mut base = first.config;
+    base.shard = (0, 1);
+    let mut shards = vec![];
+    let mut jobs = vec![];
+    let mut analysis = None;
+    for p in parts {
+        let mut c = p.config;
+        if c.shard.1 != n {
+            return Err(format!("shards of {} and of {} parts", n, c.shard.1));
+        }
+        c.shard = (0, 1);
+        if c != base {
+            return Err("the shards' settings differ".into());
+        }
+        for s in &p.shards {
+            if shards.contains(s) {
+                return Err(format!("shard {s} given twice"));
+            }
+            shards.push(*s);
+        }
+        jobs.extend(p.jobs.iter().cloned());
+        if p.analysis.is_some() {
+            analysis = p.analysis.clone();
+        }
+    }
+    shards.sort_unstable();
+    if shards != (0..n).collect::<Vec<_>>() {
+        return Err(format!("shards {shards:?} of {n}: some are missing"));
+    }
+    jobs.sort_by_key(|r| r.index);
+    Ok(StudyResult {
+        config: base,
+        shards: vec![0],
+        jobs,
+        analysis,
+    })
+}
+
+/// Survival counts of one gain over a set of jobs.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Survival {
+    /// Walks.
+    pub n: usize,
+    /// Survived.
+    pub survived: usize,
+}
+
+impl Survival {
+    /// The rate in [0, 1] (NaN for none).
+    pub fn rate(&self) -> f64 {
+        self.survived as f64 / self.n as f64
+    }
+}
+
+/// (paper, exact) survival over the random trials.
+pub fn trial_survival(r: &StudyResult) -> (Survival, Survival) {
+    let mut s = (Survival::default(), Survival::default());
+    for j in r.jobs.iter().filter(|j| j.cell.is_none()) {
+        s.0.n += 1;
+        s.1.n += 1;
+        s.0.survived += j.paper.survived as usize;
+        s.1.survived += j.exact.survived as usize;
+    }
+    s
+}
+
+/// The median of |λ − λᵈ|/λᵈ over the surviving trials' last steps, (paper, exact).
+pub fn step_length_error(r: &StudyResult) -> (f64, f64) {
+    let lam = Command::default().step_length;
+    let med = |pick: &dyn Fn(&JobResult) -> &Outcome| {
+        let mut v: Vec<f64> = r
+            .jobs
+            .iter()
+            .filter(|j| j.cell.is_none())
+            .map(pick)
+            .filter(|o| o.survived)
+            .map(|o| (o.last_step_length - lam).abs() / lam)
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    (med(&|j| &j.paper), med(&|j| &j.exact))
+}
+
+/// Survival rates over the map's grid, [iy][ix].
+pub type Grid = Vec<Vec<f64>>;
+
+/// The map: survival rate per cell [iy][ix], (paper, exact).
+pub fn map_rates(r: &StudyResult) -> Option<(Grid, Grid)> {
+    let n = r.config.map_n;
+    if n == 0 {
+        return None;
+    }
+    let mut cnt = vec![vec![(0usize, 0usize, 0usize); n]; n];
+    for j in &r.jobs {
+        if let Some((ix, iy)) = j.cell {
+            let c = &mut cnt[iy][ix];
+            c.0 += 1;
+            c.1 += j.paper.survived as usize;
+            c.2 += j.exact.survived as usize;
+        }
+    }
+    let rate = |a: usize, b: usize| {
+        if a == 0 {
+            f64::NAN
+        } else {
+            b as f64 / a as f64
+        }
+    };
+    Some((
+        cnt.iter()
+            .map(|r| r.iter().map(|c| rate(c.0, c.1)).collect())
+            .collect(),
+        cnt.iter()
+            .map(|r| r.iter().map(|c| rate(c.0, c.2)).collect())
+            .collect(),
+    ))
+}
+
+/// Fall reasons over the trials: (code, paper count, exact count).
+pub fn fall_counts(r: &StudyResult) -> Vec<(String, usize, usize)> {
+    let mut v: Vec<(String, usize, usize)> = vec![];
+    for j in r.jobs.iter().filter(|j| j.cell.is_none()) {
+        for (o, which) in [(&j.paper, 0), (&j.exact, 1)] {
+            if let Some(f) = &o.fall {
+                let e = match v.iter().position(|(c, _, _)| c == f) {
+                    Some(p) => &mut v[p],
+                    None => {
+                        v.push((f.clone(), 0, 0));
+                        v.last_mut().expect("just pushed")
+                    }
+                };
+                if which == 0 {
+                    e.1 += 1;
+                } else {
+                    e.2 += 1;
+                }
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+fn outcome_json(o: &Outcome) -> Value {
+    json!({"survived": o.survived, "steps": o.steps, "fall": o.fall,
+           "last_step_length": o.last_step_length})
+}
+
+fn outcome_from(v: &Value) -> Option<Outcome> {
+    Some(Outcome {
+        survived: v.get("survived")?.as_bool()?,
+        steps: v.get("steps")?.as_u64()? as usize,
+        fall: v.get("fall")?.as_str().map(str::to_string),
+        last_step_length: v.get("last_step_length")?.as_f64()?,
+    })
+}
+
+impl StudyResult {
+    /// The mergeable JSON (every number round-trips).
+    pub fn to_json(&self) -> Value {
+        let (p, e) = trial_survival(self);
+        let jobs: Vec<Value> = self
+            .jobs
+            .iter()
+            .map(|j| {
+                json!({
+                    "index": j.index,
+                    "cell": j.cell.map(|(x, y)| vec![x, y]),
+                    "params": j.params.iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
+                    "paper": outcome_json(&j.paper),
+                    "exact": outcome_json(&j.exact),
+                })
+            })
+            .collect();
+        let analysis = self.analysis.as_ref().map(|a| {
+            json!({
+                "after_step": a.after_step,
+                "gains": a.gains.iter().map(|g| json!({
+                    "gain": g.gain,
+                    "reduced_eigenvalue": g.reduced_eigenvalue,
+                    "reduced_open_loop_eigenvalue": g.reduced_open_loop_eigenvalue,
+                    "full_c_derivative": g.full_c_derivative,
+                    "full_c_derivative_2": g.full_c_derivative_2,
+                    "eigenvalues": g.eigenvalues.iter().map(|(r, i)| json!([r, i])).collect::<Vec<_>>(),
+                    "jacobian": g.jacobian,
+                    "recovered_up": g.recovered_up,
+                    "recovered_down": g.recovered_down,
+                    "c_nominal": g.c_nominal,
+                })).collect::<Vec<_>>(),
+            })
+        });
+        let (mp, me) = map_rates(self).unzip();
+        json!({
+            "study": self.config.kind.name(),
+            "config": self.config.to_json(),
+            "shard": [self.config.shard.0, self.config.shard.1],
+            "shards": self.shards,
+            "survival": {
+                "trials": p.n,
+                "paper": p.survived, "exact": e.survived,
+                "paper_rate": p.rate(), "exact_rate": e.rate(),
+                "median_step_length_error": [step_length_error(self).0, step_length_error(self).1],
+            },
+            "map": self.config.kind.map_axes().filter(|_| self.config.map_n > 0).map(|ax| json!({
+                "x": {"name": ax[0].0, "lo": ax[0].1 * self.config.scale, "hi": ax[0].2 * self.config.scale},
+                "y": {"name": ax[1].0, "lo": ax[1].1, "hi": ax[1].2},
+                "paper": mp, "exact": me,
+            })),
+            "falls": fall_counts(self).iter().map(|(c, a, b)| json!([c, a, b])).collect::<Vec<_>>(),
+            "analysis": analysis,
+            "jobs": jobs,
+        })
+    }
+
+    /// Read back [`StudyResult::to_json`].
+    pub fn from_json(v: &Value) -> Result<Self, String> {
+        let bad = |w: &str| format!("not a study result: {w}");
+        let mut config =
+            StudyConfig::from_json(v.get("config").ok_or(bad("config"))?).ok_or(bad("config"))?;
+        let sh = v
+            .get("shard")
+            .and_then(Value::as_array)
+            .ok_or(bad("shard"))?;
+        let shu = |i: usize| sh.get(i).and_then(Value::as_u64).map(|x| x as usize);
+        config.shard = (shu(0).ok_or(bad("shard"))?, shu(1).ok_or(bad("shard"))?);
+        let shards = v
+            .get("shards")
+            .and_then(Value::as_array)
+            .ok_or(bad("shards"))?
+            .iter()
+            .map(|s| s.as_u64().map(|x| x as usize).ok_or(bad("shards")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut jobs = vec![];
+        for j in v.get("jobs").and_then(Value::as_array).ok_or(bad("jobs"))? {
+            let cell = match j.get("cell") {
+                Some(Value::Array(a)) if a.len() == 2 => Some((
+                    a[0].as_u64().ok_or(bad("cell"))? as usize,
+                    a[1].as_u64().ok_or(bad("cell"))? as usize,
+                )),
+                _ => None,
+            };
+            let params = j
+                .get("params")
+                .and_then(Value::as_array)
+                .ok_or(bad("params"))?
+                .iter()
+                .map(|p| param_from(p).ok_or(bad("params")))
+                .collect::<Result<Vec<_>, _>>()?;
+            jobs.push(JobResult {
+                index: j.get("index").and_then(Value::as_u64).ok_or(bad("index"))? as usize,
+                cell,
+                params,
+                paper: j.get("paper").and_then(outcome_from).ok_or(bad("paper"))?,
+                exact: j.get("exact").and_then(outcome_from).ok_or(bad("exact"))?,
+            });
+        }
+        let analysis = match v.get("analysis") {
+            Some(a) if !a.is_null() => Some(analysis_from(a).ok_or(bad("analysis"))?),
+            _ => None,
+        };
+        Ok(StudyResult {
+            config,
+            shards,
+            jobs,
+            analysis,
+        })
+    }
+}
+
+fn param_from(p: &Value) -> Option<(String, f64)> {
+    Some((p.get(0)?.as_str()?.to_string(), p.get(1)?.as_f64()?))
+}
+
+fn analysis_from(a: &Value) -> Option<Analysis> {
+    let mut gains = vec![];
+    for g in a.get("gains")?.as_array()? {
+        let f = |k: &str| g.get(k)?.as_f64();
+        gains.push(GainAnalysis {
+            gain: match g.get("gain")?.as_str()? {
+                "paper" => "paper",
+                "exact" => "exact",
+                _ => return None,
+            },
+            reduced_eigenvalue: f("reduced_eigenvalue")?,
+            reduced_open_loop_eigenvalue: f("reduced_open_loop_eigenvalue")?,
+            full_c_derivative: f("full_c_derivative")?,
+            full_c_derivative_2: f("full_c_derivative_2")?,
+            eigenvalues: g
+                .get("eigenvalues")?
+                .as_array()?
+                .iter()
+                .map(|z| Some((z.get(0)?.as_f64()?, z.get(1)?.as_f64()?)))
+                .collect::<Option<_>>()?,
+            jacobian: g
+                .get("jacobian")?
+                .as_array()?
+                .iter()
+                .map(|r| r.as_array()?.iter().map(Value::as_f64).collect())
+                .collect::<Option<_>>()?,
+            recovered_up: f("recovered_up")?,
+            recovered_down: f("recovered_down")?,
+            c_nominal: f("c_nominal")?,
+        });
+    }
+    Some(Analysis {
+        after_step: a.get("after_step")?.as_u64()? as usize,
+        gains,
+    })
+}

@@ -1,0 +1,106 @@
+//! Small versions of the robustness studies (`pdac study`, issue 7 part 3): with no
+//! disturbance every walk survives; the same seed gives the same numbers; shards merge into the
+//! unsharded result (also through their JSON); the stability analysis agrees with the reduced
+//! model's. Short walks (8 steps) and a coarser integration step keep this under a minute.
+
+use pdac_sim::study::{self, StudyConfig, StudyKind, StudyResult};
+
+const KINDS: [StudyKind; 4] = [
+    StudyKind::ModelError,
+    StudyKind::Sensing,
+    StudyKind::Push,
+    StudyKind::Stability,
+];
+
+fn small(kind: StudyKind, trials: usize, scale: f64) -> StudyConfig {
+    StudyConfig {
+        trials,
+        seed: 7,
+        steps: 8,
+        dt: 5e-4,
+        scale,
+        map_n: if kind == StudyKind::Stability { 0 } else { 2 },
+        analysis: false,
+        ..StudyConfig::new(kind)
+    }
+}
+
+#[test]
+fn no_disturbance_everything_survives() {
+    for kind in KINDS {
+        let cfg = small(kind, 50, 0.0);
+        let r = study::run(&cfg, || {});
+        let (p, e) = study::trial_survival(&r);
+        assert_eq!(p.n, 50, "{kind:?}");
+        assert_eq!((p.survived, e.survived), (50, 50), "{kind:?}: {r:?}");
+        let (mp, me) = study::map_rates(&r).unwrap_or_default();
+        for v in mp.iter().chain(me.iter()).flatten() {
+            assert_eq!(*v, 1.0, "{kind:?} map");
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_numbers_and_shards_merge() {
+    for kind in KINDS {
+        let cfg = small(kind, 48, 1.0);
+        let whole = study::run(&cfg, || {});
+        assert_eq!(whole.jobs.len(), cfg.jobs());
+        let parts: Vec<StudyResult> = (0..3)
+            .map(|i| {
+                let r = study::run(
+                    &StudyConfig {
+                        shard: (i, 3),
+                        ..cfg
+                    },
+                    || {},
+                );
+                // Through the JSON text a shard is written as.
+                let text = serde_json::to_string_pretty(&r.to_json()).expect("JSON");
+                let v: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+                StudyResult::from_json(&v).expect("shard JSON reads back")
+            })
+            .collect();
+        let merged = study::merge(&parts).expect("shards merge");
+        assert_eq!(
+            merged, whole,
+            "{kind:?}: merged shards differ from the whole study"
+        );
+        assert_eq!(merged.to_json(), whole.to_json());
+        // A disturbance of this size makes some walks fall for the push study at least, and
+        // the trials differ from each other.
+        let distinct = whole
+            .jobs
+            .windows(2)
+            .filter(|w| w[0].params != w[1].params)
+            .count();
+        assert!(distinct > 0, "{kind:?}: the trials are all alike");
+        assert!(
+            study::merge(&parts[..2]).is_err(),
+            "a missing shard is refused"
+        );
+    }
+}
+
+#[test]
+fn stability_analysis_against_the_reduced_model() {
+    let cfg = StudyConfig {
+        trials: 0,
+        analysis: true,
+        bisect_iters: 2,
+        ..small(StudyKind::Stability, 0, 1.0)
+    };
+    let a = study::analysis(&cfg).expect("analysis");
+    assert_eq!(a.gains.len(), 2);
+    for g in &a.gains {
+        // The reduced model's stabilised map is dead-beat; the full plant's measured constant
+        // settles within a step or two: every eigenvalue well inside the unit circle.
+        assert!(g.reduced_eigenvalue.abs() < 1e-6, "{g:?}");
+        assert!(g.full_c_derivative.abs() < 0.5, "{g:?}");
+        assert_eq!(g.eigenvalues.len(), 6);
+        for (re, im) in &g.eigenvalues {
+            assert!(re.hypot(*im) < 0.5, "{g:?}");
+        }
+        assert!(g.recovered_up > 0.25 && g.recovered_down > 0.25, "{g:?}");
+    }
+}

@@ -75,7 +75,7 @@ def manifest():
 
 
 def robots():
-    return [r for r in manifest() if not r["name"].endswith("_folded")]
+    return [r for r in manifest() if not r["name"].endswith(("_folded", "_angles"))]
 
 
 def paths(name):
@@ -93,6 +93,7 @@ def programs(name):
     return [
         ("pdac", [TIMER], name),
         ("pdac_folded", [TIMER], name + "_folded"),
+        ("pdac_angles", [TIMER], name + "_angles"),
         ("pin_native", [os.path.join(BIN, "pin_native")], p["pin_dump"]),
         ("pin_lib", [os.path.join(BIN, "pin_lib")], p["urdf"]),
         ("mujoco", [os.path.join(BIN, "mj_bench")], p["mj_urdf"]),
@@ -286,8 +287,8 @@ def fmt(ns):
 def table(samples):
     med = {k: statistics.median(v) for k, v in samples.items()}
     lines = [
-        "| robot | what | pdac (named parameters) | pdac (folded) | Pinocchio (headers, -march=native) | Pinocchio (wheel's library) | MuJoCo | Pinocchio / pdac | MuJoCo / pdac |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| robot | what | pdac (named parameters) | pdac (named, angles folded) | pdac (folded) | Pinocchio (headers, -march=native) | Pinocchio (wheel's library) | MuJoCo | Pinocchio / pdac | MuJoCo / pdac | Pinocchio / pdac (angles folded) | MuJoCo / pdac (angles folded) |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in robots():
         name = r["name"]
@@ -297,11 +298,12 @@ def table(samples):
             pins = [x for x in (get("pin_native"), get("pin_lib")) if x is not None]
             best_pin = min(pins) if pins else None
             mj = get("mujoco")
-            ratio = lambda x: f"{x / ours:.1f}×" if (x is not None and ours) else "—"
+            ang = get("pdac_angles")
+            ratio = lambda x, o=ours: f"{x / o:.1f}×" if (x is not None and o) else "—"
             lines.append(
-                f"| {name} | {FUNC_LABEL[f]} | {fmt(ours)} | {fmt(get('pdac_folded'))} | "
+                f"| {name} | {FUNC_LABEL[f]} | {fmt(ours)} | {fmt(ang)} | {fmt(get('pdac_folded'))} | "
                 f"{fmt(get('pin_native'))} | {fmt(get('pin_lib'))} | {fmt(mj)} | "
-                f"{ratio(best_pin)} | {ratio(mj)} |"
+                f"{ratio(best_pin)} | {ratio(mj)} | {ratio(best_pin, ang)} | {ratio(mj, ang)} |"
             )
     return "\n".join(lines)
 
@@ -314,16 +316,21 @@ def targets(samples):
 
     out = []
     r = pin("paper3link") / med[("paper3link", "pdac", "MGC")]
-    out.append(f"- paper 3-link, M + G + C(q,q̇)q̇ (three calls) ≥ 10× faster than Pinocchio `crba` + "
-               f"`nonLinearEffects`: {r:.1f}× — {'met' if r >= 10 else 'missed'}")
+    out.append(f"- paper 3-link, M + G + C(q,q̇)q̇ in one call (`dynamics`) ≥ 10× faster than "
+               f"Pinocchio `crba` + `nonLinearEffects`: {r:.1f}× — {'met' if r >= 10 else 'missed'}")
     for n in ["chain6", "chain12", "chain24"]:
         if (n, "pdac", "MGC") not in med:
             continue
-        rp = pin(n) / med[(n, "pdac", "MGC")]
-        rm = med[(n, "mujoco", "MGC")] / med[(n, "pdac", "MGC")]
+        cells = []
+        for lab, what in [("pdac", "named parameters"), ("pdac_angles", "angles folded")]:
+            if (n, lab, "MGC") not in med:
+                continue
+            rp = pin(n) / med[(n, lab, "MGC")]
+            rm = med[(n, "mujoco", "MGC")] / med[(n, lab, "MGC")]
+            cells.append(f"{what}: {rp:.2f}× Pinocchio ({'met' if rp >= 2 else 'missed'}), "
+                         f"{rm:.2f}× MuJoCo ({'met' if rm > 1 else 'missed'})")
         out.append(f"- {n}, the same ≥ 2× faster than Pinocchio and faster than MuJoCo: "
-                   f"{rp:.2f}× Pinocchio ({'met' if rp >= 2 else 'missed'}), "
-                   f"{rm:.2f}× MuJoCo ({'met' if rm > 1 else 'missed'})")
+                   + "; ".join(cells))
     return "\n".join(out)
 
 
@@ -341,8 +348,8 @@ def ops_table():
             ghz = float(line.split(":")[1]) / 1000
             break
     lines = [
-        "| robot | parameters | derive + emit | rustc, emitted module | `mass_matrix` | `gravity` | `coriolis` | M + G + C, ops | at 1 op/cycle | machine code, M + G + C |",
-        "|---|---|---:|---:|---|---|---|---:|---:|---:|",
+        "| robot | parameters | derive + emit | rustc, emitted module | `mass_matrix` | `gravity` | `coriolis` | `dynamics` (M, G, C in one program) | at 1 op/cycle | machine code, `dynamics` | machine code, the three |",
+        "|---|---|---:|---:|---|---|---|---|---:|---:|---:|",
     ]
     ctime = {}
     cpath = os.path.join(BUILD, "compile.tsv")
@@ -360,22 +367,34 @@ def ops_table():
             size[(m.group(2), m.group(3))] = int(m.group(1), 16)
     for r in manifest():
         cells, total = [], 0
-        for fn in ["mass_matrix", "gravity", "coriolis"]:
-            row = next(o for o in r["ops"] if o.startswith(f"| `{fn}`"))
+        for fn in ["mass_matrix", "gravity", "coriolis", "dynamics"]:
+            row = next(o for o in r["ops"] if o.startswith(f"| `{fn}"))
             parts = [c.strip() for c in row.strip("|").split("|")]
             emitted, kinds = int(parts[2]), parts[3]
-            total += emitted
-            k = dict((v.split(" ", 1)[1], int(v.split(" ", 1)[0])) for v in kinds.split(", "))
-            cells.append(f"{emitted}: {k['add']}+ {k['mul']}× {k['div']}÷ {k['sqrt']}√ {k['sin/cos']} trig")
-        base = r["name"].replace("_folded", "")
-        mode = "folded" if r["name"].endswith("_folded") else "named"
+            k = {}
+            for v in kinds.split(", "):
+                num, what = v.split(" ", 1)
+                k[what.split(" in ")[0]] = int(num)
+            calls = re.search(r"in (\d+) calls", kinds)
+            calls = f" ({calls.group(1)} calls)" if calls else ""
+            if fn == "dynamics":
+                total = emitted
+            cells.append(f"{emitted}: {k['add']}+ {k['mul']}× {k['div']}÷ {k['sqrt']}√ "
+                         f"{k['sin/cos']} trig{calls}")
+        base = r["name"].replace("_folded", "").replace("_angles", "")
+        mode = ("folded" if r["name"].endswith("_folded")
+                else "angles folded" if r["name"].endswith("_angles") else "named")
         floor = f"{total / ghz:.0f} ns" if ghz else "?"
         ct = f"{ctime[r['name']]:.1f} s" if r["name"] in ctime else "—"
-        fns = [(r["name"], f) for f in ["mass_matrix", "gravity", "coriolis"]]
-        code = (f"{sum(size[k] for k in fns) / 1024:.0f} KiB" if all(k in size for k in fns)
-                else "— (inlined)")
+
+        def code(fns):
+            fns = [(r["name"], f) for f in fns]
+            return (f"{sum(size[k] for k in fns) / 1024:.0f} KiB" if all(k in size for k in fns)
+                    else "— (inlined)")
+
         lines.append(f"| {base} | {mode} | {r['emit_ms']:.0f} ms | {ct} | " + " | ".join(cells)
-                     + f" | {total} | {floor} | {code} |")
+                     + f" | {floor} | {code(['dynamics'])} | "
+                     + f"{code(['mass_matrix', 'gravity', 'coriolis'])} |")
     return "\n".join(lines), ghz
 
 
@@ -421,11 +440,15 @@ states (q ∈ [−π, π], q̇ ∈ [−2, 2], τ ∈ [−5, 5], seed {SEED}); jo
 **What runs.**
 - *pdac*: the code `pdac_codegen::emit::emit` writes for each URDF from the derivation `pdac
   codegen` uses (named parameters, read from `self.params` at run time, as shipped in
-  `generated/`); *pdac, folded*: the same with every number folded in (`ParamMode::Numeric`).
+  `generated/`); *pdac, named, angles folded*: the same with the joint-origin angles folded into
+  numeric rotations (`ParamMode::SymbolicFoldedAngles`: masses, lengths, inertias and gravity still
+  named); *pdac, folded*: every number folded in (`ParamMode::Numeric`).
   `bench/compare/rust/` (its own workspace), fat LTO, `-C target-cpu=native`. M = `mass_matrix`,
-  G = `gravity`, C = `coriolis`, each a separate call (the emitted code has no combined call:
-  "M + G + C" is the three calls); forward dynamics = the three and a Cholesky solve written in the
-  timer (not emitted code).
+  G = `gravity`, C = `coriolis`, C q̇ + G = `coriolis` and `gravity`; M + G + C = `dynamics`, one
+  emitted straight-line program for the three (`FullModel::dynamics`; the timer checks it against
+  the three separate calls to 1e-12 first); forward dynamics = `dynamics` and a Cholesky solve
+  written in the timer (not emitted code). Every emitted function computes one `sin_cos` per
+  distinct angle, compound angles expanded by angle addition.
 - *Pinocchio*, two builds of `bench/compare/pin_bench.cpp`: header-only, `g++ -O3 -march=native`,
   the model rebuilt in C++ from a dump of the one the wheel's URDF parser built (the wheel's parser
   cannot share a program with an AVX build of the headers); and against the wheel's
@@ -457,15 +480,16 @@ call. Ratios are against *pdac* (named parameters), Pinocchio's the faster of it
 {targets(samples)}
 
 **Operation counts of the emitted functions** (after CSE, per function, as the emitted module's
-header counts them; each function computes its own sines and cosines: M + G + C as three calls
-repeats them three times; with named parameters the trigonometric calls include those of the
-joint-origin angles, 3 × 2 per joint of the chains) and what they would cost at one operation per
+header counts them; "trig" counts sines and cosines, "calls" the `sin_cos` calls that compute
+them; with named parameters they include those of the joint-origin angles, up to 3 per joint of
+the chains; `dynamics` is the one program for M, G and C, and its count is the one costed) and
+what it would cost at one operation per
 cycle{f' at {ghz:.2f} GHz' if ghz else ''} (a sine or cosine counted as one operation, though a
 call costs tens of cycles).
 "derive + emit" is pdac-compare-gen's time, from the URDF text to formatted source; "rustc" the
 CPU time (user + sys) of `rustc -C opt-level=3 -C codegen-units=1 -C target-cpu=native` compiling
-that module alone as an rlib; "machine code" the size of the three functions in the timer binary
-(`nm`), to set beside the L1 instruction cache ({l1i()}). The core issues more than one floating-point operation a cycle, so a measured time can be
+that module alone as an rlib; "machine code" the size of `dynamics`, and of the three separate
+functions together, in the timer binary (`nm`), to set beside the L1 instruction cache ({l1i()}). The core issues more than one floating-point operation a cycle, so a measured time can be
 below the one-operation-a-cycle figure:
 
 {ops}

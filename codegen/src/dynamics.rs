@@ -34,6 +34,10 @@ pub enum ParamMode {
     Symbolic,
     /// All numbers are folded into the expressions.
     Numeric,
+    /// As [`ParamMode::Symbolic`], but the joint-origin angles are folded: each joint frame's
+    /// rotation is a matrix of numbers, so that no sine or cosine of a constant angle is left to
+    /// run time (masses, lengths, inertias and gravity stay named).
+    SymbolicFoldedAngles,
 }
 
 /// Options of the derivation.
@@ -127,7 +131,7 @@ impl Ctx {
         }
         match self.mode {
             ParamMode::Numeric => self.a.num(v),
-            ParamMode::Symbolic => self.a.param(name, v),
+            ParamMode::Symbolic | ParamMode::SymbolicFoldedAngles => self.a.param(name, v),
         }
     }
 
@@ -207,7 +211,7 @@ impl Ctx {
     /// numeric rotations have round-off entries snapped to exact 0 and ±1.
     fn rpy_rotation(&mut self, name: &str, rpy: [f64; 3]) -> M3 {
         match self.mode {
-            ParamMode::Numeric => {
+            ParamMode::Numeric | ParamMode::SymbolicFoldedAngles => {
                 let r = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
                 let m = r.matrix();
                 let snap = |x: f64| {

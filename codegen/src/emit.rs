@@ -16,7 +16,10 @@ use quote::{format_ident, quote};
 use crate::dynamics::Dynamics;
 use crate::integrate::Antiderivative;
 use crate::reduce::Reduced;
-use crate::sym::{Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, tree_ops};
+use crate::sym::poly::separate;
+use crate::sym::{
+    Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, expand_compound_angles, tree_ops,
+};
 
 /// Why code could not be emitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -154,23 +157,62 @@ struct Lowered {
     outputs: Vec<TokenStream>,
     ops: OpCount,
     tree: OpCount,
+    /// Calls of `sin`, `cos` and `sin_cos`.
+    calls: usize,
     uses_params: bool,
 }
 
+/// Sines and cosines of compound angles are first expanded into those of their atoms
+/// ([`expand_compound_angles`], in `arena`, which gains the nodes), and a sine and a cosine of
+/// the same angle come from one `sin_cos` call.
 fn lower(
-    arena: &Arena,
+    arena: &mut Arena,
     function: &str,
     prefix: &str,
     outputs: &[ExprId],
     inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
 ) -> Result<Lowered, EmitError> {
+    let outputs = expand_compound_angles(arena, outputs);
+    let outputs = &outputs[..];
+    let arena: &Arena = arena;
     let order = arena.topo_order(outputs);
+    // The sine and the cosine nodes of each angle.
+    let mut pairs: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::new();
+    for &e in &order {
+        match arena.node(e) {
+            Node::Sin(x) => pairs.entry(*x).or_default().0 = Some(e),
+            Node::Cos(x) => pairs.entry(*x).or_default().1 = Some(e),
+            _ => {}
+        }
+    }
     let mut tok: HashMap<ExprId, TokenStream> = HashMap::new();
     let mut stmts = Vec::new();
     let mut uses_params = false;
     let mut temp = 0usize;
+    let mut calls = 0usize;
     for e in order {
+        if tok.contains_key(&e) {
+            continue;
+        }
+        if let Node::Sin(x) | Node::Cos(x) = arena.node(e) {
+            if let Some(&(Some(sn), Some(cn))) = pairs.get(x) {
+                let arg = tok[x].clone();
+                let (ns, nc) = (
+                    format_ident!("{}{}", prefix, temp),
+                    format_ident!("{}{}", prefix, temp + 1),
+                );
+                temp += 2;
+                calls += 1;
+                stmts.push(
+                    quote!(let (#ns, #nc): (f64, f64) = ::pdac_runtime::math::sin_cos(#arg);),
+                );
+                tok.insert(sn, quote!(#ns));
+                tok.insert(cn, quote!(#nc));
+                continue;
+            }
+            calls += 1;
+        }
         let get = |x: &ExprId, tok: &HashMap<ExprId, TokenStream>| tok[x].clone();
         let value = match arena.node(e) {
             Node::Num(b) => {
@@ -239,13 +281,14 @@ fn lower(
         outputs: outputs.iter().map(|o| tok[o].clone()).collect(),
         ops: dag_ops(arena, outputs),
         tree: tree_ops(arena, outputs),
+        calls,
         uses_params,
     })
 }
 
 /// [`lower`] with the usual temporary prefix `t`.
 fn lower_t(
-    arena: &Arena,
+    arena: &mut Arena,
     function: &str,
     outputs: &[ExprId],
     inputs: &HashMap<SymId, TokenStream>,
@@ -266,14 +309,15 @@ fn join_mul(parts: &[TokenStream]) -> TokenStream {
 
 fn ops_line(name: &str, l: &Lowered) -> String {
     format!(
-        "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos |\n",
+        "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
         l.tree.total(),
         l.ops.total(),
         l.ops.add,
         l.ops.mul,
         l.ops.div,
         l.ops.sqrt,
-        l.ops.trig
+        l.ops.trig,
+        l.calls
     )
 }
 
@@ -288,7 +332,9 @@ fn params_prelude(l: &Lowered) -> TokenStream {
 /// Emit the module for one robot, formatted.
 pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let d = input.dynamics;
-    let a = &d.arena;
+    // A working copy: lowering adds the nodes of the expanded compound angles.
+    let mut work = d.arena.clone();
+    let a = &mut work;
     let n = d.dof();
     // Parameters: every parameter symbol of the arena, in declaration order.
     let mut params: HashMap<SymId, Ident> = HashMap::new();
@@ -326,9 +372,20 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let lm = lower_t(a, "mass_matrix", &m_flat, &q_inputs, &params)?;
     let lg = lower_t(a, "gravity", &d.gravity, &q_inputs, &params)?;
     let lc = lower_t(a, "coriolis", &d.coriolis, &q_inputs, &params)?;
+    let mut all = m_flat.clone();
+    all.extend(&d.gravity);
+    all.extend(&d.coriolis);
+    let lall = lower_t(a, "dynamics", &all, &q_inputs, &params)?;
     table.push_str(&ops_line("mass_matrix", &lm));
     table.push_str(&ops_line("gravity", &lg));
     table.push_str(&ops_line("coriolis", &lc));
+    table.push_str(&ops_line("dynamics (M, G, C together)", &lall));
+    let all_rows: Vec<TokenStream> = lall.outputs[..n * n]
+        .chunks(n)
+        .map(|r| quote!([#(#r),*]))
+        .collect();
+    let (sa, pa) = (&lall.stmts, params_prelude(&lall));
+    let (oag, oac) = (&lall.outputs[n * n..n * n + n], &lall.outputs[n * n + n..]);
     let rows: Vec<TokenStream> = lm.outputs.chunks(n).map(|r| quote!([#(#r),*])).collect();
     let (sm, pm) = (&lm.stmts, params_prelude(&lm));
     let (sg, pg, og) = (&lg.stmts, params_prelude(&lg), &lg.outputs);
@@ -365,6 +422,14 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                 #pc
                 #(#sc)*
                 [#(#oc),*]
+            }
+
+            /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
+            /// (kinematics, sines and cosines) is computed once.
+            fn dynamics(&self, q: &[f64; #n], qd: &[f64; #n]) -> ([[f64; #n]; #n], [f64; #n], [f64; #n]) {
+                #pa
+                #(#sa)*
+                ([#(#all_rows),*], [#(#oag),*], [#(#oac),*])
             }
         }
     };
@@ -451,12 +516,42 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                 let l_d = lower_t(a, &fname("d"), &[dn], &th, &params)?;
                 table.push_str(&ops_line(&format!("{pname}: d"), &l_d));
                 let (s, p, o) = (&l_d.stmts, params_prelude(&l_d), &l_d.outputs[0]);
+                let l_md = lower_t(a, &fname("f"), &[r.m, dn], &th, &params)?;
+                table.push_str(&ops_line(
+                    &format!("{pname}: m and d (f, pdac_constant)"),
+                    &l_md,
+                ));
+                let (smd, pmd) = (&l_md.stmts, params_prelude(&l_md));
+                let (om, od) = (&l_md.outputs[0], &l_md.outputs[1]);
                 quote! {
                     /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
                     fn d(&self, theta: f64) -> f64 {
                         #p
                         #(#s)*
                         #o
+                    }
+
+                    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
+                    /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
+                    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+                        #pmd
+                        #(#smd)*
+                        let m: f64 = #om;
+                        let e: f64 = 2.0f64 * (#od + c);
+                        if e >= 0.0 && m > 0.0 && e.is_finite() {
+                            Some(::pdac_runtime::math::sqrt(e) / m)
+                        } else {
+                            None
+                        }
+                    }
+
+                    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
+                    /// together.
+                    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+                        #pmd
+                        #(#smd)*
+                        let p_: f64 = #om * theta_dot;
+                        0.5f64 * p_ * p_ - #od
                     }
                 }
             }
@@ -577,6 +672,13 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
             #impact_fns
         });
+        let d_exact = match (&r.d, ph.d_normalized) {
+            (Antiderivative::Exact(_), Some(dn)) => Some(dn),
+            _ => None,
+        };
+        phase_items.push(emit_precomputed(
+            a, pname, &ty, r, d_exact, n, &params, &mut table,
+        )?);
         let cdoc = format!(" The reduced model of phase `{pname}` with these parameters.");
         phase_ctors.push(quote! {
             #[doc = #cdoc]
@@ -621,6 +723,238 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     Ok(header + &body)
 }
 
+/// `Phase…Precomputed`: the reduced model with every θ-free coefficient computed once, by
+/// `Phase….precompute()`. M(θ), G(θ) and D(θ) are written as Σ cⱼ · (monomial in θ, sin θ, cos θ,
+/// …) ([`separate`]) after the compound angles are expanded; at run time only the monomials
+/// (after one `sin_cos(θ)`) and the dot products with the stored cⱼ are left.
+#[allow(clippy::too_many_arguments)]
+fn emit_precomputed(
+    a: &mut Arena,
+    pname: &str,
+    ty: &Ident,
+    r: &Reduced,
+    d: Option<ExprId>,
+    n: usize,
+    params: &HashMap<SymId, Ident>,
+    table: &mut String,
+) -> Result<TokenStream, EmitError> {
+    let function = format!("precomputed model of phase {pname}");
+    let outs: Vec<ExprId> = [r.m, r.g].into_iter().chain(d).collect();
+    let expanded = expand_compound_angles(a, &outs);
+    let polys = separate(a, &expanded, r.theta);
+    // The coefficients that are not plain numbers, in order of first use.
+    let mut coeffs: Vec<ExprId> = Vec::new();
+    let mut slot: HashMap<ExprId, usize> = HashMap::new();
+    for p in &polys {
+        for c in p.values() {
+            if a.as_num(*c).is_none() && !slot.contains_key(c) {
+                slot.insert(*c, coeffs.len());
+                coeffs.push(*c);
+            }
+        }
+    }
+    let lk = lower(a, &function, "k", &coeffs, &HashMap::new(), params)?;
+    table.push_str(&ops_line(&format!("{pname}: precompute"), &lk));
+    let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
+    // The straight-line body computing the polynomials `which`, with their values' tokens.
+    let mut body = |which: &[usize],
+                    label: &str|
+     -> Result<(TokenStream, Vec<TokenStream>), EmitError> {
+        let mut atoms: Vec<ExprId> = Vec::new();
+        for &w in which {
+            for mono in polys[w].keys() {
+                for x in mono {
+                    if !atoms.contains(x) {
+                        atoms.push(*x);
+                    }
+                }
+            }
+        }
+        let la = lower(a, &function, "t", &atoms, &th, params)?;
+        let atom_tok: HashMap<ExprId, TokenStream> = atoms
+            .iter()
+            .copied()
+            .zip(la.outputs.iter().cloned())
+            .collect();
+        let mut stmts = la.stmts.clone();
+        let mut mono_tok: HashMap<Vec<ExprId>, TokenStream> = HashMap::new();
+        let mut count = OpCount::default();
+        count.add += la.ops.add;
+        count.mul += la.ops.mul;
+        count.trig += la.ops.trig;
+        count.sqrt += la.ops.sqrt;
+        count.div += la.ops.div;
+        let mut values = Vec::new();
+        for &w in which {
+            let mut terms = Vec::new();
+            for (mono, c) in &polys[w] {
+                // Monomials share their prefixes: [a, a, b] is [a, a] times b.
+                for len in 2..=mono.len() {
+                    let key = mono[..len].to_vec();
+                    if !mono_tok.contains_key(&key) {
+                        let prev = if len == 2 {
+                            atom_tok[&mono[0]].clone()
+                        } else {
+                            mono_tok[&mono[..len - 1]].clone()
+                        };
+                        let last = &atom_tok[&mono[len - 1]];
+                        let name = format_ident!("u{}", mono_tok.len());
+                        stmts.push(quote!(let #name: f64 = #prev * #last;));
+                        count.mul += 1.0;
+                        mono_tok.insert(key, quote!(#name));
+                    }
+                }
+                let ctok = match a.as_num(*c) {
+                    Some(x) => float(&function, x)?,
+                    None => {
+                        let i = slot[c];
+                        quote!(self.k[#i])
+                    }
+                };
+                terms.push(match mono.len() {
+                    0 => ctok,
+                    1 => {
+                        count.mul += 1.0;
+                        let t = &atom_tok[&mono[0]];
+                        quote!(#ctok * #t)
+                    }
+                    _ => {
+                        count.mul += 1.0;
+                        let t = &mono_tok[mono];
+                        quote!(#ctok * #t)
+                    }
+                });
+            }
+            count.add += terms.len().saturating_sub(1) as f64;
+            values.push(if terms.is_empty() {
+                quote!(0.0f64)
+            } else {
+                quote!((#(#terms)+*))
+            });
+        }
+        table.push_str(&format!(
+            "//! | `{pname}: precomputed {label}` | — | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
+            count.total(),
+            count.add,
+            count.mul,
+            count.div,
+            count.sqrt,
+            count.trig,
+            la.calls
+        ));
+        let p = params_prelude(&la);
+        Ok((quote!(#p #(#stmts)*), values))
+    };
+    let (bm, vm) = body(&[0], "m")?;
+    let (bg, vg) = body(&[1], "g")?;
+    let (vm, vg) = (&vm[0], &vg[0]);
+    let exact = if d.is_some() {
+        let (bd, vd) = body(&[2], "d")?;
+        let (bmd, vmd) = body(&[0, 2], "m and d")?;
+        let (vd, om, od) = (&vd[0], &vmd[0], &vmd[1]);
+        quote! {
+            /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
+            fn d(&self, theta: f64) -> f64 {
+                #bd
+                #vd
+            }
+
+            /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
+            /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
+            fn f(&self, theta: f64, c: f64) -> Option<f64> {
+                #bmd
+                let m: f64 = #om;
+                let e: f64 = 2.0f64 * (#od + c);
+                if e >= 0.0 && m > 0.0 && e.is_finite() {
+                    Some(::pdac_runtime::math::sqrt(e) / m)
+                } else {
+                    None
+                }
+            }
+
+            /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
+            /// coefficients.
+            fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+                #bmd
+                let p_: f64 = #om * theta_dot;
+                0.5f64 * p_ * p_ - #od
+            }
+        }
+    } else {
+        quote! {
+            /// D(θ), as the phase computes it.
+            fn d(&self, theta: f64) -> f64 {
+                #ty { params: self.params }.d(theta)
+            }
+        }
+    };
+    let pty = format_ident!("{}Precomputed", ty);
+    let nk = coeffs.len();
+    let (sk, pk, ok) = (&lk.stmts, params_prelude(&lk), &lk.outputs);
+    let doc = format!(
+        " The reduced model of phase `{pname}` with its {nk} θ-free coefficients computed once \
+         (by [`{ty}::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with \
+         monomials of θ, sin θ and cos θ."
+    );
+    let cdoc = format!(
+        " The reduced model with its coefficients computed for these parameters (see [`{pty}`])."
+    );
+    Ok(quote! {
+        #[doc = #doc]
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct #pty {
+            params: Params,
+            k: [f64; #nk],
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl #ty {
+            #[doc = #cdoc]
+            pub fn precompute(&self) -> #pty {
+                #pk
+                #(#sk)*
+                #pty { params: self.params, k: [#(#ok),*] }
+            }
+        }
+
+        impl #pty {
+            /// The parameters the coefficients were computed for.
+            pub fn params(&self) -> &Params {
+                &self.params
+            }
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl ::pdac_runtime::ReducedModel<#n> for #pty {
+            const RANGE: (f64, f64) = <#ty as ::pdac_runtime::ReducedModel<#n>>::RANGE;
+
+            /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
+            fn m(&self, theta: f64) -> f64 {
+                #bm
+                #vm
+            }
+
+            /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
+            fn g(&self, theta: f64) -> f64 {
+                #bg
+                #vg
+            }
+
+            #exact
+
+            /// The interlock q = f(θ) (Eq. 2).
+            fn q(&self, theta: f64) -> [f64; #n] {
+                #ty { params: self.params }.q(theta)
+            }
+
+            /// f′(θ) (Eq. 5).
+            fn dq_dtheta(&self, theta: f64) -> [f64; #n] {
+                #ty { params: self.params }.dq_dtheta(theta)
+            }
+        }
+    })
+}
+
 /// `Robot::rigid_impact`: the standard rigid-impact system on the extended model,
 /// [M_e −Jᵀ; J 0] [q̇_e⁺; Λ] = [M_e q̇_e⁻; 0] with q̇_e⁻ = (0, 0, 0, q̇⁻), solved in place, then
 /// the relabelling q⁺ = R(q⁻), q̇⁺ = (∂R/∂q) q̇⁺.
@@ -629,9 +963,10 @@ fn emit_rigid(
     n: usize,
     q_inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
-    main: &Arena,
+    main: &mut Arena,
     table: &mut String,
 ) -> Result<TokenStream, EmitError> {
+    let mut ext = rg.arena.clone();
     let e = n + 3;
     let rows = rg.swing_rows.len();
     let k = e + rows;
@@ -672,7 +1007,7 @@ fn emit_rigid(
     outs.extend(rg.swing_jacobian.iter().flatten());
     outs.extend(rg.stance_jacobian.iter().flatten());
     let le = lower(
-        rg.arena,
+        &mut ext,
         "rigid_impact",
         "e",
         &outs,

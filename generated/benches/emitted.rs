@@ -1,6 +1,11 @@
 //! The emitted code of the reference robot against a baseline measured in the same run: the
 //! same derived expressions evaluated by the compiler's tape interpreter (`sym::Tape`), which
-//! is what `pdac eval` does. Reported as ratios in docs/BENCHMARKS.md.
+//! is what `pdac eval` does, and the same robot as emitted before issue 6's part 3 (commit
+//! 9131af6, `before/`), in the same run. Reported as ratios in docs/BENCHMARKS.md.
+
+#[allow(dead_code, clippy::all)]
+#[path = "before/gorilla2_sagittal.rs"]
+mod before;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pdac_codegen::compile::compile_file;
@@ -28,6 +33,20 @@ fn bench(c: &mut Criterion) {
                 robot.mass_matrix(q),
                 robot.gravity(q),
                 robot.coriolis(q, black_box(&qd)),
+            )
+        })
+    });
+    g.bench_function("emitted dynamics() (M, G, C in one call)", |b| {
+        b.iter(|| robot.dynamics(black_box(&q), black_box(&qd)))
+    });
+    let old = before::Robot::default();
+    g.bench_function("before: M+G+C, three calls", |b| {
+        b.iter(|| {
+            let q = black_box(&q);
+            (
+                old.mass_matrix(q),
+                old.gravity(q),
+                old.coriolis(q, black_box(&qd)),
             )
         })
     });
@@ -65,6 +84,23 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("emitted d(theta)", |b| b.iter(|| phase.d(black_box(0.1))));
+    let pre = phase.precompute();
+    g.bench_function("precomputed f(theta, c)", |b| {
+        b.iter(|| black_box(&pre).f(black_box(0.1), black_box(1.75)))
+    });
+    g.bench_function("precomputed d(theta)", |b| {
+        b.iter(|| black_box(&pre).d(black_box(0.1)))
+    });
+    g.bench_function("precompute()", |b| {
+        b.iter(|| black_box(&phase).precompute())
+    });
+    let old_phase = before::PhaseMain::default();
+    g.bench_function("before: f(theta, c)", |b| {
+        b.iter(|| old_phase.f(black_box(0.1), black_box(1.75)))
+    });
+    g.bench_function("before: d(theta)", |b| {
+        b.iter(|| old_phase.d(black_box(0.1)))
+    });
     g.bench_function("emitted impact(theta)", |b| {
         b.iter(|| phase.impact(black_box(0.15)))
     });
@@ -82,6 +118,21 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("controller: period (Eq. 49)", |b| {
         b.iter(|| pdac_runtime::sagittal::period(&phase, black_box(1.75), -0.15, 0.15))
+    });
+    g.bench_function("controller: stabilising step, precomputed model", |b| {
+        b.iter(|| {
+            pdac_runtime::sagittal::stabilising_step(
+                &pre,
+                |t| phase.impact(t).1,
+                black_box(1.8),
+                1.7513,
+                0.02,
+                0.15,
+            )
+        })
+    });
+    g.bench_function("controller: period (Eq. 49), precomputed model", |b| {
+        b.iter(|| pdac_runtime::sagittal::period(&pre, black_box(1.75), -0.15, 0.15))
     });
     g.finish();
 }

@@ -5,21 +5,28 @@
 //!
 //! | function | as trees | emitted | emitted, by kind |
 //! |---|---:|---:|---|
-//! | `mass_matrix` | 277 | 72 | 17 add, 51 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `gravity` | 42 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `coriolis` | 307 | 94 | 19 add, 71 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `rigid_impact: extended model` | 766 | 130 | 47 add, 79 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `rigid_impact: relabelling` | 3 | 2 | 1 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: m` | 12 | 12 | 3 add, 9 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: g` | 27 | 21 | 5 add, 14 mul, 0 div, 0 sqrt, 2 sin/cos |
-//! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: d` | 304 | 213 | 33 add, 177 mul, 0 div, 0 sqrt, 3 sin/cos |
-//! | `main: impact maps` | 587 | 132 | 37 add, 88 mul, 3 div, 0 sqrt, 4 sin/cos |
+//! | `mass_matrix` | 277 | 72 | 17 add, 51 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `gravity` | 42 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `coriolis` | 307 | 94 | 19 add, 71 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `dynamics (M, G, C together)` | 626 | 163 | 35 add, 124 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `rigid_impact: extended model` | 766 | 130 | 47 add, 79 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `rigid_impact: relabelling` | 3 | 2 | 1 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: m` | 12 | 12 | 3 add, 9 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: g` | 47 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d` | 376 | 217 | 33 add, 180 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: m and d (f, pdac_constant)` | 388 | 225 | 36 add, 185 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: impact maps` | 1001 | 142 | 39 add, 96 mul, 3 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: precompute` | 469 | 268 | 54 add, 212 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed m` | — | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: precomputed g` | — | 5 | 1 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed d` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed m and d` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -75,31 +82,29 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = p.cz_stance_leg * p.cz_stance_leg;
-        let t3: f64 = t1 * t2;
-        let t4: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t5: f64 = t4 * t4;
-        let t6: f64 = t2 * t5;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t3 * t5;
+        let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_leg * t7;
         let t9: f64 = p.z_hip_mass * p.z_hip_mass;
-        let t10: f64 = t1 * t9;
+        let t10: f64 = t2 * t9;
         let t11: f64 = t5 * t9;
         let t12: f64 = t10 + t11;
         let t13: f64 = p.m_hip * t12;
         let t14: f64 = t0 * p.z_hip;
-        let t15: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t16: f64 = -(t4 * t15);
-        let t17: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t18: f64 = t0 * t17;
-        let t19: f64 = t16 + t18;
+        let (t15, t16): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t17: f64 = -(t1 * t15);
+        let t18: f64 = t0 * t16;
+        let t19: f64 = t17 + t18;
         let t20: f64 = t19 * p.cz_swing_leg;
         let t21: f64 = t14 + t20;
         let t22: f64 = t21 * t21;
-        let t23: f64 = t4 * p.z_hip;
-        let t24: f64 = t4 * t17;
+        let t23: f64 = t1 * p.z_hip;
+        let t24: f64 = t1 * t16;
         let t25: f64 = t0 * t15;
         let t26: f64 = t24 + t25;
         let t27: f64 = t26 * p.cz_swing_leg;
@@ -109,15 +114,15 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t31: f64 = p.m_swing_leg * t30;
         let t32: f64 = t8 + t13 + t31;
         let t33: f64 = -(p.m_swing_leg * t30);
-        let t34: f64 = t4 * p.z_hip * p.m_swing_leg * t28;
+        let t34: f64 = t1 * p.z_hip * p.m_swing_leg * t28;
         let t35: f64 = t0 * p.z_hip * p.m_swing_leg * t21;
         let t36: f64 = t33 + t34 + t35;
         let t37: f64 = -(t0 * p.z_hip * p.m_swing_leg * t21);
-        let t38: f64 = -(t4 * p.z_hip * p.m_swing_leg * t28);
+        let t38: f64 = -(t1 * p.z_hip * p.m_swing_leg * t28);
         let t39: f64 = -(p.m_swing_leg * t28);
-        let t40: f64 = t4 * p.z_hip * p.m_swing_leg;
+        let t40: f64 = t1 * p.z_hip * p.m_swing_leg;
         let t41: f64 = t39 + t40;
-        let t42: f64 = t4 * p.z_hip * t41;
+        let t42: f64 = t1 * p.z_hip * t41;
         let t43: f64 = p.m_swing_leg * t21;
         let t44: f64 = -(t0 * p.z_hip * p.m_swing_leg);
         let t45: f64 = t43 + t44;
@@ -128,20 +133,18 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     /// G(q) = −∂V/∂q.
     fn gravity(&self, q: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
-        let t2: f64 = t0 * p.z_hip_mass * p.m_hip;
-        let t3: f64 = t0 * p.z_hip;
-        let t4: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t6: f64 = -(t4 * t5);
-        let t7: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t8: f64 = t0 * t7;
-        let t9: f64 = t6 + t8;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t0 * p.z_hip_mass * p.m_hip;
+        let t4: f64 = t0 * p.z_hip;
+        let (t5, t6): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t7: f64 = -(t1 * t5);
+        let t8: f64 = t0 * t6;
+        let t9: f64 = t7 + t8;
         let t10: f64 = t9 * p.cz_swing_leg;
-        let t11: f64 = t3 + t10;
+        let t11: f64 = t4 + t10;
         let t12: f64 = p.m_swing_leg * t11;
-        let t13: f64 = t1 + t2 + t12;
+        let t13: f64 = t2 + t3 + t12;
         let t14: f64 = t13 * p.g;
         let t15: f64 = -(p.m_swing_leg * t11 * p.g);
         let t16: f64 = t0 * p.z_hip * p.m_swing_leg * p.g;
@@ -151,56 +154,150 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
     fn coriolis(&self, q: &[f64; 2usize], qd: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t1: f64 = t0 * p.z_hip;
-        let t2: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t3: f64 = t0 * t2;
-        let t4: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t6: f64 = t4 * t5;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.z_hip;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = t1 * t4;
+        let t6: f64 = t0 * t3;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.cz_swing_leg;
-        let t9: f64 = t1 + t8;
+        let t9: f64 = t2 + t8;
         let t10: f64 = -(qd[1usize]);
         let t11: f64 = qd[0usize] + t10;
-        let t12: f64 = -(t4 * p.z_hip * qd[1usize] * t11);
+        let t12: f64 = -(t0 * p.z_hip * qd[1usize] * t11);
         let t13: f64 = qd[1usize] * qd[1usize];
-        let t14: f64 = -(t4 * p.z_hip * t13);
+        let t14: f64 = -(t0 * p.z_hip * t13);
         let t15: f64 = t12 + t14;
         let t16: f64 = p.m_swing_leg * t9 * t15;
-        let t17: f64 = t4 * p.z_hip;
-        let t18: f64 = -(t0 * t5);
-        let t19: f64 = t4 * t2;
+        let t17: f64 = t0 * p.z_hip;
+        let t18: f64 = -(t1 * t3);
+        let t19: f64 = t0 * t4;
         let t20: f64 = t18 + t19;
         let t21: f64 = t20 * p.cz_swing_leg;
         let t22: f64 = t17 + t21;
-        let t23: f64 = -(t0 * p.z_hip * qd[1usize] * t11);
-        let t24: f64 = -(t0 * p.z_hip * t13);
+        let t23: f64 = -(t1 * p.z_hip * qd[1usize] * t11);
+        let t24: f64 = -(t1 * p.z_hip * t13);
         let t25: f64 = t23 + t24;
         let t26: f64 = -(p.m_swing_leg * t22 * t25);
-        let t27: f64 = t0 * p.z_hip * p.m_swing_leg * qd[1usize];
+        let t27: f64 = t1 * p.z_hip * p.m_swing_leg * qd[1usize];
         let t28: f64 = p.m_swing_leg * t9 * t11;
         let t29: f64 = t27 + t28;
-        let t30: f64 = -(t4 * p.z_hip * qd[1usize] * t29);
-        let t31: f64 = -(t4 * p.z_hip * p.m_swing_leg * qd[1usize]);
+        let t30: f64 = -(t0 * p.z_hip * qd[1usize] * t29);
+        let t31: f64 = -(t0 * p.z_hip * p.m_swing_leg * qd[1usize]);
         let t32: f64 = -(p.m_swing_leg * t22 * t11);
         let t33: f64 = t31 + t32;
-        let t34: f64 = -(t0 * p.z_hip * qd[1usize] * t33);
+        let t34: f64 = -(t1 * p.z_hip * qd[1usize] * t33);
         let t35: f64 = t16 + t26 + t30 + t34;
         let t36: f64 = p.m_swing_leg * t22 * t25;
-        let t37: f64 = t0 * p.z_hip * qd[1usize] * t33;
-        let t38: f64 = t4 * p.z_hip * qd[1usize] * t29;
+        let t37: f64 = t1 * p.z_hip * qd[1usize] * t33;
+        let t38: f64 = t0 * p.z_hip * qd[1usize] * t29;
         let t39: f64 = -(p.m_swing_leg * t9 * t15);
         let t40: f64 = p.m_swing_leg * t15;
         let t41: f64 = t11 * t33;
         let t42: f64 = t40 + t41;
-        let t43: f64 = t0 * p.z_hip * t42;
+        let t43: f64 = t1 * p.z_hip * t42;
         let t44: f64 = p.m_swing_leg * t25;
         let t45: f64 = -(t11 * t29);
         let t46: f64 = t44 + t45;
-        let t47: f64 = -(t4 * p.z_hip * t46);
+        let t47: f64 = -(t0 * p.z_hip * t46);
         let t48: f64 = t36 + t37 + t38 + t39 + t43 + t47;
         [t35, t48]
+    }
+    /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
+    /// (kinematics, sines and cosines) is computed once.
+    fn dynamics(
+        &self,
+        q: &[f64; 2usize],
+        qd: &[f64; 2usize],
+    ) -> ([[f64; 2usize]; 2usize], [f64; 2usize], [f64; 2usize]) {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t3 * t5;
+        let t7: f64 = t4 + t6;
+        let t8: f64 = p.m_stance_leg * t7;
+        let t9: f64 = p.z_hip_mass * p.z_hip_mass;
+        let t10: f64 = t2 * t9;
+        let t11: f64 = t5 * t9;
+        let t12: f64 = t10 + t11;
+        let t13: f64 = p.m_hip * t12;
+        let t14: f64 = t0 * p.z_hip;
+        let (t15, t16): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t17: f64 = -(t1 * t15);
+        let t18: f64 = t0 * t16;
+        let t19: f64 = t17 + t18;
+        let t20: f64 = t19 * p.cz_swing_leg;
+        let t21: f64 = t14 + t20;
+        let t22: f64 = t21 * t21;
+        let t23: f64 = t1 * p.z_hip;
+        let t24: f64 = t1 * t16;
+        let t25: f64 = t0 * t15;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = t26 * p.cz_swing_leg;
+        let t28: f64 = t23 + t27;
+        let t29: f64 = t28 * t28;
+        let t30: f64 = t22 + t29;
+        let t31: f64 = p.m_swing_leg * t30;
+        let t32: f64 = t8 + t13 + t31;
+        let t33: f64 = -(p.m_swing_leg * t30);
+        let t34: f64 = t1 * p.z_hip * p.m_swing_leg * t28;
+        let t35: f64 = t0 * p.z_hip * p.m_swing_leg * t21;
+        let t36: f64 = t33 + t34 + t35;
+        let t37: f64 = -(t0 * p.z_hip * p.m_swing_leg * t21);
+        let t38: f64 = -(t1 * p.z_hip * p.m_swing_leg * t28);
+        let t39: f64 = -(p.m_swing_leg * t28);
+        let t40: f64 = t1 * p.z_hip * p.m_swing_leg;
+        let t41: f64 = t39 + t40;
+        let t42: f64 = t1 * p.z_hip * t41;
+        let t43: f64 = p.m_swing_leg * t21;
+        let t44: f64 = -(t0 * p.z_hip * p.m_swing_leg);
+        let t45: f64 = t43 + t44;
+        let t46: f64 = -(t0 * p.z_hip * t45);
+        let t47: f64 = t31 + t37 + t38 + t42 + t46;
+        let t48: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t49: f64 = t0 * p.z_hip_mass * p.m_hip;
+        let t50: f64 = t48 + t49 + t43;
+        let t51: f64 = t50 * p.g;
+        let t52: f64 = -(p.m_swing_leg * t21 * p.g);
+        let t53: f64 = t0 * p.z_hip * p.m_swing_leg * p.g;
+        let t54: f64 = t52 + t53;
+        let t55: f64 = -(qd[1usize]);
+        let t56: f64 = qd[0usize] + t55;
+        let t57: f64 = -(t0 * p.z_hip * qd[1usize] * t56);
+        let t58: f64 = qd[1usize] * qd[1usize];
+        let t59: f64 = -(t0 * p.z_hip * t58);
+        let t60: f64 = t57 + t59;
+        let t61: f64 = p.m_swing_leg * t28 * t60;
+        let t62: f64 = -(t1 * p.z_hip * qd[1usize] * t56);
+        let t63: f64 = -(t1 * p.z_hip * t58);
+        let t64: f64 = t62 + t63;
+        let t65: f64 = -(p.m_swing_leg * t21 * t64);
+        let t66: f64 = t1 * p.z_hip * p.m_swing_leg * qd[1usize];
+        let t67: f64 = p.m_swing_leg * t28 * t56;
+        let t68: f64 = t66 + t67;
+        let t69: f64 = -(t0 * p.z_hip * qd[1usize] * t68);
+        let t70: f64 = -(t0 * p.z_hip * p.m_swing_leg * qd[1usize]);
+        let t71: f64 = -(p.m_swing_leg * t21 * t56);
+        let t72: f64 = t70 + t71;
+        let t73: f64 = -(t1 * p.z_hip * qd[1usize] * t72);
+        let t74: f64 = t61 + t65 + t69 + t73;
+        let t75: f64 = p.m_swing_leg * t21 * t64;
+        let t76: f64 = t1 * p.z_hip * qd[1usize] * t72;
+        let t77: f64 = t0 * p.z_hip * qd[1usize] * t68;
+        let t78: f64 = -(p.m_swing_leg * t28 * t60);
+        let t79: f64 = p.m_swing_leg * t60;
+        let t80: f64 = t56 * t72;
+        let t81: f64 = t79 + t80;
+        let t82: f64 = t1 * p.z_hip * t81;
+        let t83: f64 = p.m_swing_leg * t64;
+        let t84: f64 = -(t56 * t68);
+        let t85: f64 = t83 + t84;
+        let t86: f64 = -(t0 * p.z_hip * t85);
+        let t87: f64 = t75 + t76 + t77 + t78 + t82 + t86;
+        ([[t32, t36], [t36, t47]], [t51, t54], [t74, t87])
     }
 }
 impl Robot {
@@ -222,18 +319,16 @@ impl Robot {
     #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
     pub fn contact_swing_foot(&self, q: &[f64; 2usize]) -> [f64; 3] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * p.z_hip;
-        let t2: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t3: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t4: f64 = -(t2 * t3);
-        let t5: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t6: f64 = t0 * t5;
-        let t7: f64 = t4 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.z_hip;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = -(t1 * t3);
+        let t6: f64 = t0 * t4;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.z_swing_foot_fixed;
-        let t9: f64 = t1 + t8;
-        let t10: f64 = t2 * p.z_hip;
-        let t11: f64 = t2 * t5;
+        let t9: f64 = t2 + t8;
+        let t10: f64 = t1 * p.z_hip;
+        let t11: f64 = t1 * t4;
         let t12: f64 = t0 * t3;
         let t13: f64 = t11 + t12;
         let t14: f64 = t13 * p.z_swing_foot_fixed;
@@ -244,28 +339,26 @@ impl Robot {
     #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
     pub fn contact_swing_foot_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t1: f64 = t0 * p.z_hip;
-        let t2: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t3: f64 = t0 * t2;
-        let t4: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t6: f64 = t4 * t5;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.z_hip;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = t1 * t4;
+        let t6: f64 = t0 * t3;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.z_swing_foot_fixed;
-        let t9: f64 = t1 + t8;
-        let t10: f64 = -(t0 * t2);
-        let t11: f64 = -(t4 * t5);
+        let t9: f64 = t2 + t8;
+        let t10: f64 = -(t1 * t4);
+        let t11: f64 = -(t0 * t3);
         let t12: f64 = t10 + t11;
         let t13: f64 = p.z_swing_foot_fixed * t12;
-        let t14: f64 = -(t4 * p.z_hip);
-        let t15: f64 = t0 * t5;
-        let t16: f64 = -(t4 * t2);
+        let t14: f64 = -(t0 * p.z_hip);
+        let t15: f64 = t1 * t3;
+        let t16: f64 = -(t0 * t4);
         let t17: f64 = t15 + t16;
         let t18: f64 = t17 * p.z_swing_foot_fixed;
         let t19: f64 = t14 + t18;
-        let t20: f64 = -(t0 * t5);
-        let t21: f64 = t4 * t2;
+        let t20: f64 = -(t1 * t3);
+        let t21: f64 = t0 * t4;
         let t22: f64 = t20 + t21;
         let t23: f64 = t22 * p.z_swing_foot_fixed;
         [[t9, t13], [0f64, 0f64], [t19, t23]]
@@ -282,38 +375,36 @@ impl Robot {
     ) -> Option<::pdac_runtime::RigidImpact<2usize>> {
         let p = &self.params;
         let e0: f64 = p.m_stance_leg + p.m_hip + p.m_swing_leg;
-        let e1: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let e2: f64 = e1 * p.cz_stance_leg;
-        let e3: f64 = 0.0f64 + e2;
-        let e4: f64 = p.m_stance_leg * e3;
-        let e5: f64 = e1 * p.z_hip_mass;
-        let e6: f64 = 0.0f64 + e5;
-        let e7: f64 = e6 * p.m_hip;
-        let e8: f64 = e1 * p.z_hip;
-        let e9: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let e10: f64 = e1 * e9;
-        let e11: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let e12: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let e13: f64 = e11 * e12;
-        let e14: f64 = e10 + e13;
+        let (e1, e2): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let e3: f64 = e2 * p.cz_stance_leg;
+        let e4: f64 = 0.0f64 + e3;
+        let e5: f64 = p.m_stance_leg * e4;
+        let e6: f64 = e2 * p.z_hip_mass;
+        let e7: f64 = 0.0f64 + e6;
+        let e8: f64 = e7 * p.m_hip;
+        let e9: f64 = e2 * p.z_hip;
+        let (e10, e11): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let e12: f64 = e2 * e11;
+        let e13: f64 = e1 * e10;
+        let e14: f64 = e12 + e13;
         let e15: f64 = e14 * p.cz_swing_leg;
-        let e16: f64 = 0.0f64 + e8 + e15;
+        let e16: f64 = 0.0f64 + e9 + e15;
         let e17: f64 = p.m_swing_leg * e16;
         let e18: f64 = -(0.0f64 * e0);
-        let e19: f64 = e4 + e7 + e17 + e18;
+        let e19: f64 = e5 + e8 + e17 + e18;
         let e20: f64 = -(p.m_swing_leg * e16);
-        let e21: f64 = 0.0f64 + e8;
+        let e21: f64 = 0.0f64 + e9;
         let e22: f64 = e21 * p.m_swing_leg;
         let e23: f64 = e20 + e22;
-        let e24: f64 = e11 * p.cz_stance_leg;
+        let e24: f64 = e1 * p.cz_stance_leg;
         let e25: f64 = 0.0f64 + e24;
         let e26: f64 = -(p.m_stance_leg * e25);
-        let e27: f64 = e11 * p.z_hip_mass;
+        let e27: f64 = e1 * p.z_hip_mass;
         let e28: f64 = 0.0f64 + e27;
         let e29: f64 = -(e28 * p.m_hip);
-        let e30: f64 = e11 * p.z_hip;
-        let e31: f64 = -(e1 * e12);
-        let e32: f64 = e11 * e9;
+        let e30: f64 = e1 * p.z_hip;
+        let e31: f64 = -(e2 * e10);
+        let e32: f64 = e1 * e11;
         let e33: f64 = e31 + e32;
         let e34: f64 = e33 * p.cz_swing_leg;
         let e35: f64 = 0.0f64 + e30 + e34;
@@ -322,23 +413,23 @@ impl Robot {
         let e38: f64 = e26 + e29 + e36 + e37;
         let e39: f64 = p.m_swing_leg * e35;
         let e40: f64 = -(0.0f64);
-        let e41: f64 = -(e11 * p.z_hip);
+        let e41: f64 = -(e1 * p.z_hip);
         let e42: f64 = e40 + e41;
         let e43: f64 = e42 * p.m_swing_leg;
         let e44: f64 = e39 + e43;
         let e45: f64 = e25 * e25;
-        let e46: f64 = e3 * e3;
+        let e46: f64 = e4 * e4;
         let e47: f64 = e45 + e46;
         let e48: f64 = p.m_stance_leg * e47;
         let e49: f64 = e28 * e28;
-        let e50: f64 = e6 * e6;
+        let e50: f64 = e7 * e7;
         let e51: f64 = e49 + e50;
         let e52: f64 = p.m_hip * e51;
         let e53: f64 = e35 * e35;
         let e54: f64 = e16 * e16;
         let e55: f64 = e53 + e54;
         let e56: f64 = p.m_swing_leg * e55;
-        let e57: f64 = e4 + e7 + e17;
+        let e57: f64 = e5 + e8 + e17;
         let e58: f64 = -(0.0f64 * e57);
         let e59: f64 = p.m_stance_leg * e25;
         let e60: f64 = e28 * p.m_hip;
@@ -359,13 +450,13 @@ impl Robot {
         let e75: f64 = e42 * e44;
         let e76: f64 = e56 + e72 + e73 + e74 + e75;
         let e77: f64 = e14 * p.z_swing_foot_fixed;
-        let e78: f64 = e8 + e77;
-        let e79: f64 = -(e1 * e9);
-        let e80: f64 = -(e11 * e12);
+        let e78: f64 = e9 + e77;
+        let e79: f64 = -(e2 * e11);
+        let e80: f64 = -(e1 * e10);
         let e81: f64 = e79 + e80;
         let e82: f64 = p.z_swing_foot_fixed * e81;
-        let e83: f64 = e1 * e12;
-        let e84: f64 = -(e11 * e9);
+        let e83: f64 = e2 * e10;
+        let e84: f64 = -(e1 * e11);
         let e85: f64 = e83 + e84;
         let e86: f64 = e85 * p.z_swing_foot_fixed;
         let e87: f64 = e41 + e86;
@@ -483,79 +574,227 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseMain {
     /// G(θ) = G₁(f(θ)) (Eq. 8).
     fn g(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = -(p.beta);
-        let t1: f64 = theta + t0;
-        let t2: f64 = ::pdac_runtime::math::sin(t1);
-        let t3: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * t2;
-        let t4: f64 = p.z_hip_mass * p.m_hip * p.g * t2;
-        let t5: f64 = p.z_hip * p.m_swing_leg * p.g * t2;
-        let t6: f64 = theta + p.beta;
-        let t7: f64 = ::pdac_runtime::math::sin(t6);
-        let t8: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * t7);
-        let t9: f64 = t3 + t4 + t5 + t8;
-        t9
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let (t2, t3): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t4: f64 = t1 * t2;
+        let t5: f64 = -(t3 * t0);
+        let t6: f64 = t4 + t5;
+        let t7: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * t6;
+        let t8: f64 = p.z_hip_mass * p.m_hip * p.g * t6;
+        let t9: f64 = p.z_hip * p.m_swing_leg * p.g * t6;
+        let t10: f64 = t3 * t0;
+        let t11: f64 = t4 + t10;
+        let t12: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * t11);
+        let t13: f64 = t7 + t8 + t9 + t12;
+        t13
     }
     /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
     fn d(&self, theta: f64) -> f64 {
         let p = &self.params;
         let t0: f64 = p.z_hip_mass * p.z_hip_mass;
-        let t1: f64 = -(p.beta);
-        let t2: f64 = theta + t1;
-        let t3: f64 = ::pdac_runtime::math::cos(t2);
-        let t4: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t0 * p.g * t3);
-        let t5: f64 = p.z_hip * p.z_hip;
-        let t6: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3
-            * t5);
-        let t7: f64 = p.cz_swing_leg * p.cz_swing_leg;
-        let t8: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3 * t7;
-        let t9: f64 = p.cz_stance_leg * p.cz_stance_leg;
-        let t10: f64 = -(p.m_stance_leg * t9 * p.z_hip_mass * p.m_hip * p.g * t3);
-        let t11: f64 = -(p.m_stance_leg * t9 * p.z_hip * p.m_swing_leg * p.g * t3);
-        let t12: f64 = theta + p.beta;
-        let t13: f64 = ::pdac_runtime::math::cos(t12);
-        let t14: f64 = p.m_stance_leg * t9 * p.m_swing_leg * p.cz_swing_leg * p.g * t13;
-        let t15: f64 = p.m_stance_leg * p.m_stance_leg;
-        let t16: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
-        let t17: f64 = -(p.g * t3 * t15 * t16);
-        let t18: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t3 * t5);
-        let t19: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t3 * t7;
-        let t20: f64 = -(p.m_hip * t0 * p.z_hip * p.m_swing_leg * p.g * t3);
-        let t21: f64 = p.m_hip * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t13;
-        let t22: f64 = p.z_hip_mass * p.z_hip_mass * p.z_hip_mass;
-        let t23: f64 = p.m_hip * p.m_hip;
-        let t24: f64 = -(p.g * t3 * t22 * t23);
-        let t25: f64 = p.m_swing_leg * p.m_swing_leg;
-        let t26: f64 = p.z_hip * p.g * t3 * t7 * t25;
-        let t27: f64 = p.cz_swing_leg * p.g * t5 * t25 * t13;
-        let t28: f64 = p.z_hip * p.z_hip * p.z_hip;
-        let t29: f64 = -(p.g * t3 * t25 * t28);
-        let t30: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
-        let t31: f64 = -(p.g * t25 * t30 * t13);
-        let t32: f64 = t4 + t6 + t8 + t10 + t11 + t14 + t17 + t18 + t19 + t20 + t21 + t24
-            + t26 + t27 + t29 + t31;
-        let t33: f64 = ::pdac_runtime::math::cos(p.beta);
-        let t34: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t0 * p.g * t33);
-        let t35: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t5
-            * t33);
-        let t36: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t7 * t33;
-        let t37: f64 = -(p.m_stance_leg * t9 * p.z_hip_mass * p.m_hip * p.g * t33);
-        let t38: f64 = -(p.m_stance_leg * t9 * p.z_hip * p.m_swing_leg * p.g * t33);
-        let t39: f64 = p.m_stance_leg * t9 * p.m_swing_leg * p.cz_swing_leg * p.g * t33;
-        let t40: f64 = -(p.g * t15 * t16 * t33);
-        let t41: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t5 * t33);
-        let t42: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t7 * t33;
-        let t43: f64 = -(p.m_hip * t0 * p.z_hip * p.m_swing_leg * p.g * t33);
-        let t44: f64 = p.m_hip * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t33;
-        let t45: f64 = -(p.g * t22 * t23 * t33);
-        let t46: f64 = p.z_hip * p.g * t7 * t25 * t33;
-        let t47: f64 = p.cz_swing_leg * p.g * t5 * t25 * t33;
-        let t48: f64 = -(p.g * t25 * t28 * t33);
-        let t49: f64 = -(p.g * t25 * t30 * t33);
-        let t50: f64 = t34 + t35 + t36 + t37 + t38 + t39 + t40 + t41 + t42 + t43 + t44
-            + t45 + t46 + t47 + t48 + t49;
-        let t51: f64 = -(t50);
-        let t52: f64 = t32 + t51;
-        t52
+        let (t1, t2): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t3: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t0 * p.g * t2);
+        let t4: f64 = p.z_hip * p.z_hip;
+        let t5: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t2);
+        let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t7: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t2;
+        let t8: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t9: f64 = -(p.m_stance_leg * t8 * p.z_hip_mass * p.m_hip * p.g * t2);
+        let t10: f64 = -(p.m_stance_leg * t8 * p.z_hip * p.m_swing_leg * p.g * t2);
+        let t11: f64 = p.m_stance_leg * t8 * p.m_swing_leg * p.cz_swing_leg * p.g * t2;
+        let t12: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t13: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t14: f64 = -(p.g * t12 * t13 * t2);
+        let t15: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t2);
+        let t16: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t2;
+        let t17: f64 = -(p.m_hip * t0 * p.z_hip * p.m_swing_leg * p.g * t2);
+        let t18: f64 = p.m_hip * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t2;
+        let t19: f64 = p.z_hip_mass * p.z_hip_mass * p.z_hip_mass;
+        let t20: f64 = p.m_hip * p.m_hip;
+        let t21: f64 = -(p.g * t19 * t20 * t2);
+        let t22: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t23: f64 = p.z_hip * p.g * t6 * t22 * t2;
+        let t24: f64 = p.cz_swing_leg * p.g * t4 * t22 * t2;
+        let t25: f64 = p.z_hip * p.z_hip * p.z_hip;
+        let t26: f64 = -(p.g * t22 * t25 * t2);
+        let t27: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t28: f64 = -(p.g * t22 * t27 * t2);
+        let t29: f64 = t3 + t5 + t7 + t9 + t10 + t11 + t14 + t15 + t16 + t17 + t18 + t21
+            + t23 + t24 + t26 + t28;
+        let t30: f64 = -(t29);
+        let (t31, t32): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t33: f64 = t2 * t32;
+        let t34: f64 = t31 * t1;
+        let t35: f64 = t33 + t34;
+        let t36: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t0 * p.g * t35);
+        let t37: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t35);
+        let t38: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t35;
+        let t39: f64 = -(p.m_stance_leg * t8 * p.z_hip_mass * p.m_hip * p.g * t35);
+        let t40: f64 = -(p.m_stance_leg * t8 * p.z_hip * p.m_swing_leg * p.g * t35);
+        let t41: f64 = -(t31 * t1);
+        let t42: f64 = t33 + t41;
+        let t43: f64 = p.m_stance_leg * t8 * p.m_swing_leg * p.cz_swing_leg * p.g * t42;
+        let t44: f64 = -(p.g * t12 * t13 * t35);
+        let t45: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t35);
+        let t46: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t35;
+        let t47: f64 = -(p.m_hip * t0 * p.z_hip * p.m_swing_leg * p.g * t35);
+        let t48: f64 = p.m_hip * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t42;
+        let t49: f64 = -(p.g * t19 * t20 * t35);
+        let t50: f64 = p.z_hip * p.g * t6 * t22 * t35;
+        let t51: f64 = p.cz_swing_leg * p.g * t4 * t22 * t42;
+        let t52: f64 = -(p.g * t22 * t25 * t35);
+        let t53: f64 = -(p.g * t22 * t27 * t42);
+        let t54: f64 = t36 + t37 + t38 + t39 + t40 + t43 + t44 + t45 + t46 + t47 + t48
+            + t49 + t50 + t51 + t52 + t53;
+        let t55: f64 = t30 + t54;
+        t55
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
+    /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let p = &self.params;
+        let t0: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t1: f64 = p.m_stance_leg * t0;
+        let t2: f64 = p.z_hip_mass * p.z_hip_mass;
+        let t3: f64 = p.m_hip * t2;
+        let t4: f64 = p.z_hip * p.z_hip;
+        let t5: f64 = p.m_swing_leg * t4;
+        let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t7: f64 = -(p.m_swing_leg * t6);
+        let t8: f64 = t1 + t3 + t5 + t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t11: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t2 * p.g * t10);
+        let t12: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t10);
+        let t13: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t10;
+        let t14: f64 = -(p.m_stance_leg * t0 * p.z_hip_mass * p.m_hip * p.g * t10);
+        let t15: f64 = -(p.m_stance_leg * t0 * p.z_hip * p.m_swing_leg * p.g * t10);
+        let t16: f64 = p.m_stance_leg * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t10;
+        let t17: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t18: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t19: f64 = -(p.g * t17 * t18 * t10);
+        let t20: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t10);
+        let t21: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t10;
+        let t22: f64 = -(p.m_hip * t2 * p.z_hip * p.m_swing_leg * p.g * t10);
+        let t23: f64 = p.m_hip * t2 * p.m_swing_leg * p.cz_swing_leg * p.g * t10;
+        let t24: f64 = p.z_hip_mass * p.z_hip_mass * p.z_hip_mass;
+        let t25: f64 = p.m_hip * p.m_hip;
+        let t26: f64 = -(p.g * t24 * t25 * t10);
+        let t27: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t28: f64 = p.z_hip * p.g * t6 * t27 * t10;
+        let t29: f64 = p.cz_swing_leg * p.g * t4 * t27 * t10;
+        let t30: f64 = p.z_hip * p.z_hip * p.z_hip;
+        let t31: f64 = -(p.g * t27 * t30 * t10);
+        let t32: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t33: f64 = -(p.g * t27 * t32 * t10);
+        let t34: f64 = t11 + t12 + t13 + t14 + t15 + t16 + t19 + t20 + t21 + t22 + t23
+            + t26 + t28 + t29 + t31 + t33;
+        let t35: f64 = -(t34);
+        let (t36, t37): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t38: f64 = t10 * t37;
+        let t39: f64 = t36 * t9;
+        let t40: f64 = t38 + t39;
+        let t41: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t2 * p.g * t40);
+        let t42: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t40);
+        let t43: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t40;
+        let t44: f64 = -(p.m_stance_leg * t0 * p.z_hip_mass * p.m_hip * p.g * t40);
+        let t45: f64 = -(p.m_stance_leg * t0 * p.z_hip * p.m_swing_leg * p.g * t40);
+        let t46: f64 = -(t36 * t9);
+        let t47: f64 = t38 + t46;
+        let t48: f64 = p.m_stance_leg * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t47;
+        let t49: f64 = -(p.g * t17 * t18 * t40);
+        let t50: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t40);
+        let t51: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t40;
+        let t52: f64 = -(p.m_hip * t2 * p.z_hip * p.m_swing_leg * p.g * t40);
+        let t53: f64 = p.m_hip * t2 * p.m_swing_leg * p.cz_swing_leg * p.g * t47;
+        let t54: f64 = -(p.g * t24 * t25 * t40);
+        let t55: f64 = p.z_hip * p.g * t6 * t27 * t40;
+        let t56: f64 = p.cz_swing_leg * p.g * t4 * t27 * t47;
+        let t57: f64 = -(p.g * t27 * t30 * t40);
+        let t58: f64 = -(p.g * t27 * t32 * t47);
+        let t59: f64 = t41 + t42 + t43 + t44 + t45 + t48 + t49 + t50 + t51 + t52 + t53
+            + t54 + t55 + t56 + t57 + t58;
+        let t60: f64 = t35 + t59;
+        let m: f64 = t8;
+        let e: f64 = 2.0f64 * (t60 + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
+    /// together.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let p = &self.params;
+        let t0: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t1: f64 = p.m_stance_leg * t0;
+        let t2: f64 = p.z_hip_mass * p.z_hip_mass;
+        let t3: f64 = p.m_hip * t2;
+        let t4: f64 = p.z_hip * p.z_hip;
+        let t5: f64 = p.m_swing_leg * t4;
+        let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t7: f64 = -(p.m_swing_leg * t6);
+        let t8: f64 = t1 + t3 + t5 + t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t11: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t2 * p.g * t10);
+        let t12: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t10);
+        let t13: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t10;
+        let t14: f64 = -(p.m_stance_leg * t0 * p.z_hip_mass * p.m_hip * p.g * t10);
+        let t15: f64 = -(p.m_stance_leg * t0 * p.z_hip * p.m_swing_leg * p.g * t10);
+        let t16: f64 = p.m_stance_leg * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t10;
+        let t17: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t18: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t19: f64 = -(p.g * t17 * t18 * t10);
+        let t20: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t10);
+        let t21: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t10;
+        let t22: f64 = -(p.m_hip * t2 * p.z_hip * p.m_swing_leg * p.g * t10);
+        let t23: f64 = p.m_hip * t2 * p.m_swing_leg * p.cz_swing_leg * p.g * t10;
+        let t24: f64 = p.z_hip_mass * p.z_hip_mass * p.z_hip_mass;
+        let t25: f64 = p.m_hip * p.m_hip;
+        let t26: f64 = -(p.g * t24 * t25 * t10);
+        let t27: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t28: f64 = p.z_hip * p.g * t6 * t27 * t10;
+        let t29: f64 = p.cz_swing_leg * p.g * t4 * t27 * t10;
+        let t30: f64 = p.z_hip * p.z_hip * p.z_hip;
+        let t31: f64 = -(p.g * t27 * t30 * t10);
+        let t32: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t33: f64 = -(p.g * t27 * t32 * t10);
+        let t34: f64 = t11 + t12 + t13 + t14 + t15 + t16 + t19 + t20 + t21 + t22 + t23
+            + t26 + t28 + t29 + t31 + t33;
+        let t35: f64 = -(t34);
+        let (t36, t37): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t38: f64 = t10 * t37;
+        let t39: f64 = t36 * t9;
+        let t40: f64 = t38 + t39;
+        let t41: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * t2 * p.g * t40);
+        let t42: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
+            * t40);
+        let t43: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t40;
+        let t44: f64 = -(p.m_stance_leg * t0 * p.z_hip_mass * p.m_hip * p.g * t40);
+        let t45: f64 = -(p.m_stance_leg * t0 * p.z_hip * p.m_swing_leg * p.g * t40);
+        let t46: f64 = -(t36 * t9);
+        let t47: f64 = t38 + t46;
+        let t48: f64 = p.m_stance_leg * t0 * p.m_swing_leg * p.cz_swing_leg * p.g * t47;
+        let t49: f64 = -(p.g * t17 * t18 * t40);
+        let t50: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t4 * t40);
+        let t51: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * t6 * t40;
+        let t52: f64 = -(p.m_hip * t2 * p.z_hip * p.m_swing_leg * p.g * t40);
+        let t53: f64 = p.m_hip * t2 * p.m_swing_leg * p.cz_swing_leg * p.g * t47;
+        let t54: f64 = -(p.g * t24 * t25 * t40);
+        let t55: f64 = p.z_hip * p.g * t6 * t27 * t40;
+        let t56: f64 = p.cz_swing_leg * p.g * t4 * t27 * t47;
+        let t57: f64 = -(p.g * t27 * t30 * t40);
+        let t58: f64 = -(p.g * t27 * t32 * t47);
+        let t59: f64 = t41 + t42 + t43 + t44 + t45 + t48 + t49 + t50 + t51 + t52 + t53
+            + t54 + t55 + t56 + t57 + t58;
+        let t60: f64 = t35 + t59;
+        let p_: f64 = t8 * theta_dot;
+        0.5f64 * p_ * p_ - t60
     }
     /// The interlock q = f(θ) (Eq. 2).
     fn q(&self, theta: f64) -> [f64; 2usize] {
@@ -580,92 +819,234 @@ impl PhaseMain {
     pub fn impact(&self, theta: f64) -> (f64, f64, f64) {
         let p = &self.params;
         let t0: f64 = -(theta);
-        let t1: f64 = -(p.beta);
-        let t2: f64 = theta + t1;
-        let t3: f64 = ::pdac_runtime::math::sin(t2);
-        let t4: f64 = p.m_stance_leg * p.cz_stance_leg * t3;
-        let t5: f64 = p.z_hip_mass * p.m_hip * t3;
-        let t6: f64 = p.z_hip * t3;
-        let t7: f64 = ::pdac_runtime::math::cos(t2);
-        let t8: f64 = 2f64 * theta;
-        let t9: f64 = ::pdac_runtime::math::sin(t8);
-        let t10: f64 = -(t7 * t9);
-        let t11: f64 = ::pdac_runtime::math::cos(t8);
-        let t12: f64 = t3 * t11;
-        let t13: f64 = t10 + t12;
-        let t14: f64 = p.cz_swing_leg * t13;
-        let t15: f64 = t6 + t14;
-        let t16: f64 = p.m_swing_leg * t15;
-        let t17: f64 = t4 + t5 + t16;
-        let t18: f64 = p.m_stance_leg + p.m_hip + p.m_swing_leg;
-        let t19: f64 = 1.0f64 / (t18);
-        let t20: f64 = t17 * t19;
-        let t21: f64 = -(p.z_hip * t3);
-        let t22: f64 = -(p.z_swing_foot_fixed * t13);
-        let t23: f64 = t20 + t21 + t22;
-        let t24: f64 = t17 * t19 * t23;
-        let t25: f64 = p.m_stance_leg * p.cz_stance_leg * t7;
-        let t26: f64 = p.z_hip_mass * p.m_hip * t7;
-        let t27: f64 = p.z_hip * t7;
-        let t28: f64 = t7 * t11;
-        let t29: f64 = t3 * t9;
-        let t30: f64 = t28 + t29;
-        let t31: f64 = p.cz_swing_leg * t30;
-        let t32: f64 = t27 + t31;
-        let t33: f64 = p.m_swing_leg * t32;
-        let t34: f64 = t25 + t26 + t33;
-        let t35: f64 = t34 * t19;
-        let t36: f64 = -(p.z_hip * t7);
-        let t37: f64 = -(p.z_swing_foot_fixed * t30);
-        let t38: f64 = t35 + t36 + t37;
-        let t39: f64 = t34 * t19 * t38;
-        let t40: f64 = t24 + t39;
-        let t41: f64 = t23 * t23;
-        let t42: f64 = t38 * t38;
-        let t43: f64 = t41 + t42;
-        let t44: f64 = 1.0f64 / (t43);
-        let t45: f64 = t40 * t44;
-        let t46: f64 = p.cz_stance_leg * p.cz_stance_leg;
-        let t47: f64 = p.m_stance_leg * t46;
-        let t48: f64 = p.z_hip_mass * p.z_hip_mass;
-        let t49: f64 = p.m_hip * t48;
-        let t50: f64 = p.z_hip * p.z_hip;
-        let t51: f64 = p.m_swing_leg * t50;
-        let t52: f64 = p.cz_swing_leg * p.cz_swing_leg;
-        let t53: f64 = -(p.m_swing_leg * t52);
-        let t54: f64 = t47 + t49 + t51 + t53;
-        let t55: f64 = 1.0f64 / (t54);
-        let t56: f64 = t3 * t3;
-        let t57: f64 = t46 * t56;
-        let t58: f64 = t7 * t7;
-        let t59: f64 = t46 * t58;
-        let t60: f64 = t57 + t59;
-        let t61: f64 = p.m_stance_leg * t60;
-        let t62: f64 = t48 * t56;
-        let t63: f64 = t48 * t58;
-        let t64: f64 = t62 + t63;
-        let t65: f64 = p.m_hip * t64;
-        let t66: f64 = t15 * t15;
-        let t67: f64 = t32 * t32;
-        let t68: f64 = t66 + t67;
-        let t69: f64 = -(p.m_swing_leg * t68);
-        let t70: f64 = 2f64 * p.z_hip * p.m_swing_leg * t7 * t32;
-        let t71: f64 = 2f64 * p.z_hip * p.m_swing_leg * t3 * t15;
-        let t72: f64 = p.z_swing_foot_fixed * t13;
-        let t73: f64 = t6 + t72;
-        let t74: f64 = -(p.m_stance_leg * p.cz_stance_leg * t3);
-        let t75: f64 = -(p.z_hip_mass * p.m_hip * t3);
-        let t76: f64 = (-2f64) * p.z_hip * p.m_swing_leg * t3;
-        let t77: f64 = t16 + t74 + t75 + t76;
-        let t78: f64 = t73 * t77;
-        let t79: f64 = p.z_swing_foot_fixed * t30;
-        let t80: f64 = t27 + t79;
-        let t81: f64 = 2f64 * p.z_hip * p.m_swing_leg * t7;
-        let t82: f64 = -(p.m_swing_leg * t32);
-        let t83: f64 = t25 + t26 + t81 + t82;
-        let t84: f64 = -(t80 * t83);
-        let t85: f64 = t61 + t65 + t69 + t70 + t71 + t78 + t84;
-        let t86: f64 = t55 * t85;
-        (t0, t45, t86)
+        let t1: f64 = p.m_stance_leg + p.m_hip + p.m_swing_leg;
+        let t2: f64 = 1.0f64 / (t1);
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let (t5, t6): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t7: f64 = t4 * t5;
+        let t8: f64 = -(t6 * t3);
+        let t9: f64 = t7 + t8;
+        let t10: f64 = p.m_stance_leg * p.cz_stance_leg * t9;
+        let t11: f64 = p.z_hip_mass * p.m_hip * t9;
+        let t12: f64 = p.z_hip * t9;
+        let t13: f64 = t4 * t6;
+        let t14: f64 = t5 * t3;
+        let t15: f64 = t13 + t14;
+        let t16: f64 = (-2f64) * t5 * t6 * t15;
+        let t17: f64 = t5 * t5;
+        let t18: f64 = (-2f64) * t17;
+        let t19: f64 = 1f64 + t18;
+        let t20: f64 = t9 * t19;
+        let t21: f64 = t16 + t20;
+        let t22: f64 = p.cz_swing_leg * t21;
+        let t23: f64 = t12 + t22;
+        let t24: f64 = p.m_swing_leg * t23;
+        let t25: f64 = t10 + t11 + t24;
+        let t26: f64 = t2 * t25;
+        let t27: f64 = -(p.z_hip * t9);
+        let t28: f64 = -(p.z_swing_foot_fixed * t21);
+        let t29: f64 = t26 + t27 + t28;
+        let t30: f64 = t2 * t25 * t29;
+        let t31: f64 = p.m_stance_leg * p.cz_stance_leg * t15;
+        let t32: f64 = p.z_hip_mass * p.m_hip * t15;
+        let t33: f64 = p.z_hip * t15;
+        let t34: f64 = t15 * t19;
+        let t35: f64 = 2f64 * t5 * t6 * t9;
+        let t36: f64 = t34 + t35;
+        let t37: f64 = p.cz_swing_leg * t36;
+        let t38: f64 = t33 + t37;
+        let t39: f64 = p.m_swing_leg * t38;
+        let t40: f64 = t31 + t32 + t39;
+        let t41: f64 = t2 * t40;
+        let t42: f64 = -(p.z_hip * t15);
+        let t43: f64 = -(p.z_swing_foot_fixed * t36);
+        let t44: f64 = t41 + t42 + t43;
+        let t45: f64 = t2 * t40 * t44;
+        let t46: f64 = t30 + t45;
+        let t47: f64 = t29 * t29;
+        let t48: f64 = t44 * t44;
+        let t49: f64 = t47 + t48;
+        let t50: f64 = 1.0f64 / (t49);
+        let t51: f64 = t46 * t50;
+        let t52: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t53: f64 = p.m_stance_leg * t52;
+        let t54: f64 = p.z_hip_mass * p.z_hip_mass;
+        let t55: f64 = p.m_hip * t54;
+        let t56: f64 = p.z_hip * p.z_hip;
+        let t57: f64 = p.m_swing_leg * t56;
+        let t58: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t59: f64 = -(p.m_swing_leg * t58);
+        let t60: f64 = t53 + t55 + t57 + t59;
+        let t61: f64 = 1.0f64 / (t60);
+        let t62: f64 = t9 * t9;
+        let t63: f64 = t52 * t62;
+        let t64: f64 = t15 * t15;
+        let t65: f64 = t52 * t64;
+        let t66: f64 = t63 + t65;
+        let t67: f64 = p.m_stance_leg * t66;
+        let t68: f64 = t54 * t62;
+        let t69: f64 = t54 * t64;
+        let t70: f64 = t68 + t69;
+        let t71: f64 = p.m_hip * t70;
+        let t72: f64 = t23 * t23;
+        let t73: f64 = t38 * t38;
+        let t74: f64 = t72 + t73;
+        let t75: f64 = -(p.m_swing_leg * t74);
+        let t76: f64 = 2f64 * p.z_hip * p.m_swing_leg * t15 * t38;
+        let t77: f64 = 2f64 * p.z_hip * p.m_swing_leg * t9 * t23;
+        let t78: f64 = p.z_swing_foot_fixed * t21;
+        let t79: f64 = t12 + t78;
+        let t80: f64 = -(p.m_stance_leg * p.cz_stance_leg * t9);
+        let t81: f64 = -(p.z_hip_mass * p.m_hip * t9);
+        let t82: f64 = (-2f64) * p.z_hip * p.m_swing_leg * t9;
+        let t83: f64 = t24 + t80 + t81 + t82;
+        let t84: f64 = t79 * t83;
+        let t85: f64 = p.z_swing_foot_fixed * t36;
+        let t86: f64 = t33 + t85;
+        let t87: f64 = 2f64 * p.z_hip * p.m_swing_leg * t15;
+        let t88: f64 = -(p.m_swing_leg * t38);
+        let t89: f64 = t31 + t32 + t87 + t88;
+        let t90: f64 = -(t86 * t89);
+        let t91: f64 = t67 + t71 + t75 + t76 + t77 + t84 + t90;
+        let t92: f64 = t61 * t91;
+        (t0, t51, t92)
+    }
+}
+/// The reduced model of phase `main` with its 6 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseMainPrecomputed {
+    params: Params,
+    k: [f64; 6usize],
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl PhaseMain {
+    /// The reduced model with its coefficients computed for these parameters (see [`PhaseMainPrecomputed`]).
+    pub fn precompute(&self) -> PhaseMainPrecomputed {
+        let p = &self.params;
+        let k0: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let k1: f64 = p.m_stance_leg * k0;
+        let k2: f64 = p.z_hip_mass * p.z_hip_mass;
+        let k3: f64 = p.m_hip * k2;
+        let k4: f64 = p.z_hip * p.z_hip;
+        let k5: f64 = p.m_swing_leg * k4;
+        let k6: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let k7: f64 = -(p.m_swing_leg * k6);
+        let k8: f64 = k1 + k3 + k5 + k7;
+        let (k9, k10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let k11: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * k10;
+        let k12: f64 = p.z_hip_mass * p.m_hip * p.g * k10;
+        let k13: f64 = p.z_hip * p.m_swing_leg * p.g * k10;
+        let k14: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * k10);
+        let k15: f64 = k11 + k12 + k13 + k14;
+        let k16: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.g * k9);
+        let k17: f64 = -(p.z_hip_mass * p.m_hip * p.g * k9);
+        let k18: f64 = -(p.z_hip * p.m_swing_leg * p.g * k9);
+        let k19: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * k9);
+        let k20: f64 = k16 + k17 + k18 + k19;
+        let k21: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * k2 * p.g * k10);
+        let k22: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k4
+            * k10);
+        let k23: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k6 * k10;
+        let k24: f64 = -(p.m_stance_leg * k0 * p.z_hip_mass * p.m_hip * p.g * k10);
+        let k25: f64 = -(p.m_stance_leg * k0 * p.z_hip * p.m_swing_leg * p.g * k10);
+        let k26: f64 = p.m_stance_leg * k0 * p.m_swing_leg * p.cz_swing_leg * p.g * k10;
+        let k27: f64 = p.m_stance_leg * p.m_stance_leg;
+        let k28: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let k29: f64 = -(p.g * k27 * k28 * k10);
+        let k30: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * k4 * k10);
+        let k31: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * k6 * k10;
+        let k32: f64 = -(p.m_hip * k2 * p.z_hip * p.m_swing_leg * p.g * k10);
+        let k33: f64 = p.m_hip * k2 * p.m_swing_leg * p.cz_swing_leg * p.g * k10;
+        let k34: f64 = p.z_hip_mass * p.z_hip_mass * p.z_hip_mass;
+        let k35: f64 = p.m_hip * p.m_hip;
+        let k36: f64 = -(p.g * k34 * k35 * k10);
+        let k37: f64 = p.m_swing_leg * p.m_swing_leg;
+        let k38: f64 = p.z_hip * p.g * k6 * k37 * k10;
+        let k39: f64 = p.cz_swing_leg * p.g * k4 * k37 * k10;
+        let k40: f64 = p.z_hip * p.z_hip * p.z_hip;
+        let k41: f64 = -(p.g * k37 * k40 * k10);
+        let k42: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let k43: f64 = -(p.g * k37 * k42 * k10);
+        let k44: f64 = k21 + k22 + k23 + k24 + k25 + k26 + k29 + k30 + k31 + k32 + k33
+            + k36 + k38 + k39 + k41 + k43;
+        let k45: f64 = -(k44);
+        let k46: f64 = -(p.m_hip * k2 * p.z_hip * p.m_swing_leg * p.g * k9);
+        let k47: f64 = -(p.m_hip * k2 * p.m_swing_leg * p.cz_swing_leg * p.g * k9);
+        let k48: f64 = -(p.g * k34 * k35 * k9);
+        let k49: f64 = p.z_hip * p.g * k6 * k37 * k9;
+        let k50: f64 = -(p.cz_swing_leg * p.g * k4 * k37 * k9);
+        let k51: f64 = -(p.g * k37 * k40 * k9);
+        let k52: f64 = p.g * k37 * k42 * k9;
+        let k53: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_hip * k2 * p.g * k9);
+        let k54: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k4
+            * k9);
+        let k55: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k6 * k9;
+        let k56: f64 = -(p.m_stance_leg * k0 * p.z_hip_mass * p.m_hip * p.g * k9);
+        let k57: f64 = -(p.m_stance_leg * k0 * p.z_hip * p.m_swing_leg * p.g * k9);
+        let k58: f64 = -(p.m_stance_leg * k0 * p.m_swing_leg * p.cz_swing_leg * p.g
+            * k9);
+        let k59: f64 = -(p.g * k27 * k28 * k9);
+        let k60: f64 = -(p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * k4 * k9);
+        let k61: f64 = p.z_hip_mass * p.m_hip * p.m_swing_leg * p.g * k6 * k9;
+        let k62: f64 = k53 + k54 + k55 + k56 + k57 + k58 + k59 + k60 + k61;
+        let k63: f64 = k46 + k47 + k48 + k49 + k50 + k51 + k52 + k62;
+        let k64: f64 = k21 + k22 + k23 + k24 + k25 + k26 + k29 + k30 + k31;
+        let k65: f64 = k32 + k33 + k36 + k38 + k39 + k41 + k43 + k64;
+        PhaseMainPrecomputed {
+            params: self.params,
+            k: [k8, k15, k20, k45, k63, k65],
+        }
+    }
+}
+impl PhaseMainPrecomputed {
+    /// The parameters the coefficients were computed for.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
+    const RANGE: (f64, f64) = <PhaseMain as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
+    fn m(&self, theta: f64) -> f64 {
+        (self.k[0usize])
+    }
+    /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
+    fn g(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        (self.k[1usize] * t0 + self.k[2usize] * t1)
+    }
+    /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
+    fn d(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        (self.k[3usize] + self.k[4usize] * t0 + self.k[5usize] * t1)
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
+    /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let m: f64 = (self.k[0usize]);
+        let e: f64 = 2.0f64
+            * ((self.k[3usize] + self.k[4usize] * t0 + self.k[5usize] * t1) + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
+    /// coefficients.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let p_: f64 = (self.k[0usize]) * theta_dot;
+        0.5f64 * p_ * p_ - (self.k[3usize] + self.k[4usize] * t0 + self.k[5usize] * t1)
+    }
+    /// The interlock q = f(θ) (Eq. 2).
+    fn q(&self, theta: f64) -> [f64; 2usize] {
+        PhaseMain { params: self.params }.q(theta)
+    }
+    /// f′(θ) (Eq. 5).
+    fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
+        PhaseMain { params: self.params }.dq_dtheta(theta)
     }
 }

@@ -5,21 +5,34 @@
 //!
 //! | function | as trees | emitted | emitted, by kind |
 //! |---|---:|---:|---|
-//! | `mass_matrix` | 18 | 13 | 3 add, 8 mul, 0 div, 0 sqrt, 2 sin/cos |
-//! | `gravity` | 8 | 8 | 0 add, 6 mul, 0 div, 0 sqrt, 2 sin/cos |
-//! | `coriolis` | 75 | 48 | 8 add, 38 mul, 0 div, 0 sqrt, 2 sin/cos |
-//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `A: m` | 37 | 20 | 5 add, 12 mul, 1 div, 0 sqrt, 2 sin/cos |
-//! | `A: g` | 17 | 14 | 3 add, 9 mul, 1 div, 0 sqrt, 1 sin/cos |
-//! | `A: q` | 13 | 10 | 3 add, 6 mul, 1 div, 0 sqrt, 0 sin/cos |
-//! | `A: dq_dtheta` | 4 | 4 | 1 add, 2 mul, 1 div, 0 sqrt, 0 sin/cos |
-//! | `A: d` | 502 | 275 | 37 add, 233 mul, 3 div, 0 sqrt, 2 sin/cos |
-//! | `B: m` | 69 | 31 | 7 add, 21 mul, 1 div, 0 sqrt, 2 sin/cos |
-//! | `B: g` | 33 | 25 | 5 add, 18 mul, 1 div, 0 sqrt, 1 sin/cos |
-//! | `B: q` | 29 | 21 | 5 add, 15 mul, 1 div, 0 sqrt, 0 sin/cos |
-//! | `B: dq_dtheta` | 15 | 11 | 2 add, 8 mul, 1 div, 0 sqrt, 0 sin/cos |
-//! | `B: d` | 2423 | 1119 | 138 add, 976 mul, 3 div, 0 sqrt, 2 sin/cos |
+//! | `mass_matrix` | 18 | 13 | 3 add, 8 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `gravity` | 8 | 8 | 0 add, 6 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `coriolis` | 75 | 48 | 8 add, 38 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `dynamics (M, G, C together)` | 101 | 63 | 11 add, 50 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `A: m` | 37 | 20 | 5 add, 12 mul, 1 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `A: g` | 17 | 14 | 3 add, 9 mul, 1 div, 0 sqrt, 1 sin/cos in 1 calls |
+//! | `A: q` | 13 | 10 | 3 add, 6 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `A: dq_dtheta` | 4 | 4 | 1 add, 2 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `A: d` | 502 | 275 | 37 add, 233 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `A: m and d (f, pdac_constant)` | 539 | 290 | 41 add, 244 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `A: precompute` | 476 | 235 | 31 add, 201 mul, 3 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `A: precomputed m` | — | 25 | 6 add, 17 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `A: precomputed g` | — | 5 | 1 add, 3 mul, 0 div, 0 sqrt, 1 sin/cos in 1 calls |
+//! | `A: precomputed d` | — | 23 | 7 add, 14 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `A: precomputed m and d` | — | 41 | 13 add, 26 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: m` | 69 | 31 | 7 add, 21 mul, 1 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: g` | 33 | 25 | 5 add, 18 mul, 1 div, 0 sqrt, 1 sin/cos in 1 calls |
+//! | `B: q` | 29 | 21 | 5 add, 15 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `B: dq_dtheta` | 15 | 11 | 2 add, 8 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `B: d` | 2423 | 1119 | 138 add, 976 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: m and d (f, pdac_constant)` | 2492 | 1142 | 144 add, 993 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: precompute` | 2203 | 898 | 128 add, 767 mul, 3 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `B: precomputed m` | — | 43 | 10 add, 31 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: precomputed g` | — | 9 | 2 add, 6 mul, 0 div, 0 sqrt, 1 sin/cos in 1 calls |
+//! | `B: precomputed d` | — | 48 | 13 add, 33 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `B: precomputed m and d` | — | 78 | 23 add, 53 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -78,17 +91,16 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = q[1usize] * q[1usize];
-        let t3: f64 = t1 * t2;
-        let t4: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t5: f64 = t4 * t4;
-        let t6: f64 = t5 * t2;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = q[1usize] * q[1usize];
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t5 * t3;
+        let t7: f64 = t4 + t6;
         let t8: f64 = p.m_body * t7;
         let t9: f64 = p.Ixx_body + t8;
-        let t10: f64 = p.m_body * t1;
+        let t10: f64 = p.m_body * t2;
         let t11: f64 = p.m_body * t5;
         let t12: f64 = t10 + t11;
         [[t9, 0f64], [0f64, t12]]
@@ -96,40 +108,82 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     /// G(q) = −∂V/∂q.
     fn gravity(&self, q: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * q[1usize] * p.m_body * p.g;
-        let t2: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t3: f64 = -(t2 * p.m_body * p.g);
-        [t1, t3]
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * q[1usize] * p.m_body * p.g;
+        let t3: f64 = -(t1 * p.m_body * p.g);
+        [t2, t3]
     }
     /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
     fn coriolis(&self, q: &[f64; 2usize], qd: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = q[1usize] * p.m_body * t1 * qd[0usize] * qd[1usize];
-        let t3: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t4: f64 = t3 * t3;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * t1;
+        let t3: f64 = q[1usize] * p.m_body * t2 * qd[0usize] * qd[1usize];
+        let t4: f64 = t0 * t0;
         let t5: f64 = q[1usize] * p.m_body * t4 * qd[0usize] * qd[1usize];
-        let t6: f64 = t3 * p.m_body * qd[1usize];
-        let t7: f64 = t0 * q[1usize] * p.m_body * qd[0usize];
+        let t6: f64 = t0 * p.m_body * qd[1usize];
+        let t7: f64 = t1 * q[1usize] * p.m_body * qd[0usize];
         let t8: f64 = t6 + t7;
-        let t9: f64 = t0 * qd[1usize] * t8;
-        let t10: f64 = t0 * p.m_body * qd[1usize];
-        let t11: f64 = -(t3 * q[1usize] * p.m_body * qd[0usize]);
+        let t9: f64 = t1 * qd[1usize] * t8;
+        let t10: f64 = t1 * p.m_body * qd[1usize];
+        let t11: f64 = -(t0 * q[1usize] * p.m_body * qd[0usize]);
         let t12: f64 = t10 + t11;
-        let t13: f64 = -(t3 * qd[1usize] * t12);
-        let t14: f64 = t2 + t5 + t9 + t13;
-        let t15: f64 = t0 * p.m_body * qd[0usize] * qd[1usize];
+        let t13: f64 = -(t0 * qd[1usize] * t12);
+        let t14: f64 = t3 + t5 + t9 + t13;
+        let t15: f64 = t1 * p.m_body * qd[0usize] * qd[1usize];
         let t16: f64 = qd[0usize] * t12;
         let t17: f64 = t15 + t16;
-        let t18: f64 = t3 * t17;
-        let t19: f64 = -(t3 * p.m_body * qd[0usize] * qd[1usize]);
+        let t18: f64 = t0 * t17;
+        let t19: f64 = -(t0 * p.m_body * qd[0usize] * qd[1usize]);
         let t20: f64 = -(qd[0usize] * t8);
         let t21: f64 = t19 + t20;
-        let t22: f64 = t0 * t21;
+        let t22: f64 = t1 * t21;
         let t23: f64 = t18 + t22;
         [t14, t23]
+    }
+    /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
+    /// (kinematics, sines and cosines) is computed once.
+    fn dynamics(
+        &self,
+        q: &[f64; 2usize],
+        qd: &[f64; 2usize],
+    ) -> ([[f64; 2usize]; 2usize], [f64; 2usize], [f64; 2usize]) {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = q[1usize] * q[1usize];
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t5 * t3;
+        let t7: f64 = t4 + t6;
+        let t8: f64 = p.m_body * t7;
+        let t9: f64 = p.Ixx_body + t8;
+        let t10: f64 = p.m_body * t2;
+        let t11: f64 = p.m_body * t5;
+        let t12: f64 = t10 + t11;
+        let t13: f64 = t0 * q[1usize] * p.m_body * p.g;
+        let t14: f64 = -(t1 * p.m_body * p.g);
+        let t15: f64 = q[1usize] * p.m_body * t5 * qd[0usize] * qd[1usize];
+        let t16: f64 = q[1usize] * p.m_body * t2 * qd[0usize] * qd[1usize];
+        let t17: f64 = t0 * p.m_body * qd[1usize];
+        let t18: f64 = t1 * q[1usize] * p.m_body * qd[0usize];
+        let t19: f64 = t17 + t18;
+        let t20: f64 = t1 * qd[1usize] * t19;
+        let t21: f64 = t1 * p.m_body * qd[1usize];
+        let t22: f64 = -(t0 * q[1usize] * p.m_body * qd[0usize]);
+        let t23: f64 = t21 + t22;
+        let t24: f64 = -(t0 * qd[1usize] * t23);
+        let t25: f64 = t15 + t16 + t20 + t24;
+        let t26: f64 = t1 * p.m_body * qd[0usize] * qd[1usize];
+        let t27: f64 = qd[0usize] * t23;
+        let t28: f64 = t26 + t27;
+        let t29: f64 = t0 * t28;
+        let t30: f64 = -(t0 * p.m_body * qd[0usize] * qd[1usize]);
+        let t31: f64 = -(qd[0usize] * t19);
+        let t32: f64 = t30 + t31;
+        let t33: f64 = t1 * t32;
+        let t34: f64 = t29 + t33;
+        ([[t9, 0f64], [0f64, t12]], [t13, t14], [t25, t34])
     }
 }
 impl Robot {
@@ -164,20 +218,19 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(theta);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = -(p.phi0);
-        let t3: f64 = p.phi1 + t2;
-        let t4: f64 = 1.0f64 / (t3);
-        let t5: f64 = -(p.phi0 * p.dl * t4);
-        let t6: f64 = theta * p.dl * t4;
-        let t7: f64 = p.l0 + t5 + t6;
-        let t8: f64 = t7 * t7;
-        let t9: f64 = t1 * t8;
-        let t10: f64 = ::pdac_runtime::math::cos(theta);
-        let t11: f64 = t10 * t10;
-        let t12: f64 = t8 * t11;
-        let t13: f64 = t9 + t12;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi0);
+        let t4: f64 = p.phi1 + t3;
+        let t5: f64 = 1.0f64 / (t4);
+        let t6: f64 = -(p.phi0 * p.dl * t5);
+        let t7: f64 = theta * p.dl * t5;
+        let t8: f64 = p.l0 + t6 + t7;
+        let t9: f64 = t8 * t8;
+        let t10: f64 = t2 * t9;
+        let t11: f64 = t1 * t1;
+        let t12: f64 = t9 * t11;
+        let t13: f64 = t10 + t12;
         let t14: f64 = p.m_body * t13;
         let t15: f64 = p.Ixx_body + t14;
         t15
@@ -201,44 +254,43 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
         let t0: f64 = -(p.phi0);
         let t1: f64 = p.phi1 + t0;
         let t2: f64 = 1.0f64 / (t1);
-        let t3: f64 = ::pdac_runtime::math::cos(theta);
-        let t4: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t3);
-        let t5: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t3;
-        let t6: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t3);
-        let t7: f64 = ::pdac_runtime::math::sin(theta);
-        let t8: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t7;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t5: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t4);
+        let t6: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t4;
+        let t7: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t4);
+        let t8: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t3;
         let t9: f64 = p.dl * p.dl;
         let t10: f64 = 1.0f64 / (t1 * t1);
         let t11: f64 = p.m_body * p.m_body;
-        let t12: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t3 * t9 * t10 * t11;
+        let t12: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t4 * t9 * t10 * t11;
         let t13: f64 = p.dl * p.dl * p.dl;
         let t14: f64 = 1.0f64 / (t1 * t1 * t1);
-        let t15: f64 = (-6f64) * p.g * theta * p.phi0 * t7 * t11 * t13 * t14;
+        let t15: f64 = (-6f64) * p.g * theta * p.phi0 * t3 * t11 * t13 * t14;
         let t16: f64 = p.phi0 * p.phi0;
-        let t17: f64 = (-3f64) * p.g * theta * t3 * t16 * t11 * t13 * t14;
-        let t18: f64 = 6f64 * p.g * theta * p.l0 * t7 * t9 * t10 * t11;
+        let t17: f64 = (-3f64) * p.g * theta * t4 * t16 * t11 * t13 * t14;
+        let t18: f64 = 6f64 * p.g * theta * p.l0 * t3 * t9 * t10 * t11;
         let t19: f64 = p.l0 * p.l0;
-        let t20: f64 = (-3f64) * p.g * theta * p.dl * t2 * t3 * t19 * t11;
-        let t21: f64 = 6f64 * p.g * theta * t3 * t11 * t13 * t14;
+        let t20: f64 = (-3f64) * p.g * theta * p.dl * t2 * t4 * t19 * t11;
+        let t21: f64 = 6f64 * p.g * theta * t4 * t11 * t13 * t14;
         let t22: f64 = theta * theta;
-        let t23: f64 = 3f64 * p.g * p.phi0 * t22 * t3 * t11 * t13 * t14;
-        let t24: f64 = (-3f64) * p.g * p.l0 * t22 * t3 * t9 * t10 * t11;
-        let t25: f64 = 3f64 * p.g * t22 * t7 * t11 * t13 * t14;
+        let t23: f64 = 3f64 * p.g * p.phi0 * t22 * t4 * t11 * t13 * t14;
+        let t24: f64 = (-3f64) * p.g * p.l0 * t22 * t4 * t9 * t10 * t11;
+        let t25: f64 = 3f64 * p.g * t22 * t3 * t11 * t13 * t14;
         let t26: f64 = theta * theta * theta;
-        let t27: f64 = -(p.g * t3 * t11 * t13 * t14 * t26);
-        let t28: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t7 * t9 * t10 * t11;
-        let t29: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t3 * t19 * t11;
-        let t30: f64 = (-6f64) * p.g * p.phi0 * t3 * t11 * t13 * t14;
-        let t31: f64 = (-3f64) * p.g * p.l0 * t3 * t9 * t10 * t16 * t11;
-        let t32: f64 = 3f64 * p.g * t7 * t16 * t11 * t13 * t14;
+        let t27: f64 = -(p.g * t4 * t11 * t13 * t14 * t26);
+        let t28: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t3 * t9 * t10 * t11;
+        let t29: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t4 * t19 * t11;
+        let t30: f64 = (-6f64) * p.g * p.phi0 * t4 * t11 * t13 * t14;
+        let t31: f64 = (-3f64) * p.g * p.l0 * t4 * t9 * t10 * t16 * t11;
+        let t32: f64 = 3f64 * p.g * t3 * t16 * t11 * t13 * t14;
         let t33: f64 = p.phi0 * p.phi0 * p.phi0;
-        let t34: f64 = p.g * t3 * t11 * t13 * t14 * t33;
-        let t35: f64 = 6f64 * p.g * p.l0 * t3 * t9 * t10 * t11;
-        let t36: f64 = 3f64 * p.g * p.dl * t2 * t7 * t19 * t11;
+        let t34: f64 = p.g * t4 * t11 * t13 * t14 * t33;
+        let t35: f64 = 6f64 * p.g * p.l0 * t4 * t9 * t10 * t11;
+        let t36: f64 = 3f64 * p.g * p.dl * t2 * t3 * t19 * t11;
         let t37: f64 = p.l0 * p.l0 * p.l0;
-        let t38: f64 = -(p.g * t3 * t11 * t37);
-        let t39: f64 = (-6f64) * p.g * t7 * t11 * t13 * t14;
-        let t40: f64 = t4 + t5 + t6 + t8 + t12 + t15 + t17 + t18 + t20 + t21 + t23 + t24
+        let t38: f64 = -(p.g * t4 * t11 * t37);
+        let t39: f64 = (-6f64) * p.g * t3 * t11 * t13 * t14;
+        let t40: f64 = t5 + t6 + t7 + t8 + t12 + t15 + t17 + t18 + t20 + t21 + t23 + t24
             + t25 + t27 + t28 + t29 + t30 + t31 + t32 + t34 + t35 + t36 + t38 + t39;
         let t41: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
             * p.dl * t2;
@@ -262,6 +314,171 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
         let t56: f64 = t40 + t55;
         t56
     }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
+    /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi0);
+        let t4: f64 = p.phi1 + t3;
+        let t5: f64 = 1.0f64 / (t4);
+        let t6: f64 = -(p.phi0 * p.dl * t5);
+        let t7: f64 = theta * p.dl * t5;
+        let t8: f64 = p.l0 + t6 + t7;
+        let t9: f64 = t8 * t8;
+        let t10: f64 = t2 * t9;
+        let t11: f64 = t1 * t1;
+        let t12: f64 = t9 * t11;
+        let t13: f64 = t10 + t12;
+        let t14: f64 = p.m_body * t13;
+        let t15: f64 = p.Ixx_body + t14;
+        let t16: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t1);
+        let t17: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t5 * t1;
+        let t18: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
+        let t19: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t0;
+        let t20: f64 = p.dl * p.dl;
+        let t21: f64 = 1.0f64 / (t4 * t4);
+        let t22: f64 = p.m_body * p.m_body;
+        let t23: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t1 * t20 * t21 * t22;
+        let t24: f64 = p.dl * p.dl * p.dl;
+        let t25: f64 = 1.0f64 / (t4 * t4 * t4);
+        let t26: f64 = (-6f64) * p.g * theta * p.phi0 * t0 * t22 * t24 * t25;
+        let t27: f64 = p.phi0 * p.phi0;
+        let t28: f64 = (-3f64) * p.g * theta * t1 * t27 * t22 * t24 * t25;
+        let t29: f64 = 6f64 * p.g * theta * p.l0 * t0 * t20 * t21 * t22;
+        let t30: f64 = p.l0 * p.l0;
+        let t31: f64 = (-3f64) * p.g * theta * p.dl * t5 * t1 * t30 * t22;
+        let t32: f64 = 6f64 * p.g * theta * t1 * t22 * t24 * t25;
+        let t33: f64 = theta * theta;
+        let t34: f64 = 3f64 * p.g * p.phi0 * t33 * t1 * t22 * t24 * t25;
+        let t35: f64 = (-3f64) * p.g * p.l0 * t33 * t1 * t20 * t21 * t22;
+        let t36: f64 = 3f64 * p.g * t33 * t0 * t22 * t24 * t25;
+        let t37: f64 = theta * theta * theta;
+        let t38: f64 = -(p.g * t1 * t22 * t24 * t25 * t37);
+        let t39: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t0 * t20 * t21 * t22;
+        let t40: f64 = 3f64 * p.g * p.phi0 * p.dl * t5 * t1 * t30 * t22;
+        let t41: f64 = (-6f64) * p.g * p.phi0 * t1 * t22 * t24 * t25;
+        let t42: f64 = (-3f64) * p.g * p.l0 * t1 * t20 * t21 * t27 * t22;
+        let t43: f64 = 3f64 * p.g * t0 * t27 * t22 * t24 * t25;
+        let t44: f64 = p.phi0 * p.phi0 * p.phi0;
+        let t45: f64 = p.g * t1 * t22 * t24 * t25 * t44;
+        let t46: f64 = 6f64 * p.g * p.l0 * t1 * t20 * t21 * t22;
+        let t47: f64 = 3f64 * p.g * p.dl * t5 * t0 * t30 * t22;
+        let t48: f64 = p.l0 * p.l0 * p.l0;
+        let t49: f64 = -(p.g * t1 * t22 * t48);
+        let t50: f64 = (-6f64) * p.g * t0 * t22 * t24 * t25;
+        let t51: f64 = t16 + t17 + t18 + t19 + t23 + t26 + t28 + t29 + t31 + t32 + t34
+            + t35 + t36 + t38 + t39 + t40 + t41 + t42 + t43 + t45 + t46 + t47 + t49
+            + t50;
+        let t52: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
+            * p.dl * t5;
+        let t53: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t5 * t30 * t22;
+        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t20 * t21 * t27 * t22;
+        let t56: f64 = 0.9998000066665778f64 * p.g * t22 * t24 * t25 * t44;
+        let t57: f64 = (-0.9998000066665778f64) * p.g * t22 * t48;
+        let t58: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
+            * t5;
+        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t20 * t21
+            * t22;
+        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t22 * t24 * t25;
+        let t61: f64 = 0.000007999680004575072f64 * p.g * t27 * t22 * t24 * t25;
+        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t20 * t21 * t22;
+        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t5 * t30 * t22;
+        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t22 * t24 * t25;
+        let t65: f64 = t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62
+            + t63 + t64;
+        let t66: f64 = -(t65);
+        let t67: f64 = t51 + t66;
+        let m: f64 = t15;
+        let e: f64 = 2.0f64 * (t67 + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
+    /// together.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi0);
+        let t4: f64 = p.phi1 + t3;
+        let t5: f64 = 1.0f64 / (t4);
+        let t6: f64 = -(p.phi0 * p.dl * t5);
+        let t7: f64 = theta * p.dl * t5;
+        let t8: f64 = p.l0 + t6 + t7;
+        let t9: f64 = t8 * t8;
+        let t10: f64 = t2 * t9;
+        let t11: f64 = t1 * t1;
+        let t12: f64 = t9 * t11;
+        let t13: f64 = t10 + t12;
+        let t14: f64 = p.m_body * t13;
+        let t15: f64 = p.Ixx_body + t14;
+        let t16: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t1);
+        let t17: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t5 * t1;
+        let t18: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
+        let t19: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t0;
+        let t20: f64 = p.dl * p.dl;
+        let t21: f64 = 1.0f64 / (t4 * t4);
+        let t22: f64 = p.m_body * p.m_body;
+        let t23: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t1 * t20 * t21 * t22;
+        let t24: f64 = p.dl * p.dl * p.dl;
+        let t25: f64 = 1.0f64 / (t4 * t4 * t4);
+        let t26: f64 = (-6f64) * p.g * theta * p.phi0 * t0 * t22 * t24 * t25;
+        let t27: f64 = p.phi0 * p.phi0;
+        let t28: f64 = (-3f64) * p.g * theta * t1 * t27 * t22 * t24 * t25;
+        let t29: f64 = 6f64 * p.g * theta * p.l0 * t0 * t20 * t21 * t22;
+        let t30: f64 = p.l0 * p.l0;
+        let t31: f64 = (-3f64) * p.g * theta * p.dl * t5 * t1 * t30 * t22;
+        let t32: f64 = 6f64 * p.g * theta * t1 * t22 * t24 * t25;
+        let t33: f64 = theta * theta;
+        let t34: f64 = 3f64 * p.g * p.phi0 * t33 * t1 * t22 * t24 * t25;
+        let t35: f64 = (-3f64) * p.g * p.l0 * t33 * t1 * t20 * t21 * t22;
+        let t36: f64 = 3f64 * p.g * t33 * t0 * t22 * t24 * t25;
+        let t37: f64 = theta * theta * theta;
+        let t38: f64 = -(p.g * t1 * t22 * t24 * t25 * t37);
+        let t39: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t0 * t20 * t21 * t22;
+        let t40: f64 = 3f64 * p.g * p.phi0 * p.dl * t5 * t1 * t30 * t22;
+        let t41: f64 = (-6f64) * p.g * p.phi0 * t1 * t22 * t24 * t25;
+        let t42: f64 = (-3f64) * p.g * p.l0 * t1 * t20 * t21 * t27 * t22;
+        let t43: f64 = 3f64 * p.g * t0 * t27 * t22 * t24 * t25;
+        let t44: f64 = p.phi0 * p.phi0 * p.phi0;
+        let t45: f64 = p.g * t1 * t22 * t24 * t25 * t44;
+        let t46: f64 = 6f64 * p.g * p.l0 * t1 * t20 * t21 * t22;
+        let t47: f64 = 3f64 * p.g * p.dl * t5 * t0 * t30 * t22;
+        let t48: f64 = p.l0 * p.l0 * p.l0;
+        let t49: f64 = -(p.g * t1 * t22 * t48);
+        let t50: f64 = (-6f64) * p.g * t0 * t22 * t24 * t25;
+        let t51: f64 = t16 + t17 + t18 + t19 + t23 + t26 + t28 + t29 + t31 + t32 + t34
+            + t35 + t36 + t38 + t39 + t40 + t41 + t42 + t43 + t45 + t46 + t47 + t49
+            + t50;
+        let t52: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
+            * p.dl * t5;
+        let t53: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t5 * t30 * t22;
+        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t20 * t21 * t27 * t22;
+        let t56: f64 = 0.9998000066665778f64 * p.g * t22 * t24 * t25 * t44;
+        let t57: f64 = (-0.9998000066665778f64) * p.g * t22 * t48;
+        let t58: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
+            * t5;
+        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t20 * t21
+            * t22;
+        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t22 * t24 * t25;
+        let t61: f64 = 0.000007999680004575072f64 * p.g * t27 * t22 * t24 * t25;
+        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t20 * t21 * t22;
+        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t5 * t30 * t22;
+        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t22 * t24 * t25;
+        let t65: f64 = t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62
+            + t63 + t64;
+        let t66: f64 = -(t65);
+        let t67: f64 = t51 + t66;
+        let p_: f64 = t15 * theta_dot;
+        0.5f64 * p_ * p_ - t67
+    }
     /// The interlock q = f(θ) (Eq. 2).
     fn q(&self, theta: f64) -> [f64; 2usize] {
         let p = &self.params;
@@ -283,6 +500,214 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
         [1f64, t3]
     }
 }
+/// The reduced model of phase `A` with its 14 θ-free coefficients computed once (by [`PhaseA::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseAPrecomputed {
+    params: Params,
+    k: [f64; 14usize],
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl PhaseA {
+    /// The reduced model with its coefficients computed for these parameters (see [`PhaseAPrecomputed`]).
+    pub fn precompute(&self) -> PhaseAPrecomputed {
+        let p = &self.params;
+        let k0: f64 = p.dl * p.dl;
+        let k1: f64 = -(p.phi0);
+        let k2: f64 = p.phi1 + k1;
+        let k3: f64 = 1.0f64 / (k2 * k2);
+        let k4: f64 = p.m_body * k0 * k3;
+        let k5: f64 = 1.0f64 / (k2);
+        let k6: f64 = -(p.phi0 * p.dl * k5);
+        let k7: f64 = p.l0 + k6;
+        let k8: f64 = 2f64 * p.m_body * p.dl * k5 * k7;
+        let k9: f64 = k7 * k7;
+        let k10: f64 = p.m_body * k9;
+        let k11: f64 = p.m_body * p.g * p.dl * k5;
+        let k12: f64 = p.m_body * p.g * k7;
+        let k13: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
+            * p.dl * k5;
+        let k14: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let k15: f64 = p.l0 * p.l0;
+        let k16: f64 = p.m_body * p.m_body;
+        let k17: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * k5 * k15 * k16;
+        let k18: f64 = p.phi0 * p.phi0;
+        let k19: f64 = (-2.999400019999733f64) * p.g * p.l0 * k0 * k3 * k18 * k16;
+        let k20: f64 = p.dl * p.dl * p.dl;
+        let k21: f64 = 1.0f64 / (k2 * k2 * k2);
+        let k22: f64 = p.phi0 * p.phi0 * p.phi0;
+        let k23: f64 = 0.9998000066665778f64 * p.g * k16 * k20 * k21 * k22;
+        let k24: f64 = p.l0 * p.l0 * p.l0;
+        let k25: f64 = (-0.9998000066665778f64) * p.g * k16 * k24;
+        let k26: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
+            * k5;
+        let k27: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * k0 * k3
+            * k16;
+        let k28: f64 = (-6.000000119994666f64) * p.g * p.phi0 * k16 * k20 * k21;
+        let k29: f64 = 0.000007999680004575072f64 * p.g * k18 * k16 * k20 * k21;
+        let k30: f64 = 6.000000119994666f64 * p.g * p.l0 * k0 * k3 * k16;
+        let k31: f64 = 0.000007999680004575072f64 * p.g * p.dl * k5 * k15 * k16;
+        let k32: f64 = 0.0000000006399695218206602f64 * p.g * k16 * k20 * k21;
+        let k33: f64 = k13 + k14 + k17 + k19 + k23 + k25 + k26 + k27 + k28 + k29 + k30
+            + k31 + k32;
+        let k34: f64 = -(k33);
+        let k35: f64 = -(p.g * k16 * k20 * k21);
+        let k36: f64 = 3f64 * p.g * k16 * k20 * k21;
+        let k37: f64 = 3f64 * p.g * p.phi0 * k16 * k20 * k21;
+        let k38: f64 = (-3f64) * p.g * p.l0 * k0 * k3 * k16;
+        let k39: f64 = k37 + k38;
+        let k40: f64 = (-6f64) * p.g * p.phi0 * k16 * k20 * k21;
+        let k41: f64 = 6f64 * p.g * p.l0 * k0 * k3 * k16;
+        let k42: f64 = k40 + k41;
+        let k43: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k5);
+        let k44: f64 = 6f64 * p.g * p.phi0 * p.l0 * k0 * k3 * k16;
+        let k45: f64 = (-3f64) * p.g * k18 * k16 * k20 * k21;
+        let k46: f64 = (-3f64) * p.g * p.dl * k5 * k15 * k16;
+        let k47: f64 = 6f64 * p.g * k16 * k20 * k21;
+        let k48: f64 = k43 + k44 + k45 + k46 + k47;
+        let k49: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k5;
+        let k50: f64 = (-6f64) * p.g * p.phi0 * p.l0 * k0 * k3 * k16;
+        let k51: f64 = 3f64 * p.g * k18 * k16 * k20 * k21;
+        let k52: f64 = 3f64 * p.g * p.dl * k5 * k15 * k16;
+        let k53: f64 = (-6f64) * p.g * k16 * k20 * k21;
+        let k54: f64 = k49 + k50 + k51 + k52 + k53;
+        let k55: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * k5;
+        let k56: f64 = p.g * k16 * k20 * k21 * k22;
+        let k57: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
+        let k58: f64 = 3f64 * p.g * p.phi0 * p.dl * k5 * k15 * k16;
+        let k59: f64 = (-3f64) * p.g * p.l0 * k0 * k3 * k18 * k16;
+        let k60: f64 = -(p.g * k16 * k24);
+        let k61: f64 = k55 + k56 + k57 + k40 + k41 + k58 + k59 + k60;
+        PhaseAPrecomputed {
+            params: self.params,
+            k: [
+                p.Ixx_body,
+                k4,
+                k8,
+                k10,
+                k11,
+                k12,
+                k34,
+                k35,
+                k36,
+                k39,
+                k42,
+                k48,
+                k54,
+                k61,
+            ],
+        }
+    }
+}
+impl PhaseAPrecomputed {
+    /// The parameters the coefficients were computed for.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::ReducedModel<2usize> for PhaseAPrecomputed {
+    const RANGE: (f64, f64) = <PhaseA as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
+    fn m(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * t0;
+        let u2: f64 = u1 * t0;
+        let u3: f64 = u0 * t1;
+        let u4: f64 = u3 * t1;
+        let u5: f64 = theta * t0;
+        let u6: f64 = u5 * t0;
+        let u7: f64 = theta * t1;
+        let u8: f64 = u7 * t1;
+        let u9: f64 = t0 * t0;
+        let u10: f64 = t1 * t1;
+        (self.k[0usize] + self.k[1usize] * u2 + self.k[1usize] * u4 + self.k[2usize] * u6
+            + self.k[2usize] * u8 + self.k[3usize] * u9 + self.k[3usize] * u10)
+    }
+    /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
+    fn g(&self, theta: f64) -> f64 {
+        let t0: f64 = ::pdac_runtime::math::sin(theta);
+        let u0: f64 = theta * t0;
+        (self.k[4usize] * u0 + self.k[5usize] * t0)
+    }
+    /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
+    fn d(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * theta;
+        let u2: f64 = u1 * t1;
+        let u3: f64 = u0 * t0;
+        let u4: f64 = u0 * t1;
+        let u5: f64 = theta * t0;
+        let u6: f64 = theta * t1;
+        (self.k[6usize] + self.k[7usize] * u2 + self.k[8usize] * u3 + self.k[9usize] * u4
+            + self.k[10usize] * u5 + self.k[11usize] * u6 + self.k[12usize] * t0
+            + self.k[13usize] * t1)
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
+    /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * t0;
+        let u2: f64 = u1 * t0;
+        let u3: f64 = u0 * t1;
+        let u4: f64 = u3 * t1;
+        let u5: f64 = theta * t0;
+        let u6: f64 = u5 * t0;
+        let u7: f64 = theta * t1;
+        let u8: f64 = u7 * t1;
+        let u9: f64 = t0 * t0;
+        let u10: f64 = t1 * t1;
+        let u11: f64 = u0 * theta;
+        let u12: f64 = u11 * t1;
+        let m: f64 = (self.k[0usize] + self.k[1usize] * u2 + self.k[1usize] * u4
+            + self.k[2usize] * u6 + self.k[2usize] * u8 + self.k[3usize] * u9
+            + self.k[3usize] * u10);
+        let e: f64 = 2.0f64
+            * ((self.k[6usize] + self.k[7usize] * u12 + self.k[8usize] * u1
+                + self.k[9usize] * u3 + self.k[10usize] * u5 + self.k[11usize] * u7
+                + self.k[12usize] * t0 + self.k[13usize] * t1) + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
+    /// coefficients.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * t0;
+        let u2: f64 = u1 * t0;
+        let u3: f64 = u0 * t1;
+        let u4: f64 = u3 * t1;
+        let u5: f64 = theta * t0;
+        let u6: f64 = u5 * t0;
+        let u7: f64 = theta * t1;
+        let u8: f64 = u7 * t1;
+        let u9: f64 = t0 * t0;
+        let u10: f64 = t1 * t1;
+        let u11: f64 = u0 * theta;
+        let u12: f64 = u11 * t1;
+        let p_: f64 = (self.k[0usize] + self.k[1usize] * u2 + self.k[1usize] * u4
+            + self.k[2usize] * u6 + self.k[2usize] * u8 + self.k[3usize] * u9
+            + self.k[3usize] * u10) * theta_dot;
+        0.5f64 * p_ * p_
+            - (self.k[6usize] + self.k[7usize] * u12 + self.k[8usize] * u1
+                + self.k[9usize] * u3 + self.k[10usize] * u5 + self.k[11usize] * u7
+                + self.k[12usize] * t0 + self.k[13usize] * t1)
+    }
+    /// The interlock q = f(θ) (Eq. 2).
+    fn q(&self, theta: f64) -> [f64; 2usize] {
+        PhaseA { params: self.params }.q(theta)
+    }
+    /// f′(θ) (Eq. 5).
+    fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
+        PhaseA { params: self.params }.dq_dtheta(theta)
+    }
+}
 /// The reduced target dynamics of phase `B` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PhaseB {
@@ -295,25 +720,24 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(theta);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = -(p.phi2);
-        let t3: f64 = p.phi3 + t2;
-        let t4: f64 = 1.0f64 / (t3 * t3);
-        let t5: f64 = p.phi3 * p.phi3;
-        let t6: f64 = (-2f64) * p.phi2 * p.phi3;
-        let t7: f64 = t5 + t6;
-        let t8: f64 = -(p.dl * t4 * t7);
-        let t9: f64 = theta * theta;
-        let t10: f64 = p.dl * t4 * t9;
-        let t11: f64 = (-2f64) * theta * p.phi2 * p.dl * t4;
-        let t12: f64 = p.l0 + t8 + t10 + t11;
-        let t13: f64 = t12 * t12;
-        let t14: f64 = t1 * t13;
-        let t15: f64 = ::pdac_runtime::math::cos(theta);
-        let t16: f64 = t15 * t15;
-        let t17: f64 = t16 * t13;
-        let t18: f64 = t14 + t17;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi2);
+        let t4: f64 = p.phi3 + t3;
+        let t5: f64 = 1.0f64 / (t4 * t4);
+        let t6: f64 = p.phi3 * p.phi3;
+        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = -(p.dl * t5 * t8);
+        let t10: f64 = theta * theta;
+        let t11: f64 = p.dl * t5 * t10;
+        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
+        let t13: f64 = p.l0 + t9 + t11 + t12;
+        let t14: f64 = t13 * t13;
+        let t15: f64 = t2 * t14;
+        let t16: f64 = t1 * t1;
+        let t17: f64 = t16 * t14;
+        let t18: f64 = t15 + t17;
         let t19: f64 = p.m_body * t18;
         let t20: f64 = p.Ixx_body + t19;
         t20
@@ -339,136 +763,135 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
     fn d(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(theta);
-        let t1: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t0);
-        let t2: f64 = p.m_body * p.m_body;
-        let t3: f64 = p.l0 * p.l0 * p.l0;
-        let t4: f64 = -(p.g * t0 * t2 * t3);
-        let t5: f64 = -(p.phi2);
-        let t6: f64 = p.phi3 + t5;
-        let t7: f64 = 1.0f64 / (t6 * t6);
-        let t8: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t7
-            * t0;
-        let t9: f64 = ::pdac_runtime::math::sin(theta);
-        let t10: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t7 * t9;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
+        let t3: f64 = p.m_body * p.m_body;
+        let t4: f64 = p.l0 * p.l0 * p.l0;
+        let t5: f64 = -(p.g * t1 * t3 * t4);
+        let t6: f64 = -(p.phi2);
+        let t7: f64 = p.phi3 + t6;
+        let t8: f64 = 1.0f64 / (t7 * t7);
+        let t9: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t8
+            * t1;
+        let t10: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t8 * t0;
         let t11: f64 = theta * theta;
-        let t12: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t7 * t11 * t0);
+        let t12: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t8 * t11 * t1);
         let t13: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
-            * t7 * t0;
-        let t14: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t7 * t9;
+            * t8 * t1;
+        let t14: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t8 * t0;
         let t15: f64 = p.phi3 * p.phi3;
-        let t16: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t7 * t15 * t0;
-        let t17: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t7 * t0;
+        let t16: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t8 * t15 * t1;
+        let t17: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8 * t1;
         let t18: f64 = p.dl * p.dl;
-        let t19: f64 = 1.0f64 / (t6 * t6 * t6 * t6);
-        let t20: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t9 * t18 * t2
+        let t19: f64 = 1.0f64 / (t7 * t7 * t7 * t7);
+        let t20: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t18 * t3
             * t19;
         let t21: f64 = p.dl * p.dl * p.dl;
-        let t22: f64 = 1.0f64 / (t6 * t6 * t6 * t6 * t6 * t6);
-        let t23: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t9 * t2 * t21 * t22;
-        let t24: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t15 * t0 * t18 * t2
+        let t22: f64 = 1.0f64 / (t7 * t7 * t7 * t7 * t7 * t7);
+        let t23: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t3 * t21 * t22;
+        let t24: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t15 * t1 * t18 * t3
             * t19;
-        let t25: f64 = 72f64 * p.g * theta * p.phi2 * t15 * t0 * t2 * t21 * t22;
+        let t25: f64 = 72f64 * p.g * theta * p.phi2 * t15 * t1 * t3 * t21 * t22;
         let t26: f64 = p.phi3 * p.phi3 * p.phi3;
-        let t27: f64 = (-24f64) * p.g * theta * p.phi2 * t9 * t2 * t21 * t26 * t22;
+        let t27: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t3 * t21 * t26 * t22;
         let t28: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t29: f64 = 6f64 * p.g * theta * p.phi2 * t0 * t2 * t21 * t28 * t22;
-        let t30: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t0 * t18 * t2 * t19;
+        let t29: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t3 * t21 * t28 * t22;
+        let t30: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t18 * t3 * t19;
         let t31: f64 = p.l0 * p.l0;
-        let t32: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t7 * t0 * t31 * t2;
-        let t33: f64 = 720f64 * p.g * theta * p.phi2 * t0 * t2 * t21 * t22;
+        let t32: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t8 * t1 * t31 * t3;
+        let t33: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t3 * t21 * t22;
         let t34: f64 = p.phi2 * p.phi2;
-        let t35: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t0 * t18 * t2 * t19 * t34;
-        let t36: f64 = (-144f64) * p.g * theta * p.phi3 * t0 * t2 * t21 * t34 * t22;
-        let t37: f64 = (-24f64) * p.g * theta * t0 * t2 * t21 * t34 * t26 * t22;
-        let t38: f64 = 24f64 * p.g * theta * p.l0 * t9 * t18 * t2 * t19 * t34;
-        let t39: f64 = (-288f64) * p.g * theta * t9 * t2 * t21 * t34 * t22;
+        let t35: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t18 * t3 * t19 * t34;
+        let t36: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t3 * t21 * t34 * t22;
+        let t37: f64 = (-24f64) * p.g * theta * t1 * t3 * t21 * t34 * t26 * t22;
+        let t38: f64 = 24f64 * p.g * theta * p.l0 * t0 * t18 * t3 * t19 * t34;
+        let t39: f64 = (-288f64) * p.g * theta * t0 * t3 * t21 * t34 * t22;
         let t40: f64 = p.phi2 * p.phi2 * p.phi2;
-        let t41: f64 = 48f64 * p.g * theta * p.phi3 * t9 * t2 * t21 * t22 * t40;
-        let t42: f64 = 24f64 * p.g * theta * t15 * t0 * t2 * t21 * t22 * t40;
-        let t43: f64 = (-48f64) * p.g * theta * t0 * t2 * t21 * t22 * t40;
-        let t44: f64 = (-12f64) * p.g * theta * p.l0 * t15 * t9 * t18 * t2 * t19;
-        let t45: f64 = 72f64 * p.g * theta * t15 * t9 * t2 * t21 * t22;
-        let t46: f64 = 6f64 * p.g * theta * t9 * t2 * t21 * t28 * t22;
-        let t47: f64 = (-72f64) * p.g * theta * p.l0 * t9 * t18 * t2 * t19;
-        let t48: f64 = 6f64 * p.g * theta * p.dl * t7 * t9 * t31 * t2;
-        let t49: f64 = 720f64 * p.g * theta * t9 * t2 * t21 * t22;
-        let t50: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t11 * t0 * t18 * t2
+        let t41: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t3 * t21 * t22 * t40;
+        let t42: f64 = 24f64 * p.g * theta * t15 * t1 * t3 * t21 * t22 * t40;
+        let t43: f64 = (-48f64) * p.g * theta * t1 * t3 * t21 * t22 * t40;
+        let t44: f64 = (-12f64) * p.g * theta * p.l0 * t15 * t0 * t18 * t3 * t19;
+        let t45: f64 = 72f64 * p.g * theta * t15 * t0 * t3 * t21 * t22;
+        let t46: f64 = 6f64 * p.g * theta * t0 * t3 * t21 * t28 * t22;
+        let t47: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t18 * t3 * t19;
+        let t48: f64 = 6f64 * p.g * theta * p.dl * t8 * t0 * t31 * t3;
+        let t49: f64 = 720f64 * p.g * theta * t0 * t3 * t21 * t22;
+        let t50: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t11 * t1 * t18 * t3
             * t19;
-        let t51: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t11 * t0 * t2 * t21 * t22;
-        let t52: f64 = 36f64 * p.g * p.phi2 * t15 * t11 * t9 * t2 * t21 * t22;
-        let t53: f64 = 12f64 * p.g * p.phi2 * t11 * t0 * t2 * t21 * t26 * t22;
-        let t54: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t11 * t9 * t18 * t2 * t19;
-        let t55: f64 = 360f64 * p.g * p.phi2 * t11 * t9 * t2 * t21 * t22;
-        let t56: f64 = (-72f64) * p.g * p.phi3 * t11 * t9 * t2 * t21 * t34 * t22;
-        let t57: f64 = (-12f64) * p.g * p.l0 * t11 * t0 * t18 * t2 * t19 * t34;
-        let t58: f64 = 144f64 * p.g * t11 * t0 * t2 * t21 * t34 * t22;
-        let t59: f64 = (-24f64) * p.g * p.phi3 * t11 * t0 * t2 * t21 * t22 * t40;
-        let t60: f64 = (-24f64) * p.g * t11 * t9 * t2 * t21 * t22 * t40;
-        let t61: f64 = 6f64 * p.g * p.l0 * t15 * t11 * t0 * t18 * t2 * t19;
-        let t62: f64 = (-36f64) * p.g * t15 * t11 * t0 * t2 * t21 * t22;
-        let t63: f64 = (-3f64) * p.g * t11 * t0 * t2 * t21 * t28 * t22;
-        let t64: f64 = 36f64 * p.g * p.l0 * t11 * t0 * t18 * t2 * t19;
-        let t65: f64 = (-3f64) * p.g * p.dl * t7 * t11 * t0 * t31 * t2;
-        let t66: f64 = (-360f64) * p.g * t11 * t0 * t2 * t21 * t22;
+        let t51: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t11 * t1 * t3 * t21 * t22;
+        let t52: f64 = 36f64 * p.g * p.phi2 * t15 * t11 * t0 * t3 * t21 * t22;
+        let t53: f64 = 12f64 * p.g * p.phi2 * t11 * t1 * t3 * t21 * t26 * t22;
+        let t54: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t11 * t0 * t18 * t3 * t19;
+        let t55: f64 = 360f64 * p.g * p.phi2 * t11 * t0 * t3 * t21 * t22;
+        let t56: f64 = (-72f64) * p.g * p.phi3 * t11 * t0 * t3 * t21 * t34 * t22;
+        let t57: f64 = (-12f64) * p.g * p.l0 * t11 * t1 * t18 * t3 * t19 * t34;
+        let t58: f64 = 144f64 * p.g * t11 * t1 * t3 * t21 * t34 * t22;
+        let t59: f64 = (-24f64) * p.g * p.phi3 * t11 * t1 * t3 * t21 * t22 * t40;
+        let t60: f64 = (-24f64) * p.g * t11 * t0 * t3 * t21 * t22 * t40;
+        let t61: f64 = 6f64 * p.g * p.l0 * t15 * t11 * t1 * t18 * t3 * t19;
+        let t62: f64 = (-36f64) * p.g * t15 * t11 * t1 * t3 * t21 * t22;
+        let t63: f64 = (-3f64) * p.g * t11 * t1 * t3 * t21 * t28 * t22;
+        let t64: f64 = 36f64 * p.g * p.l0 * t11 * t1 * t18 * t3 * t19;
+        let t65: f64 = (-3f64) * p.g * p.dl * t8 * t11 * t1 * t31 * t3;
+        let t66: f64 = (-360f64) * p.g * t11 * t1 * t3 * t21 * t22;
         let t67: f64 = theta * theta * theta;
-        let t68: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t9 * t2 * t21 * t67 * t22;
-        let t69: f64 = (-12f64) * p.g * p.phi2 * t15 * t0 * t2 * t21 * t67 * t22;
-        let t70: f64 = 12f64 * p.g * p.phi2 * p.l0 * t0 * t18 * t2 * t67 * t19;
-        let t71: f64 = (-120f64) * p.g * p.phi2 * t0 * t2 * t21 * t67 * t22;
-        let t72: f64 = 24f64 * p.g * p.phi3 * t0 * t2 * t21 * t67 * t34 * t22;
-        let t73: f64 = 48f64 * p.g * t9 * t2 * t21 * t67 * t34 * t22;
-        let t74: f64 = 8f64 * p.g * t0 * t2 * t21 * t67 * t22 * t40;
-        let t75: f64 = (-12f64) * p.g * t15 * t9 * t2 * t21 * t67 * t22;
-        let t76: f64 = 12f64 * p.g * p.l0 * t9 * t18 * t2 * t67 * t19;
-        let t77: f64 = (-120f64) * p.g * t9 * t2 * t21 * t67 * t22;
+        let t68: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t3 * t21 * t67 * t22;
+        let t69: f64 = (-12f64) * p.g * p.phi2 * t15 * t1 * t3 * t21 * t67 * t22;
+        let t70: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t18 * t3 * t67 * t19;
+        let t71: f64 = (-120f64) * p.g * p.phi2 * t1 * t3 * t21 * t67 * t22;
+        let t72: f64 = 24f64 * p.g * p.phi3 * t1 * t3 * t21 * t67 * t34 * t22;
+        let t73: f64 = 48f64 * p.g * t0 * t3 * t21 * t67 * t34 * t22;
+        let t74: f64 = 8f64 * p.g * t1 * t3 * t21 * t67 * t22 * t40;
+        let t75: f64 = (-12f64) * p.g * t15 * t0 * t3 * t21 * t67 * t22;
+        let t76: f64 = 12f64 * p.g * p.l0 * t0 * t18 * t3 * t67 * t19;
+        let t77: f64 = (-120f64) * p.g * t0 * t3 * t21 * t67 * t22;
         let t78: f64 = theta * theta * theta * theta;
-        let t79: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t0 * t2 * t21 * t78 * t22;
-        let t80: f64 = (-30f64) * p.g * p.phi2 * t9 * t2 * t21 * t78 * t22;
-        let t81: f64 = (-12f64) * p.g * t0 * t2 * t21 * t34 * t78 * t22;
-        let t82: f64 = 3f64 * p.g * t15 * t0 * t2 * t21 * t78 * t22;
-        let t83: f64 = (-3f64) * p.g * p.l0 * t0 * t18 * t2 * t19 * t78;
-        let t84: f64 = 30f64 * p.g * t0 * t2 * t21 * t78 * t22;
+        let t79: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t3 * t21 * t78 * t22;
+        let t80: f64 = (-30f64) * p.g * p.phi2 * t0 * t3 * t21 * t78 * t22;
+        let t81: f64 = (-12f64) * p.g * t1 * t3 * t21 * t34 * t78 * t22;
+        let t82: f64 = 3f64 * p.g * t15 * t1 * t3 * t21 * t78 * t22;
+        let t83: f64 = (-3f64) * p.g * p.l0 * t1 * t18 * t3 * t19 * t78;
+        let t84: f64 = 30f64 * p.g * t1 * t3 * t21 * t78 * t22;
         let t85: f64 = theta * theta * theta * theta * theta;
-        let t86: f64 = 6f64 * p.g * p.phi2 * t0 * t2 * t21 * t22 * t85;
-        let t87: f64 = 6f64 * p.g * t9 * t2 * t21 * t22 * t85;
+        let t86: f64 = 6f64 * p.g * p.phi2 * t1 * t3 * t21 * t22 * t85;
+        let t87: f64 = 6f64 * p.g * t0 * t3 * t21 * t22 * t85;
         let t88: f64 = theta * theta * theta * theta * theta * theta;
-        let t89: f64 = -(p.g * t0 * t2 * t21 * t22 * t88);
-        let t90: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t0 * t18 * t2 * t19;
-        let t91: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t7 * t0 * t31 * t2;
-        let t92: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t0 * t2 * t21 * t22;
-        let t93: f64 = 12f64 * p.g * p.phi2 * p.l0 * t15 * t9 * t18 * t2 * t19;
-        let t94: f64 = (-72f64) * p.g * p.phi2 * t15 * t9 * t2 * t21 * t22;
-        let t95: f64 = 12f64 * p.g * p.phi2 * p.l0 * t0 * t18 * t2 * t19 * t26;
-        let t96: f64 = (-24f64) * p.g * p.phi2 * t0 * t2 * t21 * t26 * t22;
-        let t97: f64 = (-6f64) * p.g * p.phi2 * t9 * t2 * t21 * t28 * t22;
+        let t89: f64 = -(p.g * t1 * t3 * t21 * t22 * t88);
+        let t90: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t18 * t3 * t19;
+        let t91: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t8 * t1 * t31 * t3;
+        let t92: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t3 * t21 * t22;
+        let t93: f64 = 12f64 * p.g * p.phi2 * p.l0 * t15 * t0 * t18 * t3 * t19;
+        let t94: f64 = (-72f64) * p.g * p.phi2 * t15 * t0 * t3 * t21 * t22;
+        let t95: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t18 * t3 * t19 * t26;
+        let t96: f64 = (-24f64) * p.g * p.phi2 * t1 * t3 * t21 * t26 * t22;
+        let t97: f64 = (-6f64) * p.g * p.phi2 * t0 * t3 * t21 * t28 * t22;
         let t98: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t99: f64 = (-6f64) * p.g * p.phi2 * t0 * t2 * t21 * t22 * t98;
-        let t100: f64 = 72f64 * p.g * p.phi2 * p.l0 * t9 * t18 * t2 * t19;
-        let t101: f64 = (-6f64) * p.g * p.phi2 * p.dl * t7 * t9 * t31 * t2;
-        let t102: f64 = (-720f64) * p.g * p.phi2 * t9 * t2 * t21 * t22;
-        let t103: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t9 * t18 * t2 * t19 * t34;
-        let t104: f64 = 144f64 * p.g * p.phi3 * t9 * t2 * t21 * t34 * t22;
-        let t105: f64 = (-12f64) * p.g * p.l0 * t15 * t0 * t18 * t2 * t19 * t34;
-        let t106: f64 = 24f64 * p.g * t9 * t2 * t21 * t34 * t26 * t22;
-        let t107: f64 = 12f64 * p.g * t0 * t2 * t21 * t34 * t28 * t22;
-        let t108: f64 = 24f64 * p.g * p.l0 * t0 * t18 * t2 * t19 * t34;
-        let t109: f64 = (-288f64) * p.g * t0 * t2 * t21 * t34 * t22;
-        let t110: f64 = 48f64 * p.g * p.phi3 * t0 * t2 * t21 * t22 * t40;
-        let t111: f64 = (-24f64) * p.g * t15 * t9 * t2 * t21 * t22 * t40;
-        let t112: f64 = (-8f64) * p.g * t0 * t2 * t21 * t26 * t22 * t40;
-        let t113: f64 = 48f64 * p.g * t9 * t2 * t21 * t22 * t40;
-        let t114: f64 = (-12f64) * p.g * p.l0 * t15 * t0 * t18 * t2 * t19;
-        let t115: f64 = 3f64 * p.g * p.dl * t7 * t15 * t0 * t31 * t2;
-        let t116: f64 = 72f64 * p.g * t15 * t0 * t2 * t21 * t22;
-        let t117: f64 = (-3f64) * p.g * p.l0 * t0 * t18 * t2 * t19 * t28;
-        let t118: f64 = 6f64 * p.g * t0 * t2 * t21 * t28 * t22;
+        let t99: f64 = (-6f64) * p.g * p.phi2 * t1 * t3 * t21 * t22 * t98;
+        let t100: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t18 * t3 * t19;
+        let t101: f64 = (-6f64) * p.g * p.phi2 * p.dl * t8 * t0 * t31 * t3;
+        let t102: f64 = (-720f64) * p.g * p.phi2 * t0 * t3 * t21 * t22;
+        let t103: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t18 * t3 * t19 * t34;
+        let t104: f64 = 144f64 * p.g * p.phi3 * t0 * t3 * t21 * t34 * t22;
+        let t105: f64 = (-12f64) * p.g * p.l0 * t15 * t1 * t18 * t3 * t19 * t34;
+        let t106: f64 = 24f64 * p.g * t0 * t3 * t21 * t34 * t26 * t22;
+        let t107: f64 = 12f64 * p.g * t1 * t3 * t21 * t34 * t28 * t22;
+        let t108: f64 = 24f64 * p.g * p.l0 * t1 * t18 * t3 * t19 * t34;
+        let t109: f64 = (-288f64) * p.g * t1 * t3 * t21 * t34 * t22;
+        let t110: f64 = 48f64 * p.g * p.phi3 * t1 * t3 * t21 * t22 * t40;
+        let t111: f64 = (-24f64) * p.g * t15 * t0 * t3 * t21 * t22 * t40;
+        let t112: f64 = (-8f64) * p.g * t1 * t3 * t21 * t26 * t22 * t40;
+        let t113: f64 = 48f64 * p.g * t0 * t3 * t21 * t22 * t40;
+        let t114: f64 = (-12f64) * p.g * p.l0 * t15 * t1 * t18 * t3 * t19;
+        let t115: f64 = 3f64 * p.g * p.dl * t8 * t15 * t1 * t31 * t3;
+        let t116: f64 = 72f64 * p.g * t15 * t1 * t3 * t21 * t22;
+        let t117: f64 = (-3f64) * p.g * p.l0 * t1 * t18 * t3 * t19 * t28;
+        let t118: f64 = 6f64 * p.g * t1 * t3 * t21 * t28 * t22;
         let t119: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t120: f64 = p.g * t0 * t2 * t21 * t22 * t119;
-        let t121: f64 = (-72f64) * p.g * p.l0 * t0 * t18 * t2 * t19;
-        let t122: f64 = 6f64 * p.g * p.dl * t7 * t0 * t31 * t2;
-        let t123: f64 = 720f64 * p.g * t0 * t2 * t21 * t22;
-        let t124: f64 = t1 + t4 + t8 + t10 + t12 + t13 + t14 + t16 + t17 + t20 + t23
+        let t120: f64 = p.g * t1 * t3 * t21 * t22 * t119;
+        let t121: f64 = (-72f64) * p.g * p.l0 * t1 * t18 * t3 * t19;
+        let t122: f64 = 6f64 * p.g * p.dl * t8 * t1 * t31 * t3;
+        let t123: f64 = 720f64 * p.g * t1 * t3 * t21 * t22;
+        let t124: f64 = t2 + t5 + t9 + t10 + t12 + t13 + t14 + t16 + t17 + t20 + t23
             + t24 + t25 + t27 + t29 + t30 + t32 + t33 + t35 + t36 + t37 + t38 + t39 + t41
             + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49 + t50 + t51 + t52 + t53 + t54
             + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t68
@@ -478,53 +901,53 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
             + t110 + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t120 + t121
             + t122 + t123;
         let t125: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t126: f64 = (-0.9940762527198866f64) * p.g * t2 * t3;
+        let t126: f64 = (-0.9940762527198866f64) * p.g * t3 * t4;
         let t127: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.phi3 * p.dl * t7;
-        let t128: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t7
+            * p.phi3 * p.dl * t8;
+        let t128: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8
             * t15;
-        let t129: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t7 * t31
-            * t2;
-        let t130: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t18 * t2 * t19
+        let t129: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t8 * t31
+            * t3;
+        let t130: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t18 * t3 * t19
             * t26;
-        let t131: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t2 * t21 * t22 * t98;
-        let t132: f64 = (-11.92891503263864f64) * p.g * p.l0 * t15 * t18 * t2 * t19
+        let t131: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t3 * t21 * t22 * t98;
+        let t132: f64 = (-11.92891503263864f64) * p.g * p.l0 * t15 * t18 * t3 * t19
             * t34;
-        let t133: f64 = 11.92891503263864f64 * p.g * t2 * t21 * t34 * t28 * t22;
-        let t134: f64 = (-7.952610021759093f64) * p.g * t2 * t21 * t26 * t22 * t40;
-        let t135: f64 = 2.98222875815966f64 * p.g * p.dl * t7 * t15 * t31 * t2;
-        let t136: f64 = (-2.98222875815966f64) * p.g * p.l0 * t18 * t2 * t19 * t28;
-        let t137: f64 = 0.9940762527198866f64 * p.g * t2 * t21 * t22 * t119;
+        let t133: f64 = 11.92891503263864f64 * p.g * t3 * t21 * t34 * t28 * t22;
+        let t134: f64 = (-7.952610021759093f64) * p.g * t3 * t21 * t26 * t22 * t40;
+        let t135: f64 = 2.98222875815966f64 * p.g * p.dl * t8 * t15 * t31 * t3;
+        let t136: f64 = (-2.98222875815966f64) * p.g * p.l0 * t18 * t3 * t19 * t28;
+        let t137: f64 = 0.9940762527198866f64 * p.g * t3 * t21 * t22 * t119;
         let t138: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.dl * t7;
-        let t139: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t7;
-        let t140: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t18 * t2
+            * p.dl * t8;
+        let t139: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8;
+        let t140: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t18 * t3
             * t19;
-        let t141: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t2 * t21 * t22;
-        let t142: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t15 * t18 * t2
+        let t141: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t3 * t21 * t22;
+        let t142: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t15 * t18 * t3
             * t19;
-        let t143: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t15 * t2 * t21
+        let t143: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t15 * t3 * t21
             * t22;
-        let t144: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t2 * t21 * t26 * t22;
-        let t145: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t2 * t21 * t28 * t22;
-        let t146: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t18 * t2 * t19;
-        let t147: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t7 * t31 * t2;
-        let t148: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t2 * t21 * t22;
-        let t149: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t18 * t2 * t19
+        let t144: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t3 * t21 * t26 * t22;
+        let t145: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t3 * t21 * t28 * t22;
+        let t146: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t18 * t3 * t19;
+        let t147: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t8 * t31 * t3;
+        let t148: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t3 * t21 * t22;
+        let t149: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t18 * t3 * t19
             * t34;
-        let t150: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t2 * t21 * t34 * t22;
-        let t151: f64 = (-0.010319496308497378f64) * p.g * t2 * t21 * t34 * t26 * t22;
-        let t152: f64 = 24.000421366869496f64 * p.g * p.l0 * t18 * t2 * t19 * t34;
-        let t153: f64 = (-287.9999966691636f64) * p.g * t2 * t21 * t34 * t22;
-        let t154: f64 = 48.00084273373899f64 * p.g * p.phi3 * t2 * t21 * t22 * t40;
-        let t155: f64 = 0.010319496308497378f64 * p.g * t15 * t2 * t21 * t22 * t40;
-        let t156: f64 = 0.000024470682921773346f64 * p.g * t2 * t21 * t22 * t40;
-        let t157: f64 = (-12.000210683434748f64) * p.g * p.l0 * t15 * t18 * t2 * t19;
-        let t158: f64 = 71.9999991672909f64 * p.g * t15 * t2 * t21 * t22;
-        let t159: f64 = 6.000105341717374f64 * p.g * t2 * t21 * t28 * t22;
-        let t160: f64 = (-71.9999991672909f64) * p.g * p.l0 * t18 * t2 * t19;
-        let t161: f64 = 6.000105341717374f64 * p.g * p.dl * t7 * t31 * t2;
-        let t162: f64 = 720.0000000024686f64 * p.g * t2 * t21 * t22;
+        let t150: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t3 * t21 * t34 * t22;
+        let t151: f64 = (-0.010319496308497378f64) * p.g * t3 * t21 * t34 * t26 * t22;
+        let t152: f64 = 24.000421366869496f64 * p.g * p.l0 * t18 * t3 * t19 * t34;
+        let t153: f64 = (-287.9999966691636f64) * p.g * t3 * t21 * t34 * t22;
+        let t154: f64 = 48.00084273373899f64 * p.g * p.phi3 * t3 * t21 * t22 * t40;
+        let t155: f64 = 0.010319496308497378f64 * p.g * t15 * t3 * t21 * t22 * t40;
+        let t156: f64 = 0.000024470682921773346f64 * p.g * t3 * t21 * t22 * t40;
+        let t157: f64 = (-12.000210683434748f64) * p.g * p.l0 * t15 * t18 * t3 * t19;
+        let t158: f64 = 71.9999991672909f64 * p.g * t15 * t3 * t21 * t22;
+        let t159: f64 = 6.000105341717374f64 * p.g * t3 * t21 * t28 * t22;
+        let t160: f64 = (-71.9999991672909f64) * p.g * p.l0 * t18 * t3 * t19;
+        let t161: f64 = 6.000105341717374f64 * p.g * p.dl * t8 * t31 * t3;
+        let t162: f64 = 720.0000000024686f64 * p.g * t3 * t21 * t22;
         let t163: f64 = t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132 + t133
             + t134 + t135 + t136 + t137 + t138 + t139 + t140 + t141 + t142 + t143 + t144
             + t145 + t146 + t147 + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155
@@ -532,6 +955,437 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
         let t164: f64 = -(t163);
         let t165: f64 = t124 + t164;
         t165
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
+    /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi2);
+        let t4: f64 = p.phi3 + t3;
+        let t5: f64 = 1.0f64 / (t4 * t4);
+        let t6: f64 = p.phi3 * p.phi3;
+        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = -(p.dl * t5 * t8);
+        let t10: f64 = theta * theta;
+        let t11: f64 = p.dl * t5 * t10;
+        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
+        let t13: f64 = p.l0 + t9 + t11 + t12;
+        let t14: f64 = t13 * t13;
+        let t15: f64 = t2 * t14;
+        let t16: f64 = t1 * t1;
+        let t17: f64 = t16 * t14;
+        let t18: f64 = t15 + t17;
+        let t19: f64 = p.m_body * t18;
+        let t20: f64 = p.Ixx_body + t19;
+        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
+        let t22: f64 = p.m_body * p.m_body;
+        let t23: f64 = p.l0 * p.l0 * p.l0;
+        let t24: f64 = -(p.g * t1 * t22 * t23);
+        let t25: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t5
+            * t1;
+        let t26: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t0;
+        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t5 * t10 * t1);
+        let t28: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * t5 * t1;
+        let t29: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t5 * t0;
+        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t6 * t1;
+        let t31: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5 * t1;
+        let t32: f64 = p.dl * p.dl;
+        let t33: f64 = 1.0f64 / (t4 * t4 * t4 * t4);
+        let t34: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t32 * t22
+            * t33;
+        let t35: f64 = p.dl * p.dl * p.dl;
+        let t36: f64 = 1.0f64 / (t4 * t4 * t4 * t4 * t4 * t4);
+        let t37: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t22 * t35 * t36;
+        let t38: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t6 * t1 * t32 * t22
+            * t33;
+        let t39: f64 = 72f64 * p.g * theta * p.phi2 * t6 * t1 * t22 * t35 * t36;
+        let t40: f64 = p.phi3 * p.phi3 * p.phi3;
+        let t41: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t22 * t35 * t40 * t36;
+        let t42: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t43: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t42 * t36;
+        let t44: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t32 * t22 * t33;
+        let t45: f64 = p.l0 * p.l0;
+        let t46: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t5 * t1 * t45 * t22;
+        let t47: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t36;
+        let t48: f64 = p.phi2 * p.phi2;
+        let t49: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t32 * t22 * t33 * t48;
+        let t50: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t22 * t35 * t48 * t36;
+        let t51: f64 = (-24f64) * p.g * theta * t1 * t22 * t35 * t48 * t40 * t36;
+        let t52: f64 = 24f64 * p.g * theta * p.l0 * t0 * t32 * t22 * t33 * t48;
+        let t53: f64 = (-288f64) * p.g * theta * t0 * t22 * t35 * t48 * t36;
+        let t54: f64 = p.phi2 * p.phi2 * p.phi2;
+        let t55: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t22 * t35 * t36 * t54;
+        let t56: f64 = 24f64 * p.g * theta * t6 * t1 * t22 * t35 * t36 * t54;
+        let t57: f64 = (-48f64) * p.g * theta * t1 * t22 * t35 * t36 * t54;
+        let t58: f64 = (-12f64) * p.g * theta * p.l0 * t6 * t0 * t32 * t22 * t33;
+        let t59: f64 = 72f64 * p.g * theta * t6 * t0 * t22 * t35 * t36;
+        let t60: f64 = 6f64 * p.g * theta * t0 * t22 * t35 * t42 * t36;
+        let t61: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t32 * t22 * t33;
+        let t62: f64 = 6f64 * p.g * theta * p.dl * t5 * t0 * t45 * t22;
+        let t63: f64 = 720f64 * p.g * theta * t0 * t22 * t35 * t36;
+        let t64: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t10 * t1 * t32 * t22
+            * t33;
+        let t65: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t10 * t1 * t22 * t35 * t36;
+        let t66: f64 = 36f64 * p.g * p.phi2 * t6 * t10 * t0 * t22 * t35 * t36;
+        let t67: f64 = 12f64 * p.g * p.phi2 * t10 * t1 * t22 * t35 * t40 * t36;
+        let t68: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t10 * t0 * t32 * t22 * t33;
+        let t69: f64 = 360f64 * p.g * p.phi2 * t10 * t0 * t22 * t35 * t36;
+        let t70: f64 = (-72f64) * p.g * p.phi3 * t10 * t0 * t22 * t35 * t48 * t36;
+        let t71: f64 = (-12f64) * p.g * p.l0 * t10 * t1 * t32 * t22 * t33 * t48;
+        let t72: f64 = 144f64 * p.g * t10 * t1 * t22 * t35 * t48 * t36;
+        let t73: f64 = (-24f64) * p.g * p.phi3 * t10 * t1 * t22 * t35 * t36 * t54;
+        let t74: f64 = (-24f64) * p.g * t10 * t0 * t22 * t35 * t36 * t54;
+        let t75: f64 = 6f64 * p.g * p.l0 * t6 * t10 * t1 * t32 * t22 * t33;
+        let t76: f64 = (-36f64) * p.g * t6 * t10 * t1 * t22 * t35 * t36;
+        let t77: f64 = (-3f64) * p.g * t10 * t1 * t22 * t35 * t42 * t36;
+        let t78: f64 = 36f64 * p.g * p.l0 * t10 * t1 * t32 * t22 * t33;
+        let t79: f64 = (-3f64) * p.g * p.dl * t5 * t10 * t1 * t45 * t22;
+        let t80: f64 = (-360f64) * p.g * t10 * t1 * t22 * t35 * t36;
+        let t81: f64 = theta * theta * theta;
+        let t82: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t22 * t35 * t81 * t36;
+        let t83: f64 = (-12f64) * p.g * p.phi2 * t6 * t1 * t22 * t35 * t81 * t36;
+        let t84: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t81 * t33;
+        let t85: f64 = (-120f64) * p.g * p.phi2 * t1 * t22 * t35 * t81 * t36;
+        let t86: f64 = 24f64 * p.g * p.phi3 * t1 * t22 * t35 * t81 * t48 * t36;
+        let t87: f64 = 48f64 * p.g * t0 * t22 * t35 * t81 * t48 * t36;
+        let t88: f64 = 8f64 * p.g * t1 * t22 * t35 * t81 * t36 * t54;
+        let t89: f64 = (-12f64) * p.g * t6 * t0 * t22 * t35 * t81 * t36;
+        let t90: f64 = 12f64 * p.g * p.l0 * t0 * t32 * t22 * t81 * t33;
+        let t91: f64 = (-120f64) * p.g * t0 * t22 * t35 * t81 * t36;
+        let t92: f64 = theta * theta * theta * theta;
+        let t93: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t92 * t36;
+        let t94: f64 = (-30f64) * p.g * p.phi2 * t0 * t22 * t35 * t92 * t36;
+        let t95: f64 = (-12f64) * p.g * t1 * t22 * t35 * t48 * t92 * t36;
+        let t96: f64 = 3f64 * p.g * t6 * t1 * t22 * t35 * t92 * t36;
+        let t97: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t92;
+        let t98: f64 = 30f64 * p.g * t1 * t22 * t35 * t92 * t36;
+        let t99: f64 = theta * theta * theta * theta * theta;
+        let t100: f64 = 6f64 * p.g * p.phi2 * t1 * t22 * t35 * t36 * t99;
+        let t101: f64 = 6f64 * p.g * t0 * t22 * t35 * t36 * t99;
+        let t102: f64 = theta * theta * theta * theta * theta * theta;
+        let t103: f64 = -(p.g * t1 * t22 * t35 * t36 * t102);
+        let t104: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t32 * t22 * t33;
+        let t105: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t1 * t45 * t22;
+        let t106: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t36;
+        let t107: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t0 * t32 * t22 * t33;
+        let t108: f64 = (-72f64) * p.g * p.phi2 * t6 * t0 * t22 * t35 * t36;
+        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t33 * t40;
+        let t110: f64 = (-24f64) * p.g * p.phi2 * t1 * t22 * t35 * t40 * t36;
+        let t111: f64 = (-6f64) * p.g * p.phi2 * t0 * t22 * t35 * t42 * t36;
+        let t112: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t113: f64 = (-6f64) * p.g * p.phi2 * t1 * t22 * t35 * t36 * t112;
+        let t114: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t32 * t22 * t33;
+        let t115: f64 = (-6f64) * p.g * p.phi2 * p.dl * t5 * t0 * t45 * t22;
+        let t116: f64 = (-720f64) * p.g * p.phi2 * t0 * t22 * t35 * t36;
+        let t117: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t32 * t22 * t33 * t48;
+        let t118: f64 = 144f64 * p.g * p.phi3 * t0 * t22 * t35 * t48 * t36;
+        let t119: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33 * t48;
+        let t120: f64 = 24f64 * p.g * t0 * t22 * t35 * t48 * t40 * t36;
+        let t121: f64 = 12f64 * p.g * t1 * t22 * t35 * t48 * t42 * t36;
+        let t122: f64 = 24f64 * p.g * p.l0 * t1 * t32 * t22 * t33 * t48;
+        let t123: f64 = (-288f64) * p.g * t1 * t22 * t35 * t48 * t36;
+        let t124: f64 = 48f64 * p.g * p.phi3 * t1 * t22 * t35 * t36 * t54;
+        let t125: f64 = (-24f64) * p.g * t6 * t0 * t22 * t35 * t36 * t54;
+        let t126: f64 = (-8f64) * p.g * t1 * t22 * t35 * t40 * t36 * t54;
+        let t127: f64 = 48f64 * p.g * t0 * t22 * t35 * t36 * t54;
+        let t128: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33;
+        let t129: f64 = 3f64 * p.g * p.dl * t5 * t6 * t1 * t45 * t22;
+        let t130: f64 = 72f64 * p.g * t6 * t1 * t22 * t35 * t36;
+        let t131: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t42;
+        let t132: f64 = 6f64 * p.g * t1 * t22 * t35 * t42 * t36;
+        let t133: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t134: f64 = p.g * t1 * t22 * t35 * t36 * t133;
+        let t135: f64 = (-72f64) * p.g * p.l0 * t1 * t32 * t22 * t33;
+        let t136: f64 = 6f64 * p.g * p.dl * t5 * t1 * t45 * t22;
+        let t137: f64 = 720f64 * p.g * t1 * t22 * t35 * t36;
+        let t138: f64 = t21 + t24 + t25 + t26 + t27 + t28 + t29 + t30 + t31 + t34 + t37
+            + t38 + t39 + t41 + t43 + t44 + t46 + t47 + t49 + t50 + t51 + t52 + t53 + t55
+            + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t67 + t68
+            + t69 + t70 + t71 + t72 + t73 + t74 + t75 + t76 + t77 + t78 + t79 + t80 + t82
+            + t83 + t84 + t85 + t86 + t87 + t88 + t89 + t90 + t91 + t93 + t94 + t95 + t96
+            + t97 + t98 + t100 + t101 + t103 + t104 + t105 + t106 + t107 + t108 + t109
+            + t110 + t111 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
+            + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132
+            + t134 + t135 + t136 + t137;
+        let t139: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let t140: f64 = (-0.9940762527198866f64) * p.g * t22 * t23;
+        let t141: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.phi3 * p.dl * t5;
+        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5
+            * t6;
+        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t45
+            * t22;
+        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33
+            * t40;
+        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t22 * t35 * t36 * t112;
+        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t6 * t32 * t22 * t33
+            * t48;
+        let t147: f64 = 11.92891503263864f64 * p.g * t22 * t35 * t48 * t42 * t36;
+        let t148: f64 = (-7.952610021759093f64) * p.g * t22 * t35 * t40 * t36 * t54;
+        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t5 * t6 * t45 * t22;
+        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t32 * t22 * t33 * t42;
+        let t151: f64 = 0.9940762527198866f64 * p.g * t22 * t35 * t36 * t133;
+        let t152: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.dl * t5;
+        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5;
+        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t32 * t22
+            * t33;
+        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t22 * t35
+            * t36;
+        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t6 * t32 * t22
+            * t33;
+        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t6 * t22 * t35
+            * t36;
+        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t22 * t35 * t40 * t36;
+        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t22 * t35 * t42 * t36;
+        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33;
+        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t5 * t45 * t22;
+        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t22 * t35 * t36;
+        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t32 * t22 * t33
+            * t48;
+        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t22 * t35 * t48 * t36;
+        let t165: f64 = (-0.010319496308497378f64) * p.g * t22 * t35 * t48 * t40 * t36;
+        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t32 * t22 * t33 * t48;
+        let t167: f64 = (-287.9999966691636f64) * p.g * t22 * t35 * t48 * t36;
+        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t22 * t35 * t36 * t54;
+        let t169: f64 = 0.010319496308497378f64 * p.g * t6 * t22 * t35 * t36 * t54;
+        let t170: f64 = 0.000024470682921773346f64 * p.g * t22 * t35 * t36 * t54;
+        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t6 * t32 * t22 * t33;
+        let t172: f64 = 71.9999991672909f64 * p.g * t6 * t22 * t35 * t36;
+        let t173: f64 = 6.000105341717374f64 * p.g * t22 * t35 * t42 * t36;
+        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t32 * t22 * t33;
+        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t5 * t45 * t22;
+        let t176: f64 = 720.0000000024686f64 * p.g * t22 * t35 * t36;
+        let t177: f64 = t139 + t140 + t141 + t142 + t143 + t144 + t145 + t146 + t147
+            + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155 + t156 + t157 + t158
+            + t159 + t160 + t161 + t162 + t163 + t164 + t165 + t166 + t167 + t168 + t169
+            + t170 + t171 + t172 + t173 + t174 + t175 + t176;
+        let t178: f64 = -(t177);
+        let t179: f64 = t138 + t178;
+        let m: f64 = t20;
+        let e: f64 = 2.0f64 * (t179 + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
+    /// together.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = -(p.phi2);
+        let t4: f64 = p.phi3 + t3;
+        let t5: f64 = 1.0f64 / (t4 * t4);
+        let t6: f64 = p.phi3 * p.phi3;
+        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = -(p.dl * t5 * t8);
+        let t10: f64 = theta * theta;
+        let t11: f64 = p.dl * t5 * t10;
+        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
+        let t13: f64 = p.l0 + t9 + t11 + t12;
+        let t14: f64 = t13 * t13;
+        let t15: f64 = t2 * t14;
+        let t16: f64 = t1 * t1;
+        let t17: f64 = t16 * t14;
+        let t18: f64 = t15 + t17;
+        let t19: f64 = p.m_body * t18;
+        let t20: f64 = p.Ixx_body + t19;
+        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
+        let t22: f64 = p.m_body * p.m_body;
+        let t23: f64 = p.l0 * p.l0 * p.l0;
+        let t24: f64 = -(p.g * t1 * t22 * t23);
+        let t25: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t5
+            * t1;
+        let t26: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t0;
+        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t5 * t10 * t1);
+        let t28: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * t5 * t1;
+        let t29: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t5 * t0;
+        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t6 * t1;
+        let t31: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5 * t1;
+        let t32: f64 = p.dl * p.dl;
+        let t33: f64 = 1.0f64 / (t4 * t4 * t4 * t4);
+        let t34: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t32 * t22
+            * t33;
+        let t35: f64 = p.dl * p.dl * p.dl;
+        let t36: f64 = 1.0f64 / (t4 * t4 * t4 * t4 * t4 * t4);
+        let t37: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t22 * t35 * t36;
+        let t38: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t6 * t1 * t32 * t22
+            * t33;
+        let t39: f64 = 72f64 * p.g * theta * p.phi2 * t6 * t1 * t22 * t35 * t36;
+        let t40: f64 = p.phi3 * p.phi3 * p.phi3;
+        let t41: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t22 * t35 * t40 * t36;
+        let t42: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t43: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t42 * t36;
+        let t44: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t32 * t22 * t33;
+        let t45: f64 = p.l0 * p.l0;
+        let t46: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t5 * t1 * t45 * t22;
+        let t47: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t36;
+        let t48: f64 = p.phi2 * p.phi2;
+        let t49: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t32 * t22 * t33 * t48;
+        let t50: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t22 * t35 * t48 * t36;
+        let t51: f64 = (-24f64) * p.g * theta * t1 * t22 * t35 * t48 * t40 * t36;
+        let t52: f64 = 24f64 * p.g * theta * p.l0 * t0 * t32 * t22 * t33 * t48;
+        let t53: f64 = (-288f64) * p.g * theta * t0 * t22 * t35 * t48 * t36;
+        let t54: f64 = p.phi2 * p.phi2 * p.phi2;
+        let t55: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t22 * t35 * t36 * t54;
+        let t56: f64 = 24f64 * p.g * theta * t6 * t1 * t22 * t35 * t36 * t54;
+        let t57: f64 = (-48f64) * p.g * theta * t1 * t22 * t35 * t36 * t54;
+        let t58: f64 = (-12f64) * p.g * theta * p.l0 * t6 * t0 * t32 * t22 * t33;
+        let t59: f64 = 72f64 * p.g * theta * t6 * t0 * t22 * t35 * t36;
+        let t60: f64 = 6f64 * p.g * theta * t0 * t22 * t35 * t42 * t36;
+        let t61: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t32 * t22 * t33;
+        let t62: f64 = 6f64 * p.g * theta * p.dl * t5 * t0 * t45 * t22;
+        let t63: f64 = 720f64 * p.g * theta * t0 * t22 * t35 * t36;
+        let t64: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t10 * t1 * t32 * t22
+            * t33;
+        let t65: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t10 * t1 * t22 * t35 * t36;
+        let t66: f64 = 36f64 * p.g * p.phi2 * t6 * t10 * t0 * t22 * t35 * t36;
+        let t67: f64 = 12f64 * p.g * p.phi2 * t10 * t1 * t22 * t35 * t40 * t36;
+        let t68: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t10 * t0 * t32 * t22 * t33;
+        let t69: f64 = 360f64 * p.g * p.phi2 * t10 * t0 * t22 * t35 * t36;
+        let t70: f64 = (-72f64) * p.g * p.phi3 * t10 * t0 * t22 * t35 * t48 * t36;
+        let t71: f64 = (-12f64) * p.g * p.l0 * t10 * t1 * t32 * t22 * t33 * t48;
+        let t72: f64 = 144f64 * p.g * t10 * t1 * t22 * t35 * t48 * t36;
+        let t73: f64 = (-24f64) * p.g * p.phi3 * t10 * t1 * t22 * t35 * t36 * t54;
+        let t74: f64 = (-24f64) * p.g * t10 * t0 * t22 * t35 * t36 * t54;
+        let t75: f64 = 6f64 * p.g * p.l0 * t6 * t10 * t1 * t32 * t22 * t33;
+        let t76: f64 = (-36f64) * p.g * t6 * t10 * t1 * t22 * t35 * t36;
+        let t77: f64 = (-3f64) * p.g * t10 * t1 * t22 * t35 * t42 * t36;
+        let t78: f64 = 36f64 * p.g * p.l0 * t10 * t1 * t32 * t22 * t33;
+        let t79: f64 = (-3f64) * p.g * p.dl * t5 * t10 * t1 * t45 * t22;
+        let t80: f64 = (-360f64) * p.g * t10 * t1 * t22 * t35 * t36;
+        let t81: f64 = theta * theta * theta;
+        let t82: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t22 * t35 * t81 * t36;
+        let t83: f64 = (-12f64) * p.g * p.phi2 * t6 * t1 * t22 * t35 * t81 * t36;
+        let t84: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t81 * t33;
+        let t85: f64 = (-120f64) * p.g * p.phi2 * t1 * t22 * t35 * t81 * t36;
+        let t86: f64 = 24f64 * p.g * p.phi3 * t1 * t22 * t35 * t81 * t48 * t36;
+        let t87: f64 = 48f64 * p.g * t0 * t22 * t35 * t81 * t48 * t36;
+        let t88: f64 = 8f64 * p.g * t1 * t22 * t35 * t81 * t36 * t54;
+        let t89: f64 = (-12f64) * p.g * t6 * t0 * t22 * t35 * t81 * t36;
+        let t90: f64 = 12f64 * p.g * p.l0 * t0 * t32 * t22 * t81 * t33;
+        let t91: f64 = (-120f64) * p.g * t0 * t22 * t35 * t81 * t36;
+        let t92: f64 = theta * theta * theta * theta;
+        let t93: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t92 * t36;
+        let t94: f64 = (-30f64) * p.g * p.phi2 * t0 * t22 * t35 * t92 * t36;
+        let t95: f64 = (-12f64) * p.g * t1 * t22 * t35 * t48 * t92 * t36;
+        let t96: f64 = 3f64 * p.g * t6 * t1 * t22 * t35 * t92 * t36;
+        let t97: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t92;
+        let t98: f64 = 30f64 * p.g * t1 * t22 * t35 * t92 * t36;
+        let t99: f64 = theta * theta * theta * theta * theta;
+        let t100: f64 = 6f64 * p.g * p.phi2 * t1 * t22 * t35 * t36 * t99;
+        let t101: f64 = 6f64 * p.g * t0 * t22 * t35 * t36 * t99;
+        let t102: f64 = theta * theta * theta * theta * theta * theta;
+        let t103: f64 = -(p.g * t1 * t22 * t35 * t36 * t102);
+        let t104: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t32 * t22 * t33;
+        let t105: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t1 * t45 * t22;
+        let t106: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t36;
+        let t107: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t0 * t32 * t22 * t33;
+        let t108: f64 = (-72f64) * p.g * p.phi2 * t6 * t0 * t22 * t35 * t36;
+        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t33 * t40;
+        let t110: f64 = (-24f64) * p.g * p.phi2 * t1 * t22 * t35 * t40 * t36;
+        let t111: f64 = (-6f64) * p.g * p.phi2 * t0 * t22 * t35 * t42 * t36;
+        let t112: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t113: f64 = (-6f64) * p.g * p.phi2 * t1 * t22 * t35 * t36 * t112;
+        let t114: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t32 * t22 * t33;
+        let t115: f64 = (-6f64) * p.g * p.phi2 * p.dl * t5 * t0 * t45 * t22;
+        let t116: f64 = (-720f64) * p.g * p.phi2 * t0 * t22 * t35 * t36;
+        let t117: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t32 * t22 * t33 * t48;
+        let t118: f64 = 144f64 * p.g * p.phi3 * t0 * t22 * t35 * t48 * t36;
+        let t119: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33 * t48;
+        let t120: f64 = 24f64 * p.g * t0 * t22 * t35 * t48 * t40 * t36;
+        let t121: f64 = 12f64 * p.g * t1 * t22 * t35 * t48 * t42 * t36;
+        let t122: f64 = 24f64 * p.g * p.l0 * t1 * t32 * t22 * t33 * t48;
+        let t123: f64 = (-288f64) * p.g * t1 * t22 * t35 * t48 * t36;
+        let t124: f64 = 48f64 * p.g * p.phi3 * t1 * t22 * t35 * t36 * t54;
+        let t125: f64 = (-24f64) * p.g * t6 * t0 * t22 * t35 * t36 * t54;
+        let t126: f64 = (-8f64) * p.g * t1 * t22 * t35 * t40 * t36 * t54;
+        let t127: f64 = 48f64 * p.g * t0 * t22 * t35 * t36 * t54;
+        let t128: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33;
+        let t129: f64 = 3f64 * p.g * p.dl * t5 * t6 * t1 * t45 * t22;
+        let t130: f64 = 72f64 * p.g * t6 * t1 * t22 * t35 * t36;
+        let t131: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t42;
+        let t132: f64 = 6f64 * p.g * t1 * t22 * t35 * t42 * t36;
+        let t133: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t134: f64 = p.g * t1 * t22 * t35 * t36 * t133;
+        let t135: f64 = (-72f64) * p.g * p.l0 * t1 * t32 * t22 * t33;
+        let t136: f64 = 6f64 * p.g * p.dl * t5 * t1 * t45 * t22;
+        let t137: f64 = 720f64 * p.g * t1 * t22 * t35 * t36;
+        let t138: f64 = t21 + t24 + t25 + t26 + t27 + t28 + t29 + t30 + t31 + t34 + t37
+            + t38 + t39 + t41 + t43 + t44 + t46 + t47 + t49 + t50 + t51 + t52 + t53 + t55
+            + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t67 + t68
+            + t69 + t70 + t71 + t72 + t73 + t74 + t75 + t76 + t77 + t78 + t79 + t80 + t82
+            + t83 + t84 + t85 + t86 + t87 + t88 + t89 + t90 + t91 + t93 + t94 + t95 + t96
+            + t97 + t98 + t100 + t101 + t103 + t104 + t105 + t106 + t107 + t108 + t109
+            + t110 + t111 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
+            + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132
+            + t134 + t135 + t136 + t137;
+        let t139: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let t140: f64 = (-0.9940762527198866f64) * p.g * t22 * t23;
+        let t141: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.phi3 * p.dl * t5;
+        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5
+            * t6;
+        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t45
+            * t22;
+        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33
+            * t40;
+        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t22 * t35 * t36 * t112;
+        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t6 * t32 * t22 * t33
+            * t48;
+        let t147: f64 = 11.92891503263864f64 * p.g * t22 * t35 * t48 * t42 * t36;
+        let t148: f64 = (-7.952610021759093f64) * p.g * t22 * t35 * t40 * t36 * t54;
+        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t5 * t6 * t45 * t22;
+        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t32 * t22 * t33 * t42;
+        let t151: f64 = 0.9940762527198866f64 * p.g * t22 * t35 * t36 * t133;
+        let t152: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.dl * t5;
+        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5;
+        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t32 * t22
+            * t33;
+        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t22 * t35
+            * t36;
+        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t6 * t32 * t22
+            * t33;
+        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t6 * t22 * t35
+            * t36;
+        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t22 * t35 * t40 * t36;
+        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t22 * t35 * t42 * t36;
+        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33;
+        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t5 * t45 * t22;
+        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t22 * t35 * t36;
+        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t32 * t22 * t33
+            * t48;
+        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t22 * t35 * t48 * t36;
+        let t165: f64 = (-0.010319496308497378f64) * p.g * t22 * t35 * t48 * t40 * t36;
+        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t32 * t22 * t33 * t48;
+        let t167: f64 = (-287.9999966691636f64) * p.g * t22 * t35 * t48 * t36;
+        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t22 * t35 * t36 * t54;
+        let t169: f64 = 0.010319496308497378f64 * p.g * t6 * t22 * t35 * t36 * t54;
+        let t170: f64 = 0.000024470682921773346f64 * p.g * t22 * t35 * t36 * t54;
+        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t6 * t32 * t22 * t33;
+        let t172: f64 = 71.9999991672909f64 * p.g * t6 * t22 * t35 * t36;
+        let t173: f64 = 6.000105341717374f64 * p.g * t22 * t35 * t42 * t36;
+        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t32 * t22 * t33;
+        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t5 * t45 * t22;
+        let t176: f64 = 720.0000000024686f64 * p.g * t22 * t35 * t36;
+        let t177: f64 = t139 + t140 + t141 + t142 + t143 + t144 + t145 + t146 + t147
+            + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155 + t156 + t157 + t158
+            + t159 + t160 + t161 + t162 + t163 + t164 + t165 + t166 + t167 + t168 + t169
+            + t170 + t171 + t172 + t173 + t174 + t175 + t176;
+        let t178: f64 = -(t177);
+        let t179: f64 = t138 + t178;
+        let p_: f64 = t20 * theta_dot;
+        0.5f64 * p_ * p_ - t179
     }
     /// The interlock q = f(θ) (Eq. 2).
     fn q(&self, theta: f64) -> [f64; 2usize] {
@@ -559,5 +1413,400 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
         let t4: f64 = 2f64 * theta * p.dl * t2;
         let t5: f64 = t3 + t4;
         [1f64, t5]
+    }
+}
+/// The reduced model of phase `B` with its 23 θ-free coefficients computed once (by [`PhaseB::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseBPrecomputed {
+    params: Params,
+    k: [f64; 23usize],
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl PhaseB {
+    /// The reduced model with its coefficients computed for these parameters (see [`PhaseBPrecomputed`]).
+    pub fn precompute(&self) -> PhaseBPrecomputed {
+        let p = &self.params;
+        let k0: f64 = p.dl * p.dl;
+        let k1: f64 = -(p.phi2);
+        let k2: f64 = p.phi3 + k1;
+        let k3: f64 = 1.0f64 / (k2 * k2 * k2 * k2);
+        let k4: f64 = p.m_body * k0 * k3;
+        let k5: f64 = (-4f64) * p.m_body * p.phi2 * k0 * k3;
+        let k6: f64 = p.phi2 * p.phi2;
+        let k7: f64 = 4f64 * k0 * k3 * k6;
+        let k8: f64 = 1.0f64 / (k2 * k2);
+        let k9: f64 = p.phi3 * p.phi3;
+        let k10: f64 = (-2f64) * p.phi2 * p.phi3;
+        let k11: f64 = k9 + k10;
+        let k12: f64 = -(p.dl * k8 * k11);
+        let k13: f64 = p.l0 + k12;
+        let k14: f64 = 2f64 * p.dl * k8 * k13;
+        let k15: f64 = k7 + k14;
+        let k16: f64 = p.m_body * k15;
+        let k17: f64 = (-4f64) * p.m_body * p.phi2 * p.dl * k8 * k13;
+        let k18: f64 = k13 * k13;
+        let k19: f64 = p.m_body * k18;
+        let k20: f64 = p.m_body * p.g * p.dl * k8;
+        let k21: f64 = (-2f64) * p.m_body * p.g * p.phi2 * p.dl * k8;
+        let k22: f64 = p.m_body * p.g * k13;
+        let k23: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let k24: f64 = p.m_body * p.m_body;
+        let k25: f64 = p.l0 * p.l0 * p.l0;
+        let k26: f64 = (-0.9940762527198866f64) * p.g * k24 * k25;
+        let k27: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.phi3 * p.dl * k8;
+        let k28: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8
+            * k9;
+        let k29: f64 = p.l0 * p.l0;
+        let k30: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * k8 * k29
+            * k24;
+        let k31: f64 = p.phi3 * p.phi3 * p.phi3;
+        let k32: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3 * k31;
+        let k33: f64 = p.dl * p.dl * p.dl;
+        let k34: f64 = 1.0f64 / (k2 * k2 * k2 * k2 * k2 * k2);
+        let k35: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k36: f64 = (-5.96445751631932f64) * p.g * p.phi2 * k24 * k33 * k34 * k35;
+        let k37: f64 = (-11.92891503263864f64) * p.g * p.l0 * k9 * k0 * k24 * k3 * k6;
+        let k38: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k39: f64 = 11.92891503263864f64 * p.g * k24 * k33 * k6 * k38 * k34;
+        let k40: f64 = p.phi2 * p.phi2 * p.phi2;
+        let k41: f64 = (-7.952610021759093f64) * p.g * k24 * k33 * k31 * k34 * k40;
+        let k42: f64 = 2.98222875815966f64 * p.g * p.dl * k8 * k9 * k29 * k24;
+        let k43: f64 = (-2.98222875815966f64) * p.g * p.l0 * k0 * k24 * k3 * k38;
+        let k44: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k45: f64 = 0.9940762527198866f64 * p.g * k24 * k33 * k34 * k44;
+        let k46: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.dl * k8;
+        let k47: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8;
+        let k48: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24
+            * k3;
+        let k49: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
+        let k50: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * k9 * k0 * k24
+            * k3;
+        let k51: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
+        let k52: f64 = (-24.000421366869496f64) * p.g * p.phi2 * k24 * k33 * k31 * k34;
+        let k53: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * k24 * k33 * k38 * k34;
+        let k54: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
+        let k55: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * k8 * k29 * k24;
+        let k56: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * k24 * k33 * k34;
+        let k57: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * k0 * k24 * k3
+            * k6;
+        let k58: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
+        let k59: f64 = (-0.010319496308497378f64) * p.g * k24 * k33 * k6 * k31 * k34;
+        let k60: f64 = 24.000421366869496f64 * p.g * p.l0 * k0 * k24 * k3 * k6;
+        let k61: f64 = (-287.9999966691636f64) * p.g * k24 * k33 * k6 * k34;
+        let k62: f64 = 48.00084273373899f64 * p.g * p.phi3 * k24 * k33 * k34 * k40;
+        let k63: f64 = 0.010319496308497378f64 * p.g * k9 * k24 * k33 * k34 * k40;
+        let k64: f64 = 0.000024470682921773346f64 * p.g * k24 * k33 * k34 * k40;
+        let k65: f64 = (-12.000210683434748f64) * p.g * p.l0 * k9 * k0 * k24 * k3;
+        let k66: f64 = 71.9999991672909f64 * p.g * k9 * k24 * k33 * k34;
+        let k67: f64 = 6.000105341717374f64 * p.g * k24 * k33 * k38 * k34;
+        let k68: f64 = (-71.9999991672909f64) * p.g * p.l0 * k0 * k24 * k3;
+        let k69: f64 = 6.000105341717374f64 * p.g * p.dl * k8 * k29 * k24;
+        let k70: f64 = 720.0000000024686f64 * p.g * k24 * k33 * k34;
+        let k71: f64 = k23 + k26 + k27 + k28 + k30 + k32 + k36 + k37 + k39 + k41 + k42
+            + k43 + k45 + k46 + k47 + k48 + k49 + k50 + k51 + k52 + k53 + k54 + k55 + k56
+            + k57 + k58 + k59 + k60 + k61 + k62 + k63 + k64 + k65 + k66 + k67 + k68 + k69
+            + k70;
+        let k72: f64 = -(k71);
+        let k73: f64 = (-30f64) * p.g * p.phi2 * k24 * k33 * k34;
+        let k74: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
+        let k75: f64 = (-12f64) * p.g * k24 * k33 * k6 * k34;
+        let k76: f64 = 3f64 * p.g * k9 * k24 * k33 * k34;
+        let k77: f64 = (-3f64) * p.g * p.l0 * k0 * k24 * k3;
+        let k78: f64 = 30f64 * p.g * k24 * k33 * k34;
+        let k79: f64 = k74 + k75 + k76 + k77 + k78;
+        let k80: f64 = 24f64 * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
+        let k81: f64 = 48f64 * p.g * k24 * k33 * k6 * k34;
+        let k82: f64 = (-12f64) * p.g * k9 * k24 * k33 * k34;
+        let k83: f64 = 12f64 * p.g * p.l0 * k0 * k24 * k3;
+        let k84: f64 = (-120f64) * p.g * k24 * k33 * k34;
+        let k85: f64 = k80 + k81 + k82 + k83 + k84;
+        let k86: f64 = (-12f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
+        let k87: f64 = 12f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
+        let k88: f64 = (-120f64) * p.g * p.phi2 * k24 * k33 * k34;
+        let k89: f64 = 24f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
+        let k90: f64 = 8f64 * p.g * k24 * k33 * k34 * k40;
+        let k91: f64 = k86 + k87 + k88 + k89 + k90;
+        let k92: f64 = 36f64 * p.g * p.phi2 * k9 * k24 * k33 * k34;
+        let k93: f64 = (-36f64) * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
+        let k94: f64 = 360f64 * p.g * p.phi2 * k24 * k33 * k34;
+        let k95: f64 = (-72f64) * p.g * p.phi3 * k24 * k33 * k6 * k34;
+        let k96: f64 = (-24f64) * p.g * k24 * k33 * k34 * k40;
+        let k97: f64 = k92 + k93 + k94 + k95 + k96;
+        let k98: f64 = (-3f64) * p.g * k24 * k33 * k38 * k34;
+        let k99: f64 = 36f64 * p.g * p.l0 * k0 * k24 * k3;
+        let k100: f64 = (-3f64) * p.g * p.dl * k8 * k29 * k24;
+        let k101: f64 = (-360f64) * p.g * k24 * k33 * k34;
+        let k102: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k8);
+        let k103: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24 * k3;
+        let k104: f64 = 72f64 * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
+        let k105: f64 = 12f64 * p.g * p.phi2 * k24 * k33 * k31 * k34;
+        let k106: f64 = (-12f64) * p.g * p.l0 * k0 * k24 * k3 * k6;
+        let k107: f64 = 144f64 * p.g * k24 * k33 * k6 * k34;
+        let k108: f64 = (-24f64) * p.g * p.phi3 * k24 * k33 * k34 * k40;
+        let k109: f64 = 6f64 * p.g * p.l0 * k9 * k0 * k24 * k3;
+        let k110: f64 = (-36f64) * p.g * k9 * k24 * k33 * k34;
+        let k111: f64 = k102 + k103 + k104 + k105 + k106 + k107 + k108 + k109 + k110;
+        let k112: f64 = k98 + k99 + k100 + k101 + k111;
+        let k113: f64 = 6f64 * p.g * k24 * k33 * k38 * k34;
+        let k114: f64 = (-72f64) * p.g * p.l0 * k0 * k24 * k3;
+        let k115: f64 = 6f64 * p.g * p.dl * k8 * k29 * k24;
+        let k116: f64 = 720f64 * p.g * k24 * k33 * k34;
+        let k117: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8;
+        let k118: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24 * k3;
+        let k119: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
+        let k120: f64 = (-24f64) * p.g * p.phi2 * k24 * k33 * k31 * k34;
+        let k121: f64 = 24f64 * p.g * p.l0 * k0 * k24 * k3 * k6;
+        let k122: f64 = (-288f64) * p.g * k24 * k33 * k6 * k34;
+        let k123: f64 = 48f64 * p.g * p.phi3 * k24 * k33 * k34 * k40;
+        let k124: f64 = (-12f64) * p.g * p.l0 * k9 * k0 * k24 * k3;
+        let k125: f64 = 72f64 * p.g * k9 * k24 * k33 * k34;
+        let k126: f64 = k117 + k118 + k119 + k120 + k121 + k122 + k123 + k124 + k125;
+        let k127: f64 = k113 + k114 + k115 + k116 + k126;
+        let k128: f64 = (-24f64) * p.g * k24 * k33 * k6 * k31 * k34;
+        let k129: f64 = 24f64 * p.g * k9 * k24 * k33 * k34 * k40;
+        let k130: f64 = (-48f64) * p.g * k24 * k33 * k34 * k40;
+        let k131: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k8;
+        let k132: f64 = (-12f64) * p.g * p.phi2 * p.l0 * k9 * k0 * k24 * k3;
+        let k133: f64 = 72f64 * p.g * p.phi2 * k9 * k24 * k33 * k34;
+        let k134: f64 = 6f64 * p.g * p.phi2 * k24 * k33 * k38 * k34;
+        let k135: f64 = (-72f64) * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
+        let k136: f64 = 6f64 * p.g * p.phi2 * p.dl * k8 * k29 * k24;
+        let k137: f64 = 720f64 * p.g * p.phi2 * k24 * k33 * k34;
+        let k138: f64 = 24f64 * p.g * p.phi3 * p.l0 * k0 * k24 * k3 * k6;
+        let k139: f64 = (-144f64) * p.g * p.phi3 * k24 * k33 * k6 * k34;
+        let k140: f64 = k131 + k132 + k133 + k134 + k135 + k136 + k137 + k138 + k139;
+        let k141: f64 = k128 + k129 + k130 + k140;
+        let k142: f64 = 24f64 * p.g * k24 * k33 * k6 * k31 * k34;
+        let k143: f64 = (-24f64) * p.g * k9 * k24 * k33 * k34 * k40;
+        let k144: f64 = 48f64 * p.g * k24 * k33 * k34 * k40;
+        let k145: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k8;
+        let k146: f64 = 12f64 * p.g * p.phi2 * p.l0 * k9 * k0 * k24 * k3;
+        let k147: f64 = (-72f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
+        let k148: f64 = (-6f64) * p.g * p.phi2 * k24 * k33 * k38 * k34;
+        let k149: f64 = 72f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
+        let k150: f64 = (-6f64) * p.g * p.phi2 * p.dl * k8 * k29 * k24;
+        let k151: f64 = (-720f64) * p.g * p.phi2 * k24 * k33 * k34;
+        let k152: f64 = (-24f64) * p.g * p.phi3 * p.l0 * k0 * k24 * k3 * k6;
+        let k153: f64 = 144f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
+        let k154: f64 = k145 + k146 + k147 + k148 + k149 + k150 + k151 + k152 + k153;
+        let k155: f64 = k142 + k143 + k144 + k154;
+        let k156: f64 = 6f64 * p.g * k24 * k33 * k34;
+        let k157: f64 = p.g * k24 * k33 * k34 * k44;
+        let k158: f64 = 3f64 * p.g * p.dl * k8 * k9 * k29 * k24;
+        let k159: f64 = (-3f64) * p.g * p.l0 * k0 * k24 * k3 * k38;
+        let k160: f64 = (-6f64) * p.g * p.phi2 * k24 * k33 * k34 * k35;
+        let k161: f64 = (-12f64) * p.g * p.l0 * k9 * k0 * k24 * k3 * k6;
+        let k162: f64 = 12f64 * p.g * k24 * k33 * k6 * k38 * k34;
+        let k163: f64 = (-8f64) * p.g * k24 * k33 * k31 * k34 * k40;
+        let k164: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k8 * k9;
+        let k165: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
+        let k166: f64 = -(p.g * k24 * k25);
+        let k167: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * k8;
+        let k168: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * k8 * k29 * k24;
+        let k169: f64 = 12f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3 * k31;
+        let k170: f64 = k164 + k165 + k166 + k117 + k167 + k118 + k119 + k168 + k169;
+        let k171: f64 = k120 + k121 + k122 + k123 + k160 + k161 + k162 + k163 + k170;
+        let k172: f64 = k157 + k124 + k125 + k113 + k114 + k115 + k158 + k159 + k171;
+        let k173: f64 = k116 + k172;
+        let k174: f64 = 6f64 * p.g * p.phi2 * k24 * k33 * k34;
+        let k175: f64 = -(p.g * k24 * k33 * k34);
+        PhaseBPrecomputed {
+            params: self.params,
+            k: [
+                p.Ixx_body,
+                k4,
+                k5,
+                k16,
+                k17,
+                k19,
+                k20,
+                k21,
+                k22,
+                k72,
+                k73,
+                k79,
+                k85,
+                k91,
+                k97,
+                k112,
+                k127,
+                k141,
+                k155,
+                k156,
+                k173,
+                k174,
+                k175,
+            ],
+        }
+    }
+}
+impl PhaseBPrecomputed {
+    /// The parameters the coefficients were computed for.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
+    const RANGE: (f64, f64) = <PhaseB as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
+    fn m(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * theta;
+        let u2: f64 = u1 * theta;
+        let u3: f64 = u2 * t0;
+        let u4: f64 = u3 * t0;
+        let u5: f64 = u2 * t1;
+        let u6: f64 = u5 * t1;
+        let u7: f64 = u1 * t0;
+        let u8: f64 = u7 * t0;
+        let u9: f64 = u1 * t1;
+        let u10: f64 = u9 * t1;
+        let u11: f64 = u0 * t0;
+        let u12: f64 = u11 * t0;
+        let u13: f64 = u0 * t1;
+        let u14: f64 = u13 * t1;
+        let u15: f64 = theta * t0;
+        let u16: f64 = u15 * t0;
+        let u17: f64 = theta * t1;
+        let u18: f64 = u17 * t1;
+        let u19: f64 = t0 * t0;
+        let u20: f64 = t1 * t1;
+        (self.k[0usize] + self.k[1usize] * u4 + self.k[1usize] * u6 + self.k[2usize] * u8
+            + self.k[2usize] * u10 + self.k[3usize] * u12 + self.k[3usize] * u14
+            + self.k[4usize] * u16 + self.k[4usize] * u18 + self.k[5usize] * u19
+            + self.k[5usize] * u20)
+    }
+    /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
+    fn g(&self, theta: f64) -> f64 {
+        let t0: f64 = ::pdac_runtime::math::sin(theta);
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * t0;
+        let u2: f64 = theta * t0;
+        (self.k[6usize] * u1 + self.k[7usize] * u2 + self.k[8usize] * t0)
+    }
+    /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
+    fn d(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = theta * theta * theta * theta * theta;
+        let t3: f64 = theta * theta * theta * theta * theta * theta;
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * theta;
+        let u2: f64 = u1 * theta;
+        let u3: f64 = u2 * t0;
+        let u4: f64 = u2 * t1;
+        let u5: f64 = u1 * t0;
+        let u6: f64 = u1 * t1;
+        let u7: f64 = u0 * t0;
+        let u8: f64 = u0 * t1;
+        let u9: f64 = theta * t0;
+        let u10: f64 = theta * t1;
+        let u11: f64 = t0 * t2;
+        let u12: f64 = t1 * t2;
+        let u13: f64 = t1 * t3;
+        (self.k[9usize] + self.k[10usize] * u3 + self.k[11usize] * u4
+            + self.k[12usize] * u5 + self.k[13usize] * u6 + self.k[14usize] * u7
+            + self.k[15usize] * u8 + self.k[16usize] * u9 + self.k[17usize] * u10
+            + self.k[18usize] * t0 + self.k[19usize] * u11 + self.k[20usize] * t1
+            + self.k[21usize] * u12 + self.k[22usize] * u13)
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
+    /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = theta * theta * theta * theta * theta;
+        let t3: f64 = theta * theta * theta * theta * theta * theta;
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * theta;
+        let u2: f64 = u1 * theta;
+        let u3: f64 = u2 * t0;
+        let u4: f64 = u3 * t0;
+        let u5: f64 = u2 * t1;
+        let u6: f64 = u5 * t1;
+        let u7: f64 = u1 * t0;
+        let u8: f64 = u7 * t0;
+        let u9: f64 = u1 * t1;
+        let u10: f64 = u9 * t1;
+        let u11: f64 = u0 * t0;
+        let u12: f64 = u11 * t0;
+        let u13: f64 = u0 * t1;
+        let u14: f64 = u13 * t1;
+        let u15: f64 = theta * t0;
+        let u16: f64 = u15 * t0;
+        let u17: f64 = theta * t1;
+        let u18: f64 = u17 * t1;
+        let u19: f64 = t0 * t0;
+        let u20: f64 = t1 * t1;
+        let u21: f64 = t0 * t2;
+        let u22: f64 = t1 * t2;
+        let u23: f64 = t1 * t3;
+        let m: f64 = (self.k[0usize] + self.k[1usize] * u4 + self.k[1usize] * u6
+            + self.k[2usize] * u8 + self.k[2usize] * u10 + self.k[3usize] * u12
+            + self.k[3usize] * u14 + self.k[4usize] * u16 + self.k[4usize] * u18
+            + self.k[5usize] * u19 + self.k[5usize] * u20);
+        let e: f64 = 2.0f64
+            * ((self.k[9usize] + self.k[10usize] * u3 + self.k[11usize] * u5
+                + self.k[12usize] * u7 + self.k[13usize] * u9 + self.k[14usize] * u11
+                + self.k[15usize] * u13 + self.k[16usize] * u15 + self.k[17usize] * u17
+                + self.k[18usize] * t0 + self.k[19usize] * u21 + self.k[20usize] * t1
+                + self.k[21usize] * u22 + self.k[22usize] * u23) + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
+    /// coefficients.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t2: f64 = theta * theta * theta * theta * theta;
+        let t3: f64 = theta * theta * theta * theta * theta * theta;
+        let u0: f64 = theta * theta;
+        let u1: f64 = u0 * theta;
+        let u2: f64 = u1 * theta;
+        let u3: f64 = u2 * t0;
+        let u4: f64 = u3 * t0;
+        let u5: f64 = u2 * t1;
+        let u6: f64 = u5 * t1;
+        let u7: f64 = u1 * t0;
+        let u8: f64 = u7 * t0;
+        let u9: f64 = u1 * t1;
+        let u10: f64 = u9 * t1;
+        let u11: f64 = u0 * t0;
+        let u12: f64 = u11 * t0;
+        let u13: f64 = u0 * t1;
+        let u14: f64 = u13 * t1;
+        let u15: f64 = theta * t0;
+        let u16: f64 = u15 * t0;
+        let u17: f64 = theta * t1;
+        let u18: f64 = u17 * t1;
+        let u19: f64 = t0 * t0;
+        let u20: f64 = t1 * t1;
+        let u21: f64 = t0 * t2;
+        let u22: f64 = t1 * t2;
+        let u23: f64 = t1 * t3;
+        let p_: f64 = (self.k[0usize] + self.k[1usize] * u4 + self.k[1usize] * u6
+            + self.k[2usize] * u8 + self.k[2usize] * u10 + self.k[3usize] * u12
+            + self.k[3usize] * u14 + self.k[4usize] * u16 + self.k[4usize] * u18
+            + self.k[5usize] * u19 + self.k[5usize] * u20) * theta_dot;
+        0.5f64 * p_ * p_
+            - (self.k[9usize] + self.k[10usize] * u3 + self.k[11usize] * u5
+                + self.k[12usize] * u7 + self.k[13usize] * u9 + self.k[14usize] * u11
+                + self.k[15usize] * u13 + self.k[16usize] * u15 + self.k[17usize] * u17
+                + self.k[18usize] * t0 + self.k[19usize] * u21 + self.k[20usize] * t1
+                + self.k[21usize] * u22 + self.k[22usize] * u23)
+    }
+    /// The interlock q = f(θ) (Eq. 2).
+    fn q(&self, theta: f64) -> [f64; 2usize] {
+        PhaseB { params: self.params }.q(theta)
+    }
+    /// f′(θ) (Eq. 5).
+    fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
+        PhaseB { params: self.params }.dq_dtheta(theta)
     }
 }

@@ -5,21 +5,28 @@
 //!
 //! | function | as trees | emitted | emitted, by kind |
 //! |---|---:|---:|---|
-//! | `mass_matrix` | 767 | 147 | 39 add, 100 mul, 0 div, 0 sqrt, 8 sin/cos |
-//! | `gravity` | 98 | 50 | 10 add, 32 mul, 0 div, 0 sqrt, 8 sin/cos |
-//! | `coriolis` | 760 | 202 | 42 add, 152 mul, 0 div, 0 sqrt, 8 sin/cos |
-//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos |
-//! | `rigid_impact: extended model` | 1769 | 202 | 73 add, 121 mul, 0 div, 0 sqrt, 8 sin/cos |
-//! | `rigid_impact: relabelling` | 5 | 3 | 2 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: m` | 22 | 22 | 7 add, 14 mul, 0 div, 0 sqrt, 1 sin/cos |
-//! | `main: g` | 34 | 27 | 7 add, 17 mul, 0 div, 0 sqrt, 3 sin/cos |
-//! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos |
-//! | `main: d` | 658 | 475 | 79 add, 385 mul, 0 div, 0 sqrt, 11 sin/cos |
-//! | `main: impact maps` | 908 | 189 | 57 add, 119 mul, 3 div, 0 sqrt, 10 sin/cos |
+//! | `mass_matrix` | 767 | 147 | 39 add, 100 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `gravity` | 98 | 50 | 10 add, 32 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `coriolis` | 760 | 202 | 42 add, 152 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `dynamics (M, G, C together)` | 1625 | 321 | 74 add, 239 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `rigid_impact: extended model` | 1769 | 202 | 73 add, 121 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `rigid_impact: relabelling` | 5 | 3 | 2 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: m` | 26 | 26 | 7 add, 15 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: g` | 59 | 36 | 7 add, 23 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d` | 955 | 504 | 81 add, 417 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: m and d (f, pdac_constant)` | 981 | 522 | 88 add, 428 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: impact maps` | 1491 | 199 | 59 add, 131 mul, 3 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: precompute` | 1133 | 598 | 119 add, 475 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `main: precomputed m` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed g` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed d` | — | 14 | 5 add, 7 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `main: precomputed m and d` | — | 18 | 7 add, 9 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -108,26 +115,24 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * t0;
-        let t2: f64 = p.cz_stance_leg * p.cz_stance_leg;
-        let t3: f64 = t1 * t2;
-        let t4: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t5: f64 = t4 * t4;
-        let t6: f64 = t5 * t2;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t5 * t3;
+        let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_leg * t7;
         let t9: f64 = t0 * p.z_hip_swing;
-        let t10: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t11: f64 = -(t4 * t10);
-        let t12: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t13: f64 = t0 * t12;
-        let t14: f64 = t11 + t13;
+        let (t10, t11): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t12: f64 = -(t1 * t10);
+        let t13: f64 = t0 * t11;
+        let t14: f64 = t12 + t13;
         let t15: f64 = t14 * p.cz_swing_leg;
         let t16: f64 = t9 + t15;
         let t17: f64 = t16 * t16;
-        let t18: f64 = t4 * p.z_hip_swing;
-        let t19: f64 = t4 * t12;
+        let t18: f64 = t1 * p.z_hip_swing;
+        let t19: f64 = t1 * t11;
         let t20: f64 = t0 * t10;
         let t21: f64 = t19 + t20;
         let t22: f64 = t21 * p.cz_swing_leg;
@@ -136,26 +141,24 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
         let t25: f64 = t17 + t24;
         let t26: f64 = p.m_swing_leg * t25;
         let t27: f64 = t0 * p.z_hip_trunk;
-        let t28: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
-        let t29: f64 = t4 * t28;
-        let t30: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
-        let t31: f64 = -(t0 * t30);
-        let t32: f64 = t29 + t31;
-        let t33: f64 = ::pdac_runtime::math::sin(q[2usize]);
-        let t34: f64 = -(t32 * t33);
-        let t35: f64 = t4 * t30;
-        let t36: f64 = t0 * t28;
-        let t37: f64 = t35 + t36;
-        let t38: f64 = ::pdac_runtime::math::cos(q[2usize]);
-        let t39: f64 = t37 * t38;
-        let t40: f64 = t34 + t39;
+        let (t28, t29): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t30: f64 = t1 * t29;
+        let t31: f64 = -(t0 * t28);
+        let t32: f64 = t30 + t31;
+        let (t33, t34): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t35: f64 = -(t32 * t33);
+        let t36: f64 = t1 * t28;
+        let t37: f64 = t0 * t29;
+        let t38: f64 = t36 + t37;
+        let t39: f64 = t38 * t34;
+        let t40: f64 = t35 + t39;
         let t41: f64 = t40 * p.cz_trunk;
         let t42: f64 = t27 + t41;
         let t43: f64 = t42 * t42;
-        let t44: f64 = t4 * p.z_hip_trunk;
-        let t45: f64 = t32 * t38;
-        let t46: f64 = -(t0 * t28);
-        let t47: f64 = -(t4 * t30);
+        let t44: f64 = t1 * p.z_hip_trunk;
+        let t45: f64 = t32 * t34;
+        let t46: f64 = -(t0 * t29);
+        let t47: f64 = -(t1 * t28);
         let t48: f64 = t46 + t47;
         let t49: f64 = -(t48 * t33);
         let t50: f64 = t45 + t49;
@@ -167,31 +170,31 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
         let t56: f64 = p.Iyy_stance_leg + t8 + p.Iyy_swing_leg + t26 + p.Iyy_trunk + t55;
         let t57: f64 = -(p.Iyy_swing_leg);
         let t58: f64 = -(p.m_swing_leg * t25);
-        let t59: f64 = t4 * p.z_hip_swing * p.m_swing_leg * t23;
+        let t59: f64 = t1 * p.z_hip_swing * p.m_swing_leg * t23;
         let t60: f64 = t0 * p.z_hip_swing * p.m_swing_leg * t16;
         let t61: f64 = t57 + t58 + t59 + t60;
         let t62: f64 = -(p.Iyy_trunk);
         let t63: f64 = -(p.m_trunk * t54);
-        let t64: f64 = t4 * p.z_hip_trunk * p.m_trunk * t52;
+        let t64: f64 = t1 * p.z_hip_trunk * p.m_trunk * t52;
         let t65: f64 = t0 * p.z_hip_trunk * p.m_trunk * t42;
         let t66: f64 = t62 + t63 + t64 + t65;
         let t67: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * t16);
-        let t68: f64 = -(t4 * p.z_hip_swing * p.m_swing_leg * t23);
+        let t68: f64 = -(t1 * p.z_hip_swing * p.m_swing_leg * t23);
         let t69: f64 = -(p.m_swing_leg * t23);
-        let t70: f64 = t4 * p.z_hip_swing * p.m_swing_leg;
+        let t70: f64 = t1 * p.z_hip_swing * p.m_swing_leg;
         let t71: f64 = t69 + t70;
-        let t72: f64 = t4 * p.z_hip_swing * t71;
+        let t72: f64 = t1 * p.z_hip_swing * t71;
         let t73: f64 = p.m_swing_leg * t16;
         let t74: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg);
         let t75: f64 = t73 + t74;
         let t76: f64 = -(t0 * p.z_hip_swing * t75);
         let t77: f64 = p.Iyy_swing_leg + t26 + t67 + t68 + t72 + t76;
         let t78: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * t42);
-        let t79: f64 = -(t4 * p.z_hip_trunk * p.m_trunk * t52);
+        let t79: f64 = -(t1 * p.z_hip_trunk * p.m_trunk * t52);
         let t80: f64 = -(p.m_trunk * t52);
-        let t81: f64 = t4 * p.z_hip_trunk * p.m_trunk;
+        let t81: f64 = t1 * p.z_hip_trunk * p.m_trunk;
         let t82: f64 = t80 + t81;
-        let t83: f64 = t4 * p.z_hip_trunk * t82;
+        let t83: f64 = t1 * p.z_hip_trunk * t82;
         let t84: f64 = p.m_trunk * t42;
         let t85: f64 = -(t0 * p.z_hip_trunk * p.m_trunk);
         let t86: f64 = t84 + t85;
@@ -202,36 +205,32 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
     /// G(q) = −∂V/∂q.
     fn gravity(&self, q: &[f64; 3usize]) -> [f64; 3usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
-        let t2: f64 = t0 * p.z_hip_swing;
-        let t3: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t4: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t5: f64 = -(t3 * t4);
-        let t6: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t7: f64 = t0 * t6;
-        let t8: f64 = t5 + t7;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t0 * p.z_hip_swing;
+        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t6: f64 = -(t1 * t4);
+        let t7: f64 = t0 * t5;
+        let t8: f64 = t6 + t7;
         let t9: f64 = t8 * p.cz_swing_leg;
-        let t10: f64 = t2 + t9;
+        let t10: f64 = t3 + t9;
         let t11: f64 = p.m_swing_leg * t10;
         let t12: f64 = t0 * p.z_hip_trunk;
-        let t13: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
-        let t14: f64 = t3 * t13;
-        let t15: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
-        let t16: f64 = -(t0 * t15);
-        let t17: f64 = t14 + t16;
-        let t18: f64 = ::pdac_runtime::math::sin(q[2usize]);
-        let t19: f64 = -(t17 * t18);
-        let t20: f64 = t3 * t15;
-        let t21: f64 = t0 * t13;
-        let t22: f64 = t20 + t21;
-        let t23: f64 = ::pdac_runtime::math::cos(q[2usize]);
-        let t24: f64 = t22 * t23;
-        let t25: f64 = t19 + t24;
+        let (t13, t14): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t15: f64 = t1 * t14;
+        let t16: f64 = -(t0 * t13);
+        let t17: f64 = t15 + t16;
+        let (t18, t19): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t20: f64 = -(t17 * t18);
+        let t21: f64 = t1 * t13;
+        let t22: f64 = t0 * t14;
+        let t23: f64 = t21 + t22;
+        let t24: f64 = t23 * t19;
+        let t25: f64 = t20 + t24;
         let t26: f64 = t25 * p.cz_trunk;
         let t27: f64 = t12 + t26;
         let t28: f64 = p.m_trunk * t27;
-        let t29: f64 = t1 + t11 + t28;
+        let t29: f64 = t2 + t11 + t28;
         let t30: f64 = t29 * p.g;
         let t31: f64 = -(p.m_swing_leg * t10 * p.g);
         let t32: f64 = t0 * p.z_hip_swing * p.m_swing_leg * p.g;
@@ -244,113 +243,282 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
     /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
     fn coriolis(&self, q: &[f64; 3usize], qd: &[f64; 3usize]) -> [f64; 3usize] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t1: f64 = t0 * p.z_hip_swing;
-        let t2: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t3: f64 = t0 * t2;
-        let t4: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t6: f64 = t4 * t5;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.z_hip_swing;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = t1 * t4;
+        let t6: f64 = t0 * t3;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.cz_swing_leg;
-        let t9: f64 = t1 + t8;
+        let t9: f64 = t2 + t8;
         let t10: f64 = -(qd[1usize]);
         let t11: f64 = qd[0usize] + t10;
-        let t12: f64 = -(t4 * p.z_hip_swing * qd[1usize] * t11);
+        let t12: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t11);
         let t13: f64 = qd[1usize] * qd[1usize];
-        let t14: f64 = -(t4 * p.z_hip_swing * t13);
+        let t14: f64 = -(t0 * p.z_hip_swing * t13);
         let t15: f64 = t12 + t14;
         let t16: f64 = p.m_swing_leg * t9 * t15;
-        let t17: f64 = t4 * p.z_hip_swing;
-        let t18: f64 = -(t0 * t5);
-        let t19: f64 = t4 * t2;
+        let t17: f64 = t0 * p.z_hip_swing;
+        let t18: f64 = -(t1 * t3);
+        let t19: f64 = t0 * t4;
         let t20: f64 = t18 + t19;
         let t21: f64 = t20 * p.cz_swing_leg;
         let t22: f64 = t17 + t21;
-        let t23: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t11);
-        let t24: f64 = -(t0 * p.z_hip_swing * t13);
+        let t23: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t11);
+        let t24: f64 = -(t1 * p.z_hip_swing * t13);
         let t25: f64 = t23 + t24;
         let t26: f64 = -(p.m_swing_leg * t22 * t25);
-        let t27: f64 = t0 * p.z_hip_swing * p.m_swing_leg * qd[1usize];
+        let t27: f64 = t1 * p.z_hip_swing * p.m_swing_leg * qd[1usize];
         let t28: f64 = p.m_swing_leg * t9 * t11;
         let t29: f64 = t27 + t28;
-        let t30: f64 = -(t4 * p.z_hip_swing * qd[1usize] * t29);
-        let t31: f64 = -(t4 * p.z_hip_swing * p.m_swing_leg * qd[1usize]);
+        let t30: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t29);
+        let t31: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * qd[1usize]);
         let t32: f64 = -(p.m_swing_leg * t22 * t11);
         let t33: f64 = t31 + t32;
-        let t34: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t33);
-        let t35: f64 = t0 * p.z_hip_trunk;
-        let t36: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
-        let t37: f64 = t0 * t36;
-        let t38: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
-        let t39: f64 = -(t4 * t38);
-        let t40: f64 = t37 + t39;
-        let t41: f64 = ::pdac_runtime::math::cos(q[2usize]);
-        let t42: f64 = t40 * t41;
-        let t43: f64 = -(t4 * t36);
-        let t44: f64 = -(t0 * t38);
-        let t45: f64 = t43 + t44;
-        let t46: f64 = ::pdac_runtime::math::sin(q[2usize]);
-        let t47: f64 = -(t45 * t46);
-        let t48: f64 = t42 + t47;
+        let t34: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t33);
+        let t35: f64 = t1 * p.z_hip_trunk;
+        let (t36, t37): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t38: f64 = t1 * t37;
+        let t39: f64 = -(t0 * t36);
+        let t40: f64 = t38 + t39;
+        let (t41, t42): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t43: f64 = t40 * t42;
+        let t44: f64 = -(t0 * t37);
+        let t45: f64 = -(t1 * t36);
+        let t46: f64 = t44 + t45;
+        let t47: f64 = -(t46 * t41);
+        let t48: f64 = t43 + t47;
         let t49: f64 = t48 * p.cz_trunk;
         let t50: f64 = t35 + t49;
         let t51: f64 = -(qd[2usize]);
         let t52: f64 = qd[0usize] + t51;
-        let t53: f64 = -(t4 * p.z_hip_trunk * qd[2usize] * t52);
+        let t53: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t52);
         let t54: f64 = qd[2usize] * qd[2usize];
-        let t55: f64 = -(t4 * p.z_hip_trunk * t54);
+        let t55: f64 = -(t0 * p.z_hip_trunk * t54);
         let t56: f64 = t53 + t55;
         let t57: f64 = p.m_trunk * t50 * t56;
-        let t58: f64 = t4 * p.z_hip_trunk;
-        let t59: f64 = -(t40 * t46);
-        let t60: f64 = t0 * t38;
-        let t61: f64 = t4 * t36;
+        let t58: f64 = t0 * p.z_hip_trunk;
+        let t59: f64 = -(t40 * t41);
+        let t60: f64 = t1 * t36;
+        let t61: f64 = t0 * t37;
         let t62: f64 = t60 + t61;
-        let t63: f64 = t62 * t41;
+        let t63: f64 = t62 * t42;
         let t64: f64 = t59 + t63;
         let t65: f64 = t64 * p.cz_trunk;
         let t66: f64 = t58 + t65;
-        let t67: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t52);
-        let t68: f64 = -(t0 * p.z_hip_trunk * t54);
+        let t67: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t52);
+        let t68: f64 = -(t1 * p.z_hip_trunk * t54);
         let t69: f64 = t67 + t68;
         let t70: f64 = -(p.m_trunk * t66 * t69);
-        let t71: f64 = t0 * p.z_hip_trunk * p.m_trunk * qd[2usize];
+        let t71: f64 = t1 * p.z_hip_trunk * p.m_trunk * qd[2usize];
         let t72: f64 = p.m_trunk * t50 * t52;
         let t73: f64 = t71 + t72;
-        let t74: f64 = -(t4 * p.z_hip_trunk * qd[2usize] * t73);
-        let t75: f64 = -(t4 * p.z_hip_trunk * p.m_trunk * qd[2usize]);
+        let t74: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t73);
+        let t75: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * qd[2usize]);
         let t76: f64 = -(p.m_trunk * t66 * t52);
         let t77: f64 = t75 + t76;
-        let t78: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t77);
+        let t78: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t77);
         let t79: f64 = t16 + t26 + t30 + t34 + t57 + t70 + t74 + t78;
         let t80: f64 = p.m_swing_leg * t22 * t25;
-        let t81: f64 = t0 * p.z_hip_swing * qd[1usize] * t33;
-        let t82: f64 = t4 * p.z_hip_swing * qd[1usize] * t29;
+        let t81: f64 = t1 * p.z_hip_swing * qd[1usize] * t33;
+        let t82: f64 = t0 * p.z_hip_swing * qd[1usize] * t29;
         let t83: f64 = -(p.m_swing_leg * t9 * t15);
         let t84: f64 = p.m_swing_leg * t15;
         let t85: f64 = t11 * t33;
         let t86: f64 = t84 + t85;
-        let t87: f64 = t0 * p.z_hip_swing * t86;
+        let t87: f64 = t1 * p.z_hip_swing * t86;
         let t88: f64 = p.m_swing_leg * t25;
         let t89: f64 = -(t11 * t29);
         let t90: f64 = t88 + t89;
-        let t91: f64 = -(t4 * p.z_hip_swing * t90);
+        let t91: f64 = -(t0 * p.z_hip_swing * t90);
         let t92: f64 = t80 + t81 + t82 + t83 + t87 + t91;
         let t93: f64 = p.m_trunk * t66 * t69;
-        let t94: f64 = t0 * p.z_hip_trunk * qd[2usize] * t77;
-        let t95: f64 = t4 * p.z_hip_trunk * qd[2usize] * t73;
+        let t94: f64 = t1 * p.z_hip_trunk * qd[2usize] * t77;
+        let t95: f64 = t0 * p.z_hip_trunk * qd[2usize] * t73;
         let t96: f64 = -(p.m_trunk * t50 * t56);
         let t97: f64 = p.m_trunk * t56;
         let t98: f64 = t52 * t77;
         let t99: f64 = t97 + t98;
-        let t100: f64 = t0 * p.z_hip_trunk * t99;
+        let t100: f64 = t1 * p.z_hip_trunk * t99;
         let t101: f64 = p.m_trunk * t69;
         let t102: f64 = -(t52 * t73);
         let t103: f64 = t101 + t102;
-        let t104: f64 = -(t4 * p.z_hip_trunk * t103);
+        let t104: f64 = -(t0 * p.z_hip_trunk * t103);
         let t105: f64 = t93 + t94 + t95 + t96 + t100 + t104;
         [t79, t92, t105]
+    }
+    /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
+    /// (kinematics, sines and cosines) is computed once.
+    fn dynamics(
+        &self,
+        q: &[f64; 3usize],
+        qd: &[f64; 3usize],
+    ) -> ([[f64; 3usize]; 3usize], [f64; 3usize], [f64; 3usize]) {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t2 * t3;
+        let t5: f64 = t1 * t1;
+        let t6: f64 = t5 * t3;
+        let t7: f64 = t4 + t6;
+        let t8: f64 = p.m_stance_leg * t7;
+        let t9: f64 = t0 * p.z_hip_swing;
+        let (t10, t11): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t12: f64 = -(t1 * t10);
+        let t13: f64 = t0 * t11;
+        let t14: f64 = t12 + t13;
+        let t15: f64 = t14 * p.cz_swing_leg;
+        let t16: f64 = t9 + t15;
+        let t17: f64 = t16 * t16;
+        let t18: f64 = t1 * p.z_hip_swing;
+        let t19: f64 = t1 * t11;
+        let t20: f64 = t0 * t10;
+        let t21: f64 = t19 + t20;
+        let t22: f64 = t21 * p.cz_swing_leg;
+        let t23: f64 = t18 + t22;
+        let t24: f64 = t23 * t23;
+        let t25: f64 = t17 + t24;
+        let t26: f64 = p.m_swing_leg * t25;
+        let t27: f64 = t0 * p.z_hip_trunk;
+        let (t28, t29): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t30: f64 = t1 * t29;
+        let t31: f64 = -(t0 * t28);
+        let t32: f64 = t30 + t31;
+        let (t33, t34): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t35: f64 = -(t32 * t33);
+        let t36: f64 = t1 * t28;
+        let t37: f64 = t0 * t29;
+        let t38: f64 = t36 + t37;
+        let t39: f64 = t38 * t34;
+        let t40: f64 = t35 + t39;
+        let t41: f64 = t40 * p.cz_trunk;
+        let t42: f64 = t27 + t41;
+        let t43: f64 = t42 * t42;
+        let t44: f64 = t1 * p.z_hip_trunk;
+        let t45: f64 = t32 * t34;
+        let t46: f64 = -(t0 * t29);
+        let t47: f64 = -(t1 * t28);
+        let t48: f64 = t46 + t47;
+        let t49: f64 = -(t48 * t33);
+        let t50: f64 = t45 + t49;
+        let t51: f64 = t50 * p.cz_trunk;
+        let t52: f64 = t44 + t51;
+        let t53: f64 = t52 * t52;
+        let t54: f64 = t43 + t53;
+        let t55: f64 = p.m_trunk * t54;
+        let t56: f64 = p.Iyy_stance_leg + t8 + p.Iyy_swing_leg + t26 + p.Iyy_trunk + t55;
+        let t57: f64 = -(p.Iyy_swing_leg);
+        let t58: f64 = -(p.m_swing_leg * t25);
+        let t59: f64 = t1 * p.z_hip_swing * p.m_swing_leg * t23;
+        let t60: f64 = t0 * p.z_hip_swing * p.m_swing_leg * t16;
+        let t61: f64 = t57 + t58 + t59 + t60;
+        let t62: f64 = -(p.Iyy_trunk);
+        let t63: f64 = -(p.m_trunk * t54);
+        let t64: f64 = t1 * p.z_hip_trunk * p.m_trunk * t52;
+        let t65: f64 = t0 * p.z_hip_trunk * p.m_trunk * t42;
+        let t66: f64 = t62 + t63 + t64 + t65;
+        let t67: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * t16);
+        let t68: f64 = -(t1 * p.z_hip_swing * p.m_swing_leg * t23);
+        let t69: f64 = -(p.m_swing_leg * t23);
+        let t70: f64 = t1 * p.z_hip_swing * p.m_swing_leg;
+        let t71: f64 = t69 + t70;
+        let t72: f64 = t1 * p.z_hip_swing * t71;
+        let t73: f64 = p.m_swing_leg * t16;
+        let t74: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg);
+        let t75: f64 = t73 + t74;
+        let t76: f64 = -(t0 * p.z_hip_swing * t75);
+        let t77: f64 = p.Iyy_swing_leg + t26 + t67 + t68 + t72 + t76;
+        let t78: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * t42);
+        let t79: f64 = -(t1 * p.z_hip_trunk * p.m_trunk * t52);
+        let t80: f64 = -(p.m_trunk * t52);
+        let t81: f64 = t1 * p.z_hip_trunk * p.m_trunk;
+        let t82: f64 = t80 + t81;
+        let t83: f64 = t1 * p.z_hip_trunk * t82;
+        let t84: f64 = p.m_trunk * t42;
+        let t85: f64 = -(t0 * p.z_hip_trunk * p.m_trunk);
+        let t86: f64 = t84 + t85;
+        let t87: f64 = -(t0 * p.z_hip_trunk * t86);
+        let t88: f64 = p.Iyy_trunk + t55 + t78 + t79 + t83 + t87;
+        let t89: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t90: f64 = t89 + t73 + t84;
+        let t91: f64 = t90 * p.g;
+        let t92: f64 = -(p.m_swing_leg * t16 * p.g);
+        let t93: f64 = t0 * p.z_hip_swing * p.m_swing_leg * p.g;
+        let t94: f64 = t92 + t93;
+        let t95: f64 = -(p.m_trunk * t42 * p.g);
+        let t96: f64 = t0 * p.z_hip_trunk * p.m_trunk * p.g;
+        let t97: f64 = t95 + t96;
+        let t98: f64 = -(qd[1usize]);
+        let t99: f64 = qd[0usize] + t98;
+        let t100: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t99);
+        let t101: f64 = qd[1usize] * qd[1usize];
+        let t102: f64 = -(t0 * p.z_hip_swing * t101);
+        let t103: f64 = t100 + t102;
+        let t104: f64 = p.m_swing_leg * t23 * t103;
+        let t105: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t99);
+        let t106: f64 = -(t1 * p.z_hip_swing * t101);
+        let t107: f64 = t105 + t106;
+        let t108: f64 = -(p.m_swing_leg * t16 * t107);
+        let t109: f64 = t1 * p.z_hip_swing * p.m_swing_leg * qd[1usize];
+        let t110: f64 = p.m_swing_leg * t23 * t99;
+        let t111: f64 = t109 + t110;
+        let t112: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t111);
+        let t113: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * qd[1usize]);
+        let t114: f64 = -(p.m_swing_leg * t16 * t99);
+        let t115: f64 = t113 + t114;
+        let t116: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t115);
+        let t117: f64 = -(qd[2usize]);
+        let t118: f64 = qd[0usize] + t117;
+        let t119: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t118);
+        let t120: f64 = qd[2usize] * qd[2usize];
+        let t121: f64 = -(t0 * p.z_hip_trunk * t120);
+        let t122: f64 = t119 + t121;
+        let t123: f64 = p.m_trunk * t52 * t122;
+        let t124: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t118);
+        let t125: f64 = -(t1 * p.z_hip_trunk * t120);
+        let t126: f64 = t124 + t125;
+        let t127: f64 = -(p.m_trunk * t42 * t126);
+        let t128: f64 = t1 * p.z_hip_trunk * p.m_trunk * qd[2usize];
+        let t129: f64 = p.m_trunk * t52 * t118;
+        let t130: f64 = t128 + t129;
+        let t131: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t130);
+        let t132: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * qd[2usize]);
+        let t133: f64 = -(p.m_trunk * t42 * t118);
+        let t134: f64 = t132 + t133;
+        let t135: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t134);
+        let t136: f64 = t104 + t108 + t112 + t116 + t123 + t127 + t131 + t135;
+        let t137: f64 = p.m_swing_leg * t16 * t107;
+        let t138: f64 = t1 * p.z_hip_swing * qd[1usize] * t115;
+        let t139: f64 = t0 * p.z_hip_swing * qd[1usize] * t111;
+        let t140: f64 = -(p.m_swing_leg * t23 * t103);
+        let t141: f64 = p.m_swing_leg * t103;
+        let t142: f64 = t99 * t115;
+        let t143: f64 = t141 + t142;
+        let t144: f64 = t1 * p.z_hip_swing * t143;
+        let t145: f64 = p.m_swing_leg * t107;
+        let t146: f64 = -(t99 * t111);
+        let t147: f64 = t145 + t146;
+        let t148: f64 = -(t0 * p.z_hip_swing * t147);
+        let t149: f64 = t137 + t138 + t139 + t140 + t144 + t148;
+        let t150: f64 = p.m_trunk * t42 * t126;
+        let t151: f64 = t1 * p.z_hip_trunk * qd[2usize] * t134;
+        let t152: f64 = t0 * p.z_hip_trunk * qd[2usize] * t130;
+        let t153: f64 = -(p.m_trunk * t52 * t122);
+        let t154: f64 = p.m_trunk * t122;
+        let t155: f64 = t118 * t134;
+        let t156: f64 = t154 + t155;
+        let t157: f64 = t1 * p.z_hip_trunk * t156;
+        let t158: f64 = p.m_trunk * t126;
+        let t159: f64 = -(t118 * t130);
+        let t160: f64 = t158 + t159;
+        let t161: f64 = -(t0 * p.z_hip_trunk * t160);
+        let t162: f64 = t150 + t151 + t152 + t153 + t157 + t161;
+        (
+            [[t56, t61, t66], [t61, t77, 0f64], [t66, 0f64, t88]],
+            [t91, t94, t97],
+            [t136, t149, t162],
+        )
     }
 }
 impl Robot {
@@ -372,18 +540,16 @@ impl Robot {
     #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
     pub fn contact_swing_foot(&self, q: &[f64; 3usize]) -> [f64; 3] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t1: f64 = t0 * p.z_hip_swing;
-        let t2: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t3: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t4: f64 = -(t2 * t3);
-        let t5: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t6: f64 = t0 * t5;
-        let t7: f64 = t4 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.z_hip_swing;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = -(t1 * t3);
+        let t6: f64 = t0 * t4;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.z_swing_foot_fixed;
-        let t9: f64 = t1 + t8;
-        let t10: f64 = t2 * p.z_hip_swing;
-        let t11: f64 = t2 * t5;
+        let t9: f64 = t2 + t8;
+        let t10: f64 = t1 * p.z_hip_swing;
+        let t11: f64 = t1 * t4;
         let t12: f64 = t0 * t3;
         let t13: f64 = t11 + t12;
         let t14: f64 = t13 * p.z_swing_foot_fixed;
@@ -394,28 +560,26 @@ impl Robot {
     #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
     pub fn contact_swing_foot_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
         let p = &self.params;
-        let t0: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let t1: f64 = t0 * p.z_hip_swing;
-        let t2: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let t3: f64 = t0 * t2;
-        let t4: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let t5: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let t6: f64 = t4 * t5;
-        let t7: f64 = t3 + t6;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.z_hip_swing;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = t1 * t4;
+        let t6: f64 = t0 * t3;
+        let t7: f64 = t5 + t6;
         let t8: f64 = t7 * p.z_swing_foot_fixed;
-        let t9: f64 = t1 + t8;
-        let t10: f64 = -(t0 * t2);
-        let t11: f64 = -(t4 * t5);
+        let t9: f64 = t2 + t8;
+        let t10: f64 = -(t1 * t4);
+        let t11: f64 = -(t0 * t3);
         let t12: f64 = t10 + t11;
         let t13: f64 = p.z_swing_foot_fixed * t12;
-        let t14: f64 = -(t4 * p.z_hip_swing);
-        let t15: f64 = t0 * t5;
-        let t16: f64 = -(t4 * t2);
+        let t14: f64 = -(t0 * p.z_hip_swing);
+        let t15: f64 = t1 * t3;
+        let t16: f64 = -(t0 * t4);
         let t17: f64 = t15 + t16;
         let t18: f64 = t17 * p.z_swing_foot_fixed;
         let t19: f64 = t14 + t18;
-        let t20: f64 = -(t0 * t5);
-        let t21: f64 = t4 * t2;
+        let t20: f64 = -(t1 * t3);
+        let t21: f64 = t0 * t4;
         let t22: f64 = t20 + t21;
         let t23: f64 = t22 * p.z_swing_foot_fixed;
         [[t9, t13, 0f64], [0f64, 0f64, 0f64], [t19, t23, 0f64]]
@@ -432,63 +596,59 @@ impl Robot {
     ) -> Option<::pdac_runtime::RigidImpact<3usize>> {
         let p = &self.params;
         let e0: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
-        let e1: f64 = ::pdac_runtime::math::cos(q[0usize]);
-        let e2: f64 = e1 * p.cz_stance_leg;
-        let e3: f64 = 0.0f64 + e2;
-        let e4: f64 = p.m_stance_leg * e3;
-        let e5: f64 = e1 * p.z_hip_swing;
-        let e6: f64 = ::pdac_runtime::math::cos(q[1usize]);
-        let e7: f64 = e1 * e6;
-        let e8: f64 = ::pdac_runtime::math::sin(q[0usize]);
-        let e9: f64 = ::pdac_runtime::math::sin(q[1usize]);
-        let e10: f64 = e8 * e9;
-        let e11: f64 = e7 + e10;
+        let (e1, e2): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let e3: f64 = e2 * p.cz_stance_leg;
+        let e4: f64 = 0.0f64 + e3;
+        let e5: f64 = p.m_stance_leg * e4;
+        let e6: f64 = e2 * p.z_hip_swing;
+        let (e7, e8): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let e9: f64 = e2 * e8;
+        let e10: f64 = e1 * e7;
+        let e11: f64 = e9 + e10;
         let e12: f64 = e11 * p.cz_swing_leg;
-        let e13: f64 = 0.0f64 + e5 + e12;
+        let e13: f64 = 0.0f64 + e6 + e12;
         let e14: f64 = p.m_swing_leg * e13;
-        let e15: f64 = e1 * p.z_hip_trunk;
-        let e16: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
-        let e17: f64 = e1 * e16;
-        let e18: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
-        let e19: f64 = -(e8 * e18);
-        let e20: f64 = e17 + e19;
-        let e21: f64 = ::pdac_runtime::math::cos(q[2usize]);
-        let e22: f64 = e20 * e21;
-        let e23: f64 = -(e8 * e16);
-        let e24: f64 = -(e1 * e18);
-        let e25: f64 = e23 + e24;
-        let e26: f64 = ::pdac_runtime::math::sin(q[2usize]);
-        let e27: f64 = -(e25 * e26);
-        let e28: f64 = e22 + e27;
+        let e15: f64 = e2 * p.z_hip_trunk;
+        let (e16, e17): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let e18: f64 = e2 * e17;
+        let e19: f64 = -(e1 * e16);
+        let e20: f64 = e18 + e19;
+        let (e21, e22): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let e23: f64 = e20 * e22;
+        let e24: f64 = -(e1 * e17);
+        let e25: f64 = -(e2 * e16);
+        let e26: f64 = e24 + e25;
+        let e27: f64 = -(e26 * e21);
+        let e28: f64 = e23 + e27;
         let e29: f64 = e28 * p.cz_trunk;
         let e30: f64 = 0.0f64 + e15 + e29;
         let e31: f64 = p.m_trunk * e30;
         let e32: f64 = -(0.0f64 * e0);
-        let e33: f64 = e4 + e14 + e31 + e32;
+        let e33: f64 = e5 + e14 + e31 + e32;
         let e34: f64 = -(p.m_swing_leg * e13);
-        let e35: f64 = 0.0f64 + e5;
+        let e35: f64 = 0.0f64 + e6;
         let e36: f64 = e35 * p.m_swing_leg;
         let e37: f64 = e34 + e36;
         let e38: f64 = -(p.m_trunk * e30);
         let e39: f64 = 0.0f64 + e15;
         let e40: f64 = e39 * p.m_trunk;
         let e41: f64 = e38 + e40;
-        let e42: f64 = e8 * p.cz_stance_leg;
+        let e42: f64 = e1 * p.cz_stance_leg;
         let e43: f64 = 0.0f64 + e42;
         let e44: f64 = -(p.m_stance_leg * e43);
-        let e45: f64 = e8 * p.z_hip_swing;
-        let e46: f64 = -(e1 * e9);
-        let e47: f64 = e8 * e6;
+        let e45: f64 = e1 * p.z_hip_swing;
+        let e46: f64 = -(e2 * e7);
+        let e47: f64 = e1 * e8;
         let e48: f64 = e46 + e47;
         let e49: f64 = e48 * p.cz_swing_leg;
         let e50: f64 = 0.0f64 + e45 + e49;
         let e51: f64 = -(p.m_swing_leg * e50);
-        let e52: f64 = e8 * p.z_hip_trunk;
-        let e53: f64 = -(e20 * e26);
-        let e54: f64 = e1 * e18;
-        let e55: f64 = e8 * e16;
+        let e52: f64 = e1 * p.z_hip_trunk;
+        let e53: f64 = -(e20 * e21);
+        let e54: f64 = e2 * e16;
+        let e55: f64 = e1 * e17;
         let e56: f64 = e54 + e55;
-        let e57: f64 = e56 * e21;
+        let e57: f64 = e56 * e22;
         let e58: f64 = e53 + e57;
         let e59: f64 = e58 * p.cz_trunk;
         let e60: f64 = 0.0f64 + e52 + e59;
@@ -497,17 +657,17 @@ impl Robot {
         let e63: f64 = e44 + e51 + e61 + e62;
         let e64: f64 = p.m_swing_leg * e50;
         let e65: f64 = -(0.0f64);
-        let e66: f64 = -(e8 * p.z_hip_swing);
+        let e66: f64 = -(e1 * p.z_hip_swing);
         let e67: f64 = e65 + e66;
         let e68: f64 = e67 * p.m_swing_leg;
         let e69: f64 = e64 + e68;
         let e70: f64 = p.m_trunk * e60;
-        let e71: f64 = -(e8 * p.z_hip_trunk);
+        let e71: f64 = -(e1 * p.z_hip_trunk);
         let e72: f64 = e65 + e71;
         let e73: f64 = e72 * p.m_trunk;
         let e74: f64 = e70 + e73;
         let e75: f64 = e43 * e43;
-        let e76: f64 = e3 * e3;
+        let e76: f64 = e4 * e4;
         let e77: f64 = e75 + e76;
         let e78: f64 = p.m_stance_leg * e77;
         let e79: f64 = e50 * e50;
@@ -518,7 +678,7 @@ impl Robot {
         let e84: f64 = e30 * e30;
         let e85: f64 = e83 + e84;
         let e86: f64 = p.m_trunk * e85;
-        let e87: f64 = e4 + e14 + e31;
+        let e87: f64 = e5 + e14 + e31;
         let e88: f64 = -(0.0f64 * e87);
         let e89: f64 = p.m_stance_leg * e43;
         let e90: f64 = e89 + e64 + e70;
@@ -552,13 +712,13 @@ impl Robot {
         let e117: f64 = e72 * e74;
         let e118: f64 = p.Iyy_trunk + e86 + e114 + e115 + e116 + e117;
         let e119: f64 = e11 * p.z_swing_foot_fixed;
-        let e120: f64 = e5 + e119;
-        let e121: f64 = -(e1 * e6);
-        let e122: f64 = -(e8 * e9);
+        let e120: f64 = e6 + e119;
+        let e121: f64 = -(e2 * e8);
+        let e122: f64 = -(e1 * e7);
         let e123: f64 = e121 + e122;
         let e124: f64 = p.z_swing_foot_fixed * e123;
-        let e125: f64 = e1 * e9;
-        let e126: f64 = -(e8 * e6);
+        let e125: f64 = e2 * e7;
+        let e126: f64 = -(e1 * e8);
         let e127: f64 = e125 + e126;
         let e128: f64 = e127 * p.z_swing_foot_fixed;
         let e129: f64 = e66 + e128;
@@ -692,165 +852,517 @@ impl ::pdac_runtime::ReducedModel<3usize> for PhaseMain {
         let t4: f64 = p.m_swing_leg * t3;
         let t5: f64 = p.cz_swing_leg * p.cz_swing_leg;
         let t6: f64 = -(p.m_swing_leg * t5);
-        let t7: f64 = -(theta);
-        let t8: f64 = p.pitch_hip_trunk + t7;
-        let t9: f64 = ::pdac_runtime::math::cos(t8);
-        let t10: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t9;
-        let t11: f64 = p.z_hip_trunk * p.z_hip_trunk;
-        let t12: f64 = p.m_trunk * t11;
-        let t13: f64 = p.Iyy_stance_leg + t0 + t2 + t4 + t6 + t10 + t12;
-        t13
+        let t7: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t8: f64 = p.m_trunk * t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t10 * t12;
+        let t14: f64 = t9 * t11;
+        let t15: f64 = t13 + t14;
+        let t16: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t15;
+        let t17: f64 = p.Iyy_stance_leg + t0 + t2 + t4 + t6 + t8 + t16;
+        t17
     }
     /// G(θ) = G₁(f(θ)) (Eq. 8).
     fn g(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = -(p.beta);
-        let t1: f64 = theta + t0;
-        let t2: f64 = ::pdac_runtime::math::sin(t1);
-        let t3: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * t2;
-        let t4: f64 = p.z_hip_swing * p.m_swing_leg * p.g * t2;
-        let t5: f64 = theta + p.beta;
-        let t6: f64 = ::pdac_runtime::math::sin(t5);
-        let t7: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * t6);
-        let t8: f64 = p.z_hip_trunk * p.m_trunk * p.g * t2;
-        let t9: f64 = p.pitch_hip_trunk + t0;
-        let t10: f64 = ::pdac_runtime::math::sin(t9);
-        let t11: f64 = p.m_trunk * p.cz_trunk * p.g * t10;
-        let t12: f64 = t3 + t4 + t7 + t8 + t11;
-        t12
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let (t2, t3): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t4: f64 = t0 * t3;
+        let t5: f64 = -(t1 * t2);
+        let t6: f64 = t4 + t5;
+        let t7: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * t6;
+        let t8: f64 = p.z_hip_swing * p.m_swing_leg * p.g * t6;
+        let t9: f64 = t1 * t2;
+        let t10: f64 = t4 + t9;
+        let t11: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * t10);
+        let t12: f64 = p.z_hip_trunk * p.m_trunk * p.g * t6;
+        let (t13, t14): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t15: f64 = t13 * t3;
+        let t16: f64 = -(t14 * t2);
+        let t17: f64 = t15 + t16;
+        let t18: f64 = p.m_trunk * p.cz_trunk * p.g * t17;
+        let t19: f64 = t7 + t8 + t11 + t12 + t18;
+        t19
     }
     /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
     fn d(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = -(p.beta);
-        let t1: f64 = theta + t0;
-        let t2: f64 = ::pdac_runtime::math::cos(t1);
-        let t3: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g * t2);
-        let t4: f64 = p.z_hip_swing * p.z_hip_swing;
-        let t5: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t2
-            * t4);
-        let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
-        let t7: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t2 * t6;
-        let t8: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t2;
-        let t9: f64 = (-2f64) * theta;
-        let t10: f64 = p.pitch_hip_trunk + p.beta + t9;
-        let t11: f64 = ::pdac_runtime::math::cos(t10);
-        let t12: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t11;
-        let t13: f64 = p.pitch_hip_trunk + t0;
-        let t14: f64 = ::pdac_runtime::math::sin(t13);
-        let t15: f64 = 0.5f64 * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * theta * t14;
-        let t16: f64 = p.z_hip_trunk * p.z_hip_trunk;
-        let t17: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t2 * t16);
-        let t18: f64 = p.cz_stance_leg * p.cz_stance_leg;
-        let t19: f64 = -(p.m_stance_leg * t18 * p.z_hip_swing * p.m_swing_leg * p.g
-            * t2);
-        let t20: f64 = theta + p.beta;
-        let t21: f64 = ::pdac_runtime::math::cos(t20);
-        let t22: f64 = p.m_stance_leg * t18 * p.m_swing_leg * p.cz_swing_leg * p.g * t21;
-        let t23: f64 = -(p.m_stance_leg * t18 * p.z_hip_trunk * p.m_trunk * p.g * t2);
-        let t24: f64 = p.m_stance_leg * t18 * p.m_trunk * p.cz_trunk * p.g * theta * t14;
-        let t25: f64 = p.m_stance_leg * p.m_stance_leg;
-        let t26: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
-        let t27: f64 = -(p.g * t2 * t25 * t26);
-        let t28: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t2);
-        let t29: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t21;
-        let t30: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t2);
-        let t31: f64 = p.Iyy_stance_leg * p.m_trunk * p.cz_trunk * p.g * theta * t14;
-        let t32: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t2;
-        let t33: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t11;
-        let t34: f64 = 0.5f64 * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk * p.m_trunk
-            * p.cz_trunk * p.g * theta * t14;
-        let t35: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t2 * t16);
-        let t36: f64 = p.m_swing_leg * p.m_swing_leg;
-        let t37: f64 = p.z_hip_swing * p.g * t2 * t6 * t36;
-        let t38: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t2 * t4);
-        let t39: f64 = p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t4 * t14;
-        let t40: f64 = p.cz_swing_leg * p.g * t4 * t36 * t21;
-        let t41: f64 = p.z_hip_swing * p.z_hip_swing * p.z_hip_swing;
-        let t42: f64 = -(p.g * t2 * t36 * t41);
-        let t43: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t21);
-        let t44: f64 = p.pitch_hip_trunk + t0 + t9;
-        let t45: f64 = ::pdac_runtime::math::cos(t44);
-        let t46: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t45;
-        let t47: f64 = p.pitch_hip_trunk + p.beta;
-        let t48: f64 = ::pdac_runtime::math::sin(t47);
-        let t49: f64 = (-0.5f64) * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * theta * t48;
-        let t50: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t16 * t21;
-        let t51: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t2 * t6;
-        let t52: f64 = -(p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t6
-            * t14);
-        let t53: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
-        let t54: f64 = -(p.g * t36 * t53 * t21);
-        let t55: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t2;
-        let t56: f64 = -(p.Iyy_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t14);
-        let t57: f64 = p.m_trunk * p.m_trunk;
-        let t58: f64 = p.cz_trunk * p.cz_trunk;
-        let t59: f64 = -(theta);
-        let t60: f64 = 2f64 * p.pitch_hip_trunk;
-        let t61: f64 = t0 + t59 + t60;
-        let t62: f64 = ::pdac_runtime::math::cos(t61);
-        let t63: f64 = 0.5f64 * p.z_hip_trunk * p.g * t57 * t58 * t62;
-        let t64: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t2 * t57 * t58;
-        let t65: f64 = (-0.25f64) * p.cz_trunk * p.g * t16 * t57 * t11;
-        let t66: f64 = 1.5f64 * p.cz_trunk * p.g * theta * t16 * t14 * t57;
-        let t67: f64 = p.z_hip_trunk * p.z_hip_trunk * p.z_hip_trunk;
-        let t68: f64 = -(p.g * t2 * t57 * t67);
-        let t69: f64 = t3 + t5 + t7 + t8 + t12 + t15 + t17 + t19 + t22 + t23 + t24 + t27
-            + t28 + t29 + t30 + t31 + t32 + t33 + t34 + t35 + t37 + t38 + t39 + t40 + t42
-            + t43 + t46 + t49 + t50 + t51 + t52 + t54 + t55 + t56 + t63 + t64 + t65 + t66
-            + t68;
-        let t70: f64 = ::pdac_runtime::math::cos(p.beta);
-        let t71: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
-            * t70);
-        let t72: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t4
-            * t70);
-        let t73: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t6 * t70;
-        let t74: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t70;
-        let t75: f64 = ::pdac_runtime::math::cos(t47);
-        let t76: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t75;
-        let t77: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t16 * t70);
-        let t78: f64 = -(p.m_stance_leg * t18 * p.z_hip_swing * p.m_swing_leg * p.g
-            * t70);
-        let t79: f64 = p.m_stance_leg * t18 * p.m_swing_leg * p.cz_swing_leg * p.g * t70;
-        let t80: f64 = -(p.m_stance_leg * t18 * p.z_hip_trunk * p.m_trunk * p.g * t70);
-        let t81: f64 = -(p.g * t25 * t26 * t70);
-        let t82: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t70);
-        let t83: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t70;
-        let t84: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t70);
-        let t85: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t70;
-        let t86: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t75;
-        let t87: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t16 * t70);
-        let t88: f64 = p.z_hip_swing * p.g * t6 * t36 * t70;
-        let t89: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t4 * t70);
-        let t90: f64 = p.cz_swing_leg * p.g * t4 * t36 * t70;
-        let t91: f64 = -(p.g * t36 * t41 * t70);
-        let t92: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t70);
-        let t93: f64 = ::pdac_runtime::math::cos(t13);
-        let t94: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
-            * p.m_trunk * p.cz_trunk * p.g * t93;
-        let t95: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t16 * t70;
-        let t96: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t6 * t70;
-        let t97: f64 = -(p.g * t36 * t53 * t70);
-        let t98: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t70;
-        let t99: f64 = t0 + t60;
-        let t100: f64 = ::pdac_runtime::math::cos(t99);
-        let t101: f64 = 0.5f64 * p.z_hip_trunk * p.g * t57 * t58 * t100;
-        let t102: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t57 * t58 * t70;
-        let t103: f64 = (-0.25f64) * p.cz_trunk * p.g * t16 * t57 * t75;
-        let t104: f64 = -(p.g * t57 * t67 * t70);
-        let t105: f64 = t71 + t72 + t73 + t74 + t76 + t77 + t78 + t79 + t80 + t81 + t82
-            + t83 + t84 + t85 + t86 + t87 + t88 + t89 + t90 + t91 + t92 + t94 + t95 + t96
-            + t97 + t98 + t101 + t102 + t103 + t104;
-        let t106: f64 = -(t105);
-        let t107: f64 = t69 + t106;
-        t107
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let (t2, t3): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t4: f64 = t1 * t3;
+        let t5: f64 = t0 * t2;
+        let t6: f64 = t4 + t5;
+        let t7: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g * t6);
+        let t8: f64 = p.z_hip_swing * p.z_hip_swing;
+        let t9: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t8
+            * t6);
+        let t10: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t11: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t10 * t6;
+        let t12: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t6;
+        let (t13, t14): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t15: f64 = t14 * t3;
+        let t16: f64 = -(t13 * t2);
+        let t17: f64 = t15 + t16;
+        let t18: f64 = t0 * t0;
+        let t19: f64 = (-2f64) * t18;
+        let t20: f64 = 1f64 + t19;
+        let t21: f64 = t17 * t20;
+        let t22: f64 = t13 * t3;
+        let t23: f64 = t14 * t2;
+        let t24: f64 = t22 + t23;
+        let t25: f64 = 2f64 * t0 * t1 * t24;
+        let t26: f64 = t21 + t25;
+        let t27: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t26;
+        let t28: f64 = -(t14 * t2);
+        let t29: f64 = t22 + t28;
+        let t30: f64 = 0.5f64 * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t29;
+        let t31: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t32: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t31 * t6);
+        let t33: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t34: f64 = -(p.m_stance_leg * t33 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t6);
+        let t35: f64 = -(t0 * t2);
+        let t36: f64 = t4 + t35;
+        let t37: f64 = p.m_stance_leg * t33 * p.m_swing_leg * p.cz_swing_leg * p.g * t36;
+        let t38: f64 = -(p.m_stance_leg * t33 * p.z_hip_trunk * p.m_trunk * p.g * t6);
+        let t39: f64 = p.m_stance_leg * t33 * p.m_trunk * p.cz_trunk * p.g * theta * t29;
+        let t40: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t41: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t42: f64 = -(p.g * t40 * t41 * t6);
+        let t43: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t6);
+        let t44: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t36;
+        let t45: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t6);
+        let t46: f64 = p.Iyy_stance_leg * p.m_trunk * p.cz_trunk * p.g * theta * t29;
+        let t47: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t6;
+        let t48: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t26;
+        let t49: f64 = 0.5f64 * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk * p.m_trunk
+            * p.cz_trunk * p.g * theta * t29;
+        let t50: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t31 * t6);
+        let t51: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t52: f64 = p.z_hip_swing * p.g * t10 * t51 * t6;
+        let t53: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t8 * t6);
+        let t54: f64 = p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t8 * t29;
+        let t55: f64 = p.cz_swing_leg * p.g * t8 * t51 * t36;
+        let t56: f64 = p.z_hip_swing * p.z_hip_swing * p.z_hip_swing;
+        let t57: f64 = -(p.g * t51 * t56 * t6);
+        let t58: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t36);
+        let t59: f64 = t13 * t2;
+        let t60: f64 = t15 + t59;
+        let t61: f64 = t60 * t20;
+        let t62: f64 = 2f64 * t0 * t1 * t29;
+        let t63: f64 = t61 + t62;
+        let t64: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t63;
+        let t65: f64 = (-0.5f64) * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t24;
+        let t66: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t31 * t36;
+        let t67: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t10 * t6;
+        let t68: f64 = -(p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t10
+            * t29);
+        let t69: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t70: f64 = -(p.g * t51 * t69 * t36);
+        let t71: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t6;
+        let t72: f64 = -(p.Iyy_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t29);
+        let t73: f64 = p.m_trunk * p.m_trunk;
+        let t74: f64 = p.cz_trunk * p.cz_trunk;
+        let t75: f64 = t13 * t13;
+        let t76: f64 = (-2f64) * t75;
+        let t77: f64 = 1f64 + t76;
+        let t78: f64 = t36 * t77;
+        let t79: f64 = -(t1 * t2);
+        let t80: f64 = -(t0 * t3);
+        let t81: f64 = t79 + t80;
+        let t82: f64 = (-2f64) * t14 * t13 * t81;
+        let t83: f64 = t78 + t82;
+        let t84: f64 = 0.5f64 * p.z_hip_trunk * p.g * t73 * t74 * t83;
+        let t85: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t73 * t74 * t6;
+        let t86: f64 = (-0.25f64) * p.cz_trunk * p.g * t31 * t73 * t26;
+        let t87: f64 = 1.5f64 * p.cz_trunk * p.g * theta * t31 * t73 * t29;
+        let t88: f64 = p.z_hip_trunk * p.z_hip_trunk * p.z_hip_trunk;
+        let t89: f64 = -(p.g * t73 * t88 * t6);
+        let t90: f64 = t7 + t9 + t11 + t12 + t27 + t30 + t32 + t34 + t37 + t38 + t39
+            + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49 + t50 + t52 + t53 + t54 + t55
+            + t57 + t58 + t64 + t65 + t66 + t67 + t68 + t70 + t71 + t72 + t84 + t85 + t86
+            + t87 + t89;
+        let t91: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g * t3);
+        let t92: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t8
+            * t3);
+        let t93: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t10 * t3;
+        let t94: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t3;
+        let t95: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t31 * t3);
+        let t96: f64 = -(p.m_stance_leg * t33 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t3);
+        let t97: f64 = p.m_stance_leg * t33 * p.m_swing_leg * p.cz_swing_leg * p.g * t3;
+        let t98: f64 = -(p.m_stance_leg * t33 * p.z_hip_trunk * p.m_trunk * p.g * t3);
+        let t99: f64 = -(p.g * t40 * t41 * t3);
+        let t100: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t3);
+        let t101: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t3;
+        let t102: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t3);
+        let t103: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t3;
+        let t104: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t31 * t3);
+        let t105: f64 = p.z_hip_swing * p.g * t10 * t51 * t3;
+        let t106: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t8 * t3);
+        let t107: f64 = p.cz_swing_leg * p.g * t8 * t51 * t3;
+        let t108: f64 = -(p.g * t51 * t56 * t3);
+        let t109: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t3);
+        let t110: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t31 * t3;
+        let t111: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t10 * t3;
+        let t112: f64 = -(p.g * t51 * t69 * t3);
+        let t113: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t3;
+        let t114: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t73 * t74 * t3;
+        let t115: f64 = -(p.g * t73 * t88 * t3);
+        let t116: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t17;
+        let t117: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t17;
+        let t118: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t60;
+        let t119: f64 = t3 * t77;
+        let t120: f64 = 2f64 * t14 * t13 * t2;
+        let t121: f64 = t119 + t120;
+        let t122: f64 = 0.5f64 * p.z_hip_trunk * p.g * t73 * t74 * t121;
+        let t123: f64 = (-0.25f64) * p.cz_trunk * p.g * t31 * t73 * t17;
+        let t124: f64 = t91 + t92 + t93 + t94 + t95 + t96 + t97 + t98 + t99 + t100 + t101
+            + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109 + t110 + t111 + t112
+            + t113 + t114 + t115 + t116 + t117 + t118 + t122 + t123;
+        let t125: f64 = -(t124);
+        let t126: f64 = t90 + t125;
+        t126
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
+    /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let p = &self.params;
+        let t0: f64 = -(p.Iyy_swing_leg);
+        let t1: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t2: f64 = p.m_stance_leg * t1;
+        let t3: f64 = p.z_hip_swing * p.z_hip_swing;
+        let t4: f64 = p.m_swing_leg * t3;
+        let t5: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t6: f64 = -(p.m_swing_leg * t5);
+        let t7: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t8: f64 = p.m_trunk * t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t10 * t12;
+        let t14: f64 = t9 * t11;
+        let t15: f64 = t13 + t14;
+        let t16: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t15;
+        let t17: f64 = p.Iyy_stance_leg + t0 + t2 + t4 + t6 + t8 + t16;
+        let (t18, t19): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t20: f64 = t12 * t19;
+        let t21: f64 = t11 * t18;
+        let t22: f64 = t20 + t21;
+        let t23: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * t22);
+        let t24: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3
+            * t22);
+        let t25: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t5 * t22;
+        let t26: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t22;
+        let t27: f64 = t10 * t19;
+        let t28: f64 = -(t9 * t18);
+        let t29: f64 = t27 + t28;
+        let t30: f64 = t11 * t11;
+        let t31: f64 = (-2f64) * t30;
+        let t32: f64 = 1f64 + t31;
+        let t33: f64 = t29 * t32;
+        let t34: f64 = t9 * t19;
+        let t35: f64 = t10 * t18;
+        let t36: f64 = t34 + t35;
+        let t37: f64 = 2f64 * t11 * t12 * t36;
+        let t38: f64 = t33 + t37;
+        let t39: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t38;
+        let t40: f64 = -(t10 * t18);
+        let t41: f64 = t34 + t40;
+        let t42: f64 = 0.5f64 * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t43: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t7 * t22);
+        let t44: f64 = -(p.m_stance_leg * t1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t22);
+        let t45: f64 = -(t11 * t18);
+        let t46: f64 = t20 + t45;
+        let t47: f64 = p.m_stance_leg * t1 * p.m_swing_leg * p.cz_swing_leg * p.g * t46;
+        let t48: f64 = -(p.m_stance_leg * t1 * p.z_hip_trunk * p.m_trunk * p.g * t22);
+        let t49: f64 = p.m_stance_leg * t1 * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t50: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t51: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t52: f64 = -(p.g * t50 * t51 * t22);
+        let t53: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t22);
+        let t54: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t46;
+        let t55: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t22);
+        let t56: f64 = p.Iyy_stance_leg * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t57: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t22;
+        let t58: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t38;
+        let t59: f64 = 0.5f64 * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk * p.m_trunk
+            * p.cz_trunk * p.g * theta * t41;
+        let t60: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t7 * t22);
+        let t61: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t62: f64 = p.z_hip_swing * p.g * t5 * t61 * t22;
+        let t63: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t3 * t22);
+        let t64: f64 = p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t3 * t41;
+        let t65: f64 = p.cz_swing_leg * p.g * t3 * t61 * t46;
+        let t66: f64 = p.z_hip_swing * p.z_hip_swing * p.z_hip_swing;
+        let t67: f64 = -(p.g * t61 * t66 * t22);
+        let t68: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t46);
+        let t69: f64 = t9 * t18;
+        let t70: f64 = t27 + t69;
+        let t71: f64 = t70 * t32;
+        let t72: f64 = 2f64 * t11 * t12 * t41;
+        let t73: f64 = t71 + t72;
+        let t74: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t73;
+        let t75: f64 = (-0.5f64) * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t36;
+        let t76: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t7 * t46;
+        let t77: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t5 * t22;
+        let t78: f64 = -(p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t5
+            * t41);
+        let t79: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t80: f64 = -(p.g * t61 * t79 * t46);
+        let t81: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t22;
+        let t82: f64 = -(p.Iyy_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t41);
+        let t83: f64 = p.m_trunk * p.m_trunk;
+        let t84: f64 = p.cz_trunk * p.cz_trunk;
+        let t85: f64 = t9 * t9;
+        let t86: f64 = (-2f64) * t85;
+        let t87: f64 = 1f64 + t86;
+        let t88: f64 = t46 * t87;
+        let t89: f64 = -(t12 * t18);
+        let t90: f64 = -(t11 * t19);
+        let t91: f64 = t89 + t90;
+        let t92: f64 = (-2f64) * t10 * t9 * t91;
+        let t93: f64 = t88 + t92;
+        let t94: f64 = 0.5f64 * p.z_hip_trunk * p.g * t83 * t84 * t93;
+        let t95: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t83 * t84 * t22;
+        let t96: f64 = (-0.25f64) * p.cz_trunk * p.g * t7 * t83 * t38;
+        let t97: f64 = 1.5f64 * p.cz_trunk * p.g * theta * t7 * t83 * t41;
+        let t98: f64 = p.z_hip_trunk * p.z_hip_trunk * p.z_hip_trunk;
+        let t99: f64 = -(p.g * t83 * t98 * t22);
+        let t100: f64 = t23 + t24 + t25 + t26 + t39 + t42 + t43 + t44 + t47 + t48 + t49
+            + t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t62 + t63 + t64 + t65
+            + t67 + t68 + t74 + t75 + t76 + t77 + t78 + t80 + t81 + t82 + t94 + t95 + t96
+            + t97 + t99;
+        let t101: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * t19);
+        let t102: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3
+            * t19);
+        let t103: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t5
+            * t19;
+        let t104: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t19;
+        let t105: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t7 * t19);
+        let t106: f64 = -(p.m_stance_leg * t1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t19);
+        let t107: f64 = p.m_stance_leg * t1 * p.m_swing_leg * p.cz_swing_leg * p.g * t19;
+        let t108: f64 = -(p.m_stance_leg * t1 * p.z_hip_trunk * p.m_trunk * p.g * t19);
+        let t109: f64 = -(p.g * t50 * t51 * t19);
+        let t110: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t19);
+        let t111: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t19;
+        let t112: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t19);
+        let t113: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t19;
+        let t114: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t7 * t19);
+        let t115: f64 = p.z_hip_swing * p.g * t5 * t61 * t19;
+        let t116: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t3 * t19);
+        let t117: f64 = p.cz_swing_leg * p.g * t3 * t61 * t19;
+        let t118: f64 = -(p.g * t61 * t66 * t19);
+        let t119: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t19);
+        let t120: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t7 * t19;
+        let t121: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t5 * t19;
+        let t122: f64 = -(p.g * t61 * t79 * t19);
+        let t123: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t19;
+        let t124: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t83 * t84 * t19;
+        let t125: f64 = -(p.g * t83 * t98 * t19);
+        let t126: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t29;
+        let t127: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t29;
+        let t128: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t70;
+        let t129: f64 = t19 * t87;
+        let t130: f64 = 2f64 * t10 * t9 * t18;
+        let t131: f64 = t129 + t130;
+        let t132: f64 = 0.5f64 * p.z_hip_trunk * p.g * t83 * t84 * t131;
+        let t133: f64 = (-0.25f64) * p.cz_trunk * p.g * t7 * t83 * t29;
+        let t134: f64 = t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109
+            + t110 + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120
+            + t121 + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t132 + t133;
+        let t135: f64 = -(t134);
+        let t136: f64 = t100 + t135;
+        let m: f64 = t17;
+        let e: f64 = 2.0f64 * (t136 + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
+    /// together.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let p = &self.params;
+        let t0: f64 = -(p.Iyy_swing_leg);
+        let t1: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let t2: f64 = p.m_stance_leg * t1;
+        let t3: f64 = p.z_hip_swing * p.z_hip_swing;
+        let t4: f64 = p.m_swing_leg * t3;
+        let t5: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let t6: f64 = -(p.m_swing_leg * t5);
+        let t7: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t8: f64 = p.m_trunk * t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t10 * t12;
+        let t14: f64 = t9 * t11;
+        let t15: f64 = t13 + t14;
+        let t16: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t15;
+        let t17: f64 = p.Iyy_stance_leg + t0 + t2 + t4 + t6 + t8 + t16;
+        let (t18, t19): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t20: f64 = t12 * t19;
+        let t21: f64 = t11 * t18;
+        let t22: f64 = t20 + t21;
+        let t23: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * t22);
+        let t24: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3
+            * t22);
+        let t25: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t5 * t22;
+        let t26: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t22;
+        let t27: f64 = t10 * t19;
+        let t28: f64 = -(t9 * t18);
+        let t29: f64 = t27 + t28;
+        let t30: f64 = t11 * t11;
+        let t31: f64 = (-2f64) * t30;
+        let t32: f64 = 1f64 + t31;
+        let t33: f64 = t29 * t32;
+        let t34: f64 = t9 * t19;
+        let t35: f64 = t10 * t18;
+        let t36: f64 = t34 + t35;
+        let t37: f64 = 2f64 * t11 * t12 * t36;
+        let t38: f64 = t33 + t37;
+        let t39: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t38;
+        let t40: f64 = -(t10 * t18);
+        let t41: f64 = t34 + t40;
+        let t42: f64 = 0.5f64 * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t43: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t7 * t22);
+        let t44: f64 = -(p.m_stance_leg * t1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t22);
+        let t45: f64 = -(t11 * t18);
+        let t46: f64 = t20 + t45;
+        let t47: f64 = p.m_stance_leg * t1 * p.m_swing_leg * p.cz_swing_leg * p.g * t46;
+        let t48: f64 = -(p.m_stance_leg * t1 * p.z_hip_trunk * p.m_trunk * p.g * t22);
+        let t49: f64 = p.m_stance_leg * t1 * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t50: f64 = p.m_stance_leg * p.m_stance_leg;
+        let t51: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let t52: f64 = -(p.g * t50 * t51 * t22);
+        let t53: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t22);
+        let t54: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t46;
+        let t55: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t22);
+        let t56: f64 = p.Iyy_stance_leg * p.m_trunk * p.cz_trunk * p.g * theta * t41;
+        let t57: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t22;
+        let t58: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t38;
+        let t59: f64 = 0.5f64 * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk * p.m_trunk
+            * p.cz_trunk * p.g * theta * t41;
+        let t60: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t7 * t22);
+        let t61: f64 = p.m_swing_leg * p.m_swing_leg;
+        let t62: f64 = p.z_hip_swing * p.g * t5 * t61 * t22;
+        let t63: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t3 * t22);
+        let t64: f64 = p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t3 * t41;
+        let t65: f64 = p.cz_swing_leg * p.g * t3 * t61 * t46;
+        let t66: f64 = p.z_hip_swing * p.z_hip_swing * p.z_hip_swing;
+        let t67: f64 = -(p.g * t61 * t66 * t22);
+        let t68: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t46);
+        let t69: f64 = t9 * t18;
+        let t70: f64 = t27 + t69;
+        let t71: f64 = t70 * t32;
+        let t72: f64 = 2f64 * t11 * t12 * t41;
+        let t73: f64 = t71 + t72;
+        let t74: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t73;
+        let t75: f64 = (-0.5f64) * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * theta * t36;
+        let t76: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t7 * t46;
+        let t77: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t5 * t22;
+        let t78: f64 = -(p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t5
+            * t41);
+        let t79: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let t80: f64 = -(p.g * t61 * t79 * t46);
+        let t81: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t22;
+        let t82: f64 = -(p.Iyy_swing_leg * p.m_trunk * p.cz_trunk * p.g * theta * t41);
+        let t83: f64 = p.m_trunk * p.m_trunk;
+        let t84: f64 = p.cz_trunk * p.cz_trunk;
+        let t85: f64 = t9 * t9;
+        let t86: f64 = (-2f64) * t85;
+        let t87: f64 = 1f64 + t86;
+        let t88: f64 = t46 * t87;
+        let t89: f64 = -(t12 * t18);
+        let t90: f64 = -(t11 * t19);
+        let t91: f64 = t89 + t90;
+        let t92: f64 = (-2f64) * t10 * t9 * t91;
+        let t93: f64 = t88 + t92;
+        let t94: f64 = 0.5f64 * p.z_hip_trunk * p.g * t83 * t84 * t93;
+        let t95: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t83 * t84 * t22;
+        let t96: f64 = (-0.25f64) * p.cz_trunk * p.g * t7 * t83 * t38;
+        let t97: f64 = 1.5f64 * p.cz_trunk * p.g * theta * t7 * t83 * t41;
+        let t98: f64 = p.z_hip_trunk * p.z_hip_trunk * p.z_hip_trunk;
+        let t99: f64 = -(p.g * t83 * t98 * t22);
+        let t100: f64 = t23 + t24 + t25 + t26 + t39 + t42 + t43 + t44 + t47 + t48 + t49
+            + t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t62 + t63 + t64 + t65
+            + t67 + t68 + t74 + t75 + t76 + t77 + t78 + t80 + t81 + t82 + t94 + t95 + t96
+            + t97 + t99;
+        let t101: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * t19);
+        let t102: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t3
+            * t19);
+        let t103: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * t5
+            * t19;
+        let t104: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * t19;
+        let t105: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * t7 * t19);
+        let t106: f64 = -(p.m_stance_leg * t1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * t19);
+        let t107: f64 = p.m_stance_leg * t1 * p.m_swing_leg * p.cz_swing_leg * p.g * t19;
+        let t108: f64 = -(p.m_stance_leg * t1 * p.z_hip_trunk * p.m_trunk * p.g * t19);
+        let t109: f64 = -(p.g * t50 * t51 * t19);
+        let t110: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * t19);
+        let t111: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * t19;
+        let t112: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * t19);
+        let t113: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * t19;
+        let t114: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * t7 * t19);
+        let t115: f64 = p.z_hip_swing * p.g * t5 * t61 * t19;
+        let t116: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t3 * t19);
+        let t117: f64 = p.cz_swing_leg * p.g * t3 * t61 * t19;
+        let t118: f64 = -(p.g * t61 * t66 * t19);
+        let t119: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * t19);
+        let t120: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * t7 * t19;
+        let t121: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t5 * t19;
+        let t122: f64 = -(p.g * t61 * t79 * t19);
+        let t123: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * t19;
+        let t124: f64 = (-0.5f64) * p.z_hip_trunk * p.g * t83 * t84 * t19;
+        let t125: f64 = -(p.g * t83 * t98 * t19);
+        let t126: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t29;
+        let t127: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t29;
+        let t128: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * t70;
+        let t129: f64 = t19 * t87;
+        let t130: f64 = 2f64 * t10 * t9 * t18;
+        let t131: f64 = t129 + t130;
+        let t132: f64 = 0.5f64 * p.z_hip_trunk * p.g * t83 * t84 * t131;
+        let t133: f64 = (-0.25f64) * p.cz_trunk * p.g * t7 * t83 * t29;
+        let t134: f64 = t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109
+            + t110 + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120
+            + t121 + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t132 + t133;
+        let t135: f64 = -(t134);
+        let t136: f64 = t100 + t135;
+        let p_: f64 = t17 * theta_dot;
+        0.5f64 * p_ * p_ - t136
     }
     /// The interlock q = f(θ) (Eq. 2).
     fn q(&self, theta: f64) -> [f64; 3usize] {
@@ -882,118 +1394,373 @@ impl PhaseMain {
         let t5: f64 = p.m_swing_leg * t4;
         let t6: f64 = p.cz_swing_leg * p.cz_swing_leg;
         let t7: f64 = -(p.m_swing_leg * t6);
-        let t8: f64 = p.pitch_hip_trunk + t0;
-        let t9: f64 = ::pdac_runtime::math::cos(t8);
-        let t10: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t9;
-        let t11: f64 = p.z_hip_trunk * p.z_hip_trunk;
-        let t12: f64 = p.m_trunk * t11;
-        let t13: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t10 + t12;
-        let t14: f64 = -(p.beta);
-        let t15: f64 = theta + t14;
-        let t16: f64 = ::pdac_runtime::math::sin(t15);
-        let t17: f64 = p.m_stance_leg * p.cz_stance_leg * t16;
-        let t18: f64 = p.z_hip_swing * t16;
-        let t19: f64 = ::pdac_runtime::math::cos(t15);
-        let t20: f64 = 2f64 * theta;
-        let t21: f64 = ::pdac_runtime::math::sin(t20);
-        let t22: f64 = -(t19 * t21);
-        let t23: f64 = ::pdac_runtime::math::cos(t20);
-        let t24: f64 = t16 * t23;
-        let t25: f64 = t22 + t24;
-        let t26: f64 = p.cz_swing_leg * t25;
-        let t27: f64 = t18 + t26;
-        let t28: f64 = p.m_swing_leg * t27;
-        let t29: f64 = p.z_hip_trunk * t16;
-        let t30: f64 = ::pdac_runtime::math::cos(p.pitch_hip_trunk);
-        let t31: f64 = t30 * t19;
-        let t32: f64 = ::pdac_runtime::math::sin(p.pitch_hip_trunk);
-        let t33: f64 = -(t32 * t16);
-        let t34: f64 = t31 + t33;
-        let t35: f64 = ::pdac_runtime::math::sin(theta);
-        let t36: f64 = -(t34 * t35);
-        let t37: f64 = t32 * t19;
-        let t38: f64 = t30 * t16;
-        let t39: f64 = t37 + t38;
-        let t40: f64 = ::pdac_runtime::math::cos(theta);
-        let t41: f64 = t39 * t40;
-        let t42: f64 = t36 + t41;
-        let t43: f64 = p.cz_trunk * t42;
-        let t44: f64 = t29 + t43;
-        let t45: f64 = p.m_trunk * t44;
-        let t46: f64 = t17 + t28 + t45;
-        let t47: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
-        let t48: f64 = 1.0f64 / (t47);
-        let t49: f64 = t46 * t48;
-        let t50: f64 = -(p.z_hip_swing * t16);
-        let t51: f64 = -(p.z_swing_foot_fixed * t25);
-        let t52: f64 = t49 + t50 + t51;
-        let t53: f64 = t46 * t48 * t52;
-        let t54: f64 = p.m_stance_leg * p.cz_stance_leg * t19;
-        let t55: f64 = p.z_hip_swing * t19;
-        let t56: f64 = t19 * t23;
-        let t57: f64 = t16 * t21;
-        let t58: f64 = t56 + t57;
-        let t59: f64 = p.cz_swing_leg * t58;
-        let t60: f64 = t55 + t59;
-        let t61: f64 = p.m_swing_leg * t60;
-        let t62: f64 = p.z_hip_trunk * t19;
-        let t63: f64 = t34 * t40;
-        let t64: f64 = -(t30 * t16);
-        let t65: f64 = -(t32 * t19);
-        let t66: f64 = t64 + t65;
-        let t67: f64 = -(t35 * t66);
-        let t68: f64 = t63 + t67;
-        let t69: f64 = p.cz_trunk * t68;
-        let t70: f64 = t62 + t69;
-        let t71: f64 = p.m_trunk * t70;
-        let t72: f64 = t54 + t61 + t71;
-        let t73: f64 = t72 * t48;
-        let t74: f64 = -(p.z_hip_swing * t19);
-        let t75: f64 = -(p.z_swing_foot_fixed * t58);
-        let t76: f64 = t73 + t74 + t75;
-        let t77: f64 = t72 * t48 * t76;
-        let t78: f64 = t53 + t77;
-        let t79: f64 = p.pitch_hip_trunk + theta;
-        let t80: f64 = ::pdac_runtime::math::cos(t79);
-        let t81: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t80;
-        let t82: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t12 + t81;
-        let t83: f64 = 1.0f64 / (t82);
-        let t84: f64 = t52 * t52;
-        let t85: f64 = t76 * t76;
-        let t86: f64 = t84 + t85;
-        let t87: f64 = 1.0f64 / (t86);
-        let t88: f64 = t13 * t78 * t83 * t87;
-        let t89: f64 = t16 * t16;
-        let t90: f64 = t2 * t89;
-        let t91: f64 = t19 * t19;
-        let t92: f64 = t2 * t91;
-        let t93: f64 = t90 + t92;
-        let t94: f64 = p.m_stance_leg * t93;
-        let t95: f64 = t27 * t27;
-        let t96: f64 = t60 * t60;
-        let t97: f64 = t95 + t96;
-        let t98: f64 = -(p.m_swing_leg * t97);
-        let t99: f64 = p.z_hip_trunk * p.m_trunk * t19 * t70;
-        let t100: f64 = p.z_hip_trunk * p.m_trunk * t16 * t44;
-        let t101: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t19 * t60;
-        let t102: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t16 * t27;
-        let t103: f64 = p.z_swing_foot_fixed * t25;
-        let t104: f64 = t18 + t103;
-        let t105: f64 = -(p.m_stance_leg * p.cz_stance_leg * t16);
-        let t106: f64 = (-2f64) * p.z_hip_swing * p.m_swing_leg * t16;
-        let t107: f64 = -(p.z_hip_trunk * p.m_trunk * t16);
-        let t108: f64 = t28 + t105 + t106 + t107;
-        let t109: f64 = t104 * t108;
-        let t110: f64 = p.z_swing_foot_fixed * t58;
-        let t111: f64 = t55 + t110;
-        let t112: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t19;
-        let t113: f64 = -(p.m_swing_leg * t60);
-        let t114: f64 = p.z_hip_trunk * p.m_trunk * t19;
-        let t115: f64 = t54 + t112 + t113 + t114;
-        let t116: f64 = -(t111 * t115);
-        let t117: f64 = p.Iyy_stance_leg + t1 + t94 + t98 + t99 + t100 + t101 + t102
-            + t109 + t116;
-        let t118: f64 = t83 * t117;
-        (t0, t88, t118)
+        let t8: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let t9: f64 = p.m_trunk * t8;
+        let (t10, t11): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let (t12, t13): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t14: f64 = t11 * t13;
+        let t15: f64 = t10 * t12;
+        let t16: f64 = t14 + t15;
+        let t17: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t16;
+        let t18: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t9 + t17;
+        let t19: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
+        let t20: f64 = 1.0f64 / (t19);
+        let (t21, t22): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let t23: f64 = t12 * t22;
+        let t24: f64 = -(t13 * t21);
+        let t25: f64 = t23 + t24;
+        let t26: f64 = p.m_stance_leg * p.cz_stance_leg * t25;
+        let t27: f64 = p.z_hip_swing * t25;
+        let t28: f64 = t13 * t22;
+        let t29: f64 = t12 * t21;
+        let t30: f64 = t28 + t29;
+        let t31: f64 = (-2f64) * t12 * t13 * t30;
+        let t32: f64 = t12 * t12;
+        let t33: f64 = (-2f64) * t32;
+        let t34: f64 = 1f64 + t33;
+        let t35: f64 = t25 * t34;
+        let t36: f64 = t31 + t35;
+        let t37: f64 = p.cz_swing_leg * t36;
+        let t38: f64 = t27 + t37;
+        let t39: f64 = p.m_swing_leg * t38;
+        let t40: f64 = p.z_hip_trunk * t25;
+        let t41: f64 = t11 * t30;
+        let t42: f64 = -(t10 * t25);
+        let t43: f64 = t41 + t42;
+        let t44: f64 = -(t12 * t43);
+        let t45: f64 = t10 * t30;
+        let t46: f64 = t11 * t25;
+        let t47: f64 = t45 + t46;
+        let t48: f64 = t13 * t47;
+        let t49: f64 = t44 + t48;
+        let t50: f64 = p.cz_trunk * t49;
+        let t51: f64 = t40 + t50;
+        let t52: f64 = p.m_trunk * t51;
+        let t53: f64 = t26 + t39 + t52;
+        let t54: f64 = t20 * t53;
+        let t55: f64 = -(p.z_hip_swing * t25);
+        let t56: f64 = -(p.z_swing_foot_fixed * t36);
+        let t57: f64 = t54 + t55 + t56;
+        let t58: f64 = t20 * t53 * t57;
+        let t59: f64 = p.m_stance_leg * p.cz_stance_leg * t30;
+        let t60: f64 = p.z_hip_swing * t30;
+        let t61: f64 = t30 * t34;
+        let t62: f64 = 2f64 * t12 * t13 * t25;
+        let t63: f64 = t61 + t62;
+        let t64: f64 = p.cz_swing_leg * t63;
+        let t65: f64 = t60 + t64;
+        let t66: f64 = p.m_swing_leg * t65;
+        let t67: f64 = p.z_hip_trunk * t30;
+        let t68: f64 = t13 * t43;
+        let t69: f64 = -(t11 * t25);
+        let t70: f64 = -(t10 * t30);
+        let t71: f64 = t69 + t70;
+        let t72: f64 = -(t12 * t71);
+        let t73: f64 = t68 + t72;
+        let t74: f64 = p.cz_trunk * t73;
+        let t75: f64 = t67 + t74;
+        let t76: f64 = p.m_trunk * t75;
+        let t77: f64 = t59 + t66 + t76;
+        let t78: f64 = t20 * t77;
+        let t79: f64 = -(p.z_hip_swing * t30);
+        let t80: f64 = -(p.z_swing_foot_fixed * t63);
+        let t81: f64 = t78 + t79 + t80;
+        let t82: f64 = t20 * t77 * t81;
+        let t83: f64 = t58 + t82;
+        let t84: f64 = -(t10 * t12);
+        let t85: f64 = t14 + t84;
+        let t86: f64 = p.z_hip_trunk * p.m_trunk * p.cz_trunk * t85;
+        let t87: f64 = p.Iyy_stance_leg + t1 + t3 + t5 + t7 + t9 + t86;
+        let t88: f64 = 1.0f64 / (t87);
+        let t89: f64 = t57 * t57;
+        let t90: f64 = t81 * t81;
+        let t91: f64 = t89 + t90;
+        let t92: f64 = 1.0f64 / (t91);
+        let t93: f64 = t18 * t83 * t88 * t92;
+        let t94: f64 = t25 * t25;
+        let t95: f64 = t2 * t94;
+        let t96: f64 = t30 * t30;
+        let t97: f64 = t2 * t96;
+        let t98: f64 = t95 + t97;
+        let t99: f64 = p.m_stance_leg * t98;
+        let t100: f64 = t38 * t38;
+        let t101: f64 = t65 * t65;
+        let t102: f64 = t100 + t101;
+        let t103: f64 = -(p.m_swing_leg * t102);
+        let t104: f64 = p.z_hip_trunk * p.m_trunk * t30 * t75;
+        let t105: f64 = p.z_hip_trunk * p.m_trunk * t25 * t51;
+        let t106: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t30 * t65;
+        let t107: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t25 * t38;
+        let t108: f64 = p.z_swing_foot_fixed * t36;
+        let t109: f64 = t27 + t108;
+        let t110: f64 = -(p.m_stance_leg * p.cz_stance_leg * t25);
+        let t111: f64 = (-2f64) * p.z_hip_swing * p.m_swing_leg * t25;
+        let t112: f64 = -(p.z_hip_trunk * p.m_trunk * t25);
+        let t113: f64 = t39 + t110 + t111 + t112;
+        let t114: f64 = t109 * t113;
+        let t115: f64 = p.z_swing_foot_fixed * t63;
+        let t116: f64 = t60 + t115;
+        let t117: f64 = 2f64 * p.z_hip_swing * p.m_swing_leg * t30;
+        let t118: f64 = -(p.m_swing_leg * t65);
+        let t119: f64 = p.z_hip_trunk * p.m_trunk * t30;
+        let t120: f64 = t59 + t117 + t118 + t119;
+        let t121: f64 = -(t116 * t120);
+        let t122: f64 = p.Iyy_stance_leg + t1 + t99 + t103 + t104 + t105 + t106 + t107
+            + t114 + t121;
+        let t123: f64 = t88 * t122;
+        (t0, t93, t123)
+    }
+}
+/// The reduced model of phase `main` with its 12 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseMainPrecomputed {
+    params: Params,
+    k: [f64; 12usize],
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl PhaseMain {
+    /// The reduced model with its coefficients computed for these parameters (see [`PhaseMainPrecomputed`]).
+    pub fn precompute(&self) -> PhaseMainPrecomputed {
+        let p = &self.params;
+        let k0: f64 = -(p.Iyy_swing_leg);
+        let k1: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let k2: f64 = p.m_stance_leg * k1;
+        let k3: f64 = p.z_hip_swing * p.z_hip_swing;
+        let k4: f64 = p.m_swing_leg * k3;
+        let k5: f64 = p.cz_swing_leg * p.cz_swing_leg;
+        let k6: f64 = -(p.m_swing_leg * k5);
+        let k7: f64 = p.z_hip_trunk * p.z_hip_trunk;
+        let k8: f64 = p.m_trunk * k7;
+        let k9: f64 = p.Iyy_stance_leg + k0 + k2 + k4 + k6 + k8;
+        let (k10, k11): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let k12: f64 = p.z_hip_trunk * k10 * p.m_trunk * p.cz_trunk;
+        let k13: f64 = p.z_hip_trunk * k11 * p.m_trunk * p.cz_trunk;
+        let (k14, k15): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
+        let k16: f64 = k10 * k15;
+        let k17: f64 = -(k11 * k14);
+        let k18: f64 = k16 + k17;
+        let k19: f64 = p.m_trunk * p.cz_trunk * p.g * k18;
+        let k20: f64 = p.m_stance_leg * p.cz_stance_leg * p.g * k15;
+        let k21: f64 = p.z_hip_swing * p.m_swing_leg * p.g * k15;
+        let k22: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * k15);
+        let k23: f64 = p.z_hip_trunk * p.m_trunk * p.g * k15;
+        let k24: f64 = k20 + k21 + k22 + k23;
+        let k25: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.g * k14);
+        let k26: f64 = -(p.z_hip_swing * p.m_swing_leg * p.g * k14);
+        let k27: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.g * k14);
+        let k28: f64 = -(p.z_hip_trunk * p.m_trunk * p.g * k14);
+        let k29: f64 = k25 + k26 + k27 + k28;
+        let k30: f64 = k11 * k15;
+        let k31: f64 = -(k10 * k14);
+        let k32: f64 = k30 + k31;
+        let k33: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k32;
+        let k34: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k32;
+        let k35: f64 = k10 * k14;
+        let k36: f64 = k30 + k35;
+        let k37: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k36;
+        let k38: f64 = p.m_trunk * p.m_trunk;
+        let k39: f64 = (-0.25f64) * p.cz_trunk * p.g * k7 * k38 * k32;
+        let k40: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * k15);
+        let k41: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k3
+            * k15);
+        let k42: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k5 * k15;
+        let k43: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * k15;
+        let k44: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * k7 * k15);
+        let k45: f64 = -(p.m_stance_leg * k1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * k15);
+        let k46: f64 = p.m_stance_leg * k1 * p.m_swing_leg * p.cz_swing_leg * p.g * k15;
+        let k47: f64 = -(p.m_stance_leg * k1 * p.z_hip_trunk * p.m_trunk * p.g * k15);
+        let k48: f64 = p.m_stance_leg * p.m_stance_leg;
+        let k49: f64 = p.cz_stance_leg * p.cz_stance_leg * p.cz_stance_leg;
+        let k50: f64 = -(p.g * k48 * k49 * k15);
+        let k51: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * k15);
+        let k52: f64 = p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * k15;
+        let k53: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * k15);
+        let k54: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * k15;
+        let k55: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * k7 * k15);
+        let k56: f64 = p.m_swing_leg * p.m_swing_leg;
+        let k57: f64 = p.z_hip_swing * p.g * k5 * k56 * k15;
+        let k58: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k3 * k15);
+        let k59: f64 = p.cz_swing_leg * p.g * k3 * k56 * k15;
+        let k60: f64 = p.z_hip_swing * p.z_hip_swing * p.z_hip_swing;
+        let k61: f64 = -(p.g * k56 * k60 * k15);
+        let k62: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * k15);
+        let k63: f64 = p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * k7 * k15;
+        let k64: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k5 * k15;
+        let k65: f64 = p.cz_swing_leg * p.cz_swing_leg * p.cz_swing_leg;
+        let k66: f64 = -(p.g * k56 * k65 * k15);
+        let k67: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k15;
+        let k68: f64 = p.cz_trunk * p.cz_trunk;
+        let k69: f64 = (-0.5f64) * p.z_hip_trunk * p.g * k38 * k68 * k15;
+        let k70: f64 = p.z_hip_trunk * p.z_hip_trunk * p.z_hip_trunk;
+        let k71: f64 = -(p.g * k38 * k70 * k15);
+        let k72: f64 = k10 * k10;
+        let k73: f64 = (-2f64) * k72;
+        let k74: f64 = 1f64 + k73;
+        let k75: f64 = k15 * k74;
+        let k76: f64 = 2f64 * k11 * k10 * k14;
+        let k77: f64 = k75 + k76;
+        let k78: f64 = 0.5f64 * p.z_hip_trunk * p.g * k38 * k68 * k77;
+        let k79: f64 = k40 + k41 + k42 + k43 + k44 + k45 + k46 + k47 + k50 + k51 + k52
+            + k53 + k54 + k55 + k57 + k58 + k59 + k61 + k62 + k63 + k64 + k66 + k67 + k69
+            + k71 + k33 + k34 + k37 + k78 + k39;
+        let k80: f64 = -(k79);
+        let k81: f64 = k33 + k34 + k37 + k39 + k80;
+        let k82: f64 = 0.5f64 * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k18;
+        let k83: f64 = p.m_stance_leg * k1 * p.m_trunk * p.cz_trunk * p.g * k18;
+        let k84: f64 = p.Iyy_stance_leg * p.m_trunk * p.cz_trunk * p.g * k18;
+        let k85: f64 = 0.5f64 * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk * p.m_trunk
+            * p.cz_trunk * p.g * k18;
+        let k86: f64 = p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * k3 * k18;
+        let k87: f64 = k11 * k14;
+        let k88: f64 = k16 + k87;
+        let k89: f64 = (-0.5f64) * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k88;
+        let k90: f64 = -(p.m_swing_leg * p.m_trunk * p.cz_trunk * p.g * k5 * k18);
+        let k91: f64 = -(p.Iyy_swing_leg * p.m_trunk * p.cz_trunk * p.g * k18);
+        let k92: f64 = 1.5f64 * p.cz_trunk * p.g * k7 * k38 * k18;
+        let k93: f64 = k82 + k83 + k84 + k85 + k86 + k89 + k90 + k91 + k92;
+        let k94: f64 = -(p.g * k38 * k70 * k14);
+        let k95: f64 = -(p.g * k56 * k60 * k14);
+        let k96: f64 = p.m_swing_leg * p.cz_swing_leg * p.Iyy_swing_leg * p.g * k14;
+        let k97: f64 = -(p.m_swing_leg * p.cz_swing_leg * p.m_trunk * p.g * k7 * k14);
+        let k98: f64 = p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k5 * k14;
+        let k99: f64 = p.g * k56 * k65 * k14;
+        let k100: f64 = p.Iyy_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k14;
+        let k101: f64 = -(k14 * k74);
+        let k102: f64 = 2f64 * k11 * k10 * k15;
+        let k103: f64 = k101 + k102;
+        let k104: f64 = 0.5f64 * p.z_hip_trunk * p.g * k38 * k68 * k103;
+        let k105: f64 = (-0.5f64) * p.z_hip_trunk * p.g * k38 * k68 * k14;
+        let k106: f64 = -(p.Iyy_stance_leg * p.z_hip_swing * p.m_swing_leg * p.g * k14);
+        let k107: f64 = -(p.Iyy_stance_leg * p.m_swing_leg * p.cz_swing_leg * p.g * k14);
+        let k108: f64 = -(p.Iyy_stance_leg * p.z_hip_trunk * p.m_trunk * p.g * k14);
+        let k109: f64 = p.z_hip_swing * p.m_swing_leg * p.Iyy_swing_leg * p.g * k14;
+        let k110: f64 = -(p.z_hip_swing * p.m_swing_leg * p.m_trunk * p.g * k7 * k14);
+        let k111: f64 = p.z_hip_swing * p.g * k5 * k56 * k14;
+        let k112: f64 = -(p.m_swing_leg * p.z_hip_trunk * p.m_trunk * p.g * k3 * k14);
+        let k113: f64 = -(p.cz_swing_leg * p.g * k3 * k56 * k14);
+        let k114: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.Iyy_stance_leg * p.g
+            * k14);
+        let k115: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k3
+            * k14);
+        let k116: f64 = p.m_stance_leg * p.cz_stance_leg * p.m_swing_leg * p.g * k5
+            * k14;
+        let k117: f64 = p.m_stance_leg * p.cz_stance_leg * p.Iyy_swing_leg * p.g * k14;
+        let k118: f64 = -(p.m_stance_leg * p.cz_stance_leg * p.m_trunk * p.g * k7 * k14);
+        let k119: f64 = -(p.m_stance_leg * k1 * p.z_hip_swing * p.m_swing_leg * p.g
+            * k14);
+        let k120: f64 = -(p.m_stance_leg * k1 * p.m_swing_leg * p.cz_swing_leg * p.g
+            * k14);
+        let k121: f64 = -(p.m_stance_leg * k1 * p.z_hip_trunk * p.m_trunk * p.g * k14);
+        let k122: f64 = -(p.g * k48 * k49 * k14);
+        let k123: f64 = k114 + k115 + k116 + k117 + k118 + k119 + k120 + k121 + k122;
+        let k124: f64 = k106 + k107 + k108 + k109 + k110 + k111 + k112 + k113 + k123;
+        let k125: f64 = k95 + k96 + k97 + k98 + k99 + k100 + k104 + k105 + k124;
+        let k126: f64 = k94 + k125;
+        let k127: f64 = (-2f64) * k11 * k15;
+        let k128: f64 = 2f64 * k10 * k14;
+        let k129: f64 = k127 + k128;
+        let k130: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k129;
+        let k131: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k129;
+        let k132: f64 = (-2f64) * k10 * k14;
+        let k133: f64 = k127 + k132;
+        let k134: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k133;
+        let k135: f64 = (-0.25f64) * p.cz_trunk * p.g * k7 * k38 * k129;
+        let k136: f64 = k130 + k131 + k134 + k135;
+        let k137: f64 = 2f64 * k10 * k15;
+        let k138: f64 = 2f64 * k11 * k14;
+        let k139: f64 = k137 + k138;
+        let k140: f64 = (-0.25f64) * p.m_stance_leg * p.cz_stance_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k139;
+        let k141: f64 = (-0.25f64) * p.z_hip_swing * p.m_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k139;
+        let k142: f64 = (-2f64) * k11 * k14;
+        let k143: f64 = k137 + k142;
+        let k144: f64 = 0.25f64 * p.m_swing_leg * p.cz_swing_leg * p.z_hip_trunk
+            * p.m_trunk * p.cz_trunk * p.g * k143;
+        let k145: f64 = (-0.25f64) * p.cz_trunk * p.g * k7 * k38 * k139;
+        let k146: f64 = k140 + k141 + k144 + k145;
+        let k147: f64 = k40 + k41 + k42 + k43 + k44 + k45 + k46 + k47 + k50;
+        let k148: f64 = k51 + k52 + k53 + k54 + k55 + k57 + k58 + k59 + k147;
+        let k149: f64 = k61 + k62 + k63 + k64 + k66 + k67 + k69 + k78 + k148;
+        let k150: f64 = k71 + k149;
+        PhaseMainPrecomputed {
+            params: self.params,
+            k: [k9, k12, k13, k19, k24, k29, k81, k93, k126, k136, k146, k150],
+        }
+    }
+}
+impl PhaseMainPrecomputed {
+    /// The parameters the coefficients were computed for.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::ReducedModel<3usize> for PhaseMainPrecomputed {
+    const RANGE: (f64, f64) = <PhaseMain as ::pdac_runtime::ReducedModel<3usize>>::RANGE;
+    /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
+    fn m(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        (self.k[0usize] + self.k[1usize] * t0 + self.k[2usize] * t1)
+    }
+    /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
+    fn g(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        (self.k[3usize] + self.k[4usize] * t0 + self.k[5usize] * t1)
+    }
+    /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
+    fn d(&self, theta: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = t0 * t0;
+        let u1: f64 = t0 * t1;
+        (self.k[6usize] + self.k[7usize] * theta + self.k[8usize] * t0
+            + self.k[9usize] * u0 + self.k[10usize] * u1 + self.k[11usize] * t1)
+    }
+    /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
+    /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
+    fn f(&self, theta: f64, c: f64) -> Option<f64> {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = t0 * t0;
+        let u1: f64 = t0 * t1;
+        let m: f64 = (self.k[0usize] + self.k[1usize] * t0 + self.k[2usize] * t1);
+        let e: f64 = 2.0f64
+            * ((self.k[6usize] + self.k[7usize] * theta + self.k[8usize] * t0
+                + self.k[9usize] * u0 + self.k[10usize] * u1 + self.k[11usize] * t1)
+                + c);
+        if e >= 0.0 && m > 0.0 && e.is_finite() {
+            Some(::pdac_runtime::math::sqrt(e) / m)
+        } else {
+            None
+        }
+    }
+    /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
+    /// coefficients.
+    fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let u0: f64 = t0 * t0;
+        let u1: f64 = t0 * t1;
+        let p_: f64 = (self.k[0usize] + self.k[1usize] * t0 + self.k[2usize] * t1)
+            * theta_dot;
+        0.5f64 * p_ * p_
+            - (self.k[6usize] + self.k[7usize] * theta + self.k[8usize] * t0
+                + self.k[9usize] * u0 + self.k[10usize] * u1 + self.k[11usize] * t1)
+    }
+    /// The interlock q = f(θ) (Eq. 2).
+    fn q(&self, theta: f64) -> [f64; 3usize] {
+        PhaseMain { params: self.params }.q(theta)
+    }
+    /// f′(θ) (Eq. 5).
+    fn dq_dtheta(&self, theta: f64) -> [f64; 3usize] {
+        PhaseMain { params: self.params }.dq_dtheta(theta)
     }
 }

@@ -11,6 +11,11 @@ pub trait FullModel<const N: usize> {
     fn gravity(&self, q: &[f64; N]) -> [f64; N];
     /// C(q, q̇) q̇.
     fn coriolis(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N];
+    /// (M(q), G(q), C(q, q̇)q̇) in one call. Emitted code overrides it with one straight-line
+    /// program that computes what the three share once; this default calls the three.
+    fn dynamics(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [f64; N], [f64; N]) {
+        (self.mass_matrix(q), self.gravity(q), self.coriolis(q, qd))
+    }
 }
 
 /// The result of a full rigid impact (see the emitted `Robot::rigid_impact`).

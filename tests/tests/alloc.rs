@@ -122,6 +122,8 @@ fn exercise<const N: usize, P: ReducedModel<N>>(
         let g = robot.gravity(&q);
         let c = robot.coriolis(&q, &qd);
         *sink += m[0][0] + m[N - 1][0] + g[N - 1] + c[0];
+        let (m, g, c) = robot.dynamics(&q, &qd);
+        *sink += m[0][N - 1] + g[0] + c[N - 1];
         *sink += phase.m(t) + phase.g(t) + phase.d(t) + phase.q(t)[N - 1];
         *sink += phase.dq_dtheta(t)[N - 1];
         *sink += phase.f(t, 3.0).unwrap_or(0.0) + phase.pdac_constant(t, 1.0);
@@ -136,6 +138,10 @@ fn other_shipped_robots(sink: &mut f64) {
     exercise(&lateral, &lateral.phase_b(), sink);
     let compass = compass::Robot::default();
     exercise(&compass, &compass.phase_main(), sink);
+    exercise(&compass, &compass.phase_main().precompute(), sink);
+    exercise(&lateral, &lateral.phase_a().precompute(), sink);
+    let sagittal = pdac_generated::gorilla2_sagittal::Robot::default();
+    exercise(&sagittal, &sagittal.phase_main().precompute(), sink);
     let rabbit = rabbit::Robot::default();
     exercise(&rabbit, &rabbit.phase_main(), sink);
 }

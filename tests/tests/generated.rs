@@ -97,6 +97,134 @@ proptest! {
     }
 }
 
+/// `dynamics` (one emitted program for M, G and C) equals the three separate calls to 1e-12,
+/// the emitted `f` and `pdac_constant` (M and D computed together) equal the trait's defaults
+/// built from `m` and `d`, and every phase's `precompute()`d model equals the phase, for every
+/// shipped robot on random states.
+#[test]
+fn combined_calls_equal_the_separate_ones() {
+    use pdac_generated::{compass, gorilla2_lateral, rabbit};
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1.0)
+    }
+    fn check_full<const N: usize>(robot: &impl FullModel<N>, seed: u64) {
+        let mut x = seed;
+        let mut rnd = |scale: f64| {
+            // xorshift64*: uniform in [−scale, scale).
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            let u = (x.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64;
+            scale * (2.0 * u - 1.0)
+        };
+        for _ in 0..200 {
+            let q: [f64; N] = core::array::from_fn(|_| rnd(core::f64::consts::PI));
+            let qd: [f64; N] = core::array::from_fn(|_| rnd(3.0));
+            let (m, g, c) = robot.dynamics(&q, &qd);
+            let (m1, g1, c1) = (
+                robot.mass_matrix(&q),
+                robot.gravity(&q),
+                robot.coriolis(&q, &qd),
+            );
+            for i in 0..N {
+                for j in 0..N {
+                    assert!(close(m[i][j], m1[i][j]), "M[{i}][{j}] at {q:?}");
+                }
+                assert!(close(g[i], g1[i]), "G[{i}] at {q:?}");
+                assert!(close(c[i], c1[i]), "C[{i}] at {q:?}, {qd:?}");
+            }
+        }
+    }
+    fn check_reduced<const N: usize, P: ReducedModel<N>>(ph: &P) {
+        let (lo, hi) = P::RANGE;
+        for i in 0..=200 {
+            let t = lo + (hi - lo) * i as f64 / 200.0;
+            let (m, d) = (ph.m(t), ph.d(t));
+            for c in [-1.0, 0.0, 0.5, 3.0] {
+                let e = 2.0 * (d + c);
+                let want = (e >= 0.0 && m > 0.0 && e.is_finite()).then(|| e.sqrt() / m);
+                match (ph.f(t, c), want) {
+                    (Some(a), Some(b)) => assert!(close(a, b), "f({t}, {c}): {a} vs {b}"),
+                    (a, b) => assert_eq!(a, b, "f({t}, {c})"),
+                }
+            }
+            for td in [-1.0, 0.3, 2.0] {
+                let want = 0.5 * (m * td) * (m * td) - d;
+                assert!(
+                    close(ph.pdac_constant(t, td), want),
+                    "pdac_constant({t}, {td})"
+                );
+            }
+        }
+    }
+    /// The precomputed model against the phase it comes from.
+    fn check_precomputed<const N: usize, P: ReducedModel<N>, Q: ReducedModel<N>>(ph: &P, pre: &Q) {
+        assert_eq!(P::RANGE, Q::RANGE);
+        let (lo, hi) = P::RANGE;
+        for i in 0..=200 {
+            let t = lo + (hi - lo) * i as f64 / 200.0;
+            let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+            assert!(
+                near(pre.m(t), ph.m(t)),
+                "m({t}): {} vs {}",
+                pre.m(t),
+                ph.m(t)
+            );
+            assert!(
+                near(pre.g(t), ph.g(t)),
+                "g({t}): {} vs {}",
+                pre.g(t),
+                ph.g(t)
+            );
+            // D sums terms that cancel at θ₀ (D(θ₀) = 0): regrouped, it agrees to rounding of
+            // its largest terms, as `emitted_reduced_model_matches` allows (1e-10).
+            let (dp, dq) = (pre.d(t), ph.d(t));
+            assert!(
+                (dp - dq).abs() <= 1e-10 * dq.abs().max(1.0),
+                "d({t}): {dp} vs {dq}"
+            );
+            assert_eq!(pre.q(t), ph.q(t));
+            assert_eq!(pre.dq_dtheta(t), ph.dq_dtheta(t));
+        }
+        check_reduced(pre);
+    }
+    let sagittal = Robot::default();
+    check_full(&sagittal, 1);
+    let mut leaning = sagittal.phase_main();
+    leaning.params.pitch_hip_trunk = 0.07;
+    leaning.params.m_trunk *= 1.3;
+    check_precomputed(&leaning, &leaning.precompute());
+    assert_eq!(leaning.precompute().params(), &leaning.params);
+    check_precomputed(&sagittal.phase_main(), &sagittal.phase_main().precompute());
+    check_precomputed(
+        &gorilla2_lateral::Robot::default().phase_a(),
+        &gorilla2_lateral::Robot::default().phase_a().precompute(),
+    );
+    check_precomputed(
+        &gorilla2_lateral::Robot::default().phase_b(),
+        &gorilla2_lateral::Robot::default().phase_b().precompute(),
+    );
+    check_precomputed(
+        &compass::Robot::default().phase_main(),
+        &compass::Robot::default().phase_main().precompute(),
+    );
+    check_precomputed(
+        &rabbit::Robot::default().phase_main(),
+        &rabbit::Robot::default().phase_main().precompute(),
+    );
+    check_reduced(&sagittal.phase_main());
+    let lateral = gorilla2_lateral::Robot::default();
+    check_full(&lateral, 2);
+    check_reduced(&lateral.phase_a());
+    check_reduced(&lateral.phase_b());
+    let compass = compass::Robot::default();
+    check_full(&compass, 3);
+    check_reduced(&compass.phase_main());
+    let rabbit = rabbit::Robot::default();
+    check_full(&rabbit, 4);
+    check_reduced(&rabbit.phase_main());
+}
+
 #[test]
 fn target_dynamics_and_pdac_constant() {
     let ph = PhaseMain::default();

@@ -4,13 +4,16 @@
 //! identities such as sin² + cos² = 1 ([`trig`]), sizes with and without sharing ([`stats`]),
 //! and readable printing ([`display`]).
 
+pub mod angles;
 pub mod diff;
 pub mod display;
 pub mod eval;
 pub mod expr;
+pub mod poly;
 pub mod stats;
 pub mod trig;
 
+pub use angles::expand_compound_angles;
 pub use eval::{EvalError, Tape, default_values};
 pub use expr::{Arena, ExprId, Node, SymId, Symbol, SymbolKind};
 pub use stats::{OpCount, dag_nodes, dag_ops, tree_ops};

@@ -1,7 +1,8 @@
 //! Writes the URDFs of the comparison and our emitted code for each of them.
 //!
 //! `pdac-compare-gen REPO_ROOT OUT_DIR` writes, for every robot of the comparison,
-//! `OUT_DIR/urdf/NAME.urdf`, `OUT_DIR/emitted/NAME.rs` and `NAME_folded.rs` (the full model M, G, C(q,q̇)q̇ as
+//! `OUT_DIR/urdf/NAME.urdf`, `OUT_DIR/emitted/NAME.rs`, `NAME_folded.rs` (every number folded) and
+//! `NAME_angles.rs` (named parameters, joint-origin angles folded) (the full model M, G, C(q,q̇)q̇ as
 //! `pdac_runtime::FullModel`, emitted by `pdac_codegen::emit::emit` from the same derivation
 //! `pdac codegen` uses: symbolic (named) parameters, gravity (0, 0, −9.81)), and
 //! `OUT_DIR/manifest.tsv`: one line a robot with its joint names in q order, the time the
@@ -46,7 +47,11 @@ fn main() {
     for (base, text) in &robots {
         let urdf_path = out.join("urdf").join(format!("{base}.urdf"));
         write(&urdf_path, text);
-        for (mode, suffix) in [(ParamMode::Symbolic, ""), (ParamMode::Numeric, "_folded")] {
+        for (mode, suffix) in [
+            (ParamMode::Symbolic, ""),
+            (ParamMode::Numeric, "_folded"),
+            (ParamMode::SymbolicFoldedAngles, "_angles"),
+        ] {
             let name = &format!("{base}{suffix}");
             let t0 = Instant::now();
             let robot = pdac_codegen::parse_urdf(text).unwrap_or_else(|e| panic!("{name}: {e}"));

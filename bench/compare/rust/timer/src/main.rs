@@ -12,8 +12,10 @@
 //! nle = C(q,q̇)q̇ + g, and qdd solves M q̈ + nle = τ.
 //!
 //! What is timed, per call (each call takes the next state, round robin):
-//! `M` mass_matrix; `G` gravity; `C` coriolis; `NLE` coriolis + gravity; `MGC` the three;
-//! `FD` the three and a Cholesky solve of M q̈ = τ − C q̇ + G (written here, not emitted).
+//! `M` mass_matrix; `G` gravity; `C` coriolis; `NLE` coriolis + gravity; `MGC` the three in
+//! one call (`FullModel::dynamics`, one emitted program); `FD` that call and a Cholesky solve of
+//! M q̈ = τ − C q̇ + G (written here, not emitted). `check` writes what `dynamics` computes, after
+//! checking that it equals the three separate calls to 1e-12.
 //! `time` prints one line `FUNC NS_PER_CALL` per function and batch, the functions interleaved
 //! within each batch.
 
@@ -45,14 +47,19 @@ macro_rules! robots {
 robots!(
     paper3link,
     paper3link_folded,
+    paper3link_angles,
     rabbit5,
     rabbit5_folded,
+    rabbit5_angles,
     chain6,
     chain6_folded,
+    chain6_angles,
     chain12,
     chain12_folded,
+    chain12_angles,
     chain24,
     chain24_folded,
+    chain24_angles,
 );
 
 struct State<const N: usize> {
@@ -144,9 +151,7 @@ fn cholesky_solve<const N: usize>(m: &mut [[f64; N]; N], b: &mut [f64; N]) {
 
 #[inline(always)]
 fn forward<const N: usize, R: FullModel<N>>(r: &R, s: &State<N>) -> [f64; N] {
-    let mut m = r.mass_matrix(&s.q);
-    let g = r.gravity(&s.q);
-    let c = r.coriolis(&s.q, &s.v);
+    let (mut m, g, c) = r.dynamics(&s.q, &s.v);
     let mut b: [f64; N] = core::array::from_fn(|i| s.tau[i] - c[i] + g[i]);
     cholesky_solve(&mut m, &mut b);
     b
@@ -167,9 +172,21 @@ fn run<const N: usize, R: FullModel<N>>(robot: &R, args: &[String]) {
                 out.push('\n');
             };
             for s in &states {
-                let m = robot.mass_matrix(&s.q);
-                let g = robot.gravity(&s.q);
-                let c = robot.coriolis(&s.q, &s.v);
+                let (m, g, c) = robot.dynamics(&s.q, &s.v);
+                let (m1, g1, c1) = (
+                    robot.mass_matrix(&s.q),
+                    robot.gravity(&s.q),
+                    robot.coriolis(&s.q, &s.v),
+                );
+                let sep = m1.iter().flatten().chain(&g1).chain(&c1);
+                let one = m.iter().flatten().chain(&g).chain(&c);
+                for (x, y) in one.zip(sep) {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * y.abs().max(1.0),
+                        "{}: dynamics() {x} differs from the separate calls' {y}",
+                        args[2]
+                    );
+                }
                 let flat: Vec<f64> = m.iter().flatten().copied().collect();
                 line(&mut out, "M", &flat);
                 let gp: Vec<f64> = g.iter().map(|x| -x).collect();
@@ -223,9 +240,7 @@ fn batch<const N: usize, R: FullModel<N>>(
                 black_box(robot.gravity(q));
             }
             4 => {
-                black_box(robot.mass_matrix(q));
-                black_box(robot.gravity(q));
-                black_box(robot.coriolis(q, black_box(&s.v)));
+                black_box(robot.dynamics(q, black_box(&s.v)));
             }
             _ => {
                 black_box(forward(robot, black_box(s)));

@@ -1123,16 +1123,59 @@ mod prescan {
         }
     }
 
+    /// What the XML reader beneath urdf-rs cannot take about namespaces (it panics formatting
+    /// them, found by cargo-fuzz): a default namespace (`xmlns="…"`; URDF is not namespaced), a
+    /// name with an empty prefix or local part (`:upper`), or a prefix no `xmlns:p` declared
+    /// before (`xml` and `xmlns` excepted). Declarations `xmlns:p="…"` are allowed (xacro leaves
+    /// them) and remembered in `prefixes`.
+    fn namespace_problem<'a>(
+        name: &'a str,
+        attrs: &[(&'a str, &'a str)],
+        prefixes: &mut Vec<&'a str>,
+    ) -> Option<String> {
+        for (a, _) in attrs {
+            if *a == "xmlns" {
+                return Some(
+                    "a default XML namespace (xmlns=\"…\"): URDF is not namespaced".into(),
+                );
+            }
+            if let Some(p) = a.strip_prefix("xmlns:") {
+                prefixes.push(p);
+            }
+        }
+        let check = |n: &str, what: &str| -> Option<String> {
+            let (p, local) = n.split_once(':')?;
+            if p.is_empty() || local.is_empty() || local.contains(':') {
+                return Some(format!("{what} '{n}' is not a valid XML name"));
+            }
+            if p != "xml" && p != "xmlns" && !prefixes.contains(&p) {
+                return Some(format!(
+                    "{what} '{n}' uses the namespace prefix '{p}', which no xmlns:{p} declares"
+                ));
+            }
+            None
+        };
+        check(name, "element").or_else(|| attrs.iter().find_map(|(a, _)| check(a, "attribute")))
+    }
+
     /// The problems the scan finds, in document order.
     pub(super) fn check(xml: &str) -> Vec<UrdfError> {
         let mut errors = Vec::new();
         let mut stack: Vec<Open<'_>> = Vec::new();
         let mut urdf_version = (1, 0);
         let mut seen_root = false;
+        let mut prefixes: Vec<&str> = Vec::new();
         let mut tags = Tags::new(xml);
         while let Some(token) = tags.next() {
             match token {
                 Token::Start { name, attrs, empty } => {
+                    if let Some(problem) = namespace_problem(name, &attrs, &mut prefixes) {
+                        let (line, col) = line_col(xml, tags.start);
+                        errors.push(UrdfError::Xml(format!(
+                            "line {line}, column {col}: <{name}>: {problem}"
+                        )));
+                        return errors;
+                    }
                     let depth = stack.len();
                     if depth >= MAX_NESTING {
                         let (line, col) = line_col(xml, tags.start);

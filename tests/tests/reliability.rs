@@ -1059,3 +1059,37 @@ fn spec_negative_power_of_a_vanishing_base() {
         &["division by zero: the divisor 'theta - 0.2' vanishes at θ = 0.200000"],
     );
 }
+
+/// cargo-fuzz found RustyXML (beneath urdf-rs) panicking on namespaces it cannot format: a
+/// default namespace on an element, a name with an empty prefix, an unbound prefix. All are
+/// refused by the pre-scan with the place; a declared prefix (as xacro leaves) is accepted.
+#[test]
+fn urdf_namespaces_the_xml_reader_cannot_take_are_refused() {
+    let robot = |inner: &str| {
+        format!(
+            r#"<?xml version="1.0"?><robot name="r" xmlns:xacro="http://ros.org/wiki/xacro">
+  <link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  {inner}
+</robot>"#
+        )
+    };
+    for (inner, needle) in [
+        (r#"<link name="b" xmlns="-1.57"/>"#, "default XML namespace"),
+        (r#"<link name="b" :upper="1"/>"#, "not a valid XML name"),
+        (r#"<foo:link name="b"/>"#, "no xmlns:foo declares"),
+        (r#"<link name="b" bar:x="1"/>"#, "no xmlns:bar declares"),
+    ] {
+        let err = pdac_codegen::parse_urdf(&robot(inner))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(needle), "{inner}: {err}");
+        assert!(err.contains("line 3"), "{inner}: {err}");
+    }
+    assert!(pdac_codegen::parse_urdf(&robot("")).is_ok());
+    // The input cargo-fuzz saved.
+    let crash =
+        std::fs::read(crate::common::root().join("tests/data/bad/fuzz_urdf_namespace.urdf"))
+            .unwrap();
+    let text = String::from_utf8_lossy(&crash);
+    assert!(pdac_codegen::parse_urdf(&text).is_err());
+}

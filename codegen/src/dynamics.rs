@@ -23,6 +23,16 @@ use std::collections::HashMap;
 use crate::model::{JointKind, NamedPose, Pose, Robot};
 use crate::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
 
+/// The arena flatten limits ([`Arena::set_flatten_limit`]) the recursions are built with; the
+/// derivation keeps the one whose M, G and C take the fewest operations. With 1, every stage's
+/// sums stay shared operands of the next stage and a number times a sum stays one product, so
+/// that the program performs the algorithms' operations as written: that wins on spatial chains
+/// (the 24-joint chain's M, G and C take 18 649 operations with named parameters and 17 218
+/// with folded ones, against 20 909 and 32 894 with 8). With the arena's default, 8, like terms
+/// meet and cancel: that wins on planar robots (the reference robot's 321 operations against
+/// 338). Later stages (link points, the reduced models) build with the default.
+pub const DERIVE_FLATTEN_LIMITS: [usize; 2] = [crate::sym::expr::FLATTEN_LIMIT, 1];
+
 /// Whether the robot's numbers stay named symbols or are folded into the expressions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ParamMode {
@@ -115,6 +125,7 @@ pub struct Dynamics {
     robot: Robot,
     frames: Vec<Frame>,
     mode: ParamMode,
+    flatten_limit: usize,
 }
 
 /// Builds expressions for one robot.
@@ -187,10 +198,6 @@ impl Ctx {
             }
         }
         out
-    }
-
-    fn transpose(m: &M3) -> M3 {
-        [0, 1, 2].map(|i| [m[0][i], m[1][i], m[2][i]])
     }
 
     /// Rotation about a coordinate axis (0: x, 1: y, 2: z) by an angle expression.
@@ -341,13 +348,18 @@ impl Ctx {
         Self::join(ang, lin)
     }
 
+    /// The sum of two spatial inertias; the rotational part is summed on its upper triangle
+    /// and mirrored, so that Ī stays one set of six expressions.
+    #[allow(clippy::needless_range_loop)] // (i, j) over the upper triangle of both matrices
     fn add_inertia(&mut self, x: &SpatialInertia, y: &SpatialInertia) -> SpatialInertia {
         let m = self.a.add(x.m, y.m);
         let h = self.add3(x.h, y.h);
         let mut ibar = x.ibar;
-        for (i, row) in ibar.iter_mut().enumerate() {
-            for (j, e) in row.iter_mut().enumerate() {
-                *e = self.a.add(x.ibar[i][j], y.ibar[i][j]);
+        for i in 0..3 {
+            for j in i..3 {
+                let e = self.a.add(x.ibar[i][j], y.ibar[i][j]);
+                ibar[i][j] = e;
+                ibar[j][i] = e;
             }
         }
         SpatialInertia { m, h, ibar }
@@ -391,18 +403,20 @@ impl Ctx {
         let d = self.mat_vec(&link.rot, com_local);
         let c = self.add3(link.pos, d);
         let h = self.scale3(m, c);
-        let rt = Self::transpose(&link.rot);
+        // R I Rᵀ is symmetric: (R I Rᵀ)ᵢⱼ = (R I)ᵢ · Rⱼ on the upper triangle, mirrored.
         let ri = self.mat_mul(&link.rot, &il);
-        let i_world = self.mat_mul(&ri, &rt);
         let cc = self.dot3(c, c);
-        let mut ibar = i_world;
+        let mut ibar = il;
         for i in 0..3 {
-            for j in 0..3 {
+            for j in i..3 {
+                let rir = self.dot3(ri[i], link.rot[j]);
                 let diag = if i == j { cc } else { self.a.zero() };
                 let cij = self.a.mul(c[i], c[j]);
                 let shift = self.a.sub(diag, cij);
                 let ms = self.a.mul(m, shift);
-                ibar[i][j] = self.a.add(i_world[i][j], ms);
+                let e = self.a.add(rir, ms);
+                ibar[i][j] = e;
+                ibar[j][i] = e;
             }
         }
         SpatialInertia { m, h, ibar }
@@ -410,12 +424,28 @@ impl Ctx {
 }
 
 impl Dynamics {
-    /// Derive the full model of `robot`.
+    /// Derive the full model of `robot`: once for each of [`DERIVE_FLATTEN_LIMITS`], keeping
+    /// the derivation whose M, G and C together take the fewest operations (the first on a tie).
     pub fn derive(robot: &Robot, opts: &Options) -> Dynamics {
+        let mut best: Option<(f64, Dynamics)> = None;
+        for limit in DERIVE_FLATTEN_LIMITS {
+            let d = Self::derive_with_flatten_limit(robot, opts, limit);
+            let ops = crate::sym::dag_ops(&d.arena, &d.outputs()).total();
+            if best.as_ref().is_none_or(|(b, _)| ops < *b) {
+                best = Some((ops, d));
+            }
+        }
+        best.expect("DERIVE_FLATTEN_LIMITS is not empty").1
+    }
+
+    /// Derive the full model of `robot`, the recursions built with the arena flatten limit
+    /// `limit` ([`Arena::set_flatten_limit`]).
+    pub fn derive_with_flatten_limit(robot: &Robot, opts: &Options, limit: usize) -> Dynamics {
         let mut cx = Ctx {
             a: Arena::new(),
             mode: opts.params,
         };
+        let flatten = cx.a.set_flatten_limit(limit);
         let n = robot.dof();
         let joint_names = robot.joint_names();
         let q: Vec<SymId> = joint_names
@@ -559,6 +589,7 @@ impl Dynamics {
             let mk = cx.apply_inertia(&inertias[k], vel[k]);
             momentum = cx.add6(momentum, mk);
         }
+        cx.a.set_flatten_limit(flatten);
 
         Dynamics {
             arena: cx.a,
@@ -575,7 +606,13 @@ impl Dynamics {
             robot: robot.clone(),
             frames,
             mode: opts.params,
+            flatten_limit: limit,
         }
+    }
+
+    /// The arena flatten limit M, G and C were built with ([`DERIVE_FLATTEN_LIMITS`]).
+    pub fn flatten_limit(&self) -> usize {
+        self.flatten_limit
     }
 
     /// Number of degrees of freedom.

@@ -18,7 +18,8 @@ use crate::integrate::Antiderivative;
 use crate::reduce::Reduced;
 use crate::sym::poly::separate;
 use crate::sym::{
-    Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, expand_compound_angles, tree_ops,
+    Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, expand_compound_angles, nodes_ops,
+    tree_ops,
 };
 
 /// Why code could not be emitted.
@@ -165,6 +166,10 @@ struct Lowered {
 /// Sines and cosines of compound angles are first expanded into those of their atoms
 /// ([`expand_compound_angles`], in `arena`, which gains the nodes), and a sine and a cosine of
 /// the same angle come from one `sin_cos` call.
+///
+/// Nodes of `cached` are read from the tokens given there (values computed elsewhere, see
+/// [`hoisted_nodes`]), and what is reachable only through them is not emitted.
+#[allow(clippy::too_many_arguments)]
 fn lower(
     arena: &mut Arena,
     function: &str,
@@ -172,11 +177,12 @@ fn lower(
     outputs: &[ExprId],
     inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
+    cached: &HashMap<ExprId, TokenStream>,
 ) -> Result<Lowered, EmitError> {
     let outputs = expand_compound_angles(arena, outputs);
     let outputs = &outputs[..];
     let arena: &Arena = arena;
-    let order = arena.topo_order(outputs);
+    let order = arena.topo_order_until(outputs, |e| cached.contains_key(&e));
     // The sine and the cosine nodes of each angle.
     let mut pairs: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::new();
     for &e in &order {
@@ -186,12 +192,12 @@ fn lower(
             _ => {}
         }
     }
-    let mut tok: HashMap<ExprId, TokenStream> = HashMap::new();
+    let mut tok: HashMap<ExprId, TokenStream> = cached.clone();
     let mut stmts = Vec::new();
     let mut uses_params = false;
     let mut temp = 0usize;
     let mut calls = 0usize;
-    for e in order {
+    for &e in &order {
         if tok.contains_key(&e) {
             continue;
         }
@@ -279,7 +285,11 @@ fn lower(
     Ok(Lowered {
         stmts,
         outputs: outputs.iter().map(|o| tok[o].clone()).collect(),
-        ops: dag_ops(arena, outputs),
+        ops: if cached.is_empty() {
+            dag_ops(arena, outputs)
+        } else {
+            nodes_ops(arena, &order)
+        },
         tree: tree_ops(arena, outputs),
         calls,
         uses_params,
@@ -294,7 +304,188 @@ fn lower_t(
     inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
 ) -> Result<Lowered, EmitError> {
-    lower(arena, function, "t", outputs, inputs, params)
+    lower(
+        arena,
+        function,
+        "t",
+        outputs,
+        inputs,
+        params,
+        &HashMap::new(),
+    )
+}
+
+/// A precomputed full model is emitted when its `precompute` takes a `sin_cos` call or at least
+/// this share of the one-call program's operations out of every call.
+const PRECOMPUTE_MIN_SHARE: f64 = 0.05;
+
+/// `RobotPrecomputed` and `Robot::precompute`: the full model with the parameter-only
+/// subexpressions of M, G and C ([`hoisted_nodes`]) computed once from the parameters, so that
+/// each call computes only what depends on q and q̇, as a library's model holds its joint
+/// placements and link inertias. Nothing when there is little to take out (see
+/// [`PRECOMPUTE_MIN_SHARE`]), e.g. with every number folded.
+fn emit_precomputed_full(
+    a: &mut Arena,
+    n: usize,
+    all: &[ExprId],
+    q_inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+    lall: &Lowered,
+    table: &mut String,
+) -> Result<TokenStream, EmitError> {
+    let all = expand_compound_angles(a, all);
+    let hoisted = hoisted_nodes(a, &all, q_inputs);
+    if hoisted.is_empty() {
+        return Ok(TokenStream::new());
+    }
+    let lk = lower(
+        a,
+        "precompute",
+        "k",
+        &hoisted,
+        &HashMap::new(),
+        params,
+        &HashMap::new(),
+    )?;
+    if lk.calls == 0 && lk.ops.total() < PRECOMPUTE_MIN_SHARE * lall.ops.total() {
+        return Ok(TokenStream::new());
+    }
+    let cached: HashMap<ExprId, TokenStream> = hoisted
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| (e, quote!(k[#i])))
+        .collect();
+    let nn = n * n;
+    let mut lower_cached =
+        |name: &str, outs: &[ExprId]| lower(a, name, "t", outs, q_inputs, params, &cached);
+    let lm = lower_cached("mass_matrix", &all[..nn])?;
+    let lg = lower_cached("gravity", &all[nn..nn + n])?;
+    let lc = lower_cached("coriolis", &all[nn + n..])?;
+    let lp = lower_cached("dynamics", &all)?;
+    table.push_str(&ops_line("precompute() (parameters only, once)", &lk));
+    table.push_str(&ops_line("precomputed: mass_matrix", &lm));
+    table.push_str(&ops_line("precomputed: gravity", &lg));
+    table.push_str(&ops_line("precomputed: coriolis", &lc));
+    table.push_str(&ops_line("precomputed: dynamics (M, G, C together)", &lp));
+    let count = hoisted.len();
+    let (sk, ok) = (&lk.stmts, &lk.outputs);
+    let rows = |l: &Lowered| -> Vec<TokenStream> {
+        l.outputs[..nn]
+            .chunks(n)
+            .map(|r| quote!([#(#r),*]))
+            .collect()
+    };
+    let (mrows, prows) = (rows(&lm), rows(&lp));
+    let (sm, pm) = (&lm.stmts, params_prelude(&lm));
+    let (sg, pg, og) = (&lg.stmts, params_prelude(&lg), &lg.outputs);
+    let (sc, pc, oc) = (&lc.stmts, params_prelude(&lc), &lc.outputs);
+    let (sp, pp) = (&lp.stmts, params_prelude(&lp));
+    let (opg, opc) = (&lp.outputs[nn..nn + n], &lp.outputs[nn + n..]);
+    let doc_pre = format!(
+        " The {count} parameter-only subexpressions of M, G and C ({} operations, {} sine/cosine \
+         calls), computed once: the model they give computes only what depends on q and q̇.",
+        lk.ops.total(),
+        lk.calls
+    );
+    Ok(quote! {
+        /// The full model with its parameter-only subexpressions computed once
+        /// ([`Robot::precompute`]): the same M, G and C(q, q̇)q̇ as [`Robot`], from shorter
+        /// programs. It keeps the parameters it was computed from; to change them, change
+        /// [`Robot::params`] and precompute again.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct RobotPrecomputed {
+            params: Params,
+            k: [f64; #count],
+        }
+
+        impl Robot {
+            #[doc = #doc_pre]
+            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+            pub fn precompute(&self) -> RobotPrecomputed {
+                let p = &self.params;
+                #(#sk)*
+                RobotPrecomputed { params: self.params, k: [#(#ok),*] }
+            }
+        }
+
+        impl RobotPrecomputed {
+            /// The parameters it was computed from.
+            pub fn params(&self) -> &Params {
+                &self.params
+            }
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl ::pdac_runtime::FullModel<#n> for RobotPrecomputed {
+            const JOINTS: [&'static str; #n] = <Robot as ::pdac_runtime::FullModel<#n>>::JOINTS;
+
+            /// M(q), by the composite-rigid-body algorithm.
+            fn mass_matrix(&self, q: &[f64; #n]) -> [[f64; #n]; #n] {
+                let k = &self.k;
+                #pm
+                #(#sm)*
+                [#(#mrows),*]
+            }
+
+            /// G(q) = −∂V/∂q.
+            fn gravity(&self, q: &[f64; #n]) -> [f64; #n] {
+                let k = &self.k;
+                #pg
+                #(#sg)*
+                [#(#og),*]
+            }
+
+            /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
+            fn coriolis(&self, q: &[f64; #n], qd: &[f64; #n]) -> [f64; #n] {
+                let k = &self.k;
+                #pc
+                #(#sc)*
+                [#(#oc),*]
+            }
+
+            /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program.
+            fn dynamics(&self, q: &[f64; #n], qd: &[f64; #n]) -> ([[f64; #n]; #n], [f64; #n], [f64; #n]) {
+                let k = &self.k;
+                #pp
+                #(#sp)*
+                ([#(#prows),*], [#(#opg),*], [#(#opc),*])
+            }
+        }
+    })
+}
+
+/// The nodes of `outputs` that depend on none of `inputs` (only on parameters and numbers)
+/// but are operands of nodes that do, or are outputs themselves: what a program of the inputs
+/// can take as precomputed values. In children-before-parents order; leaves are left out.
+fn hoisted_nodes(
+    arena: &Arena,
+    outputs: &[ExprId],
+    inputs: &HashMap<SymId, TokenStream>,
+) -> Vec<ExprId> {
+    let order = arena.topo_order(outputs);
+    let mut depends = vec![false; arena.len()];
+    let mut hoist = vec![false; arena.len()];
+    let is_leaf = |e: ExprId| matches!(arena.node(e), Node::Num(_) | Node::Sym(_));
+    for &e in &order {
+        let children = arena.children(e);
+        depends[e.index()] = match arena.node(e) {
+            Node::Sym(s) => inputs.contains_key(s),
+            _ => children.iter().any(|c| depends[c.index()]),
+        };
+        if depends[e.index()] {
+            for c in children {
+                if !depends[c.index()] && !is_leaf(c) {
+                    hoist[c.index()] = true;
+                }
+            }
+        }
+    }
+    for &o in outputs {
+        if !depends[o.index()] && !is_leaf(o) {
+            hoist[o.index()] = true;
+        }
+    }
+    order.into_iter().filter(|e| hoist[e.index()]).collect()
 }
 
 /// `a * b * c` (quote's `#(…)*` cannot take `*` as its separator).
@@ -368,6 +559,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             .collect();
     let mut table = String::new();
 
+    // The full model's expanded angles are built as M, G and C were.
+    let flatten = a.set_flatten_limit(d.flatten_limit());
     let m_flat: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
     let lm = lower_t(a, "mass_matrix", &m_flat, &q_inputs, &params)?;
     let lg = lower_t(a, "gravity", &d.gravity, &q_inputs, &params)?;
@@ -380,6 +573,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     table.push_str(&ops_line("gravity", &lg));
     table.push_str(&ops_line("coriolis", &lc));
     table.push_str(&ops_line("dynamics (M, G, C together)", &lall));
+    let precomputed = emit_precomputed_full(a, n, &all, &q_inputs, &params, &lall, &mut table)?;
+    a.set_flatten_limit(flatten);
     let all_rows: Vec<TokenStream> = lall.outputs[..n * n]
         .chunks(n)
         .map(|r| quote!([#(#r),*]))
@@ -392,6 +587,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let (sc, pc, oc) = (&lc.stmts, params_prelude(&lc), &lc.outputs);
     let joints = &d.joint_names;
     let full = quote! {
+        #precomputed
+
         /// The full model of the robot pinned at its stance foot (paper Eq. 3).
         #[derive(Debug, Clone, Copy, PartialEq, Default)]
         pub struct Robot {
@@ -753,7 +950,15 @@ fn emit_precomputed(
             }
         }
     }
-    let lk = lower(a, &function, "k", &coeffs, &HashMap::new(), params)?;
+    let lk = lower(
+        a,
+        &function,
+        "k",
+        &coeffs,
+        &HashMap::new(),
+        params,
+        &HashMap::new(),
+    )?;
     table.push_str(&ops_line(&format!("{pname}: precompute"), &lk));
     let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
     // The straight-line body computing the polynomials `which`, with their values' tokens.
@@ -770,7 +975,7 @@ fn emit_precomputed(
                 }
             }
         }
-        let la = lower(a, &function, "t", &atoms, &th, params)?;
+        let la = lower(a, &function, "t", &atoms, &th, params, &HashMap::new())?;
         let atom_tok: HashMap<ExprId, TokenStream> = atoms
             .iter()
             .copied()
@@ -1013,6 +1218,7 @@ fn emit_rigid(
         &outs,
         &ext_inputs,
         &ext_params,
+        &HashMap::new(),
     )?;
     let mut routs = rg.relabel.clone();
     routs.extend(rg.relabel_jacobian.iter().flatten());
@@ -1023,6 +1229,7 @@ fn emit_rigid(
         &routs,
         q_inputs,
         params,
+        &HashMap::new(),
     )?;
     table.push_str(&ops_line("rigid_impact: extended model", &le));
     table.push_str(&ops_line("rigid_impact: relabelling", &lr));

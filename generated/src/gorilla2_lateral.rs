@@ -96,7 +96,7 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t3: f64 = q[1usize] * q[1usize];
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_body * t7;
         let t9: f64 = p.Ixx_body + t8;
@@ -154,7 +154,7 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t3: f64 = q[1usize] * q[1usize];
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_body * t7;
         let t9: f64 = p.Ixx_body + t8;

@@ -9,6 +9,11 @@
 //! | `gravity` | 98 | 50 | 10 add, 32 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
 //! | `coriolis` | 760 | 202 | 42 add, 152 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
 //! | `dynamics (M, G, C together)` | 1625 | 321 | 74 add, 239 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `precompute() (parameters only, once)` | 5 | 5 | 0 add, 3 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `precomputed: mass_matrix` | 767 | 142 | 39 add, 97 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `precomputed: gravity` | 98 | 48 | 10 add, 32 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `precomputed: coriolis` | 760 | 200 | 42 add, 152 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `precomputed: dynamics (M, G, C together)` | 1625 | 316 | 74 add, 236 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
@@ -103,6 +108,443 @@ impl Default for Params {
         }
     }
 }
+/// The full model with its parameter-only subexpressions computed once
+/// ([`Robot::precompute`]): the same M, G and C(q, q̇)q̇ as [`Robot`], from shorter
+/// programs. It keeps the parameters it was computed from; to change them, change
+/// [`Robot::params`] and precompute again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotPrecomputed {
+    params: Params,
+    k: [f64; 5usize],
+}
+impl Robot {
+    /// The 5 parameter-only subexpressions of M, G and C (5 operations, 1 sine/cosine calls), computed once: the model they give computes only what depends on q and q̇.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn precompute(&self) -> RobotPrecomputed {
+        let p = &self.params;
+        let k0: f64 = p.cz_stance_leg * p.cz_stance_leg;
+        let (k1, k2): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let k3: f64 = -(p.Iyy_swing_leg);
+        let k4: f64 = -(p.Iyy_trunk);
+        RobotPrecomputed {
+            params: self.params,
+            k: [k0, k2, k1, k3, k4],
+        }
+    }
+}
+impl RobotPrecomputed {
+    /// The parameters it was computed from.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::FullModel<3usize> for RobotPrecomputed {
+    const JOINTS: [&'static str; 3usize] = <Robot as ::pdac_runtime::FullModel<
+        3usize,
+    >>::JOINTS;
+    /// M(q), by the composite-rigid-body algorithm.
+    fn mass_matrix(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3usize] {
+        let k = &self.k;
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = t2 * k[0usize];
+        let t4: f64 = t1 * t1;
+        let t5: f64 = k[0usize] * t4;
+        let t6: f64 = t3 + t5;
+        let t7: f64 = p.m_stance_leg * t6;
+        let t8: f64 = t0 * p.z_hip_swing;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t11: f64 = -(t1 * t9);
+        let t12: f64 = t0 * t10;
+        let t13: f64 = t11 + t12;
+        let t14: f64 = t13 * p.cz_swing_leg;
+        let t15: f64 = t8 + t14;
+        let t16: f64 = t15 * t15;
+        let t17: f64 = t1 * p.z_hip_swing;
+        let t18: f64 = t1 * t10;
+        let t19: f64 = t0 * t9;
+        let t20: f64 = t18 + t19;
+        let t21: f64 = t20 * p.cz_swing_leg;
+        let t22: f64 = t17 + t21;
+        let t23: f64 = t22 * t22;
+        let t24: f64 = t16 + t23;
+        let t25: f64 = p.m_swing_leg * t24;
+        let t26: f64 = t0 * p.z_hip_trunk;
+        let t27: f64 = t1 * k[1usize];
+        let t28: f64 = -(t0 * k[2usize]);
+        let t29: f64 = t27 + t28;
+        let (t30, t31): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t32: f64 = -(t29 * t30);
+        let t33: f64 = t1 * k[2usize];
+        let t34: f64 = t0 * k[1usize];
+        let t35: f64 = t33 + t34;
+        let t36: f64 = t35 * t31;
+        let t37: f64 = t32 + t36;
+        let t38: f64 = t37 * p.cz_trunk;
+        let t39: f64 = t26 + t38;
+        let t40: f64 = t39 * t39;
+        let t41: f64 = t1 * p.z_hip_trunk;
+        let t42: f64 = t29 * t31;
+        let t43: f64 = -(t0 * k[1usize]);
+        let t44: f64 = -(t1 * k[2usize]);
+        let t45: f64 = t43 + t44;
+        let t46: f64 = -(t45 * t30);
+        let t47: f64 = t42 + t46;
+        let t48: f64 = t47 * p.cz_trunk;
+        let t49: f64 = t41 + t48;
+        let t50: f64 = t49 * t49;
+        let t51: f64 = t40 + t50;
+        let t52: f64 = p.m_trunk * t51;
+        let t53: f64 = p.Iyy_stance_leg + t7 + p.Iyy_swing_leg + t25 + p.Iyy_trunk + t52;
+        let t54: f64 = -(p.m_swing_leg * t24);
+        let t55: f64 = t1 * p.z_hip_swing * p.m_swing_leg * t22;
+        let t56: f64 = t0 * p.z_hip_swing * p.m_swing_leg * t15;
+        let t57: f64 = k[3usize] + t54 + t55 + t56;
+        let t58: f64 = -(p.m_trunk * t51);
+        let t59: f64 = t1 * p.z_hip_trunk * p.m_trunk * t49;
+        let t60: f64 = t0 * p.z_hip_trunk * p.m_trunk * t39;
+        let t61: f64 = k[4usize] + t58 + t59 + t60;
+        let t62: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * t15);
+        let t63: f64 = -(t1 * p.z_hip_swing * p.m_swing_leg * t22);
+        let t64: f64 = -(p.m_swing_leg * t22);
+        let t65: f64 = t1 * p.z_hip_swing * p.m_swing_leg;
+        let t66: f64 = t64 + t65;
+        let t67: f64 = t1 * p.z_hip_swing * t66;
+        let t68: f64 = p.m_swing_leg * t15;
+        let t69: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg);
+        let t70: f64 = t68 + t69;
+        let t71: f64 = -(t0 * p.z_hip_swing * t70);
+        let t72: f64 = p.Iyy_swing_leg + t25 + t62 + t63 + t67 + t71;
+        let t73: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * t39);
+        let t74: f64 = -(t1 * p.z_hip_trunk * p.m_trunk * t49);
+        let t75: f64 = -(p.m_trunk * t49);
+        let t76: f64 = t1 * p.z_hip_trunk * p.m_trunk;
+        let t77: f64 = t75 + t76;
+        let t78: f64 = t1 * p.z_hip_trunk * t77;
+        let t79: f64 = p.m_trunk * t39;
+        let t80: f64 = -(t0 * p.z_hip_trunk * p.m_trunk);
+        let t81: f64 = t79 + t80;
+        let t82: f64 = -(t0 * p.z_hip_trunk * t81);
+        let t83: f64 = p.Iyy_trunk + t52 + t73 + t74 + t78 + t82;
+        [[t53, t57, t61], [t57, t72, 0f64], [t61, 0f64, t83]]
+    }
+    /// G(q) = −∂V/∂q.
+    fn gravity(&self, q: &[f64; 3usize]) -> [f64; 3usize] {
+        let k = &self.k;
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t0 * p.z_hip_swing;
+        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t6: f64 = -(t1 * t4);
+        let t7: f64 = t0 * t5;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = t8 * p.cz_swing_leg;
+        let t10: f64 = t3 + t9;
+        let t11: f64 = p.m_swing_leg * t10;
+        let t12: f64 = t0 * p.z_hip_trunk;
+        let t13: f64 = t1 * k[1usize];
+        let t14: f64 = -(t0 * k[2usize]);
+        let t15: f64 = t13 + t14;
+        let (t16, t17): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t18: f64 = -(t15 * t16);
+        let t19: f64 = t1 * k[2usize];
+        let t20: f64 = t0 * k[1usize];
+        let t21: f64 = t19 + t20;
+        let t22: f64 = t21 * t17;
+        let t23: f64 = t18 + t22;
+        let t24: f64 = t23 * p.cz_trunk;
+        let t25: f64 = t12 + t24;
+        let t26: f64 = p.m_trunk * t25;
+        let t27: f64 = t2 + t11 + t26;
+        let t28: f64 = t27 * p.g;
+        let t29: f64 = -(p.m_swing_leg * t10 * p.g);
+        let t30: f64 = t0 * p.z_hip_swing * p.m_swing_leg * p.g;
+        let t31: f64 = t29 + t30;
+        let t32: f64 = -(p.m_trunk * t25 * p.g);
+        let t33: f64 = t0 * p.z_hip_trunk * p.m_trunk * p.g;
+        let t34: f64 = t32 + t33;
+        [t28, t31, t34]
+    }
+    /// C(q, q̇)q̇, by the recursive Newton–Euler algorithm with q̈ = 0 and no gravity.
+    fn coriolis(&self, q: &[f64; 3usize], qd: &[f64; 3usize]) -> [f64; 3usize] {
+        let k = &self.k;
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.z_hip_swing;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t5: f64 = t1 * t4;
+        let t6: f64 = t0 * t3;
+        let t7: f64 = t5 + t6;
+        let t8: f64 = t7 * p.cz_swing_leg;
+        let t9: f64 = t2 + t8;
+        let t10: f64 = -(qd[1usize]);
+        let t11: f64 = qd[0usize] + t10;
+        let t12: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t11);
+        let t13: f64 = qd[1usize] * qd[1usize];
+        let t14: f64 = -(t0 * p.z_hip_swing * t13);
+        let t15: f64 = t12 + t14;
+        let t16: f64 = p.m_swing_leg * t9 * t15;
+        let t17: f64 = t0 * p.z_hip_swing;
+        let t18: f64 = -(t1 * t3);
+        let t19: f64 = t0 * t4;
+        let t20: f64 = t18 + t19;
+        let t21: f64 = t20 * p.cz_swing_leg;
+        let t22: f64 = t17 + t21;
+        let t23: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t11);
+        let t24: f64 = -(t1 * p.z_hip_swing * t13);
+        let t25: f64 = t23 + t24;
+        let t26: f64 = -(p.m_swing_leg * t22 * t25);
+        let t27: f64 = t1 * p.z_hip_swing * p.m_swing_leg * qd[1usize];
+        let t28: f64 = p.m_swing_leg * t9 * t11;
+        let t29: f64 = t27 + t28;
+        let t30: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t29);
+        let t31: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * qd[1usize]);
+        let t32: f64 = -(p.m_swing_leg * t22 * t11);
+        let t33: f64 = t31 + t32;
+        let t34: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t33);
+        let t35: f64 = t1 * p.z_hip_trunk;
+        let t36: f64 = t1 * k[1usize];
+        let t37: f64 = -(t0 * k[2usize]);
+        let t38: f64 = t36 + t37;
+        let (t39, t40): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t41: f64 = t38 * t40;
+        let t42: f64 = -(t0 * k[1usize]);
+        let t43: f64 = -(t1 * k[2usize]);
+        let t44: f64 = t42 + t43;
+        let t45: f64 = -(t44 * t39);
+        let t46: f64 = t41 + t45;
+        let t47: f64 = t46 * p.cz_trunk;
+        let t48: f64 = t35 + t47;
+        let t49: f64 = -(qd[2usize]);
+        let t50: f64 = qd[0usize] + t49;
+        let t51: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t50);
+        let t52: f64 = qd[2usize] * qd[2usize];
+        let t53: f64 = -(t0 * p.z_hip_trunk * t52);
+        let t54: f64 = t51 + t53;
+        let t55: f64 = p.m_trunk * t48 * t54;
+        let t56: f64 = t0 * p.z_hip_trunk;
+        let t57: f64 = -(t38 * t39);
+        let t58: f64 = t1 * k[2usize];
+        let t59: f64 = t0 * k[1usize];
+        let t60: f64 = t58 + t59;
+        let t61: f64 = t60 * t40;
+        let t62: f64 = t57 + t61;
+        let t63: f64 = t62 * p.cz_trunk;
+        let t64: f64 = t56 + t63;
+        let t65: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t50);
+        let t66: f64 = -(t1 * p.z_hip_trunk * t52);
+        let t67: f64 = t65 + t66;
+        let t68: f64 = -(p.m_trunk * t64 * t67);
+        let t69: f64 = t1 * p.z_hip_trunk * p.m_trunk * qd[2usize];
+        let t70: f64 = p.m_trunk * t48 * t50;
+        let t71: f64 = t69 + t70;
+        let t72: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t71);
+        let t73: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * qd[2usize]);
+        let t74: f64 = -(p.m_trunk * t64 * t50);
+        let t75: f64 = t73 + t74;
+        let t76: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t75);
+        let t77: f64 = t16 + t26 + t30 + t34 + t55 + t68 + t72 + t76;
+        let t78: f64 = p.m_swing_leg * t22 * t25;
+        let t79: f64 = t1 * p.z_hip_swing * qd[1usize] * t33;
+        let t80: f64 = t0 * p.z_hip_swing * qd[1usize] * t29;
+        let t81: f64 = -(p.m_swing_leg * t9 * t15);
+        let t82: f64 = p.m_swing_leg * t15;
+        let t83: f64 = t11 * t33;
+        let t84: f64 = t82 + t83;
+        let t85: f64 = t1 * p.z_hip_swing * t84;
+        let t86: f64 = p.m_swing_leg * t25;
+        let t87: f64 = -(t11 * t29);
+        let t88: f64 = t86 + t87;
+        let t89: f64 = -(t0 * p.z_hip_swing * t88);
+        let t90: f64 = t78 + t79 + t80 + t81 + t85 + t89;
+        let t91: f64 = p.m_trunk * t64 * t67;
+        let t92: f64 = t1 * p.z_hip_trunk * qd[2usize] * t75;
+        let t93: f64 = t0 * p.z_hip_trunk * qd[2usize] * t71;
+        let t94: f64 = -(p.m_trunk * t48 * t54);
+        let t95: f64 = p.m_trunk * t54;
+        let t96: f64 = t50 * t75;
+        let t97: f64 = t95 + t96;
+        let t98: f64 = t1 * p.z_hip_trunk * t97;
+        let t99: f64 = p.m_trunk * t67;
+        let t100: f64 = -(t50 * t71);
+        let t101: f64 = t99 + t100;
+        let t102: f64 = -(t0 * p.z_hip_trunk * t101);
+        let t103: f64 = t91 + t92 + t93 + t94 + t98 + t102;
+        [t77, t90, t103]
+    }
+    /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program.
+    fn dynamics(
+        &self,
+        q: &[f64; 3usize],
+        qd: &[f64; 3usize],
+    ) -> ([[f64; 3usize]; 3usize], [f64; 3usize], [f64; 3usize]) {
+        let k = &self.k;
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * t0;
+        let t3: f64 = t2 * k[0usize];
+        let t4: f64 = t1 * t1;
+        let t5: f64 = k[0usize] * t4;
+        let t6: f64 = t3 + t5;
+        let t7: f64 = p.m_stance_leg * t6;
+        let t8: f64 = t0 * p.z_hip_swing;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t11: f64 = -(t1 * t9);
+        let t12: f64 = t0 * t10;
+        let t13: f64 = t11 + t12;
+        let t14: f64 = t13 * p.cz_swing_leg;
+        let t15: f64 = t8 + t14;
+        let t16: f64 = t15 * t15;
+        let t17: f64 = t1 * p.z_hip_swing;
+        let t18: f64 = t1 * t10;
+        let t19: f64 = t0 * t9;
+        let t20: f64 = t18 + t19;
+        let t21: f64 = t20 * p.cz_swing_leg;
+        let t22: f64 = t17 + t21;
+        let t23: f64 = t22 * t22;
+        let t24: f64 = t16 + t23;
+        let t25: f64 = p.m_swing_leg * t24;
+        let t26: f64 = t0 * p.z_hip_trunk;
+        let t27: f64 = t1 * k[1usize];
+        let t28: f64 = -(t0 * k[2usize]);
+        let t29: f64 = t27 + t28;
+        let (t30, t31): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t32: f64 = -(t29 * t30);
+        let t33: f64 = t1 * k[2usize];
+        let t34: f64 = t0 * k[1usize];
+        let t35: f64 = t33 + t34;
+        let t36: f64 = t35 * t31;
+        let t37: f64 = t32 + t36;
+        let t38: f64 = t37 * p.cz_trunk;
+        let t39: f64 = t26 + t38;
+        let t40: f64 = t39 * t39;
+        let t41: f64 = t1 * p.z_hip_trunk;
+        let t42: f64 = t29 * t31;
+        let t43: f64 = -(t0 * k[1usize]);
+        let t44: f64 = -(t1 * k[2usize]);
+        let t45: f64 = t43 + t44;
+        let t46: f64 = -(t45 * t30);
+        let t47: f64 = t42 + t46;
+        let t48: f64 = t47 * p.cz_trunk;
+        let t49: f64 = t41 + t48;
+        let t50: f64 = t49 * t49;
+        let t51: f64 = t40 + t50;
+        let t52: f64 = p.m_trunk * t51;
+        let t53: f64 = p.Iyy_stance_leg + t7 + p.Iyy_swing_leg + t25 + p.Iyy_trunk + t52;
+        let t54: f64 = -(p.m_swing_leg * t24);
+        let t55: f64 = t1 * p.z_hip_swing * p.m_swing_leg * t22;
+        let t56: f64 = t0 * p.z_hip_swing * p.m_swing_leg * t15;
+        let t57: f64 = k[3usize] + t54 + t55 + t56;
+        let t58: f64 = -(p.m_trunk * t51);
+        let t59: f64 = t1 * p.z_hip_trunk * p.m_trunk * t49;
+        let t60: f64 = t0 * p.z_hip_trunk * p.m_trunk * t39;
+        let t61: f64 = k[4usize] + t58 + t59 + t60;
+        let t62: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * t15);
+        let t63: f64 = -(t1 * p.z_hip_swing * p.m_swing_leg * t22);
+        let t64: f64 = -(p.m_swing_leg * t22);
+        let t65: f64 = t1 * p.z_hip_swing * p.m_swing_leg;
+        let t66: f64 = t64 + t65;
+        let t67: f64 = t1 * p.z_hip_swing * t66;
+        let t68: f64 = p.m_swing_leg * t15;
+        let t69: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg);
+        let t70: f64 = t68 + t69;
+        let t71: f64 = -(t0 * p.z_hip_swing * t70);
+        let t72: f64 = p.Iyy_swing_leg + t25 + t62 + t63 + t67 + t71;
+        let t73: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * t39);
+        let t74: f64 = -(t1 * p.z_hip_trunk * p.m_trunk * t49);
+        let t75: f64 = -(p.m_trunk * t49);
+        let t76: f64 = t1 * p.z_hip_trunk * p.m_trunk;
+        let t77: f64 = t75 + t76;
+        let t78: f64 = t1 * p.z_hip_trunk * t77;
+        let t79: f64 = p.m_trunk * t39;
+        let t80: f64 = -(t0 * p.z_hip_trunk * p.m_trunk);
+        let t81: f64 = t79 + t80;
+        let t82: f64 = -(t0 * p.z_hip_trunk * t81);
+        let t83: f64 = p.Iyy_trunk + t52 + t73 + t74 + t78 + t82;
+        let t84: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t85: f64 = t84 + t68 + t79;
+        let t86: f64 = t85 * p.g;
+        let t87: f64 = -(p.m_swing_leg * t15 * p.g);
+        let t88: f64 = t0 * p.z_hip_swing * p.m_swing_leg * p.g;
+        let t89: f64 = t87 + t88;
+        let t90: f64 = -(p.m_trunk * t39 * p.g);
+        let t91: f64 = t0 * p.z_hip_trunk * p.m_trunk * p.g;
+        let t92: f64 = t90 + t91;
+        let t93: f64 = -(qd[1usize]);
+        let t94: f64 = qd[0usize] + t93;
+        let t95: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t94);
+        let t96: f64 = qd[1usize] * qd[1usize];
+        let t97: f64 = -(t0 * p.z_hip_swing * t96);
+        let t98: f64 = t95 + t97;
+        let t99: f64 = p.m_swing_leg * t22 * t98;
+        let t100: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t94);
+        let t101: f64 = -(t1 * p.z_hip_swing * t96);
+        let t102: f64 = t100 + t101;
+        let t103: f64 = -(p.m_swing_leg * t15 * t102);
+        let t104: f64 = t1 * p.z_hip_swing * p.m_swing_leg * qd[1usize];
+        let t105: f64 = p.m_swing_leg * t22 * t94;
+        let t106: f64 = t104 + t105;
+        let t107: f64 = -(t0 * p.z_hip_swing * qd[1usize] * t106);
+        let t108: f64 = -(t0 * p.z_hip_swing * p.m_swing_leg * qd[1usize]);
+        let t109: f64 = -(p.m_swing_leg * t15 * t94);
+        let t110: f64 = t108 + t109;
+        let t111: f64 = -(t1 * p.z_hip_swing * qd[1usize] * t110);
+        let t112: f64 = -(qd[2usize]);
+        let t113: f64 = qd[0usize] + t112;
+        let t114: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t113);
+        let t115: f64 = qd[2usize] * qd[2usize];
+        let t116: f64 = -(t0 * p.z_hip_trunk * t115);
+        let t117: f64 = t114 + t116;
+        let t118: f64 = p.m_trunk * t49 * t117;
+        let t119: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t113);
+        let t120: f64 = -(t1 * p.z_hip_trunk * t115);
+        let t121: f64 = t119 + t120;
+        let t122: f64 = -(p.m_trunk * t39 * t121);
+        let t123: f64 = t1 * p.z_hip_trunk * p.m_trunk * qd[2usize];
+        let t124: f64 = p.m_trunk * t49 * t113;
+        let t125: f64 = t123 + t124;
+        let t126: f64 = -(t0 * p.z_hip_trunk * qd[2usize] * t125);
+        let t127: f64 = -(t0 * p.z_hip_trunk * p.m_trunk * qd[2usize]);
+        let t128: f64 = -(p.m_trunk * t39 * t113);
+        let t129: f64 = t127 + t128;
+        let t130: f64 = -(t1 * p.z_hip_trunk * qd[2usize] * t129);
+        let t131: f64 = t99 + t103 + t107 + t111 + t118 + t122 + t126 + t130;
+        let t132: f64 = p.m_swing_leg * t15 * t102;
+        let t133: f64 = t1 * p.z_hip_swing * qd[1usize] * t110;
+        let t134: f64 = t0 * p.z_hip_swing * qd[1usize] * t106;
+        let t135: f64 = -(p.m_swing_leg * t22 * t98);
+        let t136: f64 = p.m_swing_leg * t98;
+        let t137: f64 = t94 * t110;
+        let t138: f64 = t136 + t137;
+        let t139: f64 = t1 * p.z_hip_swing * t138;
+        let t140: f64 = p.m_swing_leg * t102;
+        let t141: f64 = -(t94 * t106);
+        let t142: f64 = t140 + t141;
+        let t143: f64 = -(t0 * p.z_hip_swing * t142);
+        let t144: f64 = t132 + t133 + t134 + t135 + t139 + t143;
+        let t145: f64 = p.m_trunk * t39 * t121;
+        let t146: f64 = t1 * p.z_hip_trunk * qd[2usize] * t129;
+        let t147: f64 = t0 * p.z_hip_trunk * qd[2usize] * t125;
+        let t148: f64 = -(p.m_trunk * t49 * t117);
+        let t149: f64 = p.m_trunk * t117;
+        let t150: f64 = t113 * t129;
+        let t151: f64 = t149 + t150;
+        let t152: f64 = t1 * p.z_hip_trunk * t151;
+        let t153: f64 = p.m_trunk * t121;
+        let t154: f64 = -(t113 * t125);
+        let t155: f64 = t153 + t154;
+        let t156: f64 = -(t0 * p.z_hip_trunk * t155);
+        let t157: f64 = t145 + t146 + t147 + t148 + t152 + t156;
+        (
+            [[t53, t57, t61], [t57, t72, 0f64], [t61, 0f64, t83]],
+            [t86, t89, t92],
+            [t131, t144, t157],
+        )
+    }
+}
 /// The full model of the robot pinned at its stance foot (paper Eq. 3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Robot {
@@ -120,7 +562,7 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
         let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_leg * t7;
         let t9: f64 = t0 * p.z_hip_swing;
@@ -360,7 +802,7 @@ impl ::pdac_runtime::FullModel<3usize> for Robot {
         let t3: f64 = p.cz_stance_leg * p.cz_stance_leg;
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_leg * t7;
         let t9: f64 = t0 * p.z_hip_swing;

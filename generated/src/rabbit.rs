@@ -136,7 +136,7 @@ impl ::pdac_runtime::FullModel<5usize> for Robot {
         let t3: f64 = p.cz_stance_shin * p.cz_stance_shin;
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_shin * t7;
         let t9: f64 = t0 * p.z_knee_st;
@@ -624,7 +624,7 @@ impl ::pdac_runtime::FullModel<5usize> for Robot {
         let t3: f64 = p.cz_stance_shin * p.cz_stance_shin;
         let t4: f64 = t2 * t3;
         let t5: f64 = t1 * t1;
-        let t6: f64 = t5 * t3;
+        let t6: f64 = t3 * t5;
         let t7: f64 = t4 + t6;
         let t8: f64 = p.m_stance_shin * t7;
         let t9: f64 = t0 * p.z_knee_st;

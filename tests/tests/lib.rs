@@ -7,6 +7,7 @@ mod common;
 mod compass;
 mod constrained;
 mod coupling;
+mod emitted_spatial;
 mod generated;
 mod golden;
 mod impact;

@@ -22,6 +22,14 @@ pub fn expand_compound_angles(a: &mut Arena, roots: &[ExprId]) -> Vec<ExprId> {
     let mut trig: HashMap<ExprId, (ExprId, ExprId)> = HashMap::new();
     for e in a.topo_order(roots) {
         let m = |x: &ExprId| memo[x];
+        // A node none of whose operands changed is kept as it is: rebuilding it would
+        // re-canonicalise it under the arena's current flatten limit, not the one it was built
+        // with.
+        let unchanged = a.children(e).iter().all(|c| memo[c] == *c);
+        if unchanged && !matches!(a.node(e), Node::Sin(_) | Node::Cos(_)) {
+            memo.insert(e, e);
+            continue;
+        }
         let new = match a.node(e).clone() {
             Node::Num(_) | Node::Sym(_) => e,
             Node::Add(ts) => {

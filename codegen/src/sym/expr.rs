@@ -92,18 +92,46 @@ pub enum Node {
 }
 
 /// The arena of hash-consed expressions and their symbols.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Arena {
     nodes: Vec<Node>,
     lookup: HashMap<Node, ExprId>,
     symbols: Vec<Symbol>,
     symbol_lookup: HashMap<String, SymId>,
+    flatten_limit: usize,
+}
+
+impl Default for Arena {
+    fn default() -> Self {
+        Arena {
+            nodes: Vec::new(),
+            lookup: HashMap::new(),
+            symbols: Vec::new(),
+            symbol_lookup: HashMap::new(),
+            flatten_limit: FLATTEN_LIMIT,
+        }
+    }
 }
 
 impl Arena {
     /// An empty arena.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// The largest sum that is flattened into an enclosing sum, and distributed over when a
+    /// number multiplies it ([`FLATTEN_LIMIT`] unless set).
+    pub fn flatten_limit(&self) -> usize {
+        self.flatten_limit
+    }
+
+    /// Set the largest sum that is flattened into an enclosing sum (and distributed over by a
+    /// number) for the nodes built from now on; returns the previous limit. A limit of 1 keeps
+    /// every sum one shared operand: a stage-by-stage algorithm then costs one addition per
+    /// stage and vector entry, as written, instead of re-adding the earlier stages' terms (and
+    /// a number times a sum stays one multiplication). Nodes already built are not changed.
+    pub fn set_flatten_limit(&mut self, limit: usize) -> usize {
+        std::mem::replace(&mut self.flatten_limit, limit)
     }
 
     /// Number of nodes created so far.
@@ -273,7 +301,7 @@ impl Arena {
         let mut flat = Vec::with_capacity(terms.len());
         for &t in terms {
             match self.node(t) {
-                Node::Add(ts) if ts.len() <= FLATTEN_LIMIT => flat.extend_from_slice(ts),
+                Node::Add(ts) if ts.len() <= self.flatten_limit => flat.extend_from_slice(ts),
                 _ => flat.push(t),
             }
         }
@@ -377,7 +405,7 @@ impl Arena {
         if out.len() == 1
             && coeff != 1.0
             && let Node::Add(ts) = self.node(out[0]).clone()
-            && ts.len() <= FLATTEN_LIMIT
+            && ts.len() <= self.flatten_limit
         {
             let scaled: Vec<ExprId> = ts.iter().map(|&t| self.scale(coeff, t)).collect();
             return self.sum(&scaled);
@@ -494,6 +522,12 @@ impl Arena {
 
     /// Nodes reachable from `roots`, each once, children before parents.
     pub fn topo_order(&self, roots: &[ExprId]) -> Vec<ExprId> {
+        self.topo_order_until(roots, |_| false)
+    }
+
+    /// As [`Arena::topo_order`], but the nodes `stop` accepts are left out, and so is what is
+    /// reachable only through them.
+    pub fn topo_order_until(&self, roots: &[ExprId], stop: impl Fn(ExprId) -> bool) -> Vec<ExprId> {
         let mut seen = vec![false; self.nodes.len()];
         let mut order = Vec::new();
         let mut stack: Vec<(ExprId, bool)> = roots.iter().rev().map(|&r| (r, false)).collect();
@@ -502,7 +536,7 @@ impl Arena {
                 order.push(e);
                 continue;
             }
-            if seen[e.index()] {
+            if seen[e.index()] || stop(e) {
                 continue;
             }
             seen[e.index()] = true;

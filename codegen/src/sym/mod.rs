@@ -16,5 +16,5 @@ pub mod trig;
 pub use angles::expand_compound_angles;
 pub use eval::{EvalError, Tape, default_values};
 pub use expr::{Arena, ExprId, Node, SymId, Symbol, SymbolKind};
-pub use stats::{OpCount, dag_nodes, dag_ops, tree_ops};
+pub use stats::{OpCount, dag_nodes, dag_ops, nodes_ops, tree_ops};
 pub use trig::{TrigError, TrigOptions};

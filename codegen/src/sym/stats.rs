@@ -65,6 +65,14 @@ pub fn dag_ops(arena: &Arena, roots: &[ExprId]) -> OpCount {
         .fold(OpCount::default(), |acc, e| acc.plus(&own_ops(arena, e)))
 }
 
+/// Operations of the given nodes themselves, each counted once (for a program that reads some
+/// of its operands from elsewhere).
+pub fn nodes_ops(arena: &Arena, nodes: &[ExprId]) -> OpCount {
+    nodes
+        .iter()
+        .fold(OpCount::default(), |acc, &e| acc.plus(&own_ops(arena, e)))
+}
+
 /// Operations of `roots` written out as trees: every node counted as often as it is used.
 pub fn tree_ops(arena: &Arena, roots: &[ExprId]) -> OpCount {
     let mut memo: Vec<Option<OpCount>> = vec![None; arena.len()];

@@ -1,0 +1,44 @@
+//! Emits the full model of spatial golden robots (named parameters, as `pdac codegen` does)
+//! into `OUT_DIR`, for `tests/emitted_spatial.rs`, which checks the emitted code, plain and
+//! precomputed, against Pinocchio's values. The shipped robots in `generated/` are planar; these
+//! have rotated joint frames, oblique axes, full inertia tensors, a branching tree, fixed,
+//! continuous and prismatic joints.
+
+use std::path::PathBuf;
+
+use pdac_codegen::dynamics::{Dynamics, Options};
+use pdac_codegen::emit::{EmitInput, emit};
+
+/// (module name, URDF relative to this crate).
+const ROBOTS: &[(&str, &str)] = &[
+    ("chain6", "data/golden/chain6.urdf"),
+    ("tree", "data/tree/tree.urdf"),
+];
+
+fn main() {
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR"));
+    for (name, rel) in ROBOTS {
+        println!("cargo::rerun-if-changed={rel}");
+        let text = std::fs::read_to_string(rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let robot = pdac_codegen::parse_urdf(&text).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let dynamics = Dynamics::derive(&robot, &Options::default());
+        let source = emit(&EmitInput {
+            robot: name,
+            command: "tests/build.rs",
+            dynamics: &dynamics,
+            phases: Vec::new(),
+            contacts: Vec::new(),
+            rigid: None,
+        })
+        .unwrap_or_else(|e| panic!("{rel}: {e}"));
+        // `include!` refuses inner doc comments: the header becomes plain comments.
+        let source: String = source
+            .split_inclusive('\n')
+            .map(|l| match l.strip_prefix("//!") {
+                Some(rest) => format!("//{rest}"),
+                None => l.to_string(),
+            })
+            .collect();
+        std::fs::write(out.join(format!("{name}.rs")), source).expect("write the emitted module");
+    }
+}

@@ -94,6 +94,15 @@ struct SpatialInertia {
     ibar: M3,
 }
 
+/// One link's mass m, world centre of mass c and rotational inertia about c in world axes
+/// I_c = R I Rᵀ: what the Newton–Euler equations of the link need.
+#[derive(Debug, Clone, Copy)]
+struct LinkMass {
+    m: ExprId,
+    c: V3,
+    ic: M3,
+}
+
 /// The derived full model of a robot.
 #[derive(Debug, Clone)]
 pub struct Dynamics {
@@ -324,17 +333,6 @@ impl Ctx {
         Self::join(a, b)
     }
 
-    /// Force cross product v ×* f = [ω × n + v × f; ω × f].
-    fn cross_force(&mut self, v: SV, f: SV) -> SV {
-        let (w, l) = Self::split(v);
-        let (n, fl) = Self::split(f);
-        let a1 = self.cross(w, n);
-        let a2 = self.cross(l, fl);
-        let a = self.add3(a1, a2);
-        let b = self.cross(w, fl);
-        Self::join(a, b)
-    }
-
     /// I · v = [Ī ω + h × v; m v − h × ω].
     fn apply_inertia(&mut self, i: &SpatialInertia, v: SV) -> SV {
         let (w, l) = Self::split(v);
@@ -372,7 +370,7 @@ impl Ctx {
         name: &str,
         link: Frame,
         inertial: &crate::model::Inertial,
-    ) -> SpatialInertia {
+    ) -> (SpatialInertia, LinkMass) {
         let m = self.value(&format!("m_{name}"), inertial.mass);
         let com_local = [
             self.value(&format!("cx_{name}"), inertial.origin.xyz[0]),
@@ -406,10 +404,12 @@ impl Ctx {
         // R I Rᵀ is symmetric: (R I Rᵀ)ᵢⱼ = (R I)ᵢ · Rⱼ on the upper triangle, mirrored.
         let ri = self.mat_mul(&link.rot, &il);
         let cc = self.dot3(c, c);
-        let mut ibar = il;
+        let (mut ibar, mut ic) = (il, il);
         for i in 0..3 {
             for j in i..3 {
                 let rir = self.dot3(ri[i], link.rot[j]);
+                ic[i][j] = rir;
+                ic[j][i] = rir;
                 let diag = if i == j { cc } else { self.a.zero() };
                 let cij = self.a.mul(c[i], c[j]);
                 let shift = self.a.sub(diag, cij);
@@ -419,7 +419,31 @@ impl Ctx {
                 ibar[j][i] = e;
             }
         }
-        SpatialInertia { m, h, ibar }
+        (SpatialInertia { m, h, ibar }, LinkMass { m, c, ic })
+    }
+
+    /// The force f = I a + v ×* I v a link needs for its spatial acceleration a at velocity v
+    /// (spatial vectors at the world origin), from its centre of mass (Newton–Euler):
+    /// v_c = v_O + ω × c, a_c = a_O + α × c + ω × v_c, f = m a_c, n_c = I_c α + ω × I_c ω,
+    /// and the moment about the origin n_O = n_c + c × f. Fewer operations than the spatial
+    /// products at the origin, which carry the parallel-axis terms through both.
+    fn link_force(&mut self, l: &LinkMass, v: SV, a: SV) -> SV {
+        let (w, vo) = Self::split(v);
+        let (al, ao) = Self::split(a);
+        let wc = self.cross(w, l.c);
+        let vc = self.add3(vo, wc);
+        let ac1 = self.cross(al, l.c);
+        let ac2 = self.cross(w, vc);
+        let ac = self.add3(ao, ac1);
+        let ac = self.add3(ac, ac2);
+        let f = self.scale3(l.m, ac);
+        let ia = self.mat_vec(&l.ic, al);
+        let iw = self.mat_vec(&l.ic, w);
+        let gyro = self.cross(w, iw);
+        let nc = self.add3(ia, gyro);
+        let cf = self.cross(l.c, f);
+        let n = self.add3(nc, cf);
+        Self::join(n, f)
     }
 }
 
@@ -469,6 +493,7 @@ impl Dynamics {
         let mut frames = vec![root];
         let mut subspaces: Vec<SV> = Vec::with_capacity(n);
         let mut inertias: Vec<SpatialInertia> = Vec::with_capacity(robot.bodies.len());
+        let mut masses: Vec<Vec<LinkMass>> = Vec::with_capacity(robot.bodies.len());
         for (k, body) in robot.bodies.iter().enumerate() {
             if let (Some(parent), Some(joint)) = (body.parent, &body.joint) {
                 let pf = cx.compose_chain(frames[parent], &joint.parent_chain);
@@ -499,12 +524,15 @@ impl Dynamics {
                 h: cx.zero3(),
                 ibar: [[zero; 3]; 3],
             };
+            let mut parts = Vec::with_capacity(body.parts.len());
             for part in &body.parts {
                 let lf = cx.compose_chain(frames[k], &part.chain);
-                let li = cx.link_inertia(&part.link, lf, &part.inertial);
+                let (li, lm) = cx.link_inertia(&part.link, lf, &part.inertial);
                 inertia = cx.add_inertia(&inertia, &li);
+                parts.push(lm);
             }
             inertias.push(inertia);
+            masses.push(parts);
         }
 
         // CRBA: composite inertias leaves to root, then M_kj = S_jᵀ (I_c,k S_k) for j on the
@@ -571,10 +599,10 @@ impl Dynamics {
             vel[k] = cx.add6(vel[p], sq);
             let ca = cx.cross_motion(vel[k], sq);
             acc[k] = cx.add6(acc[p], ca);
-            let ia = cx.apply_inertia(&inertias[k], acc[k]);
-            let iv = cx.apply_inertia(&inertias[k], vel[k]);
-            let vf = cx.cross_force(vel[k], iv);
-            force[k] = cx.add6(ia, vf);
+            for part in &masses[k] {
+                let f = cx.link_force(part, vel[k], acc[k]);
+                force[k] = cx.add6(force[k], f);
+            }
         }
         for k in (1..robot.bodies.len()).rev() {
             if let Some(p) = robot.bodies[k].parent.filter(|&p| p >= 1) {

@@ -7,8 +7,8 @@
 //! |---|---:|---:|---|
 //! | `mass_matrix` | 277 | 72 | 17 add, 51 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `gravity` | 42 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
-//! | `coriolis` | 307 | 94 | 19 add, 71 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
-//! | `dynamics (M, G, C together)` | 626 | 163 | 35 add, 124 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `coriolis` | 291 | 72 | 15 add, 53 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `dynamics (M, G, C together)` | 610 | 141 | 31 add, 106 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_swing_foot` | 23 | 17 | 4 add, 9 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
@@ -167,41 +167,33 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t12: f64 = -(t0 * p.z_hip * qd[1usize] * t11);
         let t13: f64 = qd[1usize] * qd[1usize];
         let t14: f64 = -(t0 * p.z_hip * t13);
-        let t15: f64 = t12 + t14;
-        let t16: f64 = p.m_swing_leg * t9 * t15;
-        let t17: f64 = t0 * p.z_hip;
-        let t18: f64 = -(t1 * t3);
-        let t19: f64 = t0 * t4;
-        let t20: f64 = t18 + t19;
-        let t21: f64 = t20 * p.cz_swing_leg;
-        let t22: f64 = t17 + t21;
-        let t23: f64 = -(t1 * p.z_hip * qd[1usize] * t11);
-        let t24: f64 = -(t1 * p.z_hip * t13);
-        let t25: f64 = t23 + t24;
-        let t26: f64 = -(p.m_swing_leg * t22 * t25);
-        let t27: f64 = t1 * p.z_hip * p.m_swing_leg * qd[1usize];
-        let t28: f64 = p.m_swing_leg * t9 * t11;
-        let t29: f64 = t27 + t28;
-        let t30: f64 = -(t0 * p.z_hip * qd[1usize] * t29);
-        let t31: f64 = -(t0 * p.z_hip * p.m_swing_leg * qd[1usize]);
-        let t32: f64 = -(p.m_swing_leg * t22 * t11);
-        let t33: f64 = t31 + t32;
-        let t34: f64 = -(t1 * p.z_hip * qd[1usize] * t33);
-        let t35: f64 = t16 + t26 + t30 + t34;
-        let t36: f64 = p.m_swing_leg * t22 * t25;
-        let t37: f64 = t1 * p.z_hip * qd[1usize] * t33;
-        let t38: f64 = t0 * p.z_hip * qd[1usize] * t29;
-        let t39: f64 = -(p.m_swing_leg * t9 * t15);
-        let t40: f64 = p.m_swing_leg * t15;
-        let t41: f64 = t11 * t33;
-        let t42: f64 = t40 + t41;
-        let t43: f64 = t1 * p.z_hip * t42;
-        let t44: f64 = p.m_swing_leg * t25;
-        let t45: f64 = -(t11 * t29);
-        let t46: f64 = t44 + t45;
-        let t47: f64 = -(t0 * p.z_hip * t46);
-        let t48: f64 = t36 + t37 + t38 + t39 + t43 + t47;
-        [t35, t48]
+        let t15: f64 = -(t0 * p.z_hip * qd[1usize]);
+        let t16: f64 = t0 * p.z_hip;
+        let t17: f64 = -(t1 * t3);
+        let t18: f64 = t0 * t4;
+        let t19: f64 = t17 + t18;
+        let t20: f64 = t19 * p.cz_swing_leg;
+        let t21: f64 = t16 + t20;
+        let t22: f64 = -(t21 * t11);
+        let t23: f64 = t15 + t22;
+        let t24: f64 = t11 * t23;
+        let t25: f64 = t12 + t14 + t24;
+        let t26: f64 = p.m_swing_leg * t9 * t25;
+        let t27: f64 = -(t1 * p.z_hip * qd[1usize] * t11);
+        let t28: f64 = -(t1 * p.z_hip * t13);
+        let t29: f64 = t1 * p.z_hip * qd[1usize];
+        let t30: f64 = t9 * t11;
+        let t31: f64 = t29 + t30;
+        let t32: f64 = -(t11 * t31);
+        let t33: f64 = t27 + t28 + t32;
+        let t34: f64 = -(p.m_swing_leg * t21 * t33);
+        let t35: f64 = t26 + t34;
+        let t36: f64 = p.m_swing_leg * t21 * t33;
+        let t37: f64 = -(p.m_swing_leg * t9 * t25);
+        let t38: f64 = t1 * p.z_hip * p.m_swing_leg * t25;
+        let t39: f64 = -(t0 * p.z_hip * p.m_swing_leg * t33);
+        let t40: f64 = t36 + t37 + t38 + t39;
+        [t35, t40]
     }
     /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
     /// (kinematics, sines and cosines) is computed once.
@@ -269,35 +261,27 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t57: f64 = -(t0 * p.z_hip * qd[1usize] * t56);
         let t58: f64 = qd[1usize] * qd[1usize];
         let t59: f64 = -(t0 * p.z_hip * t58);
-        let t60: f64 = t57 + t59;
-        let t61: f64 = p.m_swing_leg * t28 * t60;
-        let t62: f64 = -(t1 * p.z_hip * qd[1usize] * t56);
-        let t63: f64 = -(t1 * p.z_hip * t58);
-        let t64: f64 = t62 + t63;
-        let t65: f64 = -(p.m_swing_leg * t21 * t64);
-        let t66: f64 = t1 * p.z_hip * p.m_swing_leg * qd[1usize];
-        let t67: f64 = p.m_swing_leg * t28 * t56;
-        let t68: f64 = t66 + t67;
-        let t69: f64 = -(t0 * p.z_hip * qd[1usize] * t68);
-        let t70: f64 = -(t0 * p.z_hip * p.m_swing_leg * qd[1usize]);
-        let t71: f64 = -(p.m_swing_leg * t21 * t56);
-        let t72: f64 = t70 + t71;
-        let t73: f64 = -(t1 * p.z_hip * qd[1usize] * t72);
-        let t74: f64 = t61 + t65 + t69 + t73;
-        let t75: f64 = p.m_swing_leg * t21 * t64;
-        let t76: f64 = t1 * p.z_hip * qd[1usize] * t72;
-        let t77: f64 = t0 * p.z_hip * qd[1usize] * t68;
-        let t78: f64 = -(p.m_swing_leg * t28 * t60);
-        let t79: f64 = p.m_swing_leg * t60;
-        let t80: f64 = t56 * t72;
-        let t81: f64 = t79 + t80;
-        let t82: f64 = t1 * p.z_hip * t81;
-        let t83: f64 = p.m_swing_leg * t64;
-        let t84: f64 = -(t56 * t68);
-        let t85: f64 = t83 + t84;
-        let t86: f64 = -(t0 * p.z_hip * t85);
-        let t87: f64 = t75 + t76 + t77 + t78 + t82 + t86;
-        ([[t32, t36], [t36, t47]], [t51, t54], [t74, t87])
+        let t60: f64 = -(t0 * p.z_hip * qd[1usize]);
+        let t61: f64 = -(t21 * t56);
+        let t62: f64 = t60 + t61;
+        let t63: f64 = t56 * t62;
+        let t64: f64 = t57 + t59 + t63;
+        let t65: f64 = p.m_swing_leg * t28 * t64;
+        let t66: f64 = -(t1 * p.z_hip * qd[1usize] * t56);
+        let t67: f64 = -(t1 * p.z_hip * t58);
+        let t68: f64 = t1 * p.z_hip * qd[1usize];
+        let t69: f64 = t28 * t56;
+        let t70: f64 = t68 + t69;
+        let t71: f64 = -(t56 * t70);
+        let t72: f64 = t66 + t67 + t71;
+        let t73: f64 = -(p.m_swing_leg * t21 * t72);
+        let t74: f64 = t65 + t73;
+        let t75: f64 = p.m_swing_leg * t21 * t72;
+        let t76: f64 = -(p.m_swing_leg * t28 * t64);
+        let t77: f64 = t1 * p.z_hip * p.m_swing_leg * t64;
+        let t78: f64 = -(t0 * p.z_hip * p.m_swing_leg * t72);
+        let t79: f64 = t75 + t76 + t77 + t78;
+        ([[t32, t36], [t36, t47]], [t51, t54], [t74, t79])
     }
 }
 impl Robot {

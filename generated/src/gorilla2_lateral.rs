@@ -7,8 +7,8 @@
 //! |---|---:|---:|---|
 //! | `mass_matrix` | 18 | 13 | 3 add, 8 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `gravity` | 8 | 8 | 0 add, 6 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
-//! | `coriolis` | 75 | 48 | 8 add, 38 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
-//! | `dynamics (M, G, C together)` | 101 | 63 | 11 add, 50 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `coriolis` | 67 | 34 | 6 add, 26 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `dynamics (M, G, C together)` | 93 | 51 | 9 add, 40 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `A: m` | 37 | 20 | 5 add, 12 mul, 1 div, 0 sqrt, 2 sin/cos in 1 calls |
@@ -117,29 +117,25 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     fn coriolis(&self, q: &[f64; 2usize], qd: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
         let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
-        let t2: f64 = t1 * t1;
-        let t3: f64 = q[1usize] * p.m_body * t2 * qd[0usize] * qd[1usize];
-        let t4: f64 = t0 * t0;
-        let t5: f64 = q[1usize] * p.m_body * t4 * qd[0usize] * qd[1usize];
-        let t6: f64 = t0 * p.m_body * qd[1usize];
-        let t7: f64 = t1 * q[1usize] * p.m_body * qd[0usize];
-        let t8: f64 = t6 + t7;
-        let t9: f64 = t1 * qd[1usize] * t8;
-        let t10: f64 = t1 * p.m_body * qd[1usize];
-        let t11: f64 = -(t0 * q[1usize] * p.m_body * qd[0usize]);
+        let t2: f64 = t1 * qd[0usize] * qd[1usize];
+        let t3: f64 = t1 * qd[1usize];
+        let t4: f64 = -(t0 * q[1usize] * qd[0usize]);
+        let t5: f64 = t3 + t4;
+        let t6: f64 = qd[0usize] * t5;
+        let t7: f64 = t2 + t6;
+        let t8: f64 = t1 * q[1usize] * p.m_body * t7;
+        let t9: f64 = -(t0 * qd[0usize] * qd[1usize]);
+        let t10: f64 = t0 * qd[1usize];
+        let t11: f64 = t1 * q[1usize] * qd[0usize];
         let t12: f64 = t10 + t11;
-        let t13: f64 = -(t0 * qd[1usize] * t12);
-        let t14: f64 = t3 + t5 + t9 + t13;
-        let t15: f64 = t1 * p.m_body * qd[0usize] * qd[1usize];
-        let t16: f64 = qd[0usize] * t12;
-        let t17: f64 = t15 + t16;
-        let t18: f64 = t0 * t17;
-        let t19: f64 = -(t0 * p.m_body * qd[0usize] * qd[1usize]);
-        let t20: f64 = -(qd[0usize] * t8);
-        let t21: f64 = t19 + t20;
-        let t22: f64 = t1 * t21;
-        let t23: f64 = t18 + t22;
-        [t14, t23]
+        let t13: f64 = -(qd[0usize] * t12);
+        let t14: f64 = t9 + t13;
+        let t15: f64 = -(t0 * q[1usize] * p.m_body * t14);
+        let t16: f64 = t8 + t15;
+        let t17: f64 = t0 * p.m_body * t7;
+        let t18: f64 = t1 * p.m_body * t14;
+        let t19: f64 = t17 + t18;
+        [t16, t19]
     }
     /// M(q), G(q) and C(q, q̇)q̇ as one straight-line program: what the three share
     /// (kinematics, sines and cosines) is computed once.
@@ -163,27 +159,25 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t12: f64 = t10 + t11;
         let t13: f64 = t0 * q[1usize] * p.m_body * p.g;
         let t14: f64 = -(t1 * p.m_body * p.g);
-        let t15: f64 = q[1usize] * p.m_body * t5 * qd[0usize] * qd[1usize];
-        let t16: f64 = q[1usize] * p.m_body * t2 * qd[0usize] * qd[1usize];
-        let t17: f64 = t0 * p.m_body * qd[1usize];
-        let t18: f64 = t1 * q[1usize] * p.m_body * qd[0usize];
-        let t19: f64 = t17 + t18;
-        let t20: f64 = t1 * qd[1usize] * t19;
-        let t21: f64 = t1 * p.m_body * qd[1usize];
-        let t22: f64 = -(t0 * q[1usize] * p.m_body * qd[0usize]);
-        let t23: f64 = t21 + t22;
-        let t24: f64 = -(t0 * qd[1usize] * t23);
-        let t25: f64 = t15 + t16 + t20 + t24;
-        let t26: f64 = t1 * p.m_body * qd[0usize] * qd[1usize];
-        let t27: f64 = qd[0usize] * t23;
-        let t28: f64 = t26 + t27;
-        let t29: f64 = t0 * t28;
-        let t30: f64 = -(t0 * p.m_body * qd[0usize] * qd[1usize]);
-        let t31: f64 = -(qd[0usize] * t19);
+        let t15: f64 = t1 * qd[0usize] * qd[1usize];
+        let t16: f64 = t1 * qd[1usize];
+        let t17: f64 = -(t0 * q[1usize] * qd[0usize]);
+        let t18: f64 = t16 + t17;
+        let t19: f64 = qd[0usize] * t18;
+        let t20: f64 = t15 + t19;
+        let t21: f64 = t1 * q[1usize] * p.m_body * t20;
+        let t22: f64 = -(t0 * qd[0usize] * qd[1usize]);
+        let t23: f64 = t0 * qd[1usize];
+        let t24: f64 = t1 * q[1usize] * qd[0usize];
+        let t25: f64 = t23 + t24;
+        let t26: f64 = -(qd[0usize] * t25);
+        let t27: f64 = t22 + t26;
+        let t28: f64 = -(t0 * q[1usize] * p.m_body * t27);
+        let t29: f64 = t21 + t28;
+        let t30: f64 = t0 * p.m_body * t20;
+        let t31: f64 = t1 * p.m_body * t27;
         let t32: f64 = t30 + t31;
-        let t33: f64 = t1 * t32;
-        let t34: f64 = t29 + t33;
-        ([[t9, 0f64], [0f64, t12]], [t13, t14], [t25, t34])
+        ([[t9, 0f64], [0f64, t12]], [t13, t14], [t29, t32])
     }
 }
 impl Robot {

@@ -7,6 +7,8 @@
 //! θ = a + (b − a)(1 − cos u)/2, u ∈ [0, π], which turns an inverse-square-root endpoint
 //! singularity into a smooth integrand, and integrates in u by adaptive 10-point Gauss–Legendre
 //! (fixed precomputed nodes, a fixed-size panel stack) so that interior peaks are resolved too.
+//! [`gauss_legendre_fixed`] with the 20- and 40-point rules serves the common case where 1/F is
+//! analytic on the whole interval (no turning point, far from the separatrix).
 
 /// The positive nodes of the 10-point Gauss–Legendre rule on [−1, 1].
 pub const GL10_NODES: [f64; 5] = [
@@ -24,6 +26,104 @@ pub const GL10_WEIGHTS: [f64; 5] = [
     0.269_266_719_309_996_36,
     0.295_524_224_714_752_87,
 ];
+
+/// The positive nodes of the 20-point Gauss–Legendre rule on [−1, 1], descending.
+pub const GL20_NODES: [f64; 10] = [
+    0.9931285991850949,
+    0.9639719272779138,
+    0.912234428251326,
+    0.8391169718222188,
+    0.7463319064601508,
+    0.636053680726515,
+    0.5108670019508271,
+    0.37370608871541955,
+    0.22778585114164507,
+    0.07652652113349734,
+];
+
+/// The weights of [`GL20_NODES`].
+pub const GL20_WEIGHTS: [f64; 10] = [
+    0.017614007139152118,
+    0.04060142980038694,
+    0.06267204833410907,
+    0.08327674157670475,
+    0.10193011981724044,
+    0.11819453196151841,
+    0.13168863844917664,
+    0.14209610931838204,
+    0.14917298647260374,
+    0.15275338713072584,
+];
+
+/// The positive nodes of the 40-point Gauss–Legendre rule on [−1, 1], descending.
+pub const GL40_NODES: [f64; 20] = [
+    0.9982377097105593,
+    0.990726238699457,
+    0.9772599499837743,
+    0.9579168192137917,
+    0.9328128082786765,
+    0.9020988069688743,
+    0.8659595032122595,
+    0.8246122308333117,
+    0.7783056514265194,
+    0.7273182551899271,
+    0.6719566846141796,
+    0.6125538896679802,
+    0.5494671250951282,
+    0.4830758016861787,
+    0.413779204371605,
+    0.3419940908257585,
+    0.2681521850072537,
+    0.1926975807013711,
+    0.11608407067525521,
+    0.03877241750605082,
+];
+
+/// The weights of [`GL40_NODES`].
+pub const GL40_WEIGHTS: [f64; 20] = [
+    0.004521277098533191,
+    0.010498284531152813,
+    0.01642105838190789,
+    0.02224584919416696,
+    0.0279370069800234,
+    0.033460195282547844,
+    0.038782167974472016,
+    0.04387090818567327,
+    0.04869580763507223,
+    0.05322784698393682,
+    0.05743976909939155,
+    0.06130624249292894,
+    0.06480401345660104,
+    0.0679120458152339,
+    0.07061164739128678,
+    0.07288658239580406,
+    0.07472316905796826,
+    0.07611036190062624,
+    0.07703981816424797,
+    0.0775059479784248,
+];
+
+/// ∫ₐᵇ f by the Gauss–Legendre rule with these positive nodes (descending) and weights on
+/// [−1, 1] (an even number of points). `None` if f is `None` or not finite at a node.
+pub fn gauss_legendre_fixed<F: Fn(f64) -> Option<f64>, const K: usize>(
+    f: &F,
+    a: f64,
+    b: f64,
+    nodes: &[f64; K],
+    weights: &[f64; K],
+) -> Option<f64> {
+    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut s = 0.0;
+    for k in 0..K {
+        let d = h * nodes[k];
+        let v = f(c - d)? + f(c + d)?;
+        if !v.is_finite() {
+            return None;
+        }
+        s += weights[k] * v;
+    }
+    Some(s * h)
+}
 
 /// Why a quadrature failed.
 #[derive(Debug, Clone, Copy, PartialEq)]

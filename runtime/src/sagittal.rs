@@ -44,17 +44,32 @@
 //!   starts at θ⁺ = −θ (level ground, mirror) with θ̇⁺ = H(θ)θ̇⁻, and should have the constant
 //!   Cᵈ, i.e. θ̇⁺² = 2(Cᵈ + D(−θ))/M(−θ)². Eq. (47) is the equality of the two θ̇⁺²/2:
 //!   (Cᵈ + D(−θ))/M(−θ)² = H(θ)² (D(θ) + ᵢC)/M(θ)². [`stabilising_step`] solves it for θ on
-//!   [θ_min, θ_max], θ_max = min(RANGE.1, −RANGE.0), by a grid scan for sign changes and Brent's
-//!   method on the bracket nearest the nominal step, and reports a clamped step when no θ in the
-//!   range makes the constant Cᵈ. More energy (ᵢC > Cᵈ) asks for a longer step: the impact
+//!   [θ_min, θ_max], θ_max = min(RANGE.1, −RANGE.0): secant steps from the nominal step and
+//!   Brent's method on the tight bracket they give when the root is within a grid interval of
+//!   it (the walk's case), else a grid scan for sign changes and Brent's method on the bracket
+//!   nearest the nominal step; it reports a clamped step when no θ in the range makes the
+//!   constant Cᵈ. More energy (ᵢC > Cᵈ) asks for a longer step: the impact
 //!   loses more, and the next step starts lower on the far side of the pendulum.
 
 use crate::model::ReducedModel;
-use crate::quadrature::{QuadError, gauss_legendre10, integrate_endpoint_singular};
-use crate::roots::{RootError, brent, minimise};
+use crate::quadrature::{
+    GL20_NODES, GL20_WEIGHTS, GL40_NODES, GL40_WEIGHTS, QuadError, gauss_legendre10,
+    integrate_endpoint_singular,
+};
+use crate::roots::{RootError, brent, brent_with, minimise};
 
-/// The relative tolerance of the period quadrature.
-pub const PERIOD_REL_TOL: f64 = 1e-13;
+/// The relative tolerance of the period quadrature's panel test (a panel is accepted when its
+/// halves agree with it to this, see [`crate::quadrature::adaptive_gauss_legendre`]; the
+/// accepted halves are far more accurate than that: against the same quadrature at 10⁻¹³ the
+/// periods of the reference robot agree to 2·10⁻¹², `sim/tests/controller_accuracy.rs`).
+pub const PERIOD_REL_TOL: f64 = 1e-11;
+
+/// [`period`] takes D(θ) + C as the difference D(θ) − D(θ*) + (C − C_min) when C − C_min is at
+/// least `DIRECT` × (1 + |D(θ*)| + |D(a)| + |D(b)|), and as the integral of M·G from θ*
+/// otherwise. The difference's rounding error is a few 10⁻¹³ of 1 + |D| at most for the
+/// shipped robots (measured against the integral), so its relative error is then below
+/// ~3·10⁻¹¹, and the period's half that.
+const DIRECT: f64 = 1e-2;
 
 /// Why a sagittal computation failed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,6 +193,9 @@ fn interior(t: f64, a: f64, b: f64) -> bool {
 /// The foot-contact period, Eqs. (43) and (49): T = ∫ₐᵇ dθ/F(θ) = ∫ₐᵇ M/√(2(D + C)) dθ from
 /// θ⁺ = a to θ⁻ = b. Split at θ* = argmin D when it is inside, and each piece integrated by
 /// [`integrate_endpoint_singular`] (turning points at the ends, the near-separatrix peak at θ*).
+/// When D + C is bounded away from 0 on the whole step (C − C_min at least [`DIRECT`] of the
+/// scale of D: a walk's steps), first the 40-point Gauss–Legendre rule over [a, b], accepted
+/// when the 20-point rule agrees with it ([`fixed_period`]): 60 evaluations of M and D.
 /// Errors: [`SagittalError::Unreachable`] when D + C < 0 somewhere in [a, b],
 /// [`SagittalError::Separatrix`] when C = C_min with θ* inside (the period is infinite).
 pub fn period<R: ReducedModel<N>, const N: usize>(
@@ -193,7 +211,10 @@ pub fn period<R: ReducedModel<N>, const N: usize>(
         return Ok(0.0);
     }
     let (ts, c_min) = separatrix_refined(model, a, b);
-    let tol = 1e-13 * (1.0 + c.abs() + c_min.abs());
+    // C_min is known to D's rounding (~10⁻¹³ of 1 + |D| for the shipped robots): a C within
+    // 10⁻¹² of it is on the separatrix (or the turning point), e.g. [`separatrix`]'s C_min,
+    // which takes the least of its noisy samples of D where this takes D at the root of G.
+    let tol = 1e-12 * (1.0 + c.abs() + c_min.abs());
     let gap = c - c_min;
     if gap < -tol {
         return Err(SagittalError::Unreachable { theta: ts, c_min });
@@ -205,8 +226,20 @@ pub fn period<R: ReducedModel<N>, const N: usize>(
     let gap = gap.max(0.0);
     // D(θ) + C = (C − C_min) + ∫_{θ*}^{θ} M·G (Eq. 9, D′ = M·G): near θ* the difference D(θ) −
     // D(θ*) would be rounding noise of D's large terms, the integral of M·G is accurate there.
+    // When C − C_min (the least D + C on the step) is large against that noise (in a walk:
+    // C − C_min ≈ 1.7) the difference is used as it is, one D instead of ten M·G (see
+    // [`DIRECT`]); the choice is made for the whole step, so that the integrand stays smooth.
+    let d_star = model.d(ts);
+    let direct = gap >= DIRECT * (1.0 + d_star.abs() + model.d(a).abs() + model.d(b).abs());
+    if direct && let Some(t) = fixed_period(model, gap, d_star, a, b) {
+        return Ok(t);
+    }
     let integrand = |t: f64| {
-        let dd = gauss_legendre10(&mut |s| Some(model.m(s) * model.g(s)), ts, t).ok()?;
+        let dd = if direct {
+            model.d(t) - d_star
+        } else {
+            gauss_legendre10(&mut |s| Some(model.m(s) * model.g(s)), ts, t).ok()?
+        };
         let e = 2.0 * (gap + dd);
         let m = model.m(t);
         if m.is_nan() || m <= 0.0 {
@@ -230,18 +263,72 @@ pub fn period<R: ReducedModel<N>, const N: usize>(
     Ok(t)
 }
 
-/// [`separatrix`] with θ* refined as the root of G (D′ = M·G = 0) when it is inside.
+/// [`separatrix`] with θ* refined as the root of G (D′ = M·G = 0) when it is inside: the
+/// 64-interval grid's least D, then Brent's method on G between its grid neighbours when G
+/// changes sign there (a minimum of D inside; M > 0), without [`separatrix`]'s golden-section
+/// search, which the root of G replaces. Otherwise (the least D at an end, or no sign change)
+/// [`separatrix`] and the root of G near its minimum, as before.
 fn separatrix_refined<R: ReducedModel<N>, const N: usize>(model: &R, a: f64, b: f64) -> (f64, f64) {
+    const K: usize = 64;
+    let h = (b - a) / K as f64;
+    let at = |i: usize| if i == K { b } else { a + h * i as f64 };
+    let (mut best_i, mut best) = (0, model.d(a));
+    for i in 1..=K {
+        let v = model.d(at(i));
+        if v < best {
+            best = v;
+            best_i = i;
+        }
+    }
+    if best_i > 0 && best_i < K {
+        let (lo, hi) = (at(best_i - 1), at(best_i + 1));
+        let (glo, ghi) = (model.g(lo), model.g(hi));
+        if glo < 0.0 && ghi > 0.0 {
+            let mut g = |s: f64| Some(model.g(s));
+            if let Ok(r) = brent_with(&mut g, lo, hi, glo, ghi, 1e-16) {
+                let dr = model.d(r);
+                if dr <= best + 1e-15 * (1.0 + best.abs()) && interior(r, a, b) {
+                    return (r, -dr);
+                }
+            }
+        }
+    }
     let (t, c_min) = separatrix(model, a, b);
     if !interior(t, a, b) {
         return (t, c_min);
     }
-    let h = (b - a) / 64.0;
     let (lo, hi) = ((t - h).max(a), (t + h).min(b));
     match brent(|s| Some(model.g(s)), lo, hi, 1e-16) {
         Ok(r) if model.d(r) <= -c_min + 1e-15 * (1.0 + c_min.abs()) => (r, -model.d(r)),
         _ => (t, c_min),
     }
+}
+
+/// The relative agreement of the 20- and 40-point rules that [`fixed_period`] accepts.
+const FIXED_CHECK: f64 = 1e-8;
+
+/// Eq. (49) on [a, b] by the 40-point Gauss–Legendre rule in θ itself, when D + C is bounded
+/// away from 0 on the whole step (no turning point, far from the separatrix: the integrand is
+/// analytic on [a, b], its nearest singularities the complex zeros of D + C near θ*), checked
+/// against the 20-point rule: accepted when they agree to [`FIXED_CHECK`] (the 40-point rule's
+/// error, about the square of the 20-point one's, is then ~10⁻¹⁵; over the reference robot's
+/// steps it is ~10⁻¹⁴ at most, `sim/tests/controller_accuracy.rs`). `None` otherwise: the
+/// caller integrates adaptively. D + C = (C − C_min) + D(θ) − D(θ*) as in [`period`].
+fn fixed_period<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    gap: f64,
+    d_star: f64,
+    a: f64,
+    b: f64,
+) -> Option<f64> {
+    let f = |t: f64| {
+        let e = 2.0 * (gap + (model.d(t) - d_star));
+        let m = model.m(t);
+        (e > 0.0 && m > 0.0).then(|| m / crate::math::sqrt(e))
+    };
+    let t40 = crate::quadrature::gauss_legendre_fixed(&f, a, b, &GL40_NODES, &GL40_WEIGHTS)?;
+    let t20 = crate::quadrature::gauss_legendre_fixed(&f, a, b, &GL20_NODES, &GL20_WEIGHTS)?;
+    ((t40 - t20).abs() <= FIXED_CHECK * t40.abs() && t40.is_finite()).then_some(t40)
 }
 
 /// Solves T(C) = t_d for C > c_min, T decreasing, by Brent's method in x = ln(C − c_min).
@@ -518,8 +605,9 @@ impl StepChoice {
 }
 
 /// The residual of Eq. (47) at θ⁻ = θ, θ⁺ = −θ: H(θ)²(D(θ) + ᵢC)/M(θ)² − (Cᵈ + D(−θ))/M(−θ)²,
-/// i.e. ½θ̇⁺² reached minus ½θ̇⁺² wanted. `None` where θ is not reached with ᵢC
-/// (D(θ) + ᵢC < 0), Cᵈ does not exist at −θ (Cᵈ + D(−θ) < 0), or the value is not finite.
+/// i.e. ½θ̇⁺² reached minus ½θ̇⁺² wanted, evaluated as ½(H² F(θ; ᵢC)² − F(−θ; Cᵈ)²). `None`
+/// where θ is not reached with ᵢC (D(θ) + ᵢC < 0), Cᵈ does not exist at −θ (Cᵈ + D(−θ) < 0),
+/// M is not positive, or the value is not finite.
 pub fn step_residual<R: ReducedModel<N>, const N: usize>(
     model: &R,
     gain: f64,
@@ -527,19 +615,20 @@ pub fn step_residual<R: ReducedModel<N>, const N: usize>(
     c_desired: f64,
     theta: f64,
 ) -> Option<f64> {
-    let reached = model.d(theta) + c_actual;
-    let wanted = c_desired + model.d(-theta);
-    if reached < 0.0 || wanted < 0.0 {
-        return None;
-    }
-    let (mm, mp) = (model.m(theta), model.m(-theta));
-    let v = gain * gain * reached / (mm * mm) - wanted / (mp * mp);
+    // (D + C)/M² = F²/2 (Eq. 11): one F evaluates M and D together (one sine and cosine in
+    // emitted code) where D and M apart take two. F is `None` exactly where D + C < 0 or M ≤ 0.
+    let reached = model.f(theta, c_actual)?;
+    let wanted = model.f(-theta, c_desired)?;
+    let v = 0.5 * ((gain * reached) * (gain * reached) - wanted * wanted);
     v.is_finite().then_some(v)
 }
 
 /// Step-length stabilisation, Eqs. (47)-(48): the step angle θ = ᵢ₊₁θ⁻ (level ground,
 /// ᵢ₊₁θ⁺ = −θ) after which the PDAC constant is Cᵈ, given the current step's constant ᵢC.
-/// `gain_at(θ)` is the impact gain H at θ⁻ = θ. Searched on [θ_min, min(RANGE.1, −RANGE.0)]
+/// `gain_at(θ)` is the impact gain H at θ⁻ = θ. First by secant steps from `theta_nominal`
+/// (in a walk the root is next to it), refined by Brent's method, when they find a root within
+/// one grid interval (below) of it: a handful of residual evaluations. Otherwise searched on
+/// [θ_min, min(RANGE.1, −RANGE.0)]
 /// on a 64-interval grid: from the grid point nearest `theta_nominal` outward on both sides in
 /// turn to the first sign change of [`step_residual`] (the bracket nearest the nominal step,
 /// where defined values connect it to the nominal point), refined by Brent's method; if there
@@ -576,6 +665,15 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
             theta_min + step * i as f64
         }
     };
+    // In a walk the root is next to the nominal step: a secant search from it finds it in a
+    // few evaluations and hands Brent's method a bracket a few ulps to micro-radians wide.
+    // Only a root within one grid interval of the nominal angle is taken this way (the grid
+    // walk below finds a sign change there first); otherwise the grid decides.
+    if theta_nominal.is_finite()
+        && let Some(t) = root_near(&mut r, theta_min, theta_max, theta_nominal, step)
+    {
+        return Ok(StepChoice::Exact(t?));
+    }
     let centre = (libm::round((theta_nominal - theta_min) / step).max(0.0) as usize).min(K);
     if let Some(v0) = r(at(centre)) {
         if v0 == 0.0 {
@@ -595,12 +693,12 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
                 match r(at(i)) {
                     Some(0.0) => return Ok(StepChoice::Exact(at(i))),
                     Some(v) if v.signum() != vp.signum() => {
-                        let (a, b) = if side > 0 {
-                            (at(ip), at(i))
+                        let (a, b, fa, fb) = if side > 0 {
+                            (at(ip), at(i), vp, v)
                         } else {
-                            (at(i), at(ip))
+                            (at(i), at(ip), v, vp)
                         };
-                        let t = brent(&mut r, a, b, 1e-15)?;
+                        let t = brent_with(&mut r, a, b, fa, fb, 1e-15)?;
                         return Ok(StepChoice::Exact(t));
                     }
                     Some(v) => *prev = Some((i, v)),
@@ -648,8 +746,8 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
             prev = None;
         }
     }
-    if let Some((a, b, _, _)) = best {
-        let t = brent(&mut r, a, b, 1e-15)?;
+    if let Some((a, b, fa, fb)) = best {
+        let t = brent_with(&mut r, a, b, fa, fb, 1e-15)?;
         return Ok(StepChoice::Exact(t));
     }
     match (first_defined, last_defined) {
@@ -671,4 +769,72 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
             c_min: -model.d(theta_min),
         }),
     }
+}
+
+/// The root of `r` within `half` of `t0` (clamped to [lo, hi]) by secant steps from t0, then
+/// Brent's method on the bracket they find (t0 and t0 ± half/4, the secant root ts, and a
+/// point just past the secant root from ts). `None` when a value is undefined, no sign
+/// change turns up, or the root is farther than `half` from t0: the caller searches then.
+fn root_near<R: FnMut(f64) -> Option<f64>>(
+    r: &mut R,
+    lo: f64,
+    hi: f64,
+    t0: f64,
+    half: f64,
+) -> Option<Result<f64, RootError>> {
+    let t0 = t0.clamp(lo, hi);
+    let (wlo, whi) = ((t0 - half).max(lo), (t0 + half).min(hi));
+    let inside = |t: f64| t >= wlo && t <= whi;
+    let refine = |r: &mut R, (a, fa): (f64, f64), (b, fb): (f64, f64)| {
+        let (a, b, fa, fb) = if a < b {
+            (a, b, fa, fb)
+        } else {
+            (b, a, fb, fa)
+        };
+        brent_with(r, a, b, fa, fb, 1e-15)
+    };
+    let v0 = r(t0)?;
+    if v0 == 0.0 {
+        return Some(Ok(t0));
+    }
+    let d = 0.25 * half;
+    let t1 = if t0 + d <= whi { t0 + d } else { t0 - d };
+    let v1 = r(t1)?;
+    if v1.signum() != v0.signum() {
+        return Some(refine(r, (t0, v0), (t1, v1)));
+    }
+    let ts = t1 - v1 * (t1 - t0) / (v1 - v0);
+    if !(ts.is_finite() && inside(ts)) {
+        return None;
+    }
+    let vs = r(ts)?;
+    if vs == 0.0 {
+        return Some(Ok(ts));
+    }
+    let (tp, vp) = if (t1 - ts).abs() < (t0 - ts).abs() {
+        (t1, v1)
+    } else {
+        (t0, v0)
+    };
+    if vs.signum() != vp.signum() {
+        return Some(refine(r, (tp, vp), (ts, vs)));
+    }
+    // The secant from (tp, vp) and (ts, vs) again, and twice its step past ts (at least a few
+    // ulps): the root is then between ts and tq unless r curves strongly here.
+    let t2 = ts - vs * (ts - tp) / (vs - vp);
+    let dir = t2 - ts;
+    if !dir.is_finite() {
+        return None;
+    }
+    let min_step = 8.0 * f64::EPSILON * ts.abs().max(1e-3);
+    let sign = -vs.signum() * (ts - tp).signum() * (vs - vp).signum();
+    let tq = ts + (2.0 * dir.abs()).max(min_step).copysign(sign);
+    if !inside(tq) {
+        return None;
+    }
+    let vq = r(tq)?;
+    if vq.signum() != vs.signum() || vq == 0.0 {
+        return Some(refine(r, (ts, vs), (tq, vq)));
+    }
+    None
 }

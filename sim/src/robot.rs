@@ -3,7 +3,7 @@
 //! over the robot. Implemented for the emitted reference robot ([`Gorilla2`]); other shipped
 //! robots can implement it later.
 
-use pdac_generated::gorilla2_sagittal::{Params, PhaseMain, Robot};
+use pdac_generated::gorilla2_sagittal::{Params, PhaseMain, PhaseMainPrecomputed, Robot};
 use pdac_runtime::{FullModel, ReducedModel, RigidImpact};
 
 /// A robot walking in the sagittal plane with one phase: the emitted full model, its reduced
@@ -13,12 +13,18 @@ pub trait SagittalRobot<const N: usize>: Clone {
     type Full: FullModel<N> + Copy;
     /// The emitted reduced model of the phase.
     type Phase: ReducedModel<N> + Copy;
+    /// The same reduced model as the controller evaluates it at each impact: the emitted
+    /// `precompute()` form, whose θ-free coefficients are computed once for the parameters (the
+    /// same M, G, D and F, regrouped; equal to rounding).
+    type Planner: ReducedModel<N> + Copy;
     /// The robot's name (the spec's `[robot] name`).
     fn name(&self) -> &'static str;
     /// The full model with the robot's parameters.
     fn full(&self) -> Self::Full;
     /// The reduced phase with the robot's parameters.
     fn phase(&self) -> Self::Phase;
+    /// [`SagittalRobot::phase`] in the controller's form ([`SagittalRobot::Planner`]).
+    fn planner(&self) -> Self::Planner;
     /// The same robot with the trunk lean γ set (the gait design's free parameter).
     fn with_gamma(&self, gamma: f64) -> Self;
     /// The robot's trunk lean γ.
@@ -53,6 +59,7 @@ pub struct Gorilla2 {
 impl SagittalRobot<3> for Gorilla2 {
     type Full = Robot;
     type Phase = PhaseMain;
+    type Planner = PhaseMainPrecomputed;
     fn name(&self) -> &'static str {
         "gorilla2_sagittal"
     }
@@ -65,6 +72,9 @@ impl SagittalRobot<3> for Gorilla2 {
         PhaseMain {
             params: self.params,
         }
+    }
+    fn planner(&self) -> PhaseMainPrecomputed {
+        self.phase().precompute()
     }
     fn with_gamma(&self, gamma: f64) -> Self {
         Gorilla2 {

@@ -267,7 +267,7 @@ pub fn design<R: SagittalRobot<N>, const N: usize>(
         })?;
     let model_for = |g: f64, th: f64| {
         let r = robot.with_gamma(g);
-        (r.phase(), r.impact(th).1)
+        (r.planner(), r.impact(th).1)
     };
     let periodic = sagittal::design_gait(model_for, cmd.period, cmd.step_length, l1, 0.0, 0.05)
         .ok()
@@ -281,7 +281,7 @@ pub fn design<R: SagittalRobot<N>, const N: usize>(
         }
         (false, _) => (robot.clone(), "robot"),
     };
-    let phase = robot.phase();
+    let phase = robot.planner();
     let c = constant_for_period(&phase, -theta_hat, theta_hat, cmd.period)
         .map_err(WalkError::Design)?;
     let gain = robot.impact(theta_hat).1;
@@ -312,7 +312,7 @@ fn step_map<R: SagittalRobot<N>, const N: usize>(
     theta_nominal: f64,
     fixed_theta: Option<f64>,
 ) -> Option<f64> {
-    let phase = robot.phase();
+    let phase = robot.planner();
     let theta = match fixed_theta {
         Some(t) => t,
         None => stabilising_step(
@@ -363,7 +363,7 @@ pub fn stability<R: SagittalRobot<N>, const N: usize>(
     let s0 = |c: f64| step_map(robot, opts.gain, c, cd, opts.theta_min, th, Some(th));
     let fixed = s(cd)?;
     let eig = (s(cd + h)? - s(cd - h)?) / (2.0 * h);
-    let phase = robot.phase();
+    let phase = robot.planner();
     let g = opts.gain.gain(robot, th);
     let open_fixed = sagittal::periodic_constant(&phase, th, g).ok()?;
     let open_eig = (s0(open_fixed + h)? - s0(open_fixed - h)?) / (2.0 * h);
@@ -491,30 +491,52 @@ pub(crate) fn make_plant<'a, R: SagittalRobot<N> + 'a, const N: usize>(
 }
 
 /// The start's ramp (Sec. 4.2): the desired step length λᵢ = λᵈ·min(1, i/ramp_steps) of step i
-/// and the constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ)).
-pub(crate) struct Ramp<P> {
+/// and the constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ)), with the
+/// controller's model `P` ([`SagittalRobot::Planner`]). The ramp is fixed by the command, so
+/// its constants are solved once here, not at the impacts.
+#[derive(Debug, Clone)]
+pub struct Ramp<P> {
     phase: P,
     l1: f64,
     cmd: Command,
     c_desired: f64,
+    /// Eq. (44)'s C for step i < ramp_steps at index i (index 0 unused).
+    targets: Vec<f64>,
 }
 
 impl<P> Ramp<P> {
-    pub(crate) fn new<R: SagittalRobot<N, Phase = P>, const N: usize>(
+    /// The ramp of a command for a robot and its gait design.
+    pub fn new<R: SagittalRobot<N, Planner = P>, const N: usize>(
         robot: &R,
         cmd: &Command,
         design: &Design,
-    ) -> Self {
-        Ramp {
-            phase: robot.phase(),
+    ) -> Self
+    where
+        P: ReducedModel<N>,
+    {
+        let mut ramp = Ramp {
+            phase: robot.planner(),
             l1: robot.leg_length(),
             cmd: *cmd,
             c_desired: design.c_desired,
-        }
+            targets: Vec::new(),
+        };
+        // Steps up to cmd.steps + 1 are aimed at (the target of step i + 1 is chosen at step i).
+        let targets = (0..cmd.ramp_steps.min(cmd.steps + 2))
+            .map(|i| {
+                if i == 0 {
+                    design.c_desired
+                } else {
+                    ramp.solve_target(i)
+                }
+            })
+            .collect();
+        ramp.targets = targets;
+        ramp
     }
 
     /// λᵢ.
-    pub(crate) fn lambda_of(&self, i: usize) -> f64 {
+    pub fn lambda_of(&self, i: usize) -> f64 {
         let (ramp, lam) = (self.cmd.ramp_steps, self.cmd.step_length);
         if ramp == 0 || i >= ramp {
             lam
@@ -524,7 +546,16 @@ impl<P> Ramp<P> {
     }
 
     /// The constant aimed at for step i.
-    pub(crate) fn target_of<const N: usize>(&self, i: usize) -> f64
+    pub fn target_of(&self, i: usize) -> f64 {
+        let lam = self.lambda_of(i);
+        if lam == self.cmd.step_length {
+            return self.c_desired;
+        }
+        self.targets.get(i).copied().unwrap_or(self.c_desired)
+    }
+
+    /// Eq. (44) for (Tᵈ, λᵢ).
+    fn solve_target<const N: usize>(&self, i: usize) -> f64
     where
         P: ReducedModel<N>,
     {
@@ -539,10 +570,11 @@ impl<P> Ramp<P> {
 }
 
 /// The stabiliser's step angle for step `i` that starts with constant `c` (Eqs. 47-48), and
-/// whether it was clamped; `None` if no step angle is reachable.
-pub(crate) fn choose_step<R: SagittalRobot<N>, const N: usize>(
+/// whether it was clamped; `None` if no step angle is reachable. This is the sagittal
+/// controller's whole update at the impact that begins step `i`, as the walks run it.
+pub fn choose_step<R: SagittalRobot<N>, const N: usize>(
     robot: &R,
-    ramp: &Ramp<R::Phase>,
+    ramp: &Ramp<R::Planner>,
     opts: &WalkOptions,
     i: usize,
     c: f64,

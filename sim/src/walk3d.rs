@@ -33,7 +33,7 @@ use pdac_runtime::lateral::{
 };
 use pdac_runtime::sagittal::{self, separatrix};
 
-use crate::plant::lateral::{LateralPlant, LateralSample, LateralSettings, lateral_models};
+use crate::plant::lateral::{LateralPlant, LateralSample, LateralSettings, lateral_planners};
 use crate::plant::{FallReason, Sample};
 use crate::robot::SagittalRobot;
 use crate::walk::{
@@ -238,7 +238,7 @@ pub fn lateral_design(
     first_period: f64,
     opts: &Walk3dOptions,
 ) -> Result<LateralDesign, WalkError> {
-    let make = |s: &Step| lateral_models(params, s);
+    let make = |s: &Step| lateral_planners(params, s);
     let o = lateral_options(params, opts.lateral_gain, opts.foot_width);
     let tmpl = Step {
         phi0: params.phi0,
@@ -316,6 +316,7 @@ pub fn walk3d<R: SagittalRobot<3>>(
         )));
     }
     let phase = robot.phase();
+    let planner = robot.planner();
     let th = design.theta_hat;
     let theta0 = so
         .start_theta
@@ -325,7 +326,7 @@ pub fn walk3d<R: SagittalRobot<3>>(
     let mut c = plant.measured_constant();
     let mut choice = choose_step(&robot, &ramp, so, 1, c);
     let first_period = choice
-        .and_then(|(_, t)| sagittal::period(&phase, c, theta0, t).ok())
+        .and_then(|(_, t)| sagittal::period(&planner, c, theta0, t).ok())
         .unwrap_or(cmd.period);
 
     let params = LateralParams::default();
@@ -339,7 +340,7 @@ pub fn walk3d<R: SagittalRobot<3>>(
         exact_dl: opts.exact_dl,
         eps_max: opts.eps_max,
     };
-    let make = |s: &Step| lateral_models(&params, s);
+    let make = |s: &Step| lateral_planners(&params, s);
     let mut lat = LateralPlant::new(kind, params, ld.start, lo, ld.phi0_d);
     lat.settings = opts.lateral;
     lat.exact_dl = opts.exact_dl;
@@ -372,7 +373,7 @@ pub fn walk3d<R: SagittalRobot<3>>(
         c = contact.c_after;
         choice = choose_step(&robot, &ramp, so, i + 1, c);
         let t_s = choice
-            .and_then(|(_, t)| sagittal::period(&phase, c, contact.theta_plus, t).ok())
+            .and_then(|(_, t)| sagittal::period(&planner, c, contact.theta_plus, t).ok())
             .unwrap_or(cmd.period);
         // … then the lateral plane, brought to the contact and measured …
         if let Err(e) = lat.advance_to(contact.t, i, &mut lat_trace) {

@@ -22,7 +22,9 @@
 //! next stance foot); `side` (±1) maps it to the world's y, and the frame flips at each rest
 //! point.
 
-use pdac_generated::gorilla2_lateral::{Params, PhaseA, PhaseB, Robot};
+use pdac_generated::gorilla2_lateral::{
+    Params, PhaseA, PhaseAPrecomputed, PhaseB, PhaseBPrecomputed, Robot,
+};
 use pdac_runtime::coupling::{Opening, PhaseBPlan, PreContact, open_swing_leg};
 use pdac_runtime::lateral::{LateralError, Options, Step, linear_dl, solve_dl};
 use pdac_runtime::{FullModel, ReducedModel};
@@ -41,6 +43,90 @@ pub fn lateral_models(params: &Params, s: &Step) -> (PhaseA, PhaseB) {
         ..*params
     };
     (PhaseA { params }, PhaseB { params })
+}
+
+/// [`lateral_models`] as the lateral controller evaluates them ([`Planned`]: the emitted
+/// `precompute()` forms, made when D is first needed; the same M, G, D, equal to rounding).
+pub fn lateral_planners(params: &Params, s: &Step) -> (Planned<PhaseA>, Planned<PhaseB>) {
+    let (a, b) = lateral_models(params, s);
+    (Planned::new(a), Planned::new(b))
+}
+
+/// A lateral phase model as the lateral controller evaluates it: the plain emitted model, and
+/// its emitted `precompute()` form made the first time D is asked for (D is the costly one:
+/// after one precomputation D, G and F are dot products of a few coefficients). M and the
+/// interlock stay with the plain model, which computes them in fewer operations. The same
+/// M, G, D as the plain model, equal to rounding.
+#[derive(Debug, Clone)]
+pub struct Planned<P: Precompute> {
+    plain: P,
+    pre: std::cell::OnceCell<P::Out>,
+}
+
+/// The emitted lateral phases' `precompute()`.
+pub trait Precompute {
+    /// The precomputed form.
+    type Out: ReducedModel<2>;
+    /// The precomputed form of this model.
+    fn precompute(&self) -> Self::Out;
+}
+
+impl Precompute for PhaseA {
+    type Out = PhaseAPrecomputed;
+    fn precompute(&self) -> PhaseAPrecomputed {
+        PhaseA::precompute(self)
+    }
+}
+
+impl Precompute for PhaseB {
+    type Out = PhaseBPrecomputed;
+    fn precompute(&self) -> PhaseBPrecomputed {
+        PhaseB::precompute(self)
+    }
+}
+
+impl<P: Precompute> Planned<P> {
+    /// The plain model, its precomputed form to be made when needed.
+    pub fn new(plain: P) -> Self {
+        Planned {
+            plain,
+            pre: std::cell::OnceCell::new(),
+        }
+    }
+    fn pre(&self) -> &P::Out {
+        self.pre.get_or_init(|| self.plain.precompute())
+    }
+}
+
+impl<P: Precompute + ReducedModel<2>> ReducedModel<2> for Planned<P> {
+    const RANGE: (f64, f64) = P::RANGE;
+    fn m(&self, phi: f64) -> f64 {
+        self.plain.m(phi)
+    }
+    fn g(&self, phi: f64) -> f64 {
+        match self.pre.get() {
+            Some(p) => p.g(phi),
+            None => self.plain.g(phi),
+        }
+    }
+    fn d(&self, phi: f64) -> f64 {
+        self.pre().d(phi)
+    }
+    fn f(&self, phi: f64, c: f64) -> Option<f64> {
+        self.pre().f(phi, c)
+    }
+    fn pdac_constant(&self, phi: f64, phi_dot: f64) -> f64 {
+        self.pre().pdac_constant(phi, phi_dot)
+    }
+    fn q(&self, phi: f64) -> [f64; 2] {
+        self.plain.q(phi)
+    }
+    fn dq_dtheta(&self, phi: f64) -> [f64; 2] {
+        self.plain.dq_dtheta(phi)
+    }
+    fn theta_of(&self, j: usize, value: f64) -> Option<f64> {
+        self.plain.theta_of(j, value)
+    }
 }
 
 /// Which phase of the CIPM the pendulum is in.
@@ -404,7 +490,7 @@ impl LateralPlant {
             });
         }
         let params = self.params;
-        let make = |s: &Step| lateral_models(&params, s);
+        let make = |s: &Step| lateral_planners(&params, s);
         let template = Step {
             phi0,
             phi1: 2.0 * phi0,

@@ -1,0 +1,679 @@
+//! The controller's `sagittal` module as it was before the per-impact speed-up (commit 58017d2,
+//! `runtime/src/sagittal.rs`), kept as the in-run baseline of `benches/walk.rs` and the reference of
+//! `tests/controller_accuracy.rs`. Only its `crate::` paths are changed.
+//!
+//! The sagittal PDAC controller (paper Secs. 2.2-2.3 and 3.1.2-3.1.5), generic over an emitted
+//! [`ReducedModel`], `no_std` and allocation-free.
+//!
+//! - [`desired_joint_velocities`]: θ̇ᵢᵈ of Eqs. (13)-(16), (33)-(35);
+//! - [`constant_after_impact`]: the PDAC constant after a foot contact, Eqs. (38)-(40);
+//! - [`period`]: the foot-contact period, Eqs. (43) and (49);
+//! - [`constant_for_period`]: Eq. (44) solved exactly for C; [`taylor_constant_for_period`] the
+//!   second-order (Taylor) approximation, for comparison;
+//! - [`periodicity_residual`], [`periodic_constant`]: Eq. (45);
+//! - [`design_gait`]: Eqs. (44) and (45) together, C_s^d(Tᵈ, λᵈ) of Eq. (46) and the trunk lean γ;
+//! - [`stabilising_step`]: the step-length stabilisation, Eqs. (47)-(48).
+//!
+//! # How the equations are read
+//!
+//! D is the emitted one, D(0) = 0 (docs/DERIVATION.md); the paper's D_s of Eq. (29) differs by a
+//! constant, so C here differs from the paper's C_s by the opposite constant. Eqs. (44), (45) and
+//! (47) hold for either choice (only D + C and differences of D enter them).
+//!
+//! - **Eq. (43).** Level ground: the step starts at θ⁺ = −θ̂ and ends at θ⁻ = +θ̂ with
+//!   θ̂ = asin(λᵈ/(2 l₁)) (the paper prints ᵢθ̂⁺ = ᵢ₊₁θ̂⁻ = asin(…), the magnitudes).
+//!   T(C) = ∫_{−θ̂}^{θ̂} M(θ)/√(2(D(θ) + C)) dθ.
+//! - **Eq. (44), T(C) = Tᵈ.** T is defined for C ≥ C_min = max_{[−θ̂, θ̂]} (−D) (below it the
+//!   robot cannot pass θ* = argmin D: it falls back). On (C_min, ∞) T strictly decreases in C
+//!   (each 1/√(2(D + C)) does), T → 0 as C → ∞, and as C ↓ C_min either T → ∞ (θ* inside the
+//!   step: the separatrix, D + C gets a double zero, T diverges logarithmically) or T → T(C_min)
+//!   finite (θ* at an end: a turning point there). So Eq. (44) has exactly one root when Tᵈ is
+//!   below that limit; it is found by Brent's method in x = ln(C − C_min), where T is close to
+//!   linear near the separatrix.
+//! - **Eq. (45), ᵢθ̇⁺ = ᵢ₊₁θ̇⁺.** With θ̇⁻ = F(θ̂; C) at the end of the step and θ̇⁺ = H θ̇⁻
+//!   (Eq. 39, H the model's gain at θ⁻ = θ̂), the constant after the impact,
+//!   C⁺ = ½(M(−θ̂) H θ̇⁻)² − D(−θ̂) (Eq. 40), must equal C: the next step is the same step.
+//!   C⁺ is affine in C: C⁺ = α(D(θ̂) + C) − D(−θ̂) with α = (H M(−θ̂)/M(θ̂))², so for a given
+//!   model Eq. (45) alone fixes C = (αD(θ̂) − D(−θ̂))/(1 − α) ([`periodic_constant`]); a gait
+//!   exists only when that C is above C_min.
+//! - **Eqs. (44) + (45), Eq. (46).** Two equations; C and a model parameter (the trunk lean γ,
+//!   which changes M, D and H) are the unknowns. [`design_gait`] nests: for each γ, C(γ) solves
+//!   Eq. (44) exactly; γ is the root of the Eq. (45) residual C⁺(C(γ)) − C(γ) in a bracket.
+//!   The paper solves "by two dimensional approximation"; [`taylor_period`] reads that as the
+//!   second-order expansion about θ = 0: M ≈ M(0), D ≈ D₁θ + ½D₂θ² (D₁ = M(0)G(0),
+//!   D₂ = M′(0)G(0) + M(0)G′(0)), whose period has the closed form
+//!   T = M(0)/√D₂ · [asinh(√D₂(θ + p)/√q)]_{−θ̂}^{θ̂}, p = D₁/D₂, q = 2C − D₁²/D₂.
+//! - **Eqs. (47)-(48).** After the impact that started the current step, its constant ᵢC is
+//!   known. The step ends at θ⁻ = θ (to be chosen) with θ̇⁻² = 2(D(θ) + ᵢC)/M(θ)²; the next step
+//!   starts at θ⁺ = −θ (level ground, mirror) with θ̇⁺ = H(θ)θ̇⁻, and should have the constant
+//!   Cᵈ, i.e. θ̇⁺² = 2(Cᵈ + D(−θ))/M(−θ)². Eq. (47) is the equality of the two θ̇⁺²/2:
+//!   (Cᵈ + D(−θ))/M(−θ)² = H(θ)² (D(θ) + ᵢC)/M(θ)². [`stabilising_step`] solves it for θ on
+//!   [θ_min, θ_max], θ_max = min(RANGE.1, −RANGE.0), by a grid scan for sign changes and Brent's
+//!   method on the bracket nearest the nominal step, and reports a clamped step when no θ in the
+//!   range makes the constant Cᵈ. More energy (ᵢC > Cᵈ) asks for a longer step: the impact
+//!   loses more, and the next step starts lower on the far side of the pendulum.
+
+use pdac_runtime::model::ReducedModel;
+use pdac_runtime::quadrature::{QuadError, gauss_legendre10, integrate_endpoint_singular};
+use pdac_runtime::roots::{RootError, brent, minimise};
+
+/// The relative tolerance of the period quadrature.
+pub const PERIOD_REL_TOL: f64 = 1e-13;
+
+/// Why a sagittal computation failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SagittalError {
+    /// The interval is empty or reversed, or an argument is not finite or out of its domain.
+    BadArgument,
+    /// D + C < 0 inside the interval: with this constant the robot cannot reach the end.
+    Unreachable {
+        /// Where D is least (θ*).
+        theta: f64,
+        /// The least constant that gets over θ*: C_min = −D(θ*).
+        c_min: f64,
+    },
+    /// C is on the separatrix (C = C_min with θ* inside the interval): the period is infinite.
+    Separatrix {
+        /// θ*.
+        theta: f64,
+    },
+    /// The requested period is longer than any constant gives (θ* at an end of the step, where
+    /// T(C_min) is finite), or beyond the resolution of C near the separatrix.
+    PeriodTooLong {
+        /// The longest period found.
+        t_max: f64,
+    },
+    /// The requested period is shorter than any representable constant gives.
+    PeriodTooShort,
+    /// The step length exceeds 2 l₁ (Eq. 43 has no step angle).
+    StepTooLong,
+    /// The quadrature failed.
+    Quadrature(QuadError),
+    /// A root find failed.
+    Root(RootError),
+    /// Eq. (45) alone has no solution (α = 1: a lossless impact).
+    Lossless,
+}
+
+impl From<QuadError> for SagittalError {
+    fn from(e: QuadError) -> Self {
+        SagittalError::Quadrature(e)
+    }
+}
+impl From<RootError> for SagittalError {
+    fn from(e: RootError) -> Self {
+        SagittalError::Root(e)
+    }
+}
+
+/// Desired joint velocities, Eqs. (13)-(16) (sagittal instance Eqs. 33-35):
+/// θ̇ᵢᵈ = fᵢ′(θᵢ′) F(θᵢ′) + kᵢ(fᵢ(θ) − θᵢ) with θᵢ′ = fᵢ⁻¹(θᵢ) for the active joints (Eq. 15),
+/// θ̇ᵈ = f′ F(f⁻¹(θ_passive)) for the passive joint `passive` (Eq. 14, where f₁′ = 1), and
+/// θ̇ᵢᵈ = kᵢ(fᵢ(θ) − θᵢ) for joints held constant (fᵢ′(θ) = 0, where fᵢ⁻¹ does not exist).
+/// `joints` are the measured angles, `theta` the measured θ (from θ₁ and the ground slope),
+/// `c` the PDAC constant. `None` where a joint's fᵢ⁻¹(θᵢ) is outside the phase's range or F is
+/// undefined there (D + C < 0), or where an input or an output is not finite.
+pub fn desired_joint_velocities<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    c: f64,
+    passive: usize,
+    joints: &[f64; N],
+    theta: f64,
+    gains: &[f64; N],
+) -> Option<[f64; N]> {
+    let inputs_finite = theta.is_finite()
+        && c.is_finite()
+        && joints.iter().chain(gains.iter()).all(|v| v.is_finite());
+    if !inputs_finite {
+        return None;
+    }
+    let q = model.q(theta);
+    let dq = model.dq_dtheta(theta);
+    let mut out = [0.0; N];
+    for i in 0..N {
+        let connection = gains[i] * (q[i] - joints[i]);
+        if dq[i] == 0.0 {
+            out[i] = connection;
+            continue;
+        }
+        let ti = model.theta_of(i, joints[i])?;
+        let v = model.dq_dtheta(ti)[i] * model.f(ti, c)?;
+        out[i] = if i == passive { v } else { v + connection };
+    }
+    out.iter().all(|v| v.is_finite()).then_some(out)
+}
+
+/// The PDAC constant after a foot contact, Eqs. (38)-(40): θ̇⁺ = H θ̇⁻ (Eq. 39) and
+/// C⁺ = ½(M(θ⁺) H θ̇⁻)² − D(θ⁺) (Eq. 40). `gain` is H (e.g. the paper's H_s of Eq. 38).
+/// `None` if an input or the result is not finite.
+pub fn constant_after_impact<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_plus: f64,
+    gain: f64,
+    theta_dot_minus: f64,
+) -> Option<f64> {
+    let c = model.pdac_constant(theta_plus, gain * theta_dot_minus);
+    c.is_finite().then_some(c)
+}
+
+/// The step angle of a step length, Eq. (43): θ̂ = asin(λ/(2 l₁)). `None` unless
+/// 0 ≤ λ ≤ 2 l₁.
+pub fn step_angle(lambda: f64, l1: f64) -> Option<f64> {
+    let s = lambda / (2.0 * l1);
+    if (0.0..=1.0).contains(&s) {
+        Some(libm::asin(s))
+    } else {
+        None
+    }
+}
+
+/// The separatrix of the step [a, b] (Eq. 44's lower limit): (θ*, C_min) with θ* = argmin D on
+/// [a, b] and C_min = −D(θ*), the least constant with which the robot gets from a to b.
+pub fn separatrix<R: ReducedModel<N>, const N: usize>(model: &R, a: f64, b: f64) -> (f64, f64) {
+    let (t, d) = minimise(|t| model.d(t), a, b);
+    (t, -d)
+}
+
+fn interior(t: f64, a: f64, b: f64) -> bool {
+    let margin = 1e-9 * (b - a);
+    t > a + margin && t < b - margin
+}
+
+/// The foot-contact period, Eqs. (43) and (49): T = ∫ₐᵇ dθ/F(θ) = ∫ₐᵇ M/√(2(D + C)) dθ from
+/// θ⁺ = a to θ⁻ = b. Split at θ* = argmin D when it is inside, and each piece integrated by
+/// [`integrate_endpoint_singular`] (turning points at the ends, the near-separatrix peak at θ*).
+/// Errors: [`SagittalError::Unreachable`] when D + C < 0 somewhere in [a, b],
+/// [`SagittalError::Separatrix`] when C = C_min with θ* inside (the period is infinite).
+pub fn period<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    c: f64,
+    a: f64,
+    b: f64,
+) -> Result<f64, SagittalError> {
+    if !(a.is_finite() && b.is_finite() && c.is_finite()) || a > b {
+        return Err(SagittalError::BadArgument);
+    }
+    if a == b {
+        return Ok(0.0);
+    }
+    let (ts, c_min) = separatrix_refined(model, a, b);
+    let tol = 1e-13 * (1.0 + c.abs() + c_min.abs());
+    let gap = c - c_min;
+    if gap < -tol {
+        return Err(SagittalError::Unreachable { theta: ts, c_min });
+    }
+    let inside = interior(ts, a, b);
+    if inside && gap <= tol {
+        return Err(SagittalError::Separatrix { theta: ts });
+    }
+    let gap = gap.max(0.0);
+    // D(θ) + C = (C − C_min) + ∫_{θ*}^{θ} M·G (Eq. 9, D′ = M·G): near θ* the difference D(θ) −
+    // D(θ*) would be rounding noise of D's large terms, the integral of M·G is accurate there.
+    let integrand = |t: f64| {
+        let dd = gauss_legendre10(&mut |s| Some(model.m(s) * model.g(s)), ts, t).ok()?;
+        let e = 2.0 * (gap + dd);
+        let m = model.m(t);
+        if m.is_nan() || m <= 0.0 {
+            None
+        } else if e > 0.0 {
+            Some(m / pdac_runtime::math::sqrt(e))
+        } else if e > -2.0 * tol {
+            // On a turning point (an end, where the substitution's sin u keeps the true
+            // integrand finite), rounded to the wrong side: the node's weight is negligible.
+            Some(0.0)
+        } else {
+            None
+        }
+    };
+    let q = |lo: f64, hi: f64| integrate_endpoint_singular(integrand, lo, hi, PERIOD_REL_TOL);
+    let t = if inside {
+        q(a, ts)? + q(ts, b)?
+    } else {
+        q(a, b)?
+    };
+    Ok(t)
+}
+
+/// [`separatrix`] with θ* refined as the root of G (D′ = M·G = 0) when it is inside.
+fn separatrix_refined<R: ReducedModel<N>, const N: usize>(model: &R, a: f64, b: f64) -> (f64, f64) {
+    let (t, c_min) = separatrix(model, a, b);
+    if !interior(t, a, b) {
+        return (t, c_min);
+    }
+    let h = (b - a) / 64.0;
+    let (lo, hi) = ((t - h).max(a), (t + h).min(b));
+    match brent(|s| Some(model.g(s)), lo, hi, 1e-16) {
+        Ok(r) if model.d(r) <= -c_min + 1e-15 * (1.0 + c_min.abs()) => (r, -model.d(r)),
+        _ => (t, c_min),
+    }
+}
+
+/// Solves T(C) = t_d for C > c_min, T decreasing, by Brent's method in x = ln(C − c_min).
+fn solve_for_period<T: FnMut(f64) -> Result<f64, SagittalError>>(
+    mut period_of: T,
+    c_min: f64,
+    t_d: f64,
+) -> Result<f64, SagittalError> {
+    if !(t_d > 0.0 && t_d.is_finite()) {
+        return Err(SagittalError::BadArgument);
+    }
+    let scale = c_min.abs().max(1.0);
+    let mut g = |x: f64| period_of(c_min + libm::exp(x)).map(|t| t - t_d);
+    // Upper end: T < t_d.
+    let mut hi = libm::log(scale);
+    let mut ghi = g(hi)?;
+    while ghi > 0.0 {
+        hi += 2.0;
+        if hi > 700.0 {
+            return Err(SagittalError::PeriodTooShort);
+        }
+        ghi = g(hi)?;
+    }
+    // Lower end: T > t_d (the separatrix's divergence, or the turning point's limit).
+    let floor = libm::log(1e-15 * scale);
+    let mut lo = hi - 2.0;
+    let mut glo = match g(lo) {
+        Ok(v) => v,
+        Err(_) => return Err(SagittalError::PeriodTooLong { t_max: t_d + ghi }),
+    };
+    let mut t_max = t_d + glo;
+    while glo < 0.0 {
+        lo -= 2.0;
+        if lo < floor {
+            return Err(SagittalError::PeriodTooLong { t_max });
+        }
+        glo = match g(lo) {
+            Ok(v) => v,
+            // On the separatrix to rounding: no longer period is resolved.
+            Err(_) => return Err(SagittalError::PeriodTooLong { t_max }),
+        };
+        t_max = t_d + glo;
+    }
+    let mut err = None;
+    let x = brent(
+        |x| match g(x) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                err = Some(e);
+                None
+            }
+        },
+        lo,
+        hi,
+        1e-13,
+    );
+    match (x, err) {
+        (Ok(x), _) => Ok(c_min + libm::exp(x)),
+        (Err(_), Some(e)) => Err(e),
+        (Err(e), None) => Err(e.into()),
+    }
+}
+
+/// Eq. (44) solved exactly: the PDAC constant C with T(C) = ∫ₐᵇ dθ/F(θ; C) = t_d (Eq. 43),
+/// a = θ⁺, b = θ⁻ (level ground: a = −θ̂, b = θ̂). Unique on (C_min, ∞), see the module doc.
+pub fn constant_for_period<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    a: f64,
+    b: f64,
+    t_d: f64,
+) -> Result<f64, SagittalError> {
+    if a.is_nan() || b.is_nan() || a >= b {
+        return Err(SagittalError::BadArgument);
+    }
+    let (_, c_min) = separatrix_refined(model, a, b);
+    solve_for_period(|c| period(model, c, a, b), c_min, t_d)
+}
+
+/// The second-order expansion of the target dynamics about θ = 0 used by the paper's "two
+/// dimensional approximation" (Sec. 3.1.4): M ≈ m0, D ≈ d1 θ + ½ d2 θ².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaylorModel {
+    /// M(0).
+    pub m0: f64,
+    /// D′(0) = M(0)G(0) (Eq. 9).
+    pub d1: f64,
+    /// D″(0) = M′(0)G(0) + M(0)G′(0).
+    pub d2: f64,
+}
+
+impl TaylorModel {
+    /// The expansion of a reduced model at θ = 0 (M′ and G′ by central differences).
+    pub fn of<R: ReducedModel<N>, const N: usize>(model: &R) -> Self {
+        let h = 1e-5;
+        let (m0, g0) = (model.m(0.0), model.g(0.0));
+        let dm = (model.m(h) - model.m(-h)) / (2.0 * h);
+        let dg = (model.g(h) - model.g(-h)) / (2.0 * h);
+        TaylorModel {
+            m0,
+            d1: m0 * g0,
+            d2: dm * g0 + m0 * dg,
+        }
+    }
+    /// The separatrix constant of the expansion, d1²/(2 d2) (D + C has a double zero).
+    pub fn c_min(&self) -> f64 {
+        self.d1 * self.d1 / (2.0 * self.d2)
+    }
+}
+
+/// The period of Eq. (43) for the expansion [`TaylorModel`], in closed form:
+/// T = m0/√d2 · [asinh(√d2 (θ + p)/√q)]ₐᵇ with p = d1/d2, q = 2C − d1²/d2. `None` unless
+/// d2 > 0 and q > 0 (above the expansion's separatrix).
+pub fn taylor_period(t: &TaylorModel, c: f64, a: f64, b: f64) -> Option<f64> {
+    if t.d2.is_nan() || t.d2 <= 0.0 {
+        return None;
+    }
+    let p = t.d1 / t.d2;
+    let q = 2.0 * c - t.d1 * p;
+    if q.is_nan() || q <= 0.0 {
+        return None;
+    }
+    let s = pdac_runtime::math::sqrt(t.d2 / q);
+    let r = t.m0 / pdac_runtime::math::sqrt(t.d2)
+        * (libm::asinh(s * (b + p)) - libm::asinh(s * (a + p)));
+    Some(r)
+}
+
+/// Eq. (44) solved with the paper's approximation ([`taylor_period`]) instead of the exact
+/// period: for comparison with [`constant_for_period`].
+pub fn taylor_constant_for_period<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    a: f64,
+    b: f64,
+    t_d: f64,
+) -> Result<f64, SagittalError> {
+    let t = TaylorModel::of(model);
+    if t.d2.is_nan() || t.d2 <= 0.0 || a.is_nan() || b.is_nan() || a >= b {
+        return Err(SagittalError::BadArgument);
+    }
+    solve_for_period(
+        |c| taylor_period(&t, c, a, b).ok_or(SagittalError::BadArgument),
+        t.c_min(),
+        t_d,
+    )
+}
+
+/// The residual of Eq. (45) for the level-ground step [−θ̂, θ̂]: C⁺ − C, with
+/// C⁺ = ½(M(−θ̂) H F(θ̂; C))² − D(−θ̂) (Eqs. 39-40). Zero when the step repeats itself.
+/// `None` where F(θ̂; C) is undefined.
+pub fn periodicity_residual<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_hat: f64,
+    gain: f64,
+    c: f64,
+) -> Option<f64> {
+    let v = model.f(theta_hat, c)?;
+    Some(constant_after_impact(model, -theta_hat, gain, v)? - c)
+}
+
+/// Eq. (45) alone solved for C (it is affine in C): C = (αD(θ̂) − D(−θ̂))/(1 − α),
+/// α = (H M(−θ̂)/M(θ̂))². A gait with step θ̂ exists when this C is above the separatrix
+/// ([`separatrix`] on [−θ̂, θ̂]); its period is then [`period`].
+pub fn periodic_constant<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_hat: f64,
+    gain: f64,
+) -> Result<f64, SagittalError> {
+    if !(gain.is_finite() && theta_hat.is_finite()) {
+        return Err(SagittalError::BadArgument);
+    }
+    let r = gain * model.m(-theta_hat) / model.m(theta_hat);
+    let alpha = r * r;
+    if !(alpha.is_finite()) || (1.0 - alpha).abs() < 1e-15 {
+        return Err(SagittalError::Lossless);
+    }
+    Ok((alpha * model.d(theta_hat) - model.d(-theta_hat)) / (1.0 - alpha))
+}
+
+/// A gait designed by [`design_gait`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GaitDesign {
+    /// The model parameter that makes the gait periodic (the trunk lean γ).
+    pub gamma: f64,
+    /// The desired PDAC constant C_s^d(Tᵈ, λᵈ) (Eq. 46), in the D(0) = 0 convention.
+    pub c: f64,
+    /// The step angle θ̂ (Eq. 43).
+    pub theta_hat: f64,
+    /// The impact gain H at θ̂ with that γ.
+    pub gain: f64,
+}
+
+/// Gait design, Eqs. (43)-(46): for the command (Tᵈ, λᵈ) and l₁, find γ in [γ_lo, γ_hi] and
+/// C_s^d such that T(C) = Tᵈ (Eq. 44) and the step repeats itself (Eq. 45). `model_for(γ, θ̂)`
+/// returns the reduced model with parameter γ and its impact gain H at θ⁻ = θ̂. Nested: C(γ)
+/// from [`constant_for_period`], then Brent's method over γ on [`periodicity_residual`] at C(γ).
+pub fn design_gait<R, const N: usize, F>(
+    mut model_for: F,
+    t_d: f64,
+    lambda: f64,
+    l1: f64,
+    gamma_lo: f64,
+    gamma_hi: f64,
+) -> Result<GaitDesign, SagittalError>
+where
+    R: ReducedModel<N>,
+    F: FnMut(f64, f64) -> (R, f64),
+{
+    let theta_hat = step_angle(lambda, l1).ok_or(SagittalError::StepTooLong)?;
+    let mut eq45 = |gamma: f64| -> Result<(f64, f64, f64), SagittalError> {
+        let (m, h) = model_for(gamma, theta_hat);
+        let c = constant_for_period(&m, -theta_hat, theta_hat, t_d)?;
+        let r = periodicity_residual(&m, theta_hat, h, c).ok_or(SagittalError::Unreachable {
+            theta: theta_hat,
+            c_min: c,
+        })?;
+        Ok((r, c, h))
+    };
+    let mut err = None;
+    let gamma = brent(
+        |g| match eq45(g) {
+            Ok((r, _, _)) => Some(r),
+            Err(e) => {
+                err = Some(e);
+                None
+            }
+        },
+        gamma_lo,
+        gamma_hi,
+        1e-13,
+    );
+    let gamma = match (gamma, err) {
+        (Ok(g), _) => g,
+        (Err(_), Some(e)) => return Err(e),
+        (Err(e), None) => return Err(e.into()),
+    };
+    let (_, c, gain) = eq45(gamma)?;
+    Ok(GaitDesign {
+        gamma,
+        c,
+        theta_hat,
+        gain,
+    })
+}
+
+/// Why [`stabilising_step`] clamped the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clamp {
+    /// Even the longest reachable step leaves more than Cᵈ after the impact.
+    TooMuchEnergy,
+    /// Even the shortest step leaves less than Cᵈ after the impact.
+    TooLittleEnergy,
+}
+
+/// The step chosen by [`stabilising_step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepChoice {
+    /// θ⁻ = θ solves Eq. (47) exactly.
+    Exact(f64),
+    /// No θ in the range solves Eq. (47); θ is the nearest end of the reachable range.
+    Clamped {
+        /// The step angle to use.
+        theta: f64,
+        /// Which way Eq. (47) is out of reach.
+        why: Clamp,
+    },
+}
+
+impl StepChoice {
+    /// The step angle, exact or clamped.
+    pub fn theta(&self) -> f64 {
+        match *self {
+            StepChoice::Exact(t) | StepChoice::Clamped { theta: t, .. } => t,
+        }
+    }
+}
+
+/// The residual of Eq. (47) at θ⁻ = θ, θ⁺ = −θ: H(θ)²(D(θ) + ᵢC)/M(θ)² − (Cᵈ + D(−θ))/M(−θ)²,
+/// i.e. ½θ̇⁺² reached minus ½θ̇⁺² wanted. `None` where θ is not reached with ᵢC
+/// (D(θ) + ᵢC < 0), Cᵈ does not exist at −θ (Cᵈ + D(−θ) < 0), or the value is not finite.
+pub fn step_residual<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    gain: f64,
+    c_actual: f64,
+    c_desired: f64,
+    theta: f64,
+) -> Option<f64> {
+    let reached = model.d(theta) + c_actual;
+    let wanted = c_desired + model.d(-theta);
+    if reached < 0.0 || wanted < 0.0 {
+        return None;
+    }
+    let (mm, mp) = (model.m(theta), model.m(-theta));
+    let v = gain * gain * reached / (mm * mm) - wanted / (mp * mp);
+    v.is_finite().then_some(v)
+}
+
+/// Step-length stabilisation, Eqs. (47)-(48): the step angle θ = ᵢ₊₁θ⁻ (level ground,
+/// ᵢ₊₁θ⁺ = −θ) after which the PDAC constant is Cᵈ, given the current step's constant ᵢC.
+/// `gain_at(θ)` is the impact gain H at θ⁻ = θ. Searched on [θ_min, min(RANGE.1, −RANGE.0)]
+/// on a 64-interval grid: from the grid point nearest `theta_nominal` outward on both sides in
+/// turn to the first sign change of [`step_residual`] (the bracket nearest the nominal step,
+/// where defined values connect it to the nominal point), refined by Brent's method; if there
+/// is none that way, the whole grid's nearest bracket. When there is none at all, the step is
+/// clamped (see [`Clamp`]).
+/// Error [`SagittalError::Unreachable`] when no θ in the range is reached with ᵢC.
+pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64>(
+    model: &R,
+    mut gain_at: H,
+    c_actual: f64,
+    c_desired: f64,
+    theta_min: f64,
+    theta_nominal: f64,
+) -> Result<StepChoice, SagittalError> {
+    let theta_max = R::RANGE.1.min(-R::RANGE.0);
+    if !(theta_min > 0.0 && theta_min < theta_max && c_actual.is_finite() && c_desired.is_finite())
+    {
+        return Err(SagittalError::BadArgument);
+    }
+    let mut r = |t: f64| {
+        let h = gain_at(t);
+        step_residual(model, h, c_actual, c_desired, t)
+    };
+    const K: usize = 64;
+    let step = (theta_max - theta_min) / K as f64;
+    // The grid θ_min + i·step, i = 0…K. First walk outward from the grid point nearest the
+    // nominal angle, both sides in turn, to the first sign change: in a walk the root is next
+    // to the nominal step and this costs a few evaluations. Only when there is none is the
+    // whole grid scanned, for the clamp.
+    let at = |i: usize| {
+        if i == K {
+            theta_max
+        } else {
+            theta_min + step * i as f64
+        }
+    };
+    let centre = (libm::round((theta_nominal - theta_min) / step).max(0.0) as usize).min(K);
+    if let Some(v0) = r(at(centre)) {
+        if v0 == 0.0 {
+            return Ok(StepChoice::Exact(at(centre)));
+        }
+        let (mut lo_prev, mut hi_prev) = (Some((centre, v0)), Some((centre, v0)));
+        for _ in 1..=K {
+            for side in [1isize, -1] {
+                let prev = if side > 0 { &mut hi_prev } else { &mut lo_prev };
+                let Some((ip, vp)) = *prev else { continue };
+                let i = ip as isize + side;
+                if i < 0 || i > K as isize {
+                    *prev = None;
+                    continue;
+                }
+                let i = i as usize;
+                match r(at(i)) {
+                    Some(0.0) => return Ok(StepChoice::Exact(at(i))),
+                    Some(v) if v.signum() != vp.signum() => {
+                        let (a, b) = if side > 0 {
+                            (at(ip), at(i))
+                        } else {
+                            (at(i), at(ip))
+                        };
+                        let t = brent(&mut r, a, b, 1e-15)?;
+                        return Ok(StepChoice::Exact(t));
+                    }
+                    Some(v) => *prev = Some((i, v)),
+                    None => *prev = None,
+                }
+            }
+            if lo_prev.is_none() && hi_prev.is_none() {
+                break;
+            }
+        }
+    }
+    let mut prev: Option<(f64, f64)> = None;
+    let mut best: Option<(f64, f64, f64, f64)> = None;
+    let (mut any_pos, mut any_neg) = (false, false);
+    let mut last_defined = None;
+    let mut first_defined = None;
+    for i in 0..=K {
+        let t = at(i);
+        let v = r(t);
+        if let Some(v) = v {
+            if v == 0.0 {
+                return Ok(StepChoice::Exact(t));
+            }
+            if v > 0.0 {
+                any_pos = true;
+            } else {
+                any_neg = true;
+            }
+            first_defined.get_or_insert(t);
+            last_defined = Some(t);
+            if let Some((tp, vp)) = prev
+                && vp.signum() != v.signum()
+            {
+                let dist = (0.5 * (tp + t) - theta_nominal).abs();
+                let closer = match best {
+                    Some((a, b, _, _)) => dist < (0.5 * (a + b) - theta_nominal).abs(),
+                    None => true,
+                };
+                if closer {
+                    best = Some((tp, t, vp, v));
+                }
+            }
+            prev = Some((t, v));
+        } else {
+            prev = None;
+        }
+    }
+    if let Some((a, b, _, _)) = best {
+        let t = brent(&mut r, a, b, 1e-15)?;
+        return Ok(StepChoice::Exact(t));
+    }
+    match (first_defined, last_defined) {
+        (Some(lo), Some(hi)) => {
+            if any_pos && !any_neg {
+                Ok(StepChoice::Clamped {
+                    theta: hi,
+                    why: Clamp::TooMuchEnergy,
+                })
+            } else {
+                Ok(StepChoice::Clamped {
+                    theta: lo,
+                    why: Clamp::TooLittleEnergy,
+                })
+            }
+        }
+        _ => Err(SagittalError::Unreachable {
+            theta: theta_min,
+            c_min: -model.d(theta_min),
+        }),
+    }
+}

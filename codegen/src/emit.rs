@@ -182,7 +182,10 @@ fn lower(
     let outputs = expand_compound_angles(arena, outputs);
     let outputs = &outputs[..];
     let arena: &Arena = arena;
-    let order = arena.topo_order_until(outputs, |e| cached.contains_key(&e));
+    // Children before parents, in the order the derivation built the nodes (ids grow with
+    // construction): the program follows the algorithm's stages, which keeps fewer values live.
+    let mut order = arena.topo_order_until(outputs, |e| cached.contains_key(&e));
+    order.sort_unstable();
     // The sine and the cosine nodes of each angle.
     let mut pairs: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::new();
     for &e in &order {

@@ -117,23 +117,23 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
     fn coriolis(&self, q: &[f64; 2usize], qd: &[f64; 2usize]) -> [f64; 2usize] {
         let p = &self.params;
         let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
-        let t2: f64 = t1 * qd[0usize] * qd[1usize];
+        let t2: f64 = t0 * qd[1usize];
         let t3: f64 = t1 * qd[1usize];
-        let t4: f64 = -(t0 * q[1usize] * qd[0usize]);
-        let t5: f64 = t3 + t4;
-        let t6: f64 = qd[0usize] * t5;
-        let t7: f64 = t2 + t6;
-        let t8: f64 = t1 * q[1usize] * p.m_body * t7;
-        let t9: f64 = -(t0 * qd[0usize] * qd[1usize]);
-        let t10: f64 = t0 * qd[1usize];
-        let t11: f64 = t1 * q[1usize] * qd[0usize];
-        let t12: f64 = t10 + t11;
-        let t13: f64 = -(qd[0usize] * t12);
-        let t14: f64 = t9 + t13;
-        let t15: f64 = -(t0 * q[1usize] * p.m_body * t14);
-        let t16: f64 = t8 + t15;
-        let t17: f64 = t0 * p.m_body * t7;
-        let t18: f64 = t1 * p.m_body * t14;
+        let t4: f64 = t1 * qd[0usize] * qd[1usize];
+        let t5: f64 = -(t0 * qd[0usize] * qd[1usize]);
+        let t6: f64 = t1 * q[1usize] * qd[0usize];
+        let t7: f64 = -(t0 * q[1usize] * qd[0usize]);
+        let t8: f64 = t2 + t6;
+        let t9: f64 = t3 + t7;
+        let t10: f64 = qd[0usize] * t9;
+        let t11: f64 = -(qd[0usize] * t8);
+        let t12: f64 = t4 + t10;
+        let t13: f64 = t5 + t11;
+        let t14: f64 = t1 * q[1usize] * p.m_body * t12;
+        let t15: f64 = -(t0 * q[1usize] * p.m_body * t13);
+        let t16: f64 = t14 + t15;
+        let t17: f64 = t0 * p.m_body * t12;
+        let t18: f64 = t1 * p.m_body * t13;
         let t19: f64 = t17 + t18;
         [t16, t19]
     }
@@ -159,23 +159,23 @@ impl ::pdac_runtime::FullModel<2usize> for Robot {
         let t12: f64 = t10 + t11;
         let t13: f64 = t0 * q[1usize] * p.m_body * p.g;
         let t14: f64 = -(t1 * p.m_body * p.g);
-        let t15: f64 = t1 * qd[0usize] * qd[1usize];
+        let t15: f64 = t0 * qd[1usize];
         let t16: f64 = t1 * qd[1usize];
-        let t17: f64 = -(t0 * q[1usize] * qd[0usize]);
-        let t18: f64 = t16 + t17;
-        let t19: f64 = qd[0usize] * t18;
-        let t20: f64 = t15 + t19;
-        let t21: f64 = t1 * q[1usize] * p.m_body * t20;
-        let t22: f64 = -(t0 * qd[0usize] * qd[1usize]);
-        let t23: f64 = t0 * qd[1usize];
-        let t24: f64 = t1 * q[1usize] * qd[0usize];
-        let t25: f64 = t23 + t24;
-        let t26: f64 = -(qd[0usize] * t25);
-        let t27: f64 = t22 + t26;
-        let t28: f64 = -(t0 * q[1usize] * p.m_body * t27);
-        let t29: f64 = t21 + t28;
-        let t30: f64 = t0 * p.m_body * t20;
-        let t31: f64 = t1 * p.m_body * t27;
+        let t17: f64 = t1 * qd[0usize] * qd[1usize];
+        let t18: f64 = -(t0 * qd[0usize] * qd[1usize]);
+        let t19: f64 = t1 * q[1usize] * qd[0usize];
+        let t20: f64 = -(t0 * q[1usize] * qd[0usize]);
+        let t21: f64 = t15 + t19;
+        let t22: f64 = t16 + t20;
+        let t23: f64 = qd[0usize] * t22;
+        let t24: f64 = -(qd[0usize] * t21);
+        let t25: f64 = t17 + t23;
+        let t26: f64 = t18 + t24;
+        let t27: f64 = t1 * q[1usize] * p.m_body * t25;
+        let t28: f64 = -(t0 * q[1usize] * p.m_body * t26);
+        let t29: f64 = t27 + t28;
+        let t30: f64 = t0 * p.m_body * t25;
+        let t31: f64 = t1 * p.m_body * t26;
         let t32: f64 = t30 + t31;
         ([[t9, 0f64], [0f64, t12]], [t13, t14], [t29, t32])
     }
@@ -212,17 +212,17 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi0);
-        let t4: f64 = p.phi1 + t3;
-        let t5: f64 = 1.0f64 / (t4);
-        let t6: f64 = -(p.phi0 * p.dl * t5);
-        let t7: f64 = theta * p.dl * t5;
-        let t8: f64 = p.l0 + t6 + t7;
-        let t9: f64 = t8 * t8;
-        let t10: f64 = t2 * t9;
-        let t11: f64 = t1 * t1;
+        let t0: f64 = -(p.phi0);
+        let t1: f64 = p.phi1 + t0;
+        let t2: f64 = 1.0f64 / (t1);
+        let t3: f64 = -(p.phi0 * p.dl * t2);
+        let t4: f64 = theta * p.dl * t2;
+        let t5: f64 = p.l0 + t3 + t4;
+        let (t6, t7): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t8: f64 = t6 * t6;
+        let t9: f64 = t5 * t5;
+        let t10: f64 = t8 * t9;
+        let t11: f64 = t7 * t7;
         let t12: f64 = t9 * t11;
         let t13: f64 = t10 + t12;
         let t14: f64 = p.m_body * t13;
@@ -248,60 +248,61 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
         let t0: f64 = -(p.phi0);
         let t1: f64 = p.phi1 + t0;
         let t2: f64 = 1.0f64 / (t1);
-        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t5: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t4);
-        let t6: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t4;
-        let t7: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t4);
-        let t8: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t3;
-        let t9: f64 = p.dl * p.dl;
-        let t10: f64 = 1.0f64 / (t1 * t1);
-        let t11: f64 = p.m_body * p.m_body;
-        let t12: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t4 * t9 * t10 * t11;
-        let t13: f64 = p.dl * p.dl * p.dl;
-        let t14: f64 = 1.0f64 / (t1 * t1 * t1);
-        let t15: f64 = (-6f64) * p.g * theta * p.phi0 * t3 * t11 * t13 * t14;
-        let t16: f64 = p.phi0 * p.phi0;
-        let t17: f64 = (-3f64) * p.g * theta * t4 * t16 * t11 * t13 * t14;
-        let t18: f64 = 6f64 * p.g * theta * p.l0 * t3 * t9 * t10 * t11;
-        let t19: f64 = p.l0 * p.l0;
-        let t20: f64 = (-3f64) * p.g * theta * p.dl * t2 * t4 * t19 * t11;
-        let t21: f64 = 6f64 * p.g * theta * t4 * t11 * t13 * t14;
-        let t22: f64 = theta * theta;
-        let t23: f64 = 3f64 * p.g * p.phi0 * t22 * t4 * t11 * t13 * t14;
-        let t24: f64 = (-3f64) * p.g * p.l0 * t22 * t4 * t9 * t10 * t11;
-        let t25: f64 = 3f64 * p.g * t22 * t3 * t11 * t13 * t14;
-        let t26: f64 = theta * theta * theta;
-        let t27: f64 = -(p.g * t4 * t11 * t13 * t14 * t26);
-        let t28: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t3 * t9 * t10 * t11;
-        let t29: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t4 * t19 * t11;
-        let t30: f64 = (-6f64) * p.g * p.phi0 * t4 * t11 * t13 * t14;
-        let t31: f64 = (-3f64) * p.g * p.l0 * t4 * t9 * t10 * t16 * t11;
-        let t32: f64 = 3f64 * p.g * t3 * t16 * t11 * t13 * t14;
-        let t33: f64 = p.phi0 * p.phi0 * p.phi0;
-        let t34: f64 = p.g * t4 * t11 * t13 * t14 * t33;
-        let t35: f64 = 6f64 * p.g * p.l0 * t4 * t9 * t10 * t11;
-        let t36: f64 = 3f64 * p.g * p.dl * t2 * t3 * t19 * t11;
-        let t37: f64 = p.l0 * p.l0 * p.l0;
-        let t38: f64 = -(p.g * t4 * t11 * t37);
-        let t39: f64 = (-6f64) * p.g * t3 * t11 * t13 * t14;
-        let t40: f64 = t5 + t6 + t7 + t8 + t12 + t15 + t17 + t18 + t20 + t21 + t23 + t24
-            + t25 + t27 + t28 + t29 + t30 + t31 + t32 + t34 + t35 + t36 + t38 + t39;
+        let t3: f64 = theta * theta;
+        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t6: f64 = p.dl * p.dl;
+        let t7: f64 = 1.0f64 / (t1 * t1);
+        let t8: f64 = p.phi0 * p.phi0;
+        let t9: f64 = p.l0 * p.l0;
+        let t10: f64 = p.m_body * p.m_body;
+        let t11: f64 = p.dl * p.dl * p.dl;
+        let t12: f64 = 1.0f64 / (t1 * t1 * t1);
+        let t13: f64 = theta * theta * theta;
+        let t14: f64 = p.phi0 * p.phi0 * p.phi0;
+        let t15: f64 = p.l0 * p.l0 * p.l0;
+        let t16: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t5);
+        let t17: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t5;
+        let t18: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t5);
+        let t19: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t4;
+        let t20: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t5 * t6 * t7 * t10;
+        let t21: f64 = (-6f64) * p.g * theta * p.phi0 * t4 * t10 * t11 * t12;
+        let t22: f64 = (-3f64) * p.g * theta * t5 * t8 * t10 * t11 * t12;
+        let t23: f64 = 6f64 * p.g * theta * p.l0 * t4 * t6 * t7 * t10;
+        let t24: f64 = (-3f64) * p.g * theta * p.dl * t2 * t5 * t9 * t10;
+        let t25: f64 = 6f64 * p.g * theta * t5 * t10 * t11 * t12;
+        let t26: f64 = 3f64 * p.g * p.phi0 * t3 * t5 * t10 * t11 * t12;
+        let t27: f64 = (-3f64) * p.g * p.l0 * t3 * t5 * t6 * t7 * t10;
+        let t28: f64 = 3f64 * p.g * t3 * t4 * t10 * t11 * t12;
+        let t29: f64 = -(p.g * t5 * t10 * t11 * t12 * t13);
+        let t30: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t4 * t6 * t7 * t10;
+        let t31: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t5 * t9 * t10;
+        let t32: f64 = (-6f64) * p.g * p.phi0 * t5 * t10 * t11 * t12;
+        let t33: f64 = (-3f64) * p.g * p.l0 * t5 * t6 * t7 * t8 * t10;
+        let t34: f64 = 3f64 * p.g * t4 * t8 * t10 * t11 * t12;
+        let t35: f64 = p.g * t5 * t10 * t11 * t12 * t14;
+        let t36: f64 = 6f64 * p.g * p.l0 * t5 * t6 * t7 * t10;
+        let t37: f64 = 3f64 * p.g * p.dl * t2 * t4 * t9 * t10;
+        let t38: f64 = -(p.g * t5 * t10 * t15);
+        let t39: f64 = (-6f64) * p.g * t4 * t10 * t11 * t12;
+        let t40: f64 = t16 + t17 + t18 + t19 + t20 + t21 + t22 + t23 + t24 + t25 + t26
+            + t27 + t28 + t29 + t30 + t31 + t32 + t33 + t34 + t35 + t36 + t37 + t38
+            + t39;
         let t41: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
             * p.dl * t2;
         let t42: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t43: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t2 * t19 * t11;
-        let t44: f64 = (-2.999400019999733f64) * p.g * p.l0 * t9 * t10 * t16 * t11;
-        let t45: f64 = 0.9998000066665778f64 * p.g * t11 * t13 * t14 * t33;
-        let t46: f64 = (-0.9998000066665778f64) * p.g * t11 * t37;
+        let t43: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t2 * t9 * t10;
+        let t44: f64 = (-2.999400019999733f64) * p.g * p.l0 * t6 * t7 * t8 * t10;
+        let t45: f64 = 0.9998000066665778f64 * p.g * t10 * t11 * t12 * t14;
+        let t46: f64 = (-0.9998000066665778f64) * p.g * t10 * t15;
         let t47: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
             * t2;
-        let t48: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t9 * t10
-            * t11;
-        let t49: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t11 * t13 * t14;
-        let t50: f64 = 0.000007999680004575072f64 * p.g * t16 * t11 * t13 * t14;
-        let t51: f64 = 6.000000119994666f64 * p.g * p.l0 * t9 * t10 * t11;
-        let t52: f64 = 0.000007999680004575072f64 * p.g * p.dl * t2 * t19 * t11;
-        let t53: f64 = 0.0000000006399695218206602f64 * p.g * t11 * t13 * t14;
+        let t48: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t6 * t7
+            * t10;
+        let t49: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t10 * t11 * t12;
+        let t50: f64 = 0.000007999680004575072f64 * p.g * t8 * t10 * t11 * t12;
+        let t51: f64 = 6.000000119994666f64 * p.g * p.l0 * t6 * t7 * t10;
+        let t52: f64 = 0.000007999680004575072f64 * p.g * p.dl * t2 * t9 * t10;
+        let t53: f64 = 0.0000000006399695218206602f64 * p.g * t10 * t11 * t12;
         let t54: f64 = t41 + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49 + t50 + t51
             + t52 + t53;
         let t55: f64 = -(t54);
@@ -312,80 +313,80 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
     /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
     fn f(&self, theta: f64, c: f64) -> Option<f64> {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi0);
-        let t4: f64 = p.phi1 + t3;
-        let t5: f64 = 1.0f64 / (t4);
-        let t6: f64 = -(p.phi0 * p.dl * t5);
-        let t7: f64 = theta * p.dl * t5;
-        let t8: f64 = p.l0 + t6 + t7;
-        let t9: f64 = t8 * t8;
-        let t10: f64 = t2 * t9;
-        let t11: f64 = t1 * t1;
-        let t12: f64 = t9 * t11;
-        let t13: f64 = t10 + t12;
-        let t14: f64 = p.m_body * t13;
-        let t15: f64 = p.Ixx_body + t14;
-        let t16: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t1);
-        let t17: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t5 * t1;
-        let t18: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
-        let t19: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t0;
-        let t20: f64 = p.dl * p.dl;
-        let t21: f64 = 1.0f64 / (t4 * t4);
-        let t22: f64 = p.m_body * p.m_body;
-        let t23: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t1 * t20 * t21 * t22;
-        let t24: f64 = p.dl * p.dl * p.dl;
-        let t25: f64 = 1.0f64 / (t4 * t4 * t4);
-        let t26: f64 = (-6f64) * p.g * theta * p.phi0 * t0 * t22 * t24 * t25;
-        let t27: f64 = p.phi0 * p.phi0;
-        let t28: f64 = (-3f64) * p.g * theta * t1 * t27 * t22 * t24 * t25;
-        let t29: f64 = 6f64 * p.g * theta * p.l0 * t0 * t20 * t21 * t22;
-        let t30: f64 = p.l0 * p.l0;
-        let t31: f64 = (-3f64) * p.g * theta * p.dl * t5 * t1 * t30 * t22;
-        let t32: f64 = 6f64 * p.g * theta * t1 * t22 * t24 * t25;
-        let t33: f64 = theta * theta;
-        let t34: f64 = 3f64 * p.g * p.phi0 * t33 * t1 * t22 * t24 * t25;
-        let t35: f64 = (-3f64) * p.g * p.l0 * t33 * t1 * t20 * t21 * t22;
-        let t36: f64 = 3f64 * p.g * t33 * t0 * t22 * t24 * t25;
-        let t37: f64 = theta * theta * theta;
-        let t38: f64 = -(p.g * t1 * t22 * t24 * t25 * t37);
-        let t39: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t0 * t20 * t21 * t22;
-        let t40: f64 = 3f64 * p.g * p.phi0 * p.dl * t5 * t1 * t30 * t22;
-        let t41: f64 = (-6f64) * p.g * p.phi0 * t1 * t22 * t24 * t25;
-        let t42: f64 = (-3f64) * p.g * p.l0 * t1 * t20 * t21 * t27 * t22;
-        let t43: f64 = 3f64 * p.g * t0 * t27 * t22 * t24 * t25;
-        let t44: f64 = p.phi0 * p.phi0 * p.phi0;
-        let t45: f64 = p.g * t1 * t22 * t24 * t25 * t44;
-        let t46: f64 = 6f64 * p.g * p.l0 * t1 * t20 * t21 * t22;
-        let t47: f64 = 3f64 * p.g * p.dl * t5 * t0 * t30 * t22;
-        let t48: f64 = p.l0 * p.l0 * p.l0;
-        let t49: f64 = -(p.g * t1 * t22 * t48);
-        let t50: f64 = (-6f64) * p.g * t0 * t22 * t24 * t25;
-        let t51: f64 = t16 + t17 + t18 + t19 + t23 + t26 + t28 + t29 + t31 + t32 + t34
-            + t35 + t36 + t38 + t39 + t40 + t41 + t42 + t43 + t45 + t46 + t47 + t49
+        let t0: f64 = -(p.phi0);
+        let t1: f64 = p.phi1 + t0;
+        let t2: f64 = 1.0f64 / (t1);
+        let t3: f64 = -(p.phi0 * p.dl * t2);
+        let t4: f64 = theta * p.dl * t2;
+        let t5: f64 = p.l0 + t3 + t4;
+        let t6: f64 = theta * theta;
+        let (t7, t8): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t9: f64 = t7 * t7;
+        let t10: f64 = t5 * t5;
+        let t11: f64 = t9 * t10;
+        let t12: f64 = t8 * t8;
+        let t13: f64 = t10 * t12;
+        let t14: f64 = t11 + t13;
+        let t15: f64 = p.m_body * t14;
+        let t16: f64 = p.Ixx_body + t15;
+        let t17: f64 = p.dl * p.dl;
+        let t18: f64 = 1.0f64 / (t1 * t1);
+        let t19: f64 = p.phi0 * p.phi0;
+        let t20: f64 = p.l0 * p.l0;
+        let t21: f64 = p.m_body * p.m_body;
+        let t22: f64 = p.dl * p.dl * p.dl;
+        let t23: f64 = 1.0f64 / (t1 * t1 * t1);
+        let t24: f64 = theta * theta * theta;
+        let t25: f64 = p.phi0 * p.phi0 * p.phi0;
+        let t26: f64 = p.l0 * p.l0 * p.l0;
+        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t8);
+        let t28: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t8;
+        let t29: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t8);
+        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t7;
+        let t31: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t8 * t17 * t18 * t21;
+        let t32: f64 = (-6f64) * p.g * theta * p.phi0 * t7 * t21 * t22 * t23;
+        let t33: f64 = (-3f64) * p.g * theta * t8 * t19 * t21 * t22 * t23;
+        let t34: f64 = 6f64 * p.g * theta * p.l0 * t7 * t17 * t18 * t21;
+        let t35: f64 = (-3f64) * p.g * theta * p.dl * t2 * t8 * t20 * t21;
+        let t36: f64 = 6f64 * p.g * theta * t8 * t21 * t22 * t23;
+        let t37: f64 = 3f64 * p.g * p.phi0 * t6 * t8 * t21 * t22 * t23;
+        let t38: f64 = (-3f64) * p.g * p.l0 * t6 * t8 * t17 * t18 * t21;
+        let t39: f64 = 3f64 * p.g * t6 * t7 * t21 * t22 * t23;
+        let t40: f64 = -(p.g * t8 * t21 * t22 * t23 * t24);
+        let t41: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t7 * t17 * t18 * t21;
+        let t42: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t8 * t20 * t21;
+        let t43: f64 = (-6f64) * p.g * p.phi0 * t8 * t21 * t22 * t23;
+        let t44: f64 = (-3f64) * p.g * p.l0 * t8 * t17 * t18 * t19 * t21;
+        let t45: f64 = 3f64 * p.g * t7 * t19 * t21 * t22 * t23;
+        let t46: f64 = p.g * t8 * t21 * t22 * t23 * t25;
+        let t47: f64 = 6f64 * p.g * p.l0 * t8 * t17 * t18 * t21;
+        let t48: f64 = 3f64 * p.g * p.dl * t2 * t7 * t20 * t21;
+        let t49: f64 = -(p.g * t8 * t21 * t26);
+        let t50: f64 = (-6f64) * p.g * t7 * t21 * t22 * t23;
+        let t51: f64 = t27 + t28 + t29 + t30 + t31 + t32 + t33 + t34 + t35 + t36 + t37
+            + t38 + t39 + t40 + t41 + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49
             + t50;
         let t52: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
-            * p.dl * t5;
+            * p.dl * t2;
         let t53: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t5 * t30 * t22;
-        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t20 * t21 * t27 * t22;
-        let t56: f64 = 0.9998000066665778f64 * p.g * t22 * t24 * t25 * t44;
-        let t57: f64 = (-0.9998000066665778f64) * p.g * t22 * t48;
+        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t2 * t20 * t21;
+        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t17 * t18 * t19 * t21;
+        let t56: f64 = 0.9998000066665778f64 * p.g * t21 * t22 * t23 * t25;
+        let t57: f64 = (-0.9998000066665778f64) * p.g * t21 * t26;
         let t58: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
-            * t5;
-        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t20 * t21
-            * t22;
-        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t22 * t24 * t25;
-        let t61: f64 = 0.000007999680004575072f64 * p.g * t27 * t22 * t24 * t25;
-        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t20 * t21 * t22;
-        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t5 * t30 * t22;
-        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t22 * t24 * t25;
+            * t2;
+        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t17 * t18
+            * t21;
+        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t21 * t22 * t23;
+        let t61: f64 = 0.000007999680004575072f64 * p.g * t19 * t21 * t22 * t23;
+        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t17 * t18 * t21;
+        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t2 * t20 * t21;
+        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t21 * t22 * t23;
         let t65: f64 = t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62
             + t63 + t64;
         let t66: f64 = -(t65);
         let t67: f64 = t51 + t66;
-        let m: f64 = t15;
+        let m: f64 = t16;
         let e: f64 = 2.0f64 * (t67 + c);
         if e >= 0.0 && m > 0.0 && e.is_finite() {
             Some(::pdac_runtime::math::sqrt(e) / m)
@@ -397,80 +398,80 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
     /// together.
     fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi0);
-        let t4: f64 = p.phi1 + t3;
-        let t5: f64 = 1.0f64 / (t4);
-        let t6: f64 = -(p.phi0 * p.dl * t5);
-        let t7: f64 = theta * p.dl * t5;
-        let t8: f64 = p.l0 + t6 + t7;
-        let t9: f64 = t8 * t8;
-        let t10: f64 = t2 * t9;
-        let t11: f64 = t1 * t1;
-        let t12: f64 = t9 * t11;
-        let t13: f64 = t10 + t12;
-        let t14: f64 = p.m_body * t13;
-        let t15: f64 = p.Ixx_body + t14;
-        let t16: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t1);
-        let t17: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t5 * t1;
-        let t18: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
-        let t19: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t0;
-        let t20: f64 = p.dl * p.dl;
-        let t21: f64 = 1.0f64 / (t4 * t4);
-        let t22: f64 = p.m_body * p.m_body;
-        let t23: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t1 * t20 * t21 * t22;
-        let t24: f64 = p.dl * p.dl * p.dl;
-        let t25: f64 = 1.0f64 / (t4 * t4 * t4);
-        let t26: f64 = (-6f64) * p.g * theta * p.phi0 * t0 * t22 * t24 * t25;
-        let t27: f64 = p.phi0 * p.phi0;
-        let t28: f64 = (-3f64) * p.g * theta * t1 * t27 * t22 * t24 * t25;
-        let t29: f64 = 6f64 * p.g * theta * p.l0 * t0 * t20 * t21 * t22;
-        let t30: f64 = p.l0 * p.l0;
-        let t31: f64 = (-3f64) * p.g * theta * p.dl * t5 * t1 * t30 * t22;
-        let t32: f64 = 6f64 * p.g * theta * t1 * t22 * t24 * t25;
-        let t33: f64 = theta * theta;
-        let t34: f64 = 3f64 * p.g * p.phi0 * t33 * t1 * t22 * t24 * t25;
-        let t35: f64 = (-3f64) * p.g * p.l0 * t33 * t1 * t20 * t21 * t22;
-        let t36: f64 = 3f64 * p.g * t33 * t0 * t22 * t24 * t25;
-        let t37: f64 = theta * theta * theta;
-        let t38: f64 = -(p.g * t1 * t22 * t24 * t25 * t37);
-        let t39: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t0 * t20 * t21 * t22;
-        let t40: f64 = 3f64 * p.g * p.phi0 * p.dl * t5 * t1 * t30 * t22;
-        let t41: f64 = (-6f64) * p.g * p.phi0 * t1 * t22 * t24 * t25;
-        let t42: f64 = (-3f64) * p.g * p.l0 * t1 * t20 * t21 * t27 * t22;
-        let t43: f64 = 3f64 * p.g * t0 * t27 * t22 * t24 * t25;
-        let t44: f64 = p.phi0 * p.phi0 * p.phi0;
-        let t45: f64 = p.g * t1 * t22 * t24 * t25 * t44;
-        let t46: f64 = 6f64 * p.g * p.l0 * t1 * t20 * t21 * t22;
-        let t47: f64 = 3f64 * p.g * p.dl * t5 * t0 * t30 * t22;
-        let t48: f64 = p.l0 * p.l0 * p.l0;
-        let t49: f64 = -(p.g * t1 * t22 * t48);
-        let t50: f64 = (-6f64) * p.g * t0 * t22 * t24 * t25;
-        let t51: f64 = t16 + t17 + t18 + t19 + t23 + t26 + t28 + t29 + t31 + t32 + t34
-            + t35 + t36 + t38 + t39 + t40 + t41 + t42 + t43 + t45 + t46 + t47 + t49
+        let t0: f64 = -(p.phi0);
+        let t1: f64 = p.phi1 + t0;
+        let t2: f64 = 1.0f64 / (t1);
+        let t3: f64 = -(p.phi0 * p.dl * t2);
+        let t4: f64 = theta * p.dl * t2;
+        let t5: f64 = p.l0 + t3 + t4;
+        let t6: f64 = theta * theta;
+        let (t7, t8): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t9: f64 = t7 * t7;
+        let t10: f64 = t5 * t5;
+        let t11: f64 = t9 * t10;
+        let t12: f64 = t8 * t8;
+        let t13: f64 = t10 * t12;
+        let t14: f64 = t11 + t13;
+        let t15: f64 = p.m_body * t14;
+        let t16: f64 = p.Ixx_body + t15;
+        let t17: f64 = p.dl * p.dl;
+        let t18: f64 = 1.0f64 / (t1 * t1);
+        let t19: f64 = p.phi0 * p.phi0;
+        let t20: f64 = p.l0 * p.l0;
+        let t21: f64 = p.m_body * p.m_body;
+        let t22: f64 = p.dl * p.dl * p.dl;
+        let t23: f64 = 1.0f64 / (t1 * t1 * t1);
+        let t24: f64 = theta * theta * theta;
+        let t25: f64 = p.phi0 * p.phi0 * p.phi0;
+        let t26: f64 = p.l0 * p.l0 * p.l0;
+        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t8);
+        let t28: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * t2 * t8;
+        let t29: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t8);
+        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t7;
+        let t31: f64 = 6f64 * p.g * theta * p.phi0 * p.l0 * t8 * t17 * t18 * t21;
+        let t32: f64 = (-6f64) * p.g * theta * p.phi0 * t7 * t21 * t22 * t23;
+        let t33: f64 = (-3f64) * p.g * theta * t8 * t19 * t21 * t22 * t23;
+        let t34: f64 = 6f64 * p.g * theta * p.l0 * t7 * t17 * t18 * t21;
+        let t35: f64 = (-3f64) * p.g * theta * p.dl * t2 * t8 * t20 * t21;
+        let t36: f64 = 6f64 * p.g * theta * t8 * t21 * t22 * t23;
+        let t37: f64 = 3f64 * p.g * p.phi0 * t6 * t8 * t21 * t22 * t23;
+        let t38: f64 = (-3f64) * p.g * p.l0 * t6 * t8 * t17 * t18 * t21;
+        let t39: f64 = 3f64 * p.g * t6 * t7 * t21 * t22 * t23;
+        let t40: f64 = -(p.g * t8 * t21 * t22 * t23 * t24);
+        let t41: f64 = (-6f64) * p.g * p.phi0 * p.l0 * t7 * t17 * t18 * t21;
+        let t42: f64 = 3f64 * p.g * p.phi0 * p.dl * t2 * t8 * t20 * t21;
+        let t43: f64 = (-6f64) * p.g * p.phi0 * t8 * t21 * t22 * t23;
+        let t44: f64 = (-3f64) * p.g * p.l0 * t8 * t17 * t18 * t19 * t21;
+        let t45: f64 = 3f64 * p.g * t7 * t19 * t21 * t22 * t23;
+        let t46: f64 = p.g * t8 * t21 * t22 * t23 * t25;
+        let t47: f64 = 6f64 * p.g * p.l0 * t8 * t17 * t18 * t21;
+        let t48: f64 = 3f64 * p.g * p.dl * t2 * t7 * t20 * t21;
+        let t49: f64 = -(p.g * t8 * t21 * t26);
+        let t50: f64 = (-6f64) * p.g * t7 * t21 * t22 * t23;
+        let t51: f64 = t27 + t28 + t29 + t30 + t31 + t32 + t33 + t34 + t35 + t36 + t37
+            + t38 + t39 + t40 + t41 + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49
             + t50;
         let t52: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
-            * p.dl * t5;
+            * p.dl * t2;
         let t53: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t5 * t30 * t22;
-        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t20 * t21 * t27 * t22;
-        let t56: f64 = 0.9998000066665778f64 * p.g * t22 * t24 * t25 * t44;
-        let t57: f64 = (-0.9998000066665778f64) * p.g * t22 * t48;
+        let t54: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * t2 * t20 * t21;
+        let t55: f64 = (-2.999400019999733f64) * p.g * p.l0 * t17 * t18 * t19 * t21;
+        let t56: f64 = 0.9998000066665778f64 * p.g * t21 * t22 * t23 * t25;
+        let t57: f64 = (-0.9998000066665778f64) * p.g * t21 * t26;
         let t58: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
-            * t5;
-        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t20 * t21
-            * t22;
-        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t22 * t24 * t25;
-        let t61: f64 = 0.000007999680004575072f64 * p.g * t27 * t22 * t24 * t25;
-        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t20 * t21 * t22;
-        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t5 * t30 * t22;
-        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t22 * t24 * t25;
+            * t2;
+        let t59: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * t17 * t18
+            * t21;
+        let t60: f64 = (-6.000000119994666f64) * p.g * p.phi0 * t21 * t22 * t23;
+        let t61: f64 = 0.000007999680004575072f64 * p.g * t19 * t21 * t22 * t23;
+        let t62: f64 = 6.000000119994666f64 * p.g * p.l0 * t17 * t18 * t21;
+        let t63: f64 = 0.000007999680004575072f64 * p.g * p.dl * t2 * t20 * t21;
+        let t64: f64 = 0.0000000006399695218206602f64 * p.g * t21 * t22 * t23;
         let t65: f64 = t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62
             + t63 + t64;
         let t66: f64 = -(t65);
         let t67: f64 = t51 + t66;
-        let p_: f64 = t15 * theta_dot;
+        let p_: f64 = t16 * theta_dot;
         0.5f64 * p_ * p_ - t67
     }
     /// The interlock q = f(θ) (Eq. 2).
@@ -505,89 +506,89 @@ impl PhaseA {
     /// The reduced model with its coefficients computed for these parameters (see [`PhaseAPrecomputed`]).
     pub fn precompute(&self) -> PhaseAPrecomputed {
         let p = &self.params;
-        let k0: f64 = p.dl * p.dl;
-        let k1: f64 = -(p.phi0);
-        let k2: f64 = p.phi1 + k1;
-        let k3: f64 = 1.0f64 / (k2 * k2);
-        let k4: f64 = p.m_body * k0 * k3;
-        let k5: f64 = 1.0f64 / (k2);
-        let k6: f64 = -(p.phi0 * p.dl * k5);
-        let k7: f64 = p.l0 + k6;
-        let k8: f64 = 2f64 * p.m_body * p.dl * k5 * k7;
-        let k9: f64 = k7 * k7;
-        let k10: f64 = p.m_body * k9;
-        let k11: f64 = p.m_body * p.g * p.dl * k5;
-        let k12: f64 = p.m_body * p.g * k7;
-        let k13: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
-            * p.dl * k5;
-        let k14: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let k15: f64 = p.l0 * p.l0;
-        let k16: f64 = p.m_body * p.m_body;
-        let k17: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * k5 * k15 * k16;
-        let k18: f64 = p.phi0 * p.phi0;
-        let k19: f64 = (-2.999400019999733f64) * p.g * p.l0 * k0 * k3 * k18 * k16;
-        let k20: f64 = p.dl * p.dl * p.dl;
-        let k21: f64 = 1.0f64 / (k2 * k2 * k2);
-        let k22: f64 = p.phi0 * p.phi0 * p.phi0;
-        let k23: f64 = 0.9998000066665778f64 * p.g * k16 * k20 * k21 * k22;
-        let k24: f64 = p.l0 * p.l0 * p.l0;
-        let k25: f64 = (-0.9998000066665778f64) * p.g * k16 * k24;
-        let k26: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
-            * k5;
-        let k27: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * k0 * k3
-            * k16;
-        let k28: f64 = (-6.000000119994666f64) * p.g * p.phi0 * k16 * k20 * k21;
-        let k29: f64 = 0.000007999680004575072f64 * p.g * k18 * k16 * k20 * k21;
-        let k30: f64 = 6.000000119994666f64 * p.g * p.l0 * k0 * k3 * k16;
-        let k31: f64 = 0.000007999680004575072f64 * p.g * p.dl * k5 * k15 * k16;
-        let k32: f64 = 0.0000000006399695218206602f64 * p.g * k16 * k20 * k21;
-        let k33: f64 = k13 + k14 + k17 + k19 + k23 + k25 + k26 + k27 + k28 + k29 + k30
-            + k31 + k32;
-        let k34: f64 = -(k33);
-        let k35: f64 = -(p.g * k16 * k20 * k21);
-        let k36: f64 = 3f64 * p.g * k16 * k20 * k21;
-        let k37: f64 = 3f64 * p.g * p.phi0 * k16 * k20 * k21;
-        let k38: f64 = (-3f64) * p.g * p.l0 * k0 * k3 * k16;
-        let k39: f64 = k37 + k38;
-        let k40: f64 = (-6f64) * p.g * p.phi0 * k16 * k20 * k21;
-        let k41: f64 = 6f64 * p.g * p.l0 * k0 * k3 * k16;
-        let k42: f64 = k40 + k41;
-        let k43: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k5);
-        let k44: f64 = 6f64 * p.g * p.phi0 * p.l0 * k0 * k3 * k16;
-        let k45: f64 = (-3f64) * p.g * k18 * k16 * k20 * k21;
-        let k46: f64 = (-3f64) * p.g * p.dl * k5 * k15 * k16;
-        let k47: f64 = 6f64 * p.g * k16 * k20 * k21;
-        let k48: f64 = k43 + k44 + k45 + k46 + k47;
-        let k49: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k5;
-        let k50: f64 = (-6f64) * p.g * p.phi0 * p.l0 * k0 * k3 * k16;
-        let k51: f64 = 3f64 * p.g * k18 * k16 * k20 * k21;
-        let k52: f64 = 3f64 * p.g * p.dl * k5 * k15 * k16;
-        let k53: f64 = (-6f64) * p.g * k16 * k20 * k21;
-        let k54: f64 = k49 + k50 + k51 + k52 + k53;
-        let k55: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * k5;
-        let k56: f64 = p.g * k16 * k20 * k21 * k22;
-        let k57: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
-        let k58: f64 = 3f64 * p.g * p.phi0 * p.dl * k5 * k15 * k16;
-        let k59: f64 = (-3f64) * p.g * p.l0 * k0 * k3 * k18 * k16;
-        let k60: f64 = -(p.g * k16 * k24);
-        let k61: f64 = k55 + k56 + k57 + k40 + k41 + k58 + k59 + k60;
+        let k0: f64 = -(p.phi0);
+        let k1: f64 = p.phi1 + k0;
+        let k2: f64 = 1.0f64 / (k1);
+        let k3: f64 = -(p.phi0 * p.dl * k2);
+        let k4: f64 = p.l0 + k3;
+        let k5: f64 = p.dl * p.dl;
+        let k6: f64 = 1.0f64 / (k1 * k1);
+        let k7: f64 = p.phi0 * p.phi0;
+        let k8: f64 = p.l0 * p.l0;
+        let k9: f64 = p.m_body * p.m_body;
+        let k10: f64 = p.dl * p.dl * p.dl;
+        let k11: f64 = 1.0f64 / (k1 * k1 * k1);
+        let k12: f64 = p.phi0 * p.phi0 * p.phi0;
+        let k13: f64 = p.l0 * p.l0 * p.l0;
+        let k14: f64 = 0.9998000066665778f64 * p.m_body * p.Ixx_body * p.g * p.phi0
+            * p.dl * k2;
+        let k15: f64 = (-0.9998000066665778f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let k16: f64 = 2.999400019999733f64 * p.g * p.phi0 * p.dl * k2 * k8 * k9;
+        let k17: f64 = (-2.999400019999733f64) * p.g * p.l0 * k5 * k6 * k7 * k9;
+        let k18: f64 = 0.9998000066665778f64 * p.g * k9 * k10 * k11 * k12;
+        let k19: f64 = (-0.9998000066665778f64) * p.g * k9 * k13;
+        let k20: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k2;
+        let k21: f64 = p.m_body * p.Ixx_body * p.g * p.phi0 * p.dl * k2;
+        let k22: f64 = p.g * k9 * k10 * k11 * k12;
+        let k23: f64 = 0.0000026665600015261803f64 * p.m_body * p.Ixx_body * p.g * p.dl
+            * k2;
+        let k24: f64 = (-0.000015999360009150143f64) * p.g * p.phi0 * p.l0 * k5 * k6
+            * k9;
+        let k25: f64 = (-6.000000119994666f64) * p.g * p.phi0 * k9 * k10 * k11;
+        let k26: f64 = 0.000007999680004575072f64 * p.g * k7 * k9 * k10 * k11;
+        let k27: f64 = 6.000000119994666f64 * p.g * p.l0 * k5 * k6 * k9;
+        let k28: f64 = 0.000007999680004575072f64 * p.g * p.dl * k2 * k8 * k9;
+        let k29: f64 = 0.0000000006399695218206602f64 * p.g * k9 * k10 * k11;
+        let k30: f64 = k14 + k15 + k16 + k17 + k18 + k19 + k23 + k24 + k25 + k26 + k27
+            + k28 + k29;
+        let k31: f64 = -(k30);
+        let k32: f64 = k4 * k4;
+        let k33: f64 = p.m_body * k5 * k6;
+        let k34: f64 = 2f64 * p.m_body * p.dl * k2 * k4;
+        let k35: f64 = p.m_body * k32;
+        let k36: f64 = p.m_body * p.g * k4;
+        let k37: f64 = p.m_body * p.g * p.dl * k2;
+        let k38: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k2);
+        let k39: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
+        let k40: f64 = 6f64 * p.g * p.phi0 * p.l0 * k5 * k6 * k9;
+        let k41: f64 = (-6f64) * p.g * p.phi0 * k9 * k10 * k11;
+        let k42: f64 = (-3f64) * p.g * k7 * k9 * k10 * k11;
+        let k43: f64 = 6f64 * p.g * p.l0 * k5 * k6 * k9;
+        let k44: f64 = (-3f64) * p.g * p.dl * k2 * k8 * k9;
+        let k45: f64 = 6f64 * p.g * k9 * k10 * k11;
+        let k46: f64 = 3f64 * p.g * p.phi0 * k9 * k10 * k11;
+        let k47: f64 = (-3f64) * p.g * p.l0 * k5 * k6 * k9;
+        let k48: f64 = 3f64 * p.g * k9 * k10 * k11;
+        let k49: f64 = -(p.g * k9 * k10 * k11);
+        let k50: f64 = (-6f64) * p.g * p.phi0 * p.l0 * k5 * k6 * k9;
+        let k51: f64 = 3f64 * p.g * p.phi0 * p.dl * k2 * k8 * k9;
+        let k52: f64 = (-3f64) * p.g * p.l0 * k5 * k6 * k7 * k9;
+        let k53: f64 = 3f64 * p.g * k7 * k9 * k10 * k11;
+        let k54: f64 = 3f64 * p.g * p.dl * k2 * k8 * k9;
+        let k55: f64 = -(p.g * k9 * k13);
+        let k56: f64 = (-6f64) * p.g * k9 * k10 * k11;
+        let k57: f64 = k41 + k43;
+        let k58: f64 = k38 + k40 + k42 + k44 + k45;
+        let k59: f64 = k46 + k47;
+        let k60: f64 = k21 + k22 + k39 + k41 + k43 + k51 + k52 + k55;
+        let k61: f64 = k20 + k50 + k53 + k54 + k56;
         PhaseAPrecomputed {
             params: self.params,
             k: [
                 p.Ixx_body,
-                k4,
-                k8,
-                k10,
-                k11,
-                k12,
+                k33,
                 k34,
                 k35,
+                k37,
                 k36,
-                k39,
-                k42,
+                k31,
+                k49,
                 k48,
-                k54,
+                k59,
+                k57,
+                k58,
                 k61,
+                k60,
             ],
         }
     }
@@ -714,24 +715,24 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi2);
-        let t4: f64 = p.phi3 + t3;
-        let t5: f64 = 1.0f64 / (t4 * t4);
-        let t6: f64 = p.phi3 * p.phi3;
-        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
-        let t8: f64 = t6 + t7;
-        let t9: f64 = -(p.dl * t5 * t8);
-        let t10: f64 = theta * theta;
-        let t11: f64 = p.dl * t5 * t10;
-        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
-        let t13: f64 = p.l0 + t9 + t11 + t12;
-        let t14: f64 = t13 * t13;
-        let t15: f64 = t2 * t14;
-        let t16: f64 = t1 * t1;
-        let t17: f64 = t16 * t14;
-        let t18: f64 = t15 + t17;
+        let t0: f64 = -(p.phi2);
+        let t1: f64 = p.phi3 + t0;
+        let t2: f64 = 1.0f64 / (t1 * t1);
+        let t3: f64 = p.phi3 * p.phi3;
+        let t4: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t5: f64 = t3 + t4;
+        let t6: f64 = -(p.dl * t2 * t5);
+        let t7: f64 = theta * theta;
+        let t8: f64 = p.dl * t2 * t7;
+        let t9: f64 = (-2f64) * theta * p.phi2 * p.dl * t2;
+        let t10: f64 = p.l0 + t6 + t8 + t9;
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t11 * t11;
+        let t14: f64 = t12 * t12;
+        let t15: f64 = t10 * t10;
+        let t16: f64 = t13 * t15;
+        let t17: f64 = t14 * t15;
+        let t18: f64 = t16 + t17;
         let t19: f64 = p.m_body * t18;
         let t20: f64 = p.Ixx_body + t19;
         t20
@@ -757,191 +758,185 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
     fn d(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
-        let t3: f64 = p.m_body * p.m_body;
-        let t4: f64 = p.l0 * p.l0 * p.l0;
-        let t5: f64 = -(p.g * t1 * t3 * t4);
-        let t6: f64 = -(p.phi2);
-        let t7: f64 = p.phi3 + t6;
-        let t8: f64 = 1.0f64 / (t7 * t7);
-        let t9: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t8
-            * t1;
-        let t10: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t8 * t0;
-        let t11: f64 = theta * theta;
-        let t12: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t8 * t11 * t1);
-        let t13: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
-            * t8 * t1;
-        let t14: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t8 * t0;
-        let t15: f64 = p.phi3 * p.phi3;
-        let t16: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t8 * t15 * t1;
-        let t17: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8 * t1;
-        let t18: f64 = p.dl * p.dl;
-        let t19: f64 = 1.0f64 / (t7 * t7 * t7 * t7);
-        let t20: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t18 * t3
-            * t19;
-        let t21: f64 = p.dl * p.dl * p.dl;
-        let t22: f64 = 1.0f64 / (t7 * t7 * t7 * t7 * t7 * t7);
-        let t23: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t3 * t21 * t22;
-        let t24: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t15 * t1 * t18 * t3
-            * t19;
-        let t25: f64 = 72f64 * p.g * theta * p.phi2 * t15 * t1 * t3 * t21 * t22;
-        let t26: f64 = p.phi3 * p.phi3 * p.phi3;
-        let t27: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t3 * t21 * t26 * t22;
-        let t28: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t29: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t3 * t21 * t28 * t22;
-        let t30: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t18 * t3 * t19;
-        let t31: f64 = p.l0 * p.l0;
-        let t32: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t8 * t1 * t31 * t3;
-        let t33: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t3 * t21 * t22;
-        let t34: f64 = p.phi2 * p.phi2;
-        let t35: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t18 * t3 * t19 * t34;
-        let t36: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t3 * t21 * t34 * t22;
-        let t37: f64 = (-24f64) * p.g * theta * t1 * t3 * t21 * t34 * t26 * t22;
-        let t38: f64 = 24f64 * p.g * theta * p.l0 * t0 * t18 * t3 * t19 * t34;
-        let t39: f64 = (-288f64) * p.g * theta * t0 * t3 * t21 * t34 * t22;
-        let t40: f64 = p.phi2 * p.phi2 * p.phi2;
-        let t41: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t3 * t21 * t22 * t40;
-        let t42: f64 = 24f64 * p.g * theta * t15 * t1 * t3 * t21 * t22 * t40;
-        let t43: f64 = (-48f64) * p.g * theta * t1 * t3 * t21 * t22 * t40;
-        let t44: f64 = (-12f64) * p.g * theta * p.l0 * t15 * t0 * t18 * t3 * t19;
-        let t45: f64 = 72f64 * p.g * theta * t15 * t0 * t3 * t21 * t22;
-        let t46: f64 = 6f64 * p.g * theta * t0 * t3 * t21 * t28 * t22;
-        let t47: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t18 * t3 * t19;
-        let t48: f64 = 6f64 * p.g * theta * p.dl * t8 * t0 * t31 * t3;
-        let t49: f64 = 720f64 * p.g * theta * t0 * t3 * t21 * t22;
-        let t50: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t11 * t1 * t18 * t3
-            * t19;
-        let t51: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t11 * t1 * t3 * t21 * t22;
-        let t52: f64 = 36f64 * p.g * p.phi2 * t15 * t11 * t0 * t3 * t21 * t22;
-        let t53: f64 = 12f64 * p.g * p.phi2 * t11 * t1 * t3 * t21 * t26 * t22;
-        let t54: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t11 * t0 * t18 * t3 * t19;
-        let t55: f64 = 360f64 * p.g * p.phi2 * t11 * t0 * t3 * t21 * t22;
-        let t56: f64 = (-72f64) * p.g * p.phi3 * t11 * t0 * t3 * t21 * t34 * t22;
-        let t57: f64 = (-12f64) * p.g * p.l0 * t11 * t1 * t18 * t3 * t19 * t34;
-        let t58: f64 = 144f64 * p.g * t11 * t1 * t3 * t21 * t34 * t22;
-        let t59: f64 = (-24f64) * p.g * p.phi3 * t11 * t1 * t3 * t21 * t22 * t40;
-        let t60: f64 = (-24f64) * p.g * t11 * t0 * t3 * t21 * t22 * t40;
-        let t61: f64 = 6f64 * p.g * p.l0 * t15 * t11 * t1 * t18 * t3 * t19;
-        let t62: f64 = (-36f64) * p.g * t15 * t11 * t1 * t3 * t21 * t22;
-        let t63: f64 = (-3f64) * p.g * t11 * t1 * t3 * t21 * t28 * t22;
-        let t64: f64 = 36f64 * p.g * p.l0 * t11 * t1 * t18 * t3 * t19;
-        let t65: f64 = (-3f64) * p.g * p.dl * t8 * t11 * t1 * t31 * t3;
-        let t66: f64 = (-360f64) * p.g * t11 * t1 * t3 * t21 * t22;
-        let t67: f64 = theta * theta * theta;
-        let t68: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t3 * t21 * t67 * t22;
-        let t69: f64 = (-12f64) * p.g * p.phi2 * t15 * t1 * t3 * t21 * t67 * t22;
-        let t70: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t18 * t3 * t67 * t19;
-        let t71: f64 = (-120f64) * p.g * p.phi2 * t1 * t3 * t21 * t67 * t22;
-        let t72: f64 = 24f64 * p.g * p.phi3 * t1 * t3 * t21 * t67 * t34 * t22;
-        let t73: f64 = 48f64 * p.g * t0 * t3 * t21 * t67 * t34 * t22;
-        let t74: f64 = 8f64 * p.g * t1 * t3 * t21 * t67 * t22 * t40;
-        let t75: f64 = (-12f64) * p.g * t15 * t0 * t3 * t21 * t67 * t22;
-        let t76: f64 = 12f64 * p.g * p.l0 * t0 * t18 * t3 * t67 * t19;
-        let t77: f64 = (-120f64) * p.g * t0 * t3 * t21 * t67 * t22;
-        let t78: f64 = theta * theta * theta * theta;
-        let t79: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t3 * t21 * t78 * t22;
-        let t80: f64 = (-30f64) * p.g * p.phi2 * t0 * t3 * t21 * t78 * t22;
-        let t81: f64 = (-12f64) * p.g * t1 * t3 * t21 * t34 * t78 * t22;
-        let t82: f64 = 3f64 * p.g * t15 * t1 * t3 * t21 * t78 * t22;
-        let t83: f64 = (-3f64) * p.g * p.l0 * t1 * t18 * t3 * t19 * t78;
-        let t84: f64 = 30f64 * p.g * t1 * t3 * t21 * t78 * t22;
-        let t85: f64 = theta * theta * theta * theta * theta;
-        let t86: f64 = 6f64 * p.g * p.phi2 * t1 * t3 * t21 * t22 * t85;
-        let t87: f64 = 6f64 * p.g * t0 * t3 * t21 * t22 * t85;
-        let t88: f64 = theta * theta * theta * theta * theta * theta;
-        let t89: f64 = -(p.g * t1 * t3 * t21 * t22 * t88);
-        let t90: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t18 * t3 * t19;
-        let t91: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t8 * t1 * t31 * t3;
-        let t92: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t3 * t21 * t22;
-        let t93: f64 = 12f64 * p.g * p.phi2 * p.l0 * t15 * t0 * t18 * t3 * t19;
-        let t94: f64 = (-72f64) * p.g * p.phi2 * t15 * t0 * t3 * t21 * t22;
-        let t95: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t18 * t3 * t19 * t26;
-        let t96: f64 = (-24f64) * p.g * p.phi2 * t1 * t3 * t21 * t26 * t22;
-        let t97: f64 = (-6f64) * p.g * p.phi2 * t0 * t3 * t21 * t28 * t22;
-        let t98: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t99: f64 = (-6f64) * p.g * p.phi2 * t1 * t3 * t21 * t22 * t98;
-        let t100: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t18 * t3 * t19;
-        let t101: f64 = (-6f64) * p.g * p.phi2 * p.dl * t8 * t0 * t31 * t3;
-        let t102: f64 = (-720f64) * p.g * p.phi2 * t0 * t3 * t21 * t22;
-        let t103: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t18 * t3 * t19 * t34;
-        let t104: f64 = 144f64 * p.g * p.phi3 * t0 * t3 * t21 * t34 * t22;
-        let t105: f64 = (-12f64) * p.g * p.l0 * t15 * t1 * t18 * t3 * t19 * t34;
-        let t106: f64 = 24f64 * p.g * t0 * t3 * t21 * t34 * t26 * t22;
-        let t107: f64 = 12f64 * p.g * t1 * t3 * t21 * t34 * t28 * t22;
-        let t108: f64 = 24f64 * p.g * p.l0 * t1 * t18 * t3 * t19 * t34;
-        let t109: f64 = (-288f64) * p.g * t1 * t3 * t21 * t34 * t22;
-        let t110: f64 = 48f64 * p.g * p.phi3 * t1 * t3 * t21 * t22 * t40;
-        let t111: f64 = (-24f64) * p.g * t15 * t0 * t3 * t21 * t22 * t40;
-        let t112: f64 = (-8f64) * p.g * t1 * t3 * t21 * t26 * t22 * t40;
-        let t113: f64 = 48f64 * p.g * t0 * t3 * t21 * t22 * t40;
-        let t114: f64 = (-12f64) * p.g * p.l0 * t15 * t1 * t18 * t3 * t19;
-        let t115: f64 = 3f64 * p.g * p.dl * t8 * t15 * t1 * t31 * t3;
-        let t116: f64 = 72f64 * p.g * t15 * t1 * t3 * t21 * t22;
-        let t117: f64 = (-3f64) * p.g * p.l0 * t1 * t18 * t3 * t19 * t28;
-        let t118: f64 = 6f64 * p.g * t1 * t3 * t21 * t28 * t22;
-        let t119: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t120: f64 = p.g * t1 * t3 * t21 * t22 * t119;
-        let t121: f64 = (-72f64) * p.g * p.l0 * t1 * t18 * t3 * t19;
-        let t122: f64 = 6f64 * p.g * p.dl * t8 * t1 * t31 * t3;
-        let t123: f64 = 720f64 * p.g * t1 * t3 * t21 * t22;
-        let t124: f64 = t2 + t5 + t9 + t10 + t12 + t13 + t14 + t16 + t17 + t20 + t23
-            + t24 + t25 + t27 + t29 + t30 + t32 + t33 + t35 + t36 + t37 + t38 + t39 + t41
-            + t42 + t43 + t44 + t45 + t46 + t47 + t48 + t49 + t50 + t51 + t52 + t53 + t54
-            + t55 + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t68
-            + t69 + t70 + t71 + t72 + t73 + t74 + t75 + t76 + t77 + t79 + t80 + t81 + t82
-            + t83 + t84 + t86 + t87 + t89 + t90 + t91 + t92 + t93 + t94 + t95 + t96 + t97
-            + t99 + t100 + t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109
-            + t110 + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t120 + t121
+        let t0: f64 = -(p.phi2);
+        let t1: f64 = p.phi3 + t0;
+        let t2: f64 = 1.0f64 / (t1 * t1);
+        let t3: f64 = p.phi3 * p.phi3;
+        let t4: f64 = theta * theta;
+        let (t5, t6): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t7: f64 = p.dl * p.dl;
+        let t8: f64 = p.l0 * p.l0;
+        let t9: f64 = p.m_body * p.m_body;
+        let t10: f64 = p.dl * p.dl * p.dl;
+        let t11: f64 = theta * theta * theta;
+        let t12: f64 = p.l0 * p.l0 * p.l0;
+        let t13: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t6);
+        let t14: f64 = -(p.g * t6 * t9 * t12);
+        let t15: f64 = 1.0f64 / (t1 * t1 * t1 * t1);
+        let t16: f64 = p.phi2 * p.phi2;
+        let t17: f64 = theta * theta * theta * theta;
+        let t18: f64 = p.phi3 * p.phi3 * p.phi3;
+        let t19: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t20: f64 = 1.0f64 / (t1 * t1 * t1 * t1 * t1 * t1);
+        let t21: f64 = p.phi2 * p.phi2 * p.phi2;
+        let t22: f64 = theta * theta * theta * theta * theta;
+        let t23: f64 = theta * theta * theta * theta * theta * theta;
+        let t24: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t25: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t26: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t2
+            * t6;
+        let t27: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t5;
+        let t28: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t2 * t4 * t6);
+        let t29: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * t2 * t6;
+        let t30: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t2 * t5;
+        let t31: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t3 * t6;
+        let t32: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2 * t6;
+        let t33: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t5 * t7 * t9 * t15;
+        let t34: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t5 * t9 * t10 * t20;
+        let t35: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t3 * t6 * t7 * t9 * t15;
+        let t36: f64 = 72f64 * p.g * theta * p.phi2 * t3 * t6 * t9 * t10 * t20;
+        let t37: f64 = (-24f64) * p.g * theta * p.phi2 * t5 * t9 * t10 * t18 * t20;
+        let t38: f64 = 6f64 * p.g * theta * p.phi2 * t6 * t9 * t10 * t19 * t20;
+        let t39: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t6 * t7 * t9 * t15;
+        let t40: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t2 * t6 * t8 * t9;
+        let t41: f64 = 720f64 * p.g * theta * p.phi2 * t6 * t9 * t10 * t20;
+        let t42: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t6 * t7 * t9 * t15 * t16;
+        let t43: f64 = (-144f64) * p.g * theta * p.phi3 * t6 * t9 * t10 * t16 * t20;
+        let t44: f64 = (-24f64) * p.g * theta * t6 * t9 * t10 * t16 * t18 * t20;
+        let t45: f64 = 24f64 * p.g * theta * p.l0 * t5 * t7 * t9 * t15 * t16;
+        let t46: f64 = (-288f64) * p.g * theta * t5 * t9 * t10 * t16 * t20;
+        let t47: f64 = 48f64 * p.g * theta * p.phi3 * t5 * t9 * t10 * t20 * t21;
+        let t48: f64 = 24f64 * p.g * theta * t3 * t6 * t9 * t10 * t20 * t21;
+        let t49: f64 = (-48f64) * p.g * theta * t6 * t9 * t10 * t20 * t21;
+        let t50: f64 = (-12f64) * p.g * theta * p.l0 * t3 * t5 * t7 * t9 * t15;
+        let t51: f64 = 72f64 * p.g * theta * t3 * t5 * t9 * t10 * t20;
+        let t52: f64 = 6f64 * p.g * theta * t5 * t9 * t10 * t19 * t20;
+        let t53: f64 = (-72f64) * p.g * theta * p.l0 * t5 * t7 * t9 * t15;
+        let t54: f64 = 6f64 * p.g * theta * p.dl * t2 * t5 * t8 * t9;
+        let t55: f64 = 720f64 * p.g * theta * t5 * t9 * t10 * t20;
+        let t56: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t4 * t6 * t7 * t9 * t15;
+        let t57: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t4 * t6 * t9 * t10 * t20;
+        let t58: f64 = 36f64 * p.g * p.phi2 * t3 * t4 * t5 * t9 * t10 * t20;
+        let t59: f64 = 12f64 * p.g * p.phi2 * t4 * t6 * t9 * t10 * t18 * t20;
+        let t60: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t4 * t5 * t7 * t9 * t15;
+        let t61: f64 = 360f64 * p.g * p.phi2 * t4 * t5 * t9 * t10 * t20;
+        let t62: f64 = (-72f64) * p.g * p.phi3 * t4 * t5 * t9 * t10 * t16 * t20;
+        let t63: f64 = (-12f64) * p.g * p.l0 * t4 * t6 * t7 * t9 * t15 * t16;
+        let t64: f64 = 144f64 * p.g * t4 * t6 * t9 * t10 * t16 * t20;
+        let t65: f64 = (-24f64) * p.g * p.phi3 * t4 * t6 * t9 * t10 * t20 * t21;
+        let t66: f64 = (-24f64) * p.g * t4 * t5 * t9 * t10 * t20 * t21;
+        let t67: f64 = 6f64 * p.g * p.l0 * t3 * t4 * t6 * t7 * t9 * t15;
+        let t68: f64 = (-36f64) * p.g * t3 * t4 * t6 * t9 * t10 * t20;
+        let t69: f64 = (-3f64) * p.g * t4 * t6 * t9 * t10 * t19 * t20;
+        let t70: f64 = 36f64 * p.g * p.l0 * t4 * t6 * t7 * t9 * t15;
+        let t71: f64 = (-3f64) * p.g * p.dl * t2 * t4 * t6 * t8 * t9;
+        let t72: f64 = (-360f64) * p.g * t4 * t6 * t9 * t10 * t20;
+        let t73: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t5 * t9 * t10 * t11 * t20;
+        let t74: f64 = (-12f64) * p.g * p.phi2 * t3 * t6 * t9 * t10 * t11 * t20;
+        let t75: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t7 * t9 * t11 * t15;
+        let t76: f64 = (-120f64) * p.g * p.phi2 * t6 * t9 * t10 * t11 * t20;
+        let t77: f64 = 24f64 * p.g * p.phi3 * t6 * t9 * t10 * t11 * t16 * t20;
+        let t78: f64 = 48f64 * p.g * t5 * t9 * t10 * t11 * t16 * t20;
+        let t79: f64 = 8f64 * p.g * t6 * t9 * t10 * t11 * t20 * t21;
+        let t80: f64 = (-12f64) * p.g * t3 * t5 * t9 * t10 * t11 * t20;
+        let t81: f64 = 12f64 * p.g * p.l0 * t5 * t7 * t9 * t11 * t15;
+        let t82: f64 = (-120f64) * p.g * t5 * t9 * t10 * t11 * t20;
+        let t83: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t6 * t9 * t10 * t17 * t20;
+        let t84: f64 = (-30f64) * p.g * p.phi2 * t5 * t9 * t10 * t17 * t20;
+        let t85: f64 = (-12f64) * p.g * t6 * t9 * t10 * t16 * t17 * t20;
+        let t86: f64 = 3f64 * p.g * t3 * t6 * t9 * t10 * t17 * t20;
+        let t87: f64 = (-3f64) * p.g * p.l0 * t6 * t7 * t9 * t15 * t17;
+        let t88: f64 = 30f64 * p.g * t6 * t9 * t10 * t17 * t20;
+        let t89: f64 = 6f64 * p.g * p.phi2 * t6 * t9 * t10 * t20 * t22;
+        let t90: f64 = 6f64 * p.g * t5 * t9 * t10 * t20 * t22;
+        let t91: f64 = -(p.g * t6 * t9 * t10 * t20 * t23);
+        let t92: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t6 * t7 * t9 * t15;
+        let t93: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t6 * t8 * t9;
+        let t94: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t6 * t9 * t10 * t20;
+        let t95: f64 = 12f64 * p.g * p.phi2 * p.l0 * t3 * t5 * t7 * t9 * t15;
+        let t96: f64 = (-72f64) * p.g * p.phi2 * t3 * t5 * t9 * t10 * t20;
+        let t97: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t7 * t9 * t15 * t18;
+        let t98: f64 = (-24f64) * p.g * p.phi2 * t6 * t9 * t10 * t18 * t20;
+        let t99: f64 = (-6f64) * p.g * p.phi2 * t5 * t9 * t10 * t19 * t20;
+        let t100: f64 = (-6f64) * p.g * p.phi2 * t6 * t9 * t10 * t20 * t24;
+        let t101: f64 = 72f64 * p.g * p.phi2 * p.l0 * t5 * t7 * t9 * t15;
+        let t102: f64 = (-6f64) * p.g * p.phi2 * p.dl * t2 * t5 * t8 * t9;
+        let t103: f64 = (-720f64) * p.g * p.phi2 * t5 * t9 * t10 * t20;
+        let t104: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t5 * t7 * t9 * t15 * t16;
+        let t105: f64 = 144f64 * p.g * p.phi3 * t5 * t9 * t10 * t16 * t20;
+        let t106: f64 = (-12f64) * p.g * p.l0 * t3 * t6 * t7 * t9 * t15 * t16;
+        let t107: f64 = 24f64 * p.g * t5 * t9 * t10 * t16 * t18 * t20;
+        let t108: f64 = 12f64 * p.g * t6 * t9 * t10 * t16 * t19 * t20;
+        let t109: f64 = 24f64 * p.g * p.l0 * t6 * t7 * t9 * t15 * t16;
+        let t110: f64 = (-288f64) * p.g * t6 * t9 * t10 * t16 * t20;
+        let t111: f64 = 48f64 * p.g * p.phi3 * t6 * t9 * t10 * t20 * t21;
+        let t112: f64 = (-24f64) * p.g * t3 * t5 * t9 * t10 * t20 * t21;
+        let t113: f64 = (-8f64) * p.g * t6 * t9 * t10 * t18 * t20 * t21;
+        let t114: f64 = 48f64 * p.g * t5 * t9 * t10 * t20 * t21;
+        let t115: f64 = (-12f64) * p.g * p.l0 * t3 * t6 * t7 * t9 * t15;
+        let t116: f64 = 3f64 * p.g * p.dl * t2 * t3 * t6 * t8 * t9;
+        let t117: f64 = 72f64 * p.g * t3 * t6 * t9 * t10 * t20;
+        let t118: f64 = (-3f64) * p.g * p.l0 * t6 * t7 * t9 * t15 * t19;
+        let t119: f64 = 6f64 * p.g * t6 * t9 * t10 * t19 * t20;
+        let t120: f64 = p.g * t6 * t9 * t10 * t20 * t25;
+        let t121: f64 = (-72f64) * p.g * p.l0 * t6 * t7 * t9 * t15;
+        let t122: f64 = 6f64 * p.g * p.dl * t2 * t6 * t8 * t9;
+        let t123: f64 = 720f64 * p.g * t6 * t9 * t10 * t20;
+        let t124: f64 = t13 + t14 + t26 + t27 + t28 + t29 + t30 + t31 + t32 + t33 + t34
+            + t35 + t36 + t37 + t38 + t39 + t40 + t41 + t42 + t43 + t44 + t45 + t46 + t47
+            + t48 + t49 + t50 + t51 + t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60
+            + t61 + t62 + t63 + t64 + t65 + t66 + t67 + t68 + t69 + t70 + t71 + t72 + t73
+            + t74 + t75 + t76 + t77 + t78 + t79 + t80 + t81 + t82 + t83 + t84 + t85 + t86
+            + t87 + t88 + t89 + t90 + t91 + t92 + t93 + t94 + t95 + t96 + t97 + t98 + t99
+            + t100 + t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109 + t110
+            + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
             + t122 + t123;
         let t125: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t126: f64 = (-0.9940762527198866f64) * p.g * t3 * t4;
+        let t126: f64 = (-0.9940762527198866f64) * p.g * t9 * t12;
         let t127: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.phi3 * p.dl * t8;
-        let t128: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8
-            * t15;
-        let t129: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t8 * t31
+            * p.phi3 * p.dl * t2;
+        let t128: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2
             * t3;
-        let t130: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t18 * t3 * t19
-            * t26;
-        let t131: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t3 * t21 * t22 * t98;
-        let t132: f64 = (-11.92891503263864f64) * p.g * p.l0 * t15 * t18 * t3 * t19
-            * t34;
-        let t133: f64 = 11.92891503263864f64 * p.g * t3 * t21 * t34 * t28 * t22;
-        let t134: f64 = (-7.952610021759093f64) * p.g * t3 * t21 * t26 * t22 * t40;
-        let t135: f64 = 2.98222875815966f64 * p.g * p.dl * t8 * t15 * t31 * t3;
-        let t136: f64 = (-2.98222875815966f64) * p.g * p.l0 * t18 * t3 * t19 * t28;
-        let t137: f64 = 0.9940762527198866f64 * p.g * t3 * t21 * t22 * t119;
+        let t129: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t8
+            * t9;
+        let t130: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t7 * t9 * t15 * t18;
+        let t131: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t9 * t10 * t20 * t24;
+        let t132: f64 = (-11.92891503263864f64) * p.g * p.l0 * t3 * t7 * t9 * t15 * t16;
+        let t133: f64 = 11.92891503263864f64 * p.g * t9 * t10 * t16 * t19 * t20;
+        let t134: f64 = (-7.952610021759093f64) * p.g * t9 * t10 * t18 * t20 * t21;
+        let t135: f64 = 2.98222875815966f64 * p.g * p.dl * t2 * t3 * t8 * t9;
+        let t136: f64 = (-2.98222875815966f64) * p.g * p.l0 * t7 * t9 * t15 * t19;
+        let t137: f64 = 0.9940762527198866f64 * p.g * t9 * t10 * t20 * t25;
         let t138: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.dl * t8;
-        let t139: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t8;
-        let t140: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t18 * t3
-            * t19;
-        let t141: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t3 * t21 * t22;
-        let t142: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t15 * t18 * t3
-            * t19;
-        let t143: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t15 * t3 * t21
-            * t22;
-        let t144: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t3 * t21 * t26 * t22;
-        let t145: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t3 * t21 * t28 * t22;
-        let t146: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t18 * t3 * t19;
-        let t147: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t8 * t31 * t3;
-        let t148: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t3 * t21 * t22;
-        let t149: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t18 * t3 * t19
-            * t34;
-        let t150: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t3 * t21 * t34 * t22;
-        let t151: f64 = (-0.010319496308497378f64) * p.g * t3 * t21 * t34 * t26 * t22;
-        let t152: f64 = 24.000421366869496f64 * p.g * p.l0 * t18 * t3 * t19 * t34;
-        let t153: f64 = (-287.9999966691636f64) * p.g * t3 * t21 * t34 * t22;
-        let t154: f64 = 48.00084273373899f64 * p.g * p.phi3 * t3 * t21 * t22 * t40;
-        let t155: f64 = 0.010319496308497378f64 * p.g * t15 * t3 * t21 * t22 * t40;
-        let t156: f64 = 0.000024470682921773346f64 * p.g * t3 * t21 * t22 * t40;
-        let t157: f64 = (-12.000210683434748f64) * p.g * p.l0 * t15 * t18 * t3 * t19;
-        let t158: f64 = 71.9999991672909f64 * p.g * t15 * t3 * t21 * t22;
-        let t159: f64 = 6.000105341717374f64 * p.g * t3 * t21 * t28 * t22;
-        let t160: f64 = (-71.9999991672909f64) * p.g * p.l0 * t18 * t3 * t19;
-        let t161: f64 = 6.000105341717374f64 * p.g * p.dl * t8 * t31 * t3;
-        let t162: f64 = 720.0000000024686f64 * p.g * t3 * t21 * t22;
+            * p.dl * t2;
+        let t139: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2;
+        let t140: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t7 * t9
+            * t15;
+        let t141: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t9 * t10 * t20;
+        let t142: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t3 * t7 * t9
+            * t15;
+        let t143: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t3 * t9 * t10 * t20;
+        let t144: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t9 * t10 * t18 * t20;
+        let t145: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t9 * t10 * t19 * t20;
+        let t146: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t7 * t9 * t15;
+        let t147: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t2 * t8 * t9;
+        let t148: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t9 * t10 * t20;
+        let t149: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t7 * t9 * t15
+            * t16;
+        let t150: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t9 * t10 * t16 * t20;
+        let t151: f64 = (-0.010319496308497378f64) * p.g * t9 * t10 * t16 * t18 * t20;
+        let t152: f64 = 24.000421366869496f64 * p.g * p.l0 * t7 * t9 * t15 * t16;
+        let t153: f64 = (-287.9999966691636f64) * p.g * t9 * t10 * t16 * t20;
+        let t154: f64 = 48.00084273373899f64 * p.g * p.phi3 * t9 * t10 * t20 * t21;
+        let t155: f64 = 0.010319496308497378f64 * p.g * t3 * t9 * t10 * t20 * t21;
+        let t156: f64 = 0.000024470682921773346f64 * p.g * t9 * t10 * t20 * t21;
+        let t157: f64 = (-12.000210683434748f64) * p.g * p.l0 * t3 * t7 * t9 * t15;
+        let t158: f64 = 71.9999991672909f64 * p.g * t3 * t9 * t10 * t20;
+        let t159: f64 = 6.000105341717374f64 * p.g * t9 * t10 * t19 * t20;
+        let t160: f64 = (-71.9999991672909f64) * p.g * p.l0 * t7 * t9 * t15;
+        let t161: f64 = 6.000105341717374f64 * p.g * p.dl * t2 * t8 * t9;
+        let t162: f64 = 720.0000000024686f64 * p.g * t9 * t10 * t20;
         let t163: f64 = t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132 + t133
             + t134 + t135 + t136 + t137 + t138 + t139 + t140 + t141 + t142 + t143 + t144
             + t145 + t146 + t147 + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155
@@ -954,213 +949,213 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
     fn f(&self, theta: f64, c: f64) -> Option<f64> {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi2);
-        let t4: f64 = p.phi3 + t3;
-        let t5: f64 = 1.0f64 / (t4 * t4);
-        let t6: f64 = p.phi3 * p.phi3;
-        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
-        let t8: f64 = t6 + t7;
-        let t9: f64 = -(p.dl * t5 * t8);
-        let t10: f64 = theta * theta;
-        let t11: f64 = p.dl * t5 * t10;
-        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
-        let t13: f64 = p.l0 + t9 + t11 + t12;
-        let t14: f64 = t13 * t13;
-        let t15: f64 = t2 * t14;
-        let t16: f64 = t1 * t1;
-        let t17: f64 = t16 * t14;
-        let t18: f64 = t15 + t17;
-        let t19: f64 = p.m_body * t18;
-        let t20: f64 = p.Ixx_body + t19;
-        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
-        let t22: f64 = p.m_body * p.m_body;
-        let t23: f64 = p.l0 * p.l0 * p.l0;
-        let t24: f64 = -(p.g * t1 * t22 * t23);
-        let t25: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t5
-            * t1;
-        let t26: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t0;
-        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t5 * t10 * t1);
-        let t28: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
-            * t5 * t1;
-        let t29: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t5 * t0;
-        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t6 * t1;
-        let t31: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5 * t1;
-        let t32: f64 = p.dl * p.dl;
-        let t33: f64 = 1.0f64 / (t4 * t4 * t4 * t4);
-        let t34: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t32 * t22
-            * t33;
-        let t35: f64 = p.dl * p.dl * p.dl;
-        let t36: f64 = 1.0f64 / (t4 * t4 * t4 * t4 * t4 * t4);
-        let t37: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t22 * t35 * t36;
-        let t38: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t6 * t1 * t32 * t22
-            * t33;
-        let t39: f64 = 72f64 * p.g * theta * p.phi2 * t6 * t1 * t22 * t35 * t36;
-        let t40: f64 = p.phi3 * p.phi3 * p.phi3;
-        let t41: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t22 * t35 * t40 * t36;
-        let t42: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t43: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t42 * t36;
-        let t44: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t32 * t22 * t33;
-        let t45: f64 = p.l0 * p.l0;
-        let t46: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t5 * t1 * t45 * t22;
-        let t47: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t36;
-        let t48: f64 = p.phi2 * p.phi2;
-        let t49: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t32 * t22 * t33 * t48;
-        let t50: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t22 * t35 * t48 * t36;
-        let t51: f64 = (-24f64) * p.g * theta * t1 * t22 * t35 * t48 * t40 * t36;
-        let t52: f64 = 24f64 * p.g * theta * p.l0 * t0 * t32 * t22 * t33 * t48;
-        let t53: f64 = (-288f64) * p.g * theta * t0 * t22 * t35 * t48 * t36;
-        let t54: f64 = p.phi2 * p.phi2 * p.phi2;
-        let t55: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t22 * t35 * t36 * t54;
-        let t56: f64 = 24f64 * p.g * theta * t6 * t1 * t22 * t35 * t36 * t54;
-        let t57: f64 = (-48f64) * p.g * theta * t1 * t22 * t35 * t36 * t54;
-        let t58: f64 = (-12f64) * p.g * theta * p.l0 * t6 * t0 * t32 * t22 * t33;
-        let t59: f64 = 72f64 * p.g * theta * t6 * t0 * t22 * t35 * t36;
-        let t60: f64 = 6f64 * p.g * theta * t0 * t22 * t35 * t42 * t36;
-        let t61: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t32 * t22 * t33;
-        let t62: f64 = 6f64 * p.g * theta * p.dl * t5 * t0 * t45 * t22;
-        let t63: f64 = 720f64 * p.g * theta * t0 * t22 * t35 * t36;
-        let t64: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t10 * t1 * t32 * t22
-            * t33;
-        let t65: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t10 * t1 * t22 * t35 * t36;
-        let t66: f64 = 36f64 * p.g * p.phi2 * t6 * t10 * t0 * t22 * t35 * t36;
-        let t67: f64 = 12f64 * p.g * p.phi2 * t10 * t1 * t22 * t35 * t40 * t36;
-        let t68: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t10 * t0 * t32 * t22 * t33;
-        let t69: f64 = 360f64 * p.g * p.phi2 * t10 * t0 * t22 * t35 * t36;
-        let t70: f64 = (-72f64) * p.g * p.phi3 * t10 * t0 * t22 * t35 * t48 * t36;
-        let t71: f64 = (-12f64) * p.g * p.l0 * t10 * t1 * t32 * t22 * t33 * t48;
-        let t72: f64 = 144f64 * p.g * t10 * t1 * t22 * t35 * t48 * t36;
-        let t73: f64 = (-24f64) * p.g * p.phi3 * t10 * t1 * t22 * t35 * t36 * t54;
-        let t74: f64 = (-24f64) * p.g * t10 * t0 * t22 * t35 * t36 * t54;
-        let t75: f64 = 6f64 * p.g * p.l0 * t6 * t10 * t1 * t32 * t22 * t33;
-        let t76: f64 = (-36f64) * p.g * t6 * t10 * t1 * t22 * t35 * t36;
-        let t77: f64 = (-3f64) * p.g * t10 * t1 * t22 * t35 * t42 * t36;
-        let t78: f64 = 36f64 * p.g * p.l0 * t10 * t1 * t32 * t22 * t33;
-        let t79: f64 = (-3f64) * p.g * p.dl * t5 * t10 * t1 * t45 * t22;
-        let t80: f64 = (-360f64) * p.g * t10 * t1 * t22 * t35 * t36;
-        let t81: f64 = theta * theta * theta;
-        let t82: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t22 * t35 * t81 * t36;
-        let t83: f64 = (-12f64) * p.g * p.phi2 * t6 * t1 * t22 * t35 * t81 * t36;
-        let t84: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t81 * t33;
-        let t85: f64 = (-120f64) * p.g * p.phi2 * t1 * t22 * t35 * t81 * t36;
-        let t86: f64 = 24f64 * p.g * p.phi3 * t1 * t22 * t35 * t81 * t48 * t36;
-        let t87: f64 = 48f64 * p.g * t0 * t22 * t35 * t81 * t48 * t36;
-        let t88: f64 = 8f64 * p.g * t1 * t22 * t35 * t81 * t36 * t54;
-        let t89: f64 = (-12f64) * p.g * t6 * t0 * t22 * t35 * t81 * t36;
-        let t90: f64 = 12f64 * p.g * p.l0 * t0 * t32 * t22 * t81 * t33;
-        let t91: f64 = (-120f64) * p.g * t0 * t22 * t35 * t81 * t36;
-        let t92: f64 = theta * theta * theta * theta;
-        let t93: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t92 * t36;
-        let t94: f64 = (-30f64) * p.g * p.phi2 * t0 * t22 * t35 * t92 * t36;
-        let t95: f64 = (-12f64) * p.g * t1 * t22 * t35 * t48 * t92 * t36;
-        let t96: f64 = 3f64 * p.g * t6 * t1 * t22 * t35 * t92 * t36;
-        let t97: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t92;
-        let t98: f64 = 30f64 * p.g * t1 * t22 * t35 * t92 * t36;
-        let t99: f64 = theta * theta * theta * theta * theta;
-        let t100: f64 = 6f64 * p.g * p.phi2 * t1 * t22 * t35 * t36 * t99;
-        let t101: f64 = 6f64 * p.g * t0 * t22 * t35 * t36 * t99;
-        let t102: f64 = theta * theta * theta * theta * theta * theta;
-        let t103: f64 = -(p.g * t1 * t22 * t35 * t36 * t102);
-        let t104: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t32 * t22 * t33;
-        let t105: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t1 * t45 * t22;
-        let t106: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t36;
-        let t107: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t0 * t32 * t22 * t33;
-        let t108: f64 = (-72f64) * p.g * p.phi2 * t6 * t0 * t22 * t35 * t36;
-        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t33 * t40;
-        let t110: f64 = (-24f64) * p.g * p.phi2 * t1 * t22 * t35 * t40 * t36;
-        let t111: f64 = (-6f64) * p.g * p.phi2 * t0 * t22 * t35 * t42 * t36;
-        let t112: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t113: f64 = (-6f64) * p.g * p.phi2 * t1 * t22 * t35 * t36 * t112;
-        let t114: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t32 * t22 * t33;
-        let t115: f64 = (-6f64) * p.g * p.phi2 * p.dl * t5 * t0 * t45 * t22;
-        let t116: f64 = (-720f64) * p.g * p.phi2 * t0 * t22 * t35 * t36;
-        let t117: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t32 * t22 * t33 * t48;
-        let t118: f64 = 144f64 * p.g * p.phi3 * t0 * t22 * t35 * t48 * t36;
-        let t119: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33 * t48;
-        let t120: f64 = 24f64 * p.g * t0 * t22 * t35 * t48 * t40 * t36;
-        let t121: f64 = 12f64 * p.g * t1 * t22 * t35 * t48 * t42 * t36;
-        let t122: f64 = 24f64 * p.g * p.l0 * t1 * t32 * t22 * t33 * t48;
-        let t123: f64 = (-288f64) * p.g * t1 * t22 * t35 * t48 * t36;
-        let t124: f64 = 48f64 * p.g * p.phi3 * t1 * t22 * t35 * t36 * t54;
-        let t125: f64 = (-24f64) * p.g * t6 * t0 * t22 * t35 * t36 * t54;
-        let t126: f64 = (-8f64) * p.g * t1 * t22 * t35 * t40 * t36 * t54;
-        let t127: f64 = 48f64 * p.g * t0 * t22 * t35 * t36 * t54;
-        let t128: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33;
-        let t129: f64 = 3f64 * p.g * p.dl * t5 * t6 * t1 * t45 * t22;
-        let t130: f64 = 72f64 * p.g * t6 * t1 * t22 * t35 * t36;
-        let t131: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t42;
-        let t132: f64 = 6f64 * p.g * t1 * t22 * t35 * t42 * t36;
-        let t133: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t134: f64 = p.g * t1 * t22 * t35 * t36 * t133;
-        let t135: f64 = (-72f64) * p.g * p.l0 * t1 * t32 * t22 * t33;
-        let t136: f64 = 6f64 * p.g * p.dl * t5 * t1 * t45 * t22;
-        let t137: f64 = 720f64 * p.g * t1 * t22 * t35 * t36;
-        let t138: f64 = t21 + t24 + t25 + t26 + t27 + t28 + t29 + t30 + t31 + t34 + t37
-            + t38 + t39 + t41 + t43 + t44 + t46 + t47 + t49 + t50 + t51 + t52 + t53 + t55
-            + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t67 + t68
-            + t69 + t70 + t71 + t72 + t73 + t74 + t75 + t76 + t77 + t78 + t79 + t80 + t82
-            + t83 + t84 + t85 + t86 + t87 + t88 + t89 + t90 + t91 + t93 + t94 + t95 + t96
-            + t97 + t98 + t100 + t101 + t103 + t104 + t105 + t106 + t107 + t108 + t109
-            + t110 + t111 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
+        let t0: f64 = -(p.phi2);
+        let t1: f64 = p.phi3 + t0;
+        let t2: f64 = 1.0f64 / (t1 * t1);
+        let t3: f64 = p.phi3 * p.phi3;
+        let t4: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t5: f64 = t3 + t4;
+        let t6: f64 = -(p.dl * t2 * t5);
+        let t7: f64 = theta * theta;
+        let t8: f64 = p.dl * t2 * t7;
+        let t9: f64 = (-2f64) * theta * p.phi2 * p.dl * t2;
+        let t10: f64 = p.l0 + t6 + t8 + t9;
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t11 * t11;
+        let t14: f64 = t12 * t12;
+        let t15: f64 = p.dl * p.dl;
+        let t16: f64 = p.l0 * p.l0;
+        let t17: f64 = p.m_body * p.m_body;
+        let t18: f64 = p.dl * p.dl * p.dl;
+        let t19: f64 = theta * theta * theta;
+        let t20: f64 = p.l0 * p.l0 * p.l0;
+        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t12);
+        let t22: f64 = -(p.g * t12 * t17 * t20);
+        let t23: f64 = t10 * t10;
+        let t24: f64 = t13 * t23;
+        let t25: f64 = t14 * t23;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = p.m_body * t26;
+        let t28: f64 = p.Ixx_body + t27;
+        let t29: f64 = 1.0f64 / (t1 * t1 * t1 * t1);
+        let t30: f64 = p.phi2 * p.phi2;
+        let t31: f64 = theta * theta * theta * theta;
+        let t32: f64 = p.phi3 * p.phi3 * p.phi3;
+        let t33: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t34: f64 = 1.0f64 / (t1 * t1 * t1 * t1 * t1 * t1);
+        let t35: f64 = p.phi2 * p.phi2 * p.phi2;
+        let t36: f64 = theta * theta * theta * theta * theta;
+        let t37: f64 = theta * theta * theta * theta * theta * theta;
+        let t38: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t39: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t40: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t2
+            * t12;
+        let t41: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t11;
+        let t42: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t2 * t7 * t12);
+        let t43: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * t2 * t12;
+        let t44: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t2 * t11;
+        let t45: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t3 * t12;
+        let t46: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2 * t12;
+        let t47: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t11 * t15 * t17
+            * t29;
+        let t48: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t11 * t17 * t18 * t34;
+        let t49: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t3 * t12 * t15 * t17
+            * t29;
+        let t50: f64 = 72f64 * p.g * theta * p.phi2 * t3 * t12 * t17 * t18 * t34;
+        let t51: f64 = (-24f64) * p.g * theta * p.phi2 * t11 * t17 * t18 * t32 * t34;
+        let t52: f64 = 6f64 * p.g * theta * p.phi2 * t12 * t17 * t18 * t33 * t34;
+        let t53: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t12 * t15 * t17 * t29;
+        let t54: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t2 * t12 * t16 * t17;
+        let t55: f64 = 720f64 * p.g * theta * p.phi2 * t12 * t17 * t18 * t34;
+        let t56: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t12 * t15 * t17 * t29 * t30;
+        let t57: f64 = (-144f64) * p.g * theta * p.phi3 * t12 * t17 * t18 * t30 * t34;
+        let t58: f64 = (-24f64) * p.g * theta * t12 * t17 * t18 * t30 * t32 * t34;
+        let t59: f64 = 24f64 * p.g * theta * p.l0 * t11 * t15 * t17 * t29 * t30;
+        let t60: f64 = (-288f64) * p.g * theta * t11 * t17 * t18 * t30 * t34;
+        let t61: f64 = 48f64 * p.g * theta * p.phi3 * t11 * t17 * t18 * t34 * t35;
+        let t62: f64 = 24f64 * p.g * theta * t3 * t12 * t17 * t18 * t34 * t35;
+        let t63: f64 = (-48f64) * p.g * theta * t12 * t17 * t18 * t34 * t35;
+        let t64: f64 = (-12f64) * p.g * theta * p.l0 * t3 * t11 * t15 * t17 * t29;
+        let t65: f64 = 72f64 * p.g * theta * t3 * t11 * t17 * t18 * t34;
+        let t66: f64 = 6f64 * p.g * theta * t11 * t17 * t18 * t33 * t34;
+        let t67: f64 = (-72f64) * p.g * theta * p.l0 * t11 * t15 * t17 * t29;
+        let t68: f64 = 6f64 * p.g * theta * p.dl * t2 * t11 * t16 * t17;
+        let t69: f64 = 720f64 * p.g * theta * t11 * t17 * t18 * t34;
+        let t70: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t7 * t12 * t15 * t17
+            * t29;
+        let t71: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t7 * t12 * t17 * t18 * t34;
+        let t72: f64 = 36f64 * p.g * p.phi2 * t3 * t7 * t11 * t17 * t18 * t34;
+        let t73: f64 = 12f64 * p.g * p.phi2 * t7 * t12 * t17 * t18 * t32 * t34;
+        let t74: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t7 * t11 * t15 * t17 * t29;
+        let t75: f64 = 360f64 * p.g * p.phi2 * t7 * t11 * t17 * t18 * t34;
+        let t76: f64 = (-72f64) * p.g * p.phi3 * t7 * t11 * t17 * t18 * t30 * t34;
+        let t77: f64 = (-12f64) * p.g * p.l0 * t7 * t12 * t15 * t17 * t29 * t30;
+        let t78: f64 = 144f64 * p.g * t7 * t12 * t17 * t18 * t30 * t34;
+        let t79: f64 = (-24f64) * p.g * p.phi3 * t7 * t12 * t17 * t18 * t34 * t35;
+        let t80: f64 = (-24f64) * p.g * t7 * t11 * t17 * t18 * t34 * t35;
+        let t81: f64 = 6f64 * p.g * p.l0 * t3 * t7 * t12 * t15 * t17 * t29;
+        let t82: f64 = (-36f64) * p.g * t3 * t7 * t12 * t17 * t18 * t34;
+        let t83: f64 = (-3f64) * p.g * t7 * t12 * t17 * t18 * t33 * t34;
+        let t84: f64 = 36f64 * p.g * p.l0 * t7 * t12 * t15 * t17 * t29;
+        let t85: f64 = (-3f64) * p.g * p.dl * t2 * t7 * t12 * t16 * t17;
+        let t86: f64 = (-360f64) * p.g * t7 * t12 * t17 * t18 * t34;
+        let t87: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t11 * t17 * t18 * t19 * t34;
+        let t88: f64 = (-12f64) * p.g * p.phi2 * t3 * t12 * t17 * t18 * t19 * t34;
+        let t89: f64 = 12f64 * p.g * p.phi2 * p.l0 * t12 * t15 * t17 * t19 * t29;
+        let t90: f64 = (-120f64) * p.g * p.phi2 * t12 * t17 * t18 * t19 * t34;
+        let t91: f64 = 24f64 * p.g * p.phi3 * t12 * t17 * t18 * t19 * t30 * t34;
+        let t92: f64 = 48f64 * p.g * t11 * t17 * t18 * t19 * t30 * t34;
+        let t93: f64 = 8f64 * p.g * t12 * t17 * t18 * t19 * t34 * t35;
+        let t94: f64 = (-12f64) * p.g * t3 * t11 * t17 * t18 * t19 * t34;
+        let t95: f64 = 12f64 * p.g * p.l0 * t11 * t15 * t17 * t19 * t29;
+        let t96: f64 = (-120f64) * p.g * t11 * t17 * t18 * t19 * t34;
+        let t97: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t12 * t17 * t18 * t31 * t34;
+        let t98: f64 = (-30f64) * p.g * p.phi2 * t11 * t17 * t18 * t31 * t34;
+        let t99: f64 = (-12f64) * p.g * t12 * t17 * t18 * t30 * t31 * t34;
+        let t100: f64 = 3f64 * p.g * t3 * t12 * t17 * t18 * t31 * t34;
+        let t101: f64 = (-3f64) * p.g * p.l0 * t12 * t15 * t17 * t29 * t31;
+        let t102: f64 = 30f64 * p.g * t12 * t17 * t18 * t31 * t34;
+        let t103: f64 = 6f64 * p.g * p.phi2 * t12 * t17 * t18 * t34 * t36;
+        let t104: f64 = 6f64 * p.g * t11 * t17 * t18 * t34 * t36;
+        let t105: f64 = -(p.g * t12 * t17 * t18 * t34 * t37);
+        let t106: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t12 * t15 * t17 * t29;
+        let t107: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t12 * t16 * t17;
+        let t108: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t12 * t17 * t18 * t34;
+        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t3 * t11 * t15 * t17 * t29;
+        let t110: f64 = (-72f64) * p.g * p.phi2 * t3 * t11 * t17 * t18 * t34;
+        let t111: f64 = 12f64 * p.g * p.phi2 * p.l0 * t12 * t15 * t17 * t29 * t32;
+        let t112: f64 = (-24f64) * p.g * p.phi2 * t12 * t17 * t18 * t32 * t34;
+        let t113: f64 = (-6f64) * p.g * p.phi2 * t11 * t17 * t18 * t33 * t34;
+        let t114: f64 = (-6f64) * p.g * p.phi2 * t12 * t17 * t18 * t34 * t38;
+        let t115: f64 = 72f64 * p.g * p.phi2 * p.l0 * t11 * t15 * t17 * t29;
+        let t116: f64 = (-6f64) * p.g * p.phi2 * p.dl * t2 * t11 * t16 * t17;
+        let t117: f64 = (-720f64) * p.g * p.phi2 * t11 * t17 * t18 * t34;
+        let t118: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t11 * t15 * t17 * t29 * t30;
+        let t119: f64 = 144f64 * p.g * p.phi3 * t11 * t17 * t18 * t30 * t34;
+        let t120: f64 = (-12f64) * p.g * p.l0 * t3 * t12 * t15 * t17 * t29 * t30;
+        let t121: f64 = 24f64 * p.g * t11 * t17 * t18 * t30 * t32 * t34;
+        let t122: f64 = 12f64 * p.g * t12 * t17 * t18 * t30 * t33 * t34;
+        let t123: f64 = 24f64 * p.g * p.l0 * t12 * t15 * t17 * t29 * t30;
+        let t124: f64 = (-288f64) * p.g * t12 * t17 * t18 * t30 * t34;
+        let t125: f64 = 48f64 * p.g * p.phi3 * t12 * t17 * t18 * t34 * t35;
+        let t126: f64 = (-24f64) * p.g * t3 * t11 * t17 * t18 * t34 * t35;
+        let t127: f64 = (-8f64) * p.g * t12 * t17 * t18 * t32 * t34 * t35;
+        let t128: f64 = 48f64 * p.g * t11 * t17 * t18 * t34 * t35;
+        let t129: f64 = (-12f64) * p.g * p.l0 * t3 * t12 * t15 * t17 * t29;
+        let t130: f64 = 3f64 * p.g * p.dl * t2 * t3 * t12 * t16 * t17;
+        let t131: f64 = 72f64 * p.g * t3 * t12 * t17 * t18 * t34;
+        let t132: f64 = (-3f64) * p.g * p.l0 * t12 * t15 * t17 * t29 * t33;
+        let t133: f64 = 6f64 * p.g * t12 * t17 * t18 * t33 * t34;
+        let t134: f64 = p.g * t12 * t17 * t18 * t34 * t39;
+        let t135: f64 = (-72f64) * p.g * p.l0 * t12 * t15 * t17 * t29;
+        let t136: f64 = 6f64 * p.g * p.dl * t2 * t12 * t16 * t17;
+        let t137: f64 = 720f64 * p.g * t12 * t17 * t18 * t34;
+        let t138: f64 = t21 + t22 + t40 + t41 + t42 + t43 + t44 + t45 + t46 + t47 + t48
+            + t49 + t50 + t51 + t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61
+            + t62 + t63 + t64 + t65 + t66 + t67 + t68 + t69 + t70 + t71 + t72 + t73 + t74
+            + t75 + t76 + t77 + t78 + t79 + t80 + t81 + t82 + t83 + t84 + t85 + t86 + t87
+            + t88 + t89 + t90 + t91 + t92 + t93 + t94 + t95 + t96 + t97 + t98 + t99
+            + t100 + t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109 + t110
+            + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
             + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132
-            + t134 + t135 + t136 + t137;
+            + t133 + t134 + t135 + t136 + t137;
         let t139: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t140: f64 = (-0.9940762527198866f64) * p.g * t22 * t23;
+        let t140: f64 = (-0.9940762527198866f64) * p.g * t17 * t20;
         let t141: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.phi3 * p.dl * t5;
-        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5
-            * t6;
-        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t45
-            * t22;
-        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33
-            * t40;
-        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t22 * t35 * t36 * t112;
-        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t6 * t32 * t22 * t33
-            * t48;
-        let t147: f64 = 11.92891503263864f64 * p.g * t22 * t35 * t48 * t42 * t36;
-        let t148: f64 = (-7.952610021759093f64) * p.g * t22 * t35 * t40 * t36 * t54;
-        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t5 * t6 * t45 * t22;
-        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t32 * t22 * t33 * t42;
-        let t151: f64 = 0.9940762527198866f64 * p.g * t22 * t35 * t36 * t133;
+            * p.phi3 * p.dl * t2;
+        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2
+            * t3;
+        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t16
+            * t17;
+        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t15 * t17 * t29
+            * t32;
+        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t17 * t18 * t34 * t38;
+        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t3 * t15 * t17 * t29
+            * t30;
+        let t147: f64 = 11.92891503263864f64 * p.g * t17 * t18 * t30 * t33 * t34;
+        let t148: f64 = (-7.952610021759093f64) * p.g * t17 * t18 * t32 * t34 * t35;
+        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t2 * t3 * t16 * t17;
+        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t15 * t17 * t29 * t33;
+        let t151: f64 = 0.9940762527198866f64 * p.g * t17 * t18 * t34 * t39;
         let t152: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.dl * t5;
-        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5;
-        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t32 * t22
-            * t33;
-        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t22 * t35
-            * t36;
-        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t6 * t32 * t22
-            * t33;
-        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t6 * t22 * t35
-            * t36;
-        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t22 * t35 * t40 * t36;
-        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t22 * t35 * t42 * t36;
-        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33;
-        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t5 * t45 * t22;
-        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t22 * t35 * t36;
-        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t32 * t22 * t33
-            * t48;
-        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t22 * t35 * t48 * t36;
-        let t165: f64 = (-0.010319496308497378f64) * p.g * t22 * t35 * t48 * t40 * t36;
-        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t32 * t22 * t33 * t48;
-        let t167: f64 = (-287.9999966691636f64) * p.g * t22 * t35 * t48 * t36;
-        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t22 * t35 * t36 * t54;
-        let t169: f64 = 0.010319496308497378f64 * p.g * t6 * t22 * t35 * t36 * t54;
-        let t170: f64 = 0.000024470682921773346f64 * p.g * t22 * t35 * t36 * t54;
-        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t6 * t32 * t22 * t33;
-        let t172: f64 = 71.9999991672909f64 * p.g * t6 * t22 * t35 * t36;
-        let t173: f64 = 6.000105341717374f64 * p.g * t22 * t35 * t42 * t36;
-        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t32 * t22 * t33;
-        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t5 * t45 * t22;
-        let t176: f64 = 720.0000000024686f64 * p.g * t22 * t35 * t36;
+            * p.dl * t2;
+        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2;
+        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t15 * t17
+            * t29;
+        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t17 * t18
+            * t34;
+        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t3 * t15 * t17
+            * t29;
+        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t3 * t17 * t18
+            * t34;
+        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t17 * t18 * t32 * t34;
+        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t17 * t18 * t33 * t34;
+        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t15 * t17 * t29;
+        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t2 * t16 * t17;
+        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t17 * t18 * t34;
+        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t15 * t17 * t29
+            * t30;
+        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t17 * t18 * t30 * t34;
+        let t165: f64 = (-0.010319496308497378f64) * p.g * t17 * t18 * t30 * t32 * t34;
+        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t15 * t17 * t29 * t30;
+        let t167: f64 = (-287.9999966691636f64) * p.g * t17 * t18 * t30 * t34;
+        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t17 * t18 * t34 * t35;
+        let t169: f64 = 0.010319496308497378f64 * p.g * t3 * t17 * t18 * t34 * t35;
+        let t170: f64 = 0.000024470682921773346f64 * p.g * t17 * t18 * t34 * t35;
+        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t3 * t15 * t17 * t29;
+        let t172: f64 = 71.9999991672909f64 * p.g * t3 * t17 * t18 * t34;
+        let t173: f64 = 6.000105341717374f64 * p.g * t17 * t18 * t33 * t34;
+        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t15 * t17 * t29;
+        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t2 * t16 * t17;
+        let t176: f64 = 720.0000000024686f64 * p.g * t17 * t18 * t34;
         let t177: f64 = t139 + t140 + t141 + t142 + t143 + t144 + t145 + t146 + t147
             + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155 + t156 + t157 + t158
             + t159 + t160 + t161 + t162 + t163 + t164 + t165 + t166 + t167 + t168 + t169
             + t170 + t171 + t172 + t173 + t174 + t175 + t176;
         let t178: f64 = -(t177);
         let t179: f64 = t138 + t178;
-        let m: f64 = t20;
+        let m: f64 = t28;
         let e: f64 = 2.0f64 * (t179 + c);
         if e >= 0.0 && m > 0.0 && e.is_finite() {
             Some(::pdac_runtime::math::sqrt(e) / m)
@@ -1172,213 +1167,213 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
     /// together.
     fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
         let p = &self.params;
-        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t2: f64 = t0 * t0;
-        let t3: f64 = -(p.phi2);
-        let t4: f64 = p.phi3 + t3;
-        let t5: f64 = 1.0f64 / (t4 * t4);
-        let t6: f64 = p.phi3 * p.phi3;
-        let t7: f64 = (-2f64) * p.phi2 * p.phi3;
-        let t8: f64 = t6 + t7;
-        let t9: f64 = -(p.dl * t5 * t8);
-        let t10: f64 = theta * theta;
-        let t11: f64 = p.dl * t5 * t10;
-        let t12: f64 = (-2f64) * theta * p.phi2 * p.dl * t5;
-        let t13: f64 = p.l0 + t9 + t11 + t12;
-        let t14: f64 = t13 * t13;
-        let t15: f64 = t2 * t14;
-        let t16: f64 = t1 * t1;
-        let t17: f64 = t16 * t14;
-        let t18: f64 = t15 + t17;
-        let t19: f64 = p.m_body * t18;
-        let t20: f64 = p.Ixx_body + t19;
-        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t1);
-        let t22: f64 = p.m_body * p.m_body;
-        let t23: f64 = p.l0 * p.l0 * p.l0;
-        let t24: f64 = -(p.g * t1 * t22 * t23);
-        let t25: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t5
-            * t1;
-        let t26: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t5 * t0;
-        let t27: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t5 * t10 * t1);
-        let t28: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
-            * t5 * t1;
-        let t29: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t5 * t0;
-        let t30: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t5 * t6 * t1;
-        let t31: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5 * t1;
-        let t32: f64 = p.dl * p.dl;
-        let t33: f64 = 1.0f64 / (t4 * t4 * t4 * t4);
-        let t34: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t0 * t32 * t22
-            * t33;
-        let t35: f64 = p.dl * p.dl * p.dl;
-        let t36: f64 = 1.0f64 / (t4 * t4 * t4 * t4 * t4 * t4);
-        let t37: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t0 * t22 * t35 * t36;
-        let t38: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t6 * t1 * t32 * t22
-            * t33;
-        let t39: f64 = 72f64 * p.g * theta * p.phi2 * t6 * t1 * t22 * t35 * t36;
-        let t40: f64 = p.phi3 * p.phi3 * p.phi3;
-        let t41: f64 = (-24f64) * p.g * theta * p.phi2 * t0 * t22 * t35 * t40 * t36;
-        let t42: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t43: f64 = 6f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t42 * t36;
-        let t44: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t1 * t32 * t22 * t33;
-        let t45: f64 = p.l0 * p.l0;
-        let t46: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t5 * t1 * t45 * t22;
-        let t47: f64 = 720f64 * p.g * theta * p.phi2 * t1 * t22 * t35 * t36;
-        let t48: f64 = p.phi2 * p.phi2;
-        let t49: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t1 * t32 * t22 * t33 * t48;
-        let t50: f64 = (-144f64) * p.g * theta * p.phi3 * t1 * t22 * t35 * t48 * t36;
-        let t51: f64 = (-24f64) * p.g * theta * t1 * t22 * t35 * t48 * t40 * t36;
-        let t52: f64 = 24f64 * p.g * theta * p.l0 * t0 * t32 * t22 * t33 * t48;
-        let t53: f64 = (-288f64) * p.g * theta * t0 * t22 * t35 * t48 * t36;
-        let t54: f64 = p.phi2 * p.phi2 * p.phi2;
-        let t55: f64 = 48f64 * p.g * theta * p.phi3 * t0 * t22 * t35 * t36 * t54;
-        let t56: f64 = 24f64 * p.g * theta * t6 * t1 * t22 * t35 * t36 * t54;
-        let t57: f64 = (-48f64) * p.g * theta * t1 * t22 * t35 * t36 * t54;
-        let t58: f64 = (-12f64) * p.g * theta * p.l0 * t6 * t0 * t32 * t22 * t33;
-        let t59: f64 = 72f64 * p.g * theta * t6 * t0 * t22 * t35 * t36;
-        let t60: f64 = 6f64 * p.g * theta * t0 * t22 * t35 * t42 * t36;
-        let t61: f64 = (-72f64) * p.g * theta * p.l0 * t0 * t32 * t22 * t33;
-        let t62: f64 = 6f64 * p.g * theta * p.dl * t5 * t0 * t45 * t22;
-        let t63: f64 = 720f64 * p.g * theta * t0 * t22 * t35 * t36;
-        let t64: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t10 * t1 * t32 * t22
-            * t33;
-        let t65: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t10 * t1 * t22 * t35 * t36;
-        let t66: f64 = 36f64 * p.g * p.phi2 * t6 * t10 * t0 * t22 * t35 * t36;
-        let t67: f64 = 12f64 * p.g * p.phi2 * t10 * t1 * t22 * t35 * t40 * t36;
-        let t68: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t10 * t0 * t32 * t22 * t33;
-        let t69: f64 = 360f64 * p.g * p.phi2 * t10 * t0 * t22 * t35 * t36;
-        let t70: f64 = (-72f64) * p.g * p.phi3 * t10 * t0 * t22 * t35 * t48 * t36;
-        let t71: f64 = (-12f64) * p.g * p.l0 * t10 * t1 * t32 * t22 * t33 * t48;
-        let t72: f64 = 144f64 * p.g * t10 * t1 * t22 * t35 * t48 * t36;
-        let t73: f64 = (-24f64) * p.g * p.phi3 * t10 * t1 * t22 * t35 * t36 * t54;
-        let t74: f64 = (-24f64) * p.g * t10 * t0 * t22 * t35 * t36 * t54;
-        let t75: f64 = 6f64 * p.g * p.l0 * t6 * t10 * t1 * t32 * t22 * t33;
-        let t76: f64 = (-36f64) * p.g * t6 * t10 * t1 * t22 * t35 * t36;
-        let t77: f64 = (-3f64) * p.g * t10 * t1 * t22 * t35 * t42 * t36;
-        let t78: f64 = 36f64 * p.g * p.l0 * t10 * t1 * t32 * t22 * t33;
-        let t79: f64 = (-3f64) * p.g * p.dl * t5 * t10 * t1 * t45 * t22;
-        let t80: f64 = (-360f64) * p.g * t10 * t1 * t22 * t35 * t36;
-        let t81: f64 = theta * theta * theta;
-        let t82: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t0 * t22 * t35 * t81 * t36;
-        let t83: f64 = (-12f64) * p.g * p.phi2 * t6 * t1 * t22 * t35 * t81 * t36;
-        let t84: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t81 * t33;
-        let t85: f64 = (-120f64) * p.g * p.phi2 * t1 * t22 * t35 * t81 * t36;
-        let t86: f64 = 24f64 * p.g * p.phi3 * t1 * t22 * t35 * t81 * t48 * t36;
-        let t87: f64 = 48f64 * p.g * t0 * t22 * t35 * t81 * t48 * t36;
-        let t88: f64 = 8f64 * p.g * t1 * t22 * t35 * t81 * t36 * t54;
-        let t89: f64 = (-12f64) * p.g * t6 * t0 * t22 * t35 * t81 * t36;
-        let t90: f64 = 12f64 * p.g * p.l0 * t0 * t32 * t22 * t81 * t33;
-        let t91: f64 = (-120f64) * p.g * t0 * t22 * t35 * t81 * t36;
-        let t92: f64 = theta * theta * theta * theta;
-        let t93: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t92 * t36;
-        let t94: f64 = (-30f64) * p.g * p.phi2 * t0 * t22 * t35 * t92 * t36;
-        let t95: f64 = (-12f64) * p.g * t1 * t22 * t35 * t48 * t92 * t36;
-        let t96: f64 = 3f64 * p.g * t6 * t1 * t22 * t35 * t92 * t36;
-        let t97: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t92;
-        let t98: f64 = 30f64 * p.g * t1 * t22 * t35 * t92 * t36;
-        let t99: f64 = theta * theta * theta * theta * theta;
-        let t100: f64 = 6f64 * p.g * p.phi2 * t1 * t22 * t35 * t36 * t99;
-        let t101: f64 = 6f64 * p.g * t0 * t22 * t35 * t36 * t99;
-        let t102: f64 = theta * theta * theta * theta * theta * theta;
-        let t103: f64 = -(p.g * t1 * t22 * t35 * t36 * t102);
-        let t104: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t1 * t32 * t22 * t33;
-        let t105: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t1 * t45 * t22;
-        let t106: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t1 * t22 * t35 * t36;
-        let t107: f64 = 12f64 * p.g * p.phi2 * p.l0 * t6 * t0 * t32 * t22 * t33;
-        let t108: f64 = (-72f64) * p.g * p.phi2 * t6 * t0 * t22 * t35 * t36;
-        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t1 * t32 * t22 * t33 * t40;
-        let t110: f64 = (-24f64) * p.g * p.phi2 * t1 * t22 * t35 * t40 * t36;
-        let t111: f64 = (-6f64) * p.g * p.phi2 * t0 * t22 * t35 * t42 * t36;
-        let t112: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t113: f64 = (-6f64) * p.g * p.phi2 * t1 * t22 * t35 * t36 * t112;
-        let t114: f64 = 72f64 * p.g * p.phi2 * p.l0 * t0 * t32 * t22 * t33;
-        let t115: f64 = (-6f64) * p.g * p.phi2 * p.dl * t5 * t0 * t45 * t22;
-        let t116: f64 = (-720f64) * p.g * p.phi2 * t0 * t22 * t35 * t36;
-        let t117: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t0 * t32 * t22 * t33 * t48;
-        let t118: f64 = 144f64 * p.g * p.phi3 * t0 * t22 * t35 * t48 * t36;
-        let t119: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33 * t48;
-        let t120: f64 = 24f64 * p.g * t0 * t22 * t35 * t48 * t40 * t36;
-        let t121: f64 = 12f64 * p.g * t1 * t22 * t35 * t48 * t42 * t36;
-        let t122: f64 = 24f64 * p.g * p.l0 * t1 * t32 * t22 * t33 * t48;
-        let t123: f64 = (-288f64) * p.g * t1 * t22 * t35 * t48 * t36;
-        let t124: f64 = 48f64 * p.g * p.phi3 * t1 * t22 * t35 * t36 * t54;
-        let t125: f64 = (-24f64) * p.g * t6 * t0 * t22 * t35 * t36 * t54;
-        let t126: f64 = (-8f64) * p.g * t1 * t22 * t35 * t40 * t36 * t54;
-        let t127: f64 = 48f64 * p.g * t0 * t22 * t35 * t36 * t54;
-        let t128: f64 = (-12f64) * p.g * p.l0 * t6 * t1 * t32 * t22 * t33;
-        let t129: f64 = 3f64 * p.g * p.dl * t5 * t6 * t1 * t45 * t22;
-        let t130: f64 = 72f64 * p.g * t6 * t1 * t22 * t35 * t36;
-        let t131: f64 = (-3f64) * p.g * p.l0 * t1 * t32 * t22 * t33 * t42;
-        let t132: f64 = 6f64 * p.g * t1 * t22 * t35 * t42 * t36;
-        let t133: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let t134: f64 = p.g * t1 * t22 * t35 * t36 * t133;
-        let t135: f64 = (-72f64) * p.g * p.l0 * t1 * t32 * t22 * t33;
-        let t136: f64 = 6f64 * p.g * p.dl * t5 * t1 * t45 * t22;
-        let t137: f64 = 720f64 * p.g * t1 * t22 * t35 * t36;
-        let t138: f64 = t21 + t24 + t25 + t26 + t27 + t28 + t29 + t30 + t31 + t34 + t37
-            + t38 + t39 + t41 + t43 + t44 + t46 + t47 + t49 + t50 + t51 + t52 + t53 + t55
-            + t56 + t57 + t58 + t59 + t60 + t61 + t62 + t63 + t64 + t65 + t66 + t67 + t68
-            + t69 + t70 + t71 + t72 + t73 + t74 + t75 + t76 + t77 + t78 + t79 + t80 + t82
-            + t83 + t84 + t85 + t86 + t87 + t88 + t89 + t90 + t91 + t93 + t94 + t95 + t96
-            + t97 + t98 + t100 + t101 + t103 + t104 + t105 + t106 + t107 + t108 + t109
-            + t110 + t111 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
+        let t0: f64 = -(p.phi2);
+        let t1: f64 = p.phi3 + t0;
+        let t2: f64 = 1.0f64 / (t1 * t1);
+        let t3: f64 = p.phi3 * p.phi3;
+        let t4: f64 = (-2f64) * p.phi2 * p.phi3;
+        let t5: f64 = t3 + t4;
+        let t6: f64 = -(p.dl * t2 * t5);
+        let t7: f64 = theta * theta;
+        let t8: f64 = p.dl * t2 * t7;
+        let t9: f64 = (-2f64) * theta * p.phi2 * p.dl * t2;
+        let t10: f64 = p.l0 + t6 + t8 + t9;
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = t11 * t11;
+        let t14: f64 = t12 * t12;
+        let t15: f64 = p.dl * p.dl;
+        let t16: f64 = p.l0 * p.l0;
+        let t17: f64 = p.m_body * p.m_body;
+        let t18: f64 = p.dl * p.dl * p.dl;
+        let t19: f64 = theta * theta * theta;
+        let t20: f64 = p.l0 * p.l0 * p.l0;
+        let t21: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0 * t12);
+        let t22: f64 = -(p.g * t12 * t17 * t20);
+        let t23: f64 = t10 * t10;
+        let t24: f64 = t13 * t23;
+        let t25: f64 = t14 * t23;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = p.m_body * t26;
+        let t28: f64 = p.Ixx_body + t27;
+        let t29: f64 = 1.0f64 / (t1 * t1 * t1 * t1);
+        let t30: f64 = p.phi2 * p.phi2;
+        let t31: f64 = theta * theta * theta * theta;
+        let t32: f64 = p.phi3 * p.phi3 * p.phi3;
+        let t33: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t34: f64 = 1.0f64 / (t1 * t1 * t1 * t1 * t1 * t1);
+        let t35: f64 = p.phi2 * p.phi2 * p.phi2;
+        let t36: f64 = theta * theta * theta * theta * theta;
+        let t37: f64 = theta * theta * theta * theta * theta * theta;
+        let t38: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t39: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let t40: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.phi2 * p.dl * t2
+            * t12;
+        let t41: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * theta * p.dl * t2 * t11;
+        let t42: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * t2 * t7 * t12);
+        let t43: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * t2 * t12;
+        let t44: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * t2 * t11;
+        let t45: f64 = p.m_body * p.Ixx_body * p.g * p.dl * t2 * t3 * t12;
+        let t46: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2 * t12;
+        let t47: f64 = 24f64 * p.g * theta * p.phi2 * p.phi3 * p.l0 * t11 * t15 * t17
+            * t29;
+        let t48: f64 = (-144f64) * p.g * theta * p.phi2 * p.phi3 * t11 * t17 * t18 * t34;
+        let t49: f64 = (-12f64) * p.g * theta * p.phi2 * p.l0 * t3 * t12 * t15 * t17
+            * t29;
+        let t50: f64 = 72f64 * p.g * theta * p.phi2 * t3 * t12 * t17 * t18 * t34;
+        let t51: f64 = (-24f64) * p.g * theta * p.phi2 * t11 * t17 * t18 * t32 * t34;
+        let t52: f64 = 6f64 * p.g * theta * p.phi2 * t12 * t17 * t18 * t33 * t34;
+        let t53: f64 = (-72f64) * p.g * theta * p.phi2 * p.l0 * t12 * t15 * t17 * t29;
+        let t54: f64 = 6f64 * p.g * theta * p.phi2 * p.dl * t2 * t12 * t16 * t17;
+        let t55: f64 = 720f64 * p.g * theta * p.phi2 * t12 * t17 * t18 * t34;
+        let t56: f64 = 24f64 * p.g * theta * p.phi3 * p.l0 * t12 * t15 * t17 * t29 * t30;
+        let t57: f64 = (-144f64) * p.g * theta * p.phi3 * t12 * t17 * t18 * t30 * t34;
+        let t58: f64 = (-24f64) * p.g * theta * t12 * t17 * t18 * t30 * t32 * t34;
+        let t59: f64 = 24f64 * p.g * theta * p.l0 * t11 * t15 * t17 * t29 * t30;
+        let t60: f64 = (-288f64) * p.g * theta * t11 * t17 * t18 * t30 * t34;
+        let t61: f64 = 48f64 * p.g * theta * p.phi3 * t11 * t17 * t18 * t34 * t35;
+        let t62: f64 = 24f64 * p.g * theta * t3 * t12 * t17 * t18 * t34 * t35;
+        let t63: f64 = (-48f64) * p.g * theta * t12 * t17 * t18 * t34 * t35;
+        let t64: f64 = (-12f64) * p.g * theta * p.l0 * t3 * t11 * t15 * t17 * t29;
+        let t65: f64 = 72f64 * p.g * theta * t3 * t11 * t17 * t18 * t34;
+        let t66: f64 = 6f64 * p.g * theta * t11 * t17 * t18 * t33 * t34;
+        let t67: f64 = (-72f64) * p.g * theta * p.l0 * t11 * t15 * t17 * t29;
+        let t68: f64 = 6f64 * p.g * theta * p.dl * t2 * t11 * t16 * t17;
+        let t69: f64 = 720f64 * p.g * theta * t11 * t17 * t18 * t34;
+        let t70: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * t7 * t12 * t15 * t17
+            * t29;
+        let t71: f64 = 72f64 * p.g * p.phi2 * p.phi3 * t7 * t12 * t17 * t18 * t34;
+        let t72: f64 = 36f64 * p.g * p.phi2 * t3 * t7 * t11 * t17 * t18 * t34;
+        let t73: f64 = 12f64 * p.g * p.phi2 * t7 * t12 * t17 * t18 * t32 * t34;
+        let t74: f64 = (-36f64) * p.g * p.phi2 * p.l0 * t7 * t11 * t15 * t17 * t29;
+        let t75: f64 = 360f64 * p.g * p.phi2 * t7 * t11 * t17 * t18 * t34;
+        let t76: f64 = (-72f64) * p.g * p.phi3 * t7 * t11 * t17 * t18 * t30 * t34;
+        let t77: f64 = (-12f64) * p.g * p.l0 * t7 * t12 * t15 * t17 * t29 * t30;
+        let t78: f64 = 144f64 * p.g * t7 * t12 * t17 * t18 * t30 * t34;
+        let t79: f64 = (-24f64) * p.g * p.phi3 * t7 * t12 * t17 * t18 * t34 * t35;
+        let t80: f64 = (-24f64) * p.g * t7 * t11 * t17 * t18 * t34 * t35;
+        let t81: f64 = 6f64 * p.g * p.l0 * t3 * t7 * t12 * t15 * t17 * t29;
+        let t82: f64 = (-36f64) * p.g * t3 * t7 * t12 * t17 * t18 * t34;
+        let t83: f64 = (-3f64) * p.g * t7 * t12 * t17 * t18 * t33 * t34;
+        let t84: f64 = 36f64 * p.g * p.l0 * t7 * t12 * t15 * t17 * t29;
+        let t85: f64 = (-3f64) * p.g * p.dl * t2 * t7 * t12 * t16 * t17;
+        let t86: f64 = (-360f64) * p.g * t7 * t12 * t17 * t18 * t34;
+        let t87: f64 = 24f64 * p.g * p.phi2 * p.phi3 * t11 * t17 * t18 * t19 * t34;
+        let t88: f64 = (-12f64) * p.g * p.phi2 * t3 * t12 * t17 * t18 * t19 * t34;
+        let t89: f64 = 12f64 * p.g * p.phi2 * p.l0 * t12 * t15 * t17 * t19 * t29;
+        let t90: f64 = (-120f64) * p.g * p.phi2 * t12 * t17 * t18 * t19 * t34;
+        let t91: f64 = 24f64 * p.g * p.phi3 * t12 * t17 * t18 * t19 * t30 * t34;
+        let t92: f64 = 48f64 * p.g * t11 * t17 * t18 * t19 * t30 * t34;
+        let t93: f64 = 8f64 * p.g * t12 * t17 * t18 * t19 * t34 * t35;
+        let t94: f64 = (-12f64) * p.g * t3 * t11 * t17 * t18 * t19 * t34;
+        let t95: f64 = 12f64 * p.g * p.l0 * t11 * t15 * t17 * t19 * t29;
+        let t96: f64 = (-120f64) * p.g * t11 * t17 * t18 * t19 * t34;
+        let t97: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * t12 * t17 * t18 * t31 * t34;
+        let t98: f64 = (-30f64) * p.g * p.phi2 * t11 * t17 * t18 * t31 * t34;
+        let t99: f64 = (-12f64) * p.g * t12 * t17 * t18 * t30 * t31 * t34;
+        let t100: f64 = 3f64 * p.g * t3 * t12 * t17 * t18 * t31 * t34;
+        let t101: f64 = (-3f64) * p.g * p.l0 * t12 * t15 * t17 * t29 * t31;
+        let t102: f64 = 30f64 * p.g * t12 * t17 * t18 * t31 * t34;
+        let t103: f64 = 6f64 * p.g * p.phi2 * t12 * t17 * t18 * t34 * t36;
+        let t104: f64 = 6f64 * p.g * t11 * t17 * t18 * t34 * t36;
+        let t105: f64 = -(p.g * t12 * t17 * t18 * t34 * t37);
+        let t106: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * t12 * t15 * t17 * t29;
+        let t107: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t12 * t16 * t17;
+        let t108: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * t12 * t17 * t18 * t34;
+        let t109: f64 = 12f64 * p.g * p.phi2 * p.l0 * t3 * t11 * t15 * t17 * t29;
+        let t110: f64 = (-72f64) * p.g * p.phi2 * t3 * t11 * t17 * t18 * t34;
+        let t111: f64 = 12f64 * p.g * p.phi2 * p.l0 * t12 * t15 * t17 * t29 * t32;
+        let t112: f64 = (-24f64) * p.g * p.phi2 * t12 * t17 * t18 * t32 * t34;
+        let t113: f64 = (-6f64) * p.g * p.phi2 * t11 * t17 * t18 * t33 * t34;
+        let t114: f64 = (-6f64) * p.g * p.phi2 * t12 * t17 * t18 * t34 * t38;
+        let t115: f64 = 72f64 * p.g * p.phi2 * p.l0 * t11 * t15 * t17 * t29;
+        let t116: f64 = (-6f64) * p.g * p.phi2 * p.dl * t2 * t11 * t16 * t17;
+        let t117: f64 = (-720f64) * p.g * p.phi2 * t11 * t17 * t18 * t34;
+        let t118: f64 = (-24f64) * p.g * p.phi3 * p.l0 * t11 * t15 * t17 * t29 * t30;
+        let t119: f64 = 144f64 * p.g * p.phi3 * t11 * t17 * t18 * t30 * t34;
+        let t120: f64 = (-12f64) * p.g * p.l0 * t3 * t12 * t15 * t17 * t29 * t30;
+        let t121: f64 = 24f64 * p.g * t11 * t17 * t18 * t30 * t32 * t34;
+        let t122: f64 = 12f64 * p.g * t12 * t17 * t18 * t30 * t33 * t34;
+        let t123: f64 = 24f64 * p.g * p.l0 * t12 * t15 * t17 * t29 * t30;
+        let t124: f64 = (-288f64) * p.g * t12 * t17 * t18 * t30 * t34;
+        let t125: f64 = 48f64 * p.g * p.phi3 * t12 * t17 * t18 * t34 * t35;
+        let t126: f64 = (-24f64) * p.g * t3 * t11 * t17 * t18 * t34 * t35;
+        let t127: f64 = (-8f64) * p.g * t12 * t17 * t18 * t32 * t34 * t35;
+        let t128: f64 = 48f64 * p.g * t11 * t17 * t18 * t34 * t35;
+        let t129: f64 = (-12f64) * p.g * p.l0 * t3 * t12 * t15 * t17 * t29;
+        let t130: f64 = 3f64 * p.g * p.dl * t2 * t3 * t12 * t16 * t17;
+        let t131: f64 = 72f64 * p.g * t3 * t12 * t17 * t18 * t34;
+        let t132: f64 = (-3f64) * p.g * p.l0 * t12 * t15 * t17 * t29 * t33;
+        let t133: f64 = 6f64 * p.g * t12 * t17 * t18 * t33 * t34;
+        let t134: f64 = p.g * t12 * t17 * t18 * t34 * t39;
+        let t135: f64 = (-72f64) * p.g * p.l0 * t12 * t15 * t17 * t29;
+        let t136: f64 = 6f64 * p.g * p.dl * t2 * t12 * t16 * t17;
+        let t137: f64 = 720f64 * p.g * t12 * t17 * t18 * t34;
+        let t138: f64 = t21 + t22 + t40 + t41 + t42 + t43 + t44 + t45 + t46 + t47 + t48
+            + t49 + t50 + t51 + t52 + t53 + t54 + t55 + t56 + t57 + t58 + t59 + t60 + t61
+            + t62 + t63 + t64 + t65 + t66 + t67 + t68 + t69 + t70 + t71 + t72 + t73 + t74
+            + t75 + t76 + t77 + t78 + t79 + t80 + t81 + t82 + t83 + t84 + t85 + t86 + t87
+            + t88 + t89 + t90 + t91 + t92 + t93 + t94 + t95 + t96 + t97 + t98 + t99
+            + t100 + t101 + t102 + t103 + t104 + t105 + t106 + t107 + t108 + t109 + t110
+            + t111 + t112 + t113 + t114 + t115 + t116 + t117 + t118 + t119 + t120 + t121
             + t122 + t123 + t124 + t125 + t126 + t127 + t128 + t129 + t130 + t131 + t132
-            + t134 + t135 + t136 + t137;
+            + t133 + t134 + t135 + t136 + t137;
         let t139: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let t140: f64 = (-0.9940762527198866f64) * p.g * t22 * t23;
+        let t140: f64 = (-0.9940762527198866f64) * p.g * t17 * t20;
         let t141: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.phi3 * p.dl * t5;
-        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5
-            * t6;
-        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t5 * t45
-            * t22;
-        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33
-            * t40;
-        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t22 * t35 * t36 * t112;
-        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t6 * t32 * t22 * t33
-            * t48;
-        let t147: f64 = 11.92891503263864f64 * p.g * t22 * t35 * t48 * t42 * t36;
-        let t148: f64 = (-7.952610021759093f64) * p.g * t22 * t35 * t40 * t36 * t54;
-        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t5 * t6 * t45 * t22;
-        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t32 * t22 * t33 * t42;
-        let t151: f64 = 0.9940762527198866f64 * p.g * t22 * t35 * t36 * t133;
+            * p.phi3 * p.dl * t2;
+        let t142: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2
+            * t3;
+        let t143: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * t2 * t16
+            * t17;
+        let t144: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * t15 * t17 * t29
+            * t32;
+        let t145: f64 = (-5.96445751631932f64) * p.g * p.phi2 * t17 * t18 * t34 * t38;
+        let t146: f64 = (-11.92891503263864f64) * p.g * p.l0 * t3 * t15 * t17 * t29
+            * t30;
+        let t147: f64 = 11.92891503263864f64 * p.g * t17 * t18 * t30 * t33 * t34;
+        let t148: f64 = (-7.952610021759093f64) * p.g * t17 * t18 * t32 * t34 * t35;
+        let t149: f64 = 2.98222875815966f64 * p.g * p.dl * t2 * t3 * t16 * t17;
+        let t150: f64 = (-2.98222875815966f64) * p.g * p.l0 * t15 * t17 * t29 * t33;
+        let t151: f64 = 0.9940762527198866f64 * p.g * t17 * t18 * t34 * t39;
         let t152: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.dl * t5;
-        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t5;
-        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t32 * t22
-            * t33;
-        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t22 * t35
-            * t36;
-        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t6 * t32 * t22
-            * t33;
-        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t6 * t22 * t35
-            * t36;
-        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t22 * t35 * t40 * t36;
-        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t22 * t35 * t42 * t36;
-        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t32 * t22 * t33;
-        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t5 * t45 * t22;
-        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t22 * t35 * t36;
-        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t32 * t22 * t33
-            * t48;
-        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t22 * t35 * t48 * t36;
-        let t165: f64 = (-0.010319496308497378f64) * p.g * t22 * t35 * t48 * t40 * t36;
-        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t32 * t22 * t33 * t48;
-        let t167: f64 = (-287.9999966691636f64) * p.g * t22 * t35 * t48 * t36;
-        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t22 * t35 * t36 * t54;
-        let t169: f64 = 0.010319496308497378f64 * p.g * t6 * t22 * t35 * t36 * t54;
-        let t170: f64 = 0.000024470682921773346f64 * p.g * t22 * t35 * t36 * t54;
-        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t6 * t32 * t22 * t33;
-        let t172: f64 = 71.9999991672909f64 * p.g * t6 * t22 * t35 * t36;
-        let t173: f64 = 6.000105341717374f64 * p.g * t22 * t35 * t42 * t36;
-        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t32 * t22 * t33;
-        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t5 * t45 * t22;
-        let t176: f64 = 720.0000000024686f64 * p.g * t22 * t35 * t36;
+            * p.dl * t2;
+        let t153: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * t2;
+        let t154: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * t15 * t17
+            * t29;
+        let t155: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * t17 * t18
+            * t34;
+        let t156: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * t3 * t15 * t17
+            * t29;
+        let t157: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * t3 * t17 * t18
+            * t34;
+        let t158: f64 = (-24.000421366869496f64) * p.g * p.phi2 * t17 * t18 * t32 * t34;
+        let t159: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * t17 * t18 * t33 * t34;
+        let t160: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * t15 * t17 * t29;
+        let t161: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * t2 * t16 * t17;
+        let t162: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * t17 * t18 * t34;
+        let t163: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * t15 * t17 * t29
+            * t30;
+        let t164: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * t17 * t18 * t30 * t34;
+        let t165: f64 = (-0.010319496308497378f64) * p.g * t17 * t18 * t30 * t32 * t34;
+        let t166: f64 = 24.000421366869496f64 * p.g * p.l0 * t15 * t17 * t29 * t30;
+        let t167: f64 = (-287.9999966691636f64) * p.g * t17 * t18 * t30 * t34;
+        let t168: f64 = 48.00084273373899f64 * p.g * p.phi3 * t17 * t18 * t34 * t35;
+        let t169: f64 = 0.010319496308497378f64 * p.g * t3 * t17 * t18 * t34 * t35;
+        let t170: f64 = 0.000024470682921773346f64 * p.g * t17 * t18 * t34 * t35;
+        let t171: f64 = (-12.000210683434748f64) * p.g * p.l0 * t3 * t15 * t17 * t29;
+        let t172: f64 = 71.9999991672909f64 * p.g * t3 * t17 * t18 * t34;
+        let t173: f64 = 6.000105341717374f64 * p.g * t17 * t18 * t33 * t34;
+        let t174: f64 = (-71.9999991672909f64) * p.g * p.l0 * t15 * t17 * t29;
+        let t175: f64 = 6.000105341717374f64 * p.g * p.dl * t2 * t16 * t17;
+        let t176: f64 = 720.0000000024686f64 * p.g * t17 * t18 * t34;
         let t177: f64 = t139 + t140 + t141 + t142 + t143 + t144 + t145 + t146 + t147
             + t148 + t149 + t150 + t151 + t152 + t153 + t154 + t155 + t156 + t157 + t158
             + t159 + t160 + t161 + t162 + t163 + t164 + t165 + t166 + t167 + t168 + t169
             + t170 + t171 + t172 + t173 + t174 + t175 + t176;
         let t178: f64 = -(t177);
         let t179: f64 = t138 + t178;
-        let p_: f64 = t20 * theta_dot;
+        let p_: f64 = t28 * theta_dot;
         0.5f64 * p_ * p_ - t179
     }
     /// The interlock q = f(θ) (Eq. 2).
@@ -1420,219 +1415,219 @@ impl PhaseB {
     /// The reduced model with its coefficients computed for these parameters (see [`PhaseBPrecomputed`]).
     pub fn precompute(&self) -> PhaseBPrecomputed {
         let p = &self.params;
-        let k0: f64 = p.dl * p.dl;
-        let k1: f64 = -(p.phi2);
-        let k2: f64 = p.phi3 + k1;
-        let k3: f64 = 1.0f64 / (k2 * k2 * k2 * k2);
-        let k4: f64 = p.m_body * k0 * k3;
-        let k5: f64 = (-4f64) * p.m_body * p.phi2 * k0 * k3;
-        let k6: f64 = p.phi2 * p.phi2;
-        let k7: f64 = 4f64 * k0 * k3 * k6;
-        let k8: f64 = 1.0f64 / (k2 * k2);
-        let k9: f64 = p.phi3 * p.phi3;
-        let k10: f64 = (-2f64) * p.phi2 * p.phi3;
-        let k11: f64 = k9 + k10;
-        let k12: f64 = -(p.dl * k8 * k11);
-        let k13: f64 = p.l0 + k12;
-        let k14: f64 = 2f64 * p.dl * k8 * k13;
-        let k15: f64 = k7 + k14;
-        let k16: f64 = p.m_body * k15;
-        let k17: f64 = (-4f64) * p.m_body * p.phi2 * p.dl * k8 * k13;
-        let k18: f64 = k13 * k13;
-        let k19: f64 = p.m_body * k18;
-        let k20: f64 = p.m_body * p.g * p.dl * k8;
-        let k21: f64 = (-2f64) * p.m_body * p.g * p.phi2 * p.dl * k8;
-        let k22: f64 = p.m_body * p.g * k13;
-        let k23: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
-        let k24: f64 = p.m_body * p.m_body;
-        let k25: f64 = p.l0 * p.l0 * p.l0;
-        let k26: f64 = (-0.9940762527198866f64) * p.g * k24 * k25;
-        let k27: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.phi3 * p.dl * k8;
-        let k28: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8
-            * k9;
-        let k29: f64 = p.l0 * p.l0;
-        let k30: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * k8 * k29
-            * k24;
-        let k31: f64 = p.phi3 * p.phi3 * p.phi3;
-        let k32: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3 * k31;
-        let k33: f64 = p.dl * p.dl * p.dl;
-        let k34: f64 = 1.0f64 / (k2 * k2 * k2 * k2 * k2 * k2);
-        let k35: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let k36: f64 = (-5.96445751631932f64) * p.g * p.phi2 * k24 * k33 * k34 * k35;
-        let k37: f64 = (-11.92891503263864f64) * p.g * p.l0 * k9 * k0 * k24 * k3 * k6;
-        let k38: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let k39: f64 = 11.92891503263864f64 * p.g * k24 * k33 * k6 * k38 * k34;
-        let k40: f64 = p.phi2 * p.phi2 * p.phi2;
-        let k41: f64 = (-7.952610021759093f64) * p.g * k24 * k33 * k31 * k34 * k40;
-        let k42: f64 = 2.98222875815966f64 * p.g * p.dl * k8 * k9 * k29 * k24;
-        let k43: f64 = (-2.98222875815966f64) * p.g * p.l0 * k0 * k24 * k3 * k38;
-        let k44: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
-        let k45: f64 = 0.9940762527198866f64 * p.g * k24 * k33 * k34 * k44;
-        let k46: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
-            * p.dl * k8;
-        let k47: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8;
-        let k48: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24
+        let k0: f64 = -(p.phi2);
+        let k1: f64 = p.phi3 + k0;
+        let k2: f64 = 1.0f64 / (k1 * k1);
+        let k3: f64 = p.phi3 * p.phi3;
+        let k4: f64 = (-2f64) * p.phi2 * p.phi3;
+        let k5: f64 = k3 + k4;
+        let k6: f64 = -(p.dl * k2 * k5);
+        let k7: f64 = p.l0 + k6;
+        let k8: f64 = p.dl * p.dl;
+        let k9: f64 = p.l0 * p.l0;
+        let k10: f64 = p.m_body * p.m_body;
+        let k11: f64 = p.dl * p.dl * p.dl;
+        let k12: f64 = p.l0 * p.l0 * p.l0;
+        let k13: f64 = 1.0f64 / (k1 * k1 * k1 * k1);
+        let k14: f64 = p.phi2 * p.phi2;
+        let k15: f64 = p.phi3 * p.phi3 * p.phi3;
+        let k16: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k17: f64 = 1.0f64 / (k1 * k1 * k1 * k1 * k1 * k1);
+        let k18: f64 = p.phi2 * p.phi2 * p.phi2;
+        let k19: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k20: f64 = p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3 * p.phi3;
+        let k21: f64 = (-0.9940762527198866f64) * p.m_body * p.Ixx_body * p.g * p.l0;
+        let k22: f64 = (-0.9940762527198866f64) * p.g * k10 * k12;
+        let k23: f64 = (-1.9881525054397733f64) * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.phi3 * p.dl * k2;
+        let k24: f64 = 0.9940762527198866f64 * p.m_body * p.Ixx_body * p.g * p.dl * k2
             * k3;
-        let k49: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
-        let k50: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * k9 * k0 * k24
-            * k3;
-        let k51: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
-        let k52: f64 = (-24.000421366869496f64) * p.g * p.phi2 * k24 * k33 * k31 * k34;
-        let k53: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * k24 * k33 * k38 * k34;
-        let k54: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
-        let k55: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * k8 * k29 * k24;
-        let k56: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * k24 * k33 * k34;
-        let k57: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * k0 * k24 * k3
-            * k6;
-        let k58: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
-        let k59: f64 = (-0.010319496308497378f64) * p.g * k24 * k33 * k6 * k31 * k34;
-        let k60: f64 = 24.000421366869496f64 * p.g * p.l0 * k0 * k24 * k3 * k6;
-        let k61: f64 = (-287.9999966691636f64) * p.g * k24 * k33 * k6 * k34;
-        let k62: f64 = 48.00084273373899f64 * p.g * p.phi3 * k24 * k33 * k34 * k40;
-        let k63: f64 = 0.010319496308497378f64 * p.g * k9 * k24 * k33 * k34 * k40;
-        let k64: f64 = 0.000024470682921773346f64 * p.g * k24 * k33 * k34 * k40;
-        let k65: f64 = (-12.000210683434748f64) * p.g * p.l0 * k9 * k0 * k24 * k3;
-        let k66: f64 = 71.9999991672909f64 * p.g * k9 * k24 * k33 * k34;
-        let k67: f64 = 6.000105341717374f64 * p.g * k24 * k33 * k38 * k34;
-        let k68: f64 = (-71.9999991672909f64) * p.g * p.l0 * k0 * k24 * k3;
-        let k69: f64 = 6.000105341717374f64 * p.g * p.dl * k8 * k29 * k24;
-        let k70: f64 = 720.0000000024686f64 * p.g * k24 * k33 * k34;
-        let k71: f64 = k23 + k26 + k27 + k28 + k30 + k32 + k36 + k37 + k39 + k41 + k42
-            + k43 + k45 + k46 + k47 + k48 + k49 + k50 + k51 + k52 + k53 + k54 + k55 + k56
-            + k57 + k58 + k59 + k60 + k61 + k62 + k63 + k64 + k65 + k66 + k67 + k68 + k69
-            + k70;
-        let k72: f64 = -(k71);
-        let k73: f64 = (-30f64) * p.g * p.phi2 * k24 * k33 * k34;
-        let k74: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
-        let k75: f64 = (-12f64) * p.g * k24 * k33 * k6 * k34;
-        let k76: f64 = 3f64 * p.g * k9 * k24 * k33 * k34;
-        let k77: f64 = (-3f64) * p.g * p.l0 * k0 * k24 * k3;
-        let k78: f64 = 30f64 * p.g * k24 * k33 * k34;
-        let k79: f64 = k74 + k75 + k76 + k77 + k78;
-        let k80: f64 = 24f64 * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
-        let k81: f64 = 48f64 * p.g * k24 * k33 * k6 * k34;
-        let k82: f64 = (-12f64) * p.g * k9 * k24 * k33 * k34;
-        let k83: f64 = 12f64 * p.g * p.l0 * k0 * k24 * k3;
-        let k84: f64 = (-120f64) * p.g * k24 * k33 * k34;
-        let k85: f64 = k80 + k81 + k82 + k83 + k84;
-        let k86: f64 = (-12f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
-        let k87: f64 = 12f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
-        let k88: f64 = (-120f64) * p.g * p.phi2 * k24 * k33 * k34;
-        let k89: f64 = 24f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
-        let k90: f64 = 8f64 * p.g * k24 * k33 * k34 * k40;
-        let k91: f64 = k86 + k87 + k88 + k89 + k90;
-        let k92: f64 = 36f64 * p.g * p.phi2 * k9 * k24 * k33 * k34;
-        let k93: f64 = (-36f64) * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
-        let k94: f64 = 360f64 * p.g * p.phi2 * k24 * k33 * k34;
-        let k95: f64 = (-72f64) * p.g * p.phi3 * k24 * k33 * k6 * k34;
-        let k96: f64 = (-24f64) * p.g * k24 * k33 * k34 * k40;
-        let k97: f64 = k92 + k93 + k94 + k95 + k96;
-        let k98: f64 = (-3f64) * p.g * k24 * k33 * k38 * k34;
-        let k99: f64 = 36f64 * p.g * p.l0 * k0 * k24 * k3;
-        let k100: f64 = (-3f64) * p.g * p.dl * k8 * k29 * k24;
-        let k101: f64 = (-360f64) * p.g * k24 * k33 * k34;
-        let k102: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k8);
-        let k103: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24 * k3;
-        let k104: f64 = 72f64 * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
-        let k105: f64 = 12f64 * p.g * p.phi2 * k24 * k33 * k31 * k34;
-        let k106: f64 = (-12f64) * p.g * p.l0 * k0 * k24 * k3 * k6;
-        let k107: f64 = 144f64 * p.g * k24 * k33 * k6 * k34;
-        let k108: f64 = (-24f64) * p.g * p.phi3 * k24 * k33 * k34 * k40;
-        let k109: f64 = 6f64 * p.g * p.l0 * k9 * k0 * k24 * k3;
-        let k110: f64 = (-36f64) * p.g * k9 * k24 * k33 * k34;
-        let k111: f64 = k102 + k103 + k104 + k105 + k106 + k107 + k108 + k109 + k110;
-        let k112: f64 = k98 + k99 + k100 + k101 + k111;
-        let k113: f64 = 6f64 * p.g * k24 * k33 * k38 * k34;
-        let k114: f64 = (-72f64) * p.g * p.l0 * k0 * k24 * k3;
-        let k115: f64 = 6f64 * p.g * p.dl * k8 * k29 * k24;
-        let k116: f64 = 720f64 * p.g * k24 * k33 * k34;
-        let k117: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * k8;
-        let k118: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * k0 * k24 * k3;
-        let k119: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * k24 * k33 * k34;
-        let k120: f64 = (-24f64) * p.g * p.phi2 * k24 * k33 * k31 * k34;
-        let k121: f64 = 24f64 * p.g * p.l0 * k0 * k24 * k3 * k6;
-        let k122: f64 = (-288f64) * p.g * k24 * k33 * k6 * k34;
-        let k123: f64 = 48f64 * p.g * p.phi3 * k24 * k33 * k34 * k40;
-        let k124: f64 = (-12f64) * p.g * p.l0 * k9 * k0 * k24 * k3;
-        let k125: f64 = 72f64 * p.g * k9 * k24 * k33 * k34;
-        let k126: f64 = k117 + k118 + k119 + k120 + k121 + k122 + k123 + k124 + k125;
-        let k127: f64 = k113 + k114 + k115 + k116 + k126;
-        let k128: f64 = (-24f64) * p.g * k24 * k33 * k6 * k31 * k34;
-        let k129: f64 = 24f64 * p.g * k9 * k24 * k33 * k34 * k40;
-        let k130: f64 = (-48f64) * p.g * k24 * k33 * k34 * k40;
-        let k131: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k8;
-        let k132: f64 = (-12f64) * p.g * p.phi2 * p.l0 * k9 * k0 * k24 * k3;
-        let k133: f64 = 72f64 * p.g * p.phi2 * k9 * k24 * k33 * k34;
-        let k134: f64 = 6f64 * p.g * p.phi2 * k24 * k33 * k38 * k34;
-        let k135: f64 = (-72f64) * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
-        let k136: f64 = 6f64 * p.g * p.phi2 * p.dl * k8 * k29 * k24;
-        let k137: f64 = 720f64 * p.g * p.phi2 * k24 * k33 * k34;
-        let k138: f64 = 24f64 * p.g * p.phi3 * p.l0 * k0 * k24 * k3 * k6;
-        let k139: f64 = (-144f64) * p.g * p.phi3 * k24 * k33 * k6 * k34;
-        let k140: f64 = k131 + k132 + k133 + k134 + k135 + k136 + k137 + k138 + k139;
-        let k141: f64 = k128 + k129 + k130 + k140;
-        let k142: f64 = 24f64 * p.g * k24 * k33 * k6 * k31 * k34;
-        let k143: f64 = (-24f64) * p.g * k9 * k24 * k33 * k34 * k40;
-        let k144: f64 = 48f64 * p.g * k24 * k33 * k34 * k40;
-        let k145: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k8;
-        let k146: f64 = 12f64 * p.g * p.phi2 * p.l0 * k9 * k0 * k24 * k3;
-        let k147: f64 = (-72f64) * p.g * p.phi2 * k9 * k24 * k33 * k34;
-        let k148: f64 = (-6f64) * p.g * p.phi2 * k24 * k33 * k38 * k34;
-        let k149: f64 = 72f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3;
-        let k150: f64 = (-6f64) * p.g * p.phi2 * p.dl * k8 * k29 * k24;
-        let k151: f64 = (-720f64) * p.g * p.phi2 * k24 * k33 * k34;
-        let k152: f64 = (-24f64) * p.g * p.phi3 * p.l0 * k0 * k24 * k3 * k6;
-        let k153: f64 = 144f64 * p.g * p.phi3 * k24 * k33 * k6 * k34;
-        let k154: f64 = k145 + k146 + k147 + k148 + k149 + k150 + k151 + k152 + k153;
-        let k155: f64 = k142 + k143 + k144 + k154;
-        let k156: f64 = 6f64 * p.g * k24 * k33 * k34;
-        let k157: f64 = p.g * k24 * k33 * k34 * k44;
-        let k158: f64 = 3f64 * p.g * p.dl * k8 * k9 * k29 * k24;
-        let k159: f64 = (-3f64) * p.g * p.l0 * k0 * k24 * k3 * k38;
-        let k160: f64 = (-6f64) * p.g * p.phi2 * k24 * k33 * k34 * k35;
-        let k161: f64 = (-12f64) * p.g * p.l0 * k9 * k0 * k24 * k3 * k6;
-        let k162: f64 = 12f64 * p.g * k24 * k33 * k6 * k38 * k34;
-        let k163: f64 = (-8f64) * p.g * k24 * k33 * k31 * k34 * k40;
-        let k164: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k8 * k9;
-        let k165: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
-        let k166: f64 = -(p.g * k24 * k25);
-        let k167: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
-            * k8;
-        let k168: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * k8 * k29 * k24;
-        let k169: f64 = 12f64 * p.g * p.phi2 * p.l0 * k0 * k24 * k3 * k31;
-        let k170: f64 = k164 + k165 + k166 + k117 + k167 + k118 + k119 + k168 + k169;
-        let k171: f64 = k120 + k121 + k122 + k123 + k160 + k161 + k162 + k163 + k170;
-        let k172: f64 = k157 + k124 + k125 + k113 + k114 + k115 + k158 + k159 + k171;
-        let k173: f64 = k116 + k172;
-        let k174: f64 = 6f64 * p.g * p.phi2 * k24 * k33 * k34;
-        let k175: f64 = -(p.g * k24 * k33 * k34);
+        let k25: f64 = (-5.96445751631932f64) * p.g * p.phi2 * p.phi3 * p.dl * k2 * k9
+            * k10;
+        let k26: f64 = 11.92891503263864f64 * p.g * p.phi2 * p.l0 * k8 * k10 * k13 * k15;
+        let k27: f64 = (-5.96445751631932f64) * p.g * p.phi2 * k10 * k11 * k17 * k19;
+        let k28: f64 = (-11.92891503263864f64) * p.g * p.l0 * k3 * k8 * k10 * k13 * k14;
+        let k29: f64 = 11.92891503263864f64 * p.g * k10 * k11 * k14 * k16 * k17;
+        let k30: f64 = (-7.952610021759093f64) * p.g * k10 * k11 * k15 * k17 * k18;
+        let k31: f64 = 2.98222875815966f64 * p.g * p.dl * k2 * k3 * k9 * k10;
+        let k32: f64 = (-2.98222875815966f64) * p.g * p.l0 * k8 * k10 * k13 * k16;
+        let k33: f64 = 0.9940762527198866f64 * p.g * k10 * k11 * k17 * k20;
+        let k34: f64 = p.m_body * p.Ixx_body * p.g * p.dl * k2 * k3;
+        let k35: f64 = p.g * k10 * k11 * k17 * k20;
+        let k36: f64 = 0.0008599580257081241f64 * p.m_body * p.Ixx_body * p.g * p.phi2
+            * p.dl * k2;
+        let k37: f64 = 2.000035113905791f64 * p.m_body * p.Ixx_body * p.g * p.dl * k2;
+        let k38: f64 = 24.000421366869496f64 * p.g * p.phi2 * p.phi3 * p.l0 * k8 * k10
+            * k13;
+        let k39: f64 = (-143.9999983345818f64) * p.g * p.phi2 * p.phi3 * k10 * k11 * k17;
+        let k40: f64 = (-0.005159748154248689f64) * p.g * p.phi2 * p.l0 * k3 * k8 * k10
+            * k13;
+        let k41: f64 = (-0.0000367060243835482f64) * p.g * p.phi2 * k3 * k10 * k11 * k17;
+        let k42: f64 = (-24.000421366869496f64) * p.g * p.phi2 * k10 * k11 * k15 * k17;
+        let k43: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * k10 * k11 * k16 * k17;
+        let k44: f64 = 0.0000367060243835482f64 * p.g * p.phi2 * p.l0 * k8 * k10 * k13;
+        let k45: f64 = 0.0025798740771243445f64 * p.g * p.phi2 * p.dl * k2 * k9 * k10;
+        let k46: f64 = 0.0000001554463437969389f64 * p.g * p.phi2 * k10 * k11 * k17;
+        let k47: f64 = 0.010319496308497378f64 * p.g * p.phi3 * p.l0 * k8 * k10 * k13
+            * k14;
+        let k48: f64 = 0.0000734120487670964f64 * p.g * p.phi3 * k10 * k11 * k14 * k17;
+        let k49: f64 = (-0.010319496308497378f64) * p.g * k10 * k11 * k14 * k15 * k17;
+        let k50: f64 = 24.000421366869496f64 * p.g * p.l0 * k8 * k10 * k13 * k14;
+        let k51: f64 = (-287.9999966691636f64) * p.g * k10 * k11 * k14 * k17;
+        let k52: f64 = 48.00084273373899f64 * p.g * p.phi3 * k10 * k11 * k17 * k18;
+        let k53: f64 = 0.010319496308497378f64 * p.g * k3 * k10 * k11 * k17 * k18;
+        let k54: f64 = 0.000024470682921773346f64 * p.g * k10 * k11 * k17 * k18;
+        let k55: f64 = (-12.000210683434748f64) * p.g * p.l0 * k3 * k8 * k10 * k13;
+        let k56: f64 = 71.9999991672909f64 * p.g * k3 * k10 * k11 * k17;
+        let k57: f64 = 6.000105341717374f64 * p.g * k10 * k11 * k16 * k17;
+        let k58: f64 = (-71.9999991672909f64) * p.g * p.l0 * k8 * k10 * k13;
+        let k59: f64 = 6.000105341717374f64 * p.g * p.dl * k2 * k9 * k10;
+        let k60: f64 = 720.0000000024686f64 * p.g * k10 * k11 * k17;
+        let k61: f64 = k21 + k22 + k23 + k24 + k25 + k26 + k27 + k28 + k29 + k30 + k31
+            + k32 + k33 + k36 + k37 + k38 + k39 + k40 + k41 + k42 + k43 + k44 + k45 + k46
+            + k47 + k48 + k49 + k50 + k51 + k52 + k53 + k54 + k55 + k56 + k57 + k58 + k59
+            + k60;
+        let k62: f64 = -(k61);
+        let k63: f64 = -(p.m_body * p.Ixx_body * p.g * p.l0);
+        let k64: f64 = -(p.g * k10 * k12);
+        let k65: f64 = k7 * k7;
+        let k66: f64 = 4f64 * k8 * k13 * k14;
+        let k67: f64 = 2f64 * p.dl * k2 * k7;
+        let k68: f64 = k66 + k67;
+        let k69: f64 = p.m_body * k8 * k13;
+        let k70: f64 = (-4f64) * p.m_body * p.phi2 * k8 * k13;
+        let k71: f64 = p.m_body * k68;
+        let k72: f64 = (-4f64) * p.m_body * p.phi2 * p.dl * k2 * k7;
+        let k73: f64 = p.m_body * k65;
+        let k74: f64 = p.m_body * p.g * k7;
+        let k75: f64 = (-2f64) * p.m_body * p.g * p.phi2 * p.dl * k2;
+        let k76: f64 = p.m_body * p.g * p.dl * k2;
+        let k77: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k2;
+        let k78: f64 = 2f64 * p.m_body * p.Ixx_body * p.g * p.dl * k2;
+        let k79: f64 = -(p.m_body * p.Ixx_body * p.g * p.dl * k2);
+        let k80: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.phi3 * p.dl
+            * k2;
+        let k81: f64 = (-2f64) * p.m_body * p.Ixx_body * p.g * p.phi2 * p.dl * k2;
+        let k82: f64 = 24f64 * p.g * p.phi2 * p.phi3 * p.l0 * k8 * k10 * k13;
+        let k83: f64 = (-144f64) * p.g * p.phi2 * p.phi3 * k10 * k11 * k17;
+        let k84: f64 = (-12f64) * p.g * p.phi2 * p.l0 * k3 * k8 * k10 * k13;
+        let k85: f64 = 72f64 * p.g * p.phi2 * k3 * k10 * k11 * k17;
+        let k86: f64 = (-24f64) * p.g * p.phi2 * k10 * k11 * k15 * k17;
+        let k87: f64 = 6f64 * p.g * p.phi2 * k10 * k11 * k16 * k17;
+        let k88: f64 = (-72f64) * p.g * p.phi2 * p.l0 * k8 * k10 * k13;
+        let k89: f64 = 6f64 * p.g * p.phi2 * p.dl * k2 * k9 * k10;
+        let k90: f64 = 720f64 * p.g * p.phi2 * k10 * k11 * k17;
+        let k91: f64 = 24f64 * p.g * p.phi3 * p.l0 * k8 * k10 * k13 * k14;
+        let k92: f64 = (-144f64) * p.g * p.phi3 * k10 * k11 * k14 * k17;
+        let k93: f64 = (-24f64) * p.g * k10 * k11 * k14 * k15 * k17;
+        let k94: f64 = 24f64 * p.g * p.l0 * k8 * k10 * k13 * k14;
+        let k95: f64 = (-288f64) * p.g * k10 * k11 * k14 * k17;
+        let k96: f64 = 48f64 * p.g * p.phi3 * k10 * k11 * k17 * k18;
+        let k97: f64 = 24f64 * p.g * k3 * k10 * k11 * k17 * k18;
+        let k98: f64 = (-48f64) * p.g * k10 * k11 * k17 * k18;
+        let k99: f64 = (-12f64) * p.g * p.l0 * k3 * k8 * k10 * k13;
+        let k100: f64 = 72f64 * p.g * k3 * k10 * k11 * k17;
+        let k101: f64 = 6f64 * p.g * k10 * k11 * k16 * k17;
+        let k102: f64 = (-72f64) * p.g * p.l0 * k8 * k10 * k13;
+        let k103: f64 = 6f64 * p.g * p.dl * k2 * k9 * k10;
+        let k104: f64 = 720f64 * p.g * k10 * k11 * k17;
+        let k105: f64 = (-12f64) * p.g * p.phi2 * p.phi3 * p.l0 * k8 * k10 * k13;
+        let k106: f64 = 72f64 * p.g * p.phi2 * p.phi3 * k10 * k11 * k17;
+        let k107: f64 = 36f64 * p.g * p.phi2 * k3 * k10 * k11 * k17;
+        let k108: f64 = 12f64 * p.g * p.phi2 * k10 * k11 * k15 * k17;
+        let k109: f64 = (-36f64) * p.g * p.phi2 * p.l0 * k8 * k10 * k13;
+        let k110: f64 = 360f64 * p.g * p.phi2 * k10 * k11 * k17;
+        let k111: f64 = (-72f64) * p.g * p.phi3 * k10 * k11 * k14 * k17;
+        let k112: f64 = (-12f64) * p.g * p.l0 * k8 * k10 * k13 * k14;
+        let k113: f64 = 144f64 * p.g * k10 * k11 * k14 * k17;
+        let k114: f64 = (-24f64) * p.g * p.phi3 * k10 * k11 * k17 * k18;
+        let k115: f64 = (-24f64) * p.g * k10 * k11 * k17 * k18;
+        let k116: f64 = 6f64 * p.g * p.l0 * k3 * k8 * k10 * k13;
+        let k117: f64 = (-36f64) * p.g * k3 * k10 * k11 * k17;
+        let k118: f64 = (-3f64) * p.g * k10 * k11 * k16 * k17;
+        let k119: f64 = 36f64 * p.g * p.l0 * k8 * k10 * k13;
+        let k120: f64 = (-3f64) * p.g * p.dl * k2 * k9 * k10;
+        let k121: f64 = (-360f64) * p.g * k10 * k11 * k17;
+        let k122: f64 = 24f64 * p.g * p.phi2 * p.phi3 * k10 * k11 * k17;
+        let k123: f64 = (-12f64) * p.g * p.phi2 * k3 * k10 * k11 * k17;
+        let k124: f64 = 12f64 * p.g * p.phi2 * p.l0 * k8 * k10 * k13;
+        let k125: f64 = (-120f64) * p.g * p.phi2 * k10 * k11 * k17;
+        let k126: f64 = 24f64 * p.g * p.phi3 * k10 * k11 * k14 * k17;
+        let k127: f64 = 48f64 * p.g * k10 * k11 * k14 * k17;
+        let k128: f64 = 8f64 * p.g * k10 * k11 * k17 * k18;
+        let k129: f64 = (-12f64) * p.g * k3 * k10 * k11 * k17;
+        let k130: f64 = 12f64 * p.g * p.l0 * k8 * k10 * k13;
+        let k131: f64 = (-120f64) * p.g * k10 * k11 * k17;
+        let k132: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * k10 * k11 * k17;
+        let k133: f64 = (-30f64) * p.g * p.phi2 * k10 * k11 * k17;
+        let k134: f64 = (-12f64) * p.g * k10 * k11 * k14 * k17;
+        let k135: f64 = 3f64 * p.g * k3 * k10 * k11 * k17;
+        let k136: f64 = (-3f64) * p.g * p.l0 * k8 * k10 * k13;
+        let k137: f64 = 30f64 * p.g * k10 * k11 * k17;
+        let k138: f64 = 6f64 * p.g * p.phi2 * k10 * k11 * k17;
+        let k139: f64 = 6f64 * p.g * k10 * k11 * k17;
+        let k140: f64 = -(p.g * k10 * k11 * k17);
+        let k141: f64 = (-6f64) * p.g * p.phi2 * p.phi3 * p.dl * k2 * k9 * k10;
+        let k142: f64 = 12f64 * p.g * p.phi2 * p.l0 * k3 * k8 * k10 * k13;
+        let k143: f64 = (-72f64) * p.g * p.phi2 * k3 * k10 * k11 * k17;
+        let k144: f64 = 12f64 * p.g * p.phi2 * p.l0 * k8 * k10 * k13 * k15;
+        let k145: f64 = (-6f64) * p.g * p.phi2 * k10 * k11 * k16 * k17;
+        let k146: f64 = (-6f64) * p.g * p.phi2 * k10 * k11 * k17 * k19;
+        let k147: f64 = 72f64 * p.g * p.phi2 * p.l0 * k8 * k10 * k13;
+        let k148: f64 = (-6f64) * p.g * p.phi2 * p.dl * k2 * k9 * k10;
+        let k149: f64 = (-720f64) * p.g * p.phi2 * k10 * k11 * k17;
+        let k150: f64 = (-24f64) * p.g * p.phi3 * p.l0 * k8 * k10 * k13 * k14;
+        let k151: f64 = 144f64 * p.g * p.phi3 * k10 * k11 * k14 * k17;
+        let k152: f64 = (-12f64) * p.g * p.l0 * k3 * k8 * k10 * k13 * k14;
+        let k153: f64 = 24f64 * p.g * k10 * k11 * k14 * k15 * k17;
+        let k154: f64 = 12f64 * p.g * k10 * k11 * k14 * k16 * k17;
+        let k155: f64 = (-24f64) * p.g * k3 * k10 * k11 * k17 * k18;
+        let k156: f64 = (-8f64) * p.g * k10 * k11 * k15 * k17 * k18;
+        let k157: f64 = 48f64 * p.g * k10 * k11 * k17 * k18;
+        let k158: f64 = 3f64 * p.g * p.dl * k2 * k3 * k9 * k10;
+        let k159: f64 = (-3f64) * p.g * p.l0 * k8 * k10 * k13 * k16;
+        let k160: f64 = k77 + k84 + k85 + k87 + k88 + k89 + k90 + k91 + k92;
+        let k161: f64 = k93 + k97 + k98 + k160;
+        let k162: f64 = k78 + k82 + k83 + k86 + k94 + k95 + k96 + k99 + k100;
+        let k163: f64 = k101 + k102 + k103 + k104 + k162;
+        let k164: f64 = k107 + k109 + k110 + k111 + k115;
+        let k165: f64 = k79 + k105 + k106 + k108 + k112 + k113 + k114 + k116 + k117;
+        let k166: f64 = k118 + k119 + k120 + k121 + k165;
+        let k167: f64 = k123 + k124 + k125 + k126 + k128;
+        let k168: f64 = k122 + k127 + k129 + k130 + k131;
+        let k169: f64 = k132 + k134 + k135 + k136 + k137;
+        let k170: f64 = k34 + k63 + k64 + k78 + k80 + k82 + k83 + k141 + k144;
+        let k171: f64 = k81 + k142 + k143 + k145 + k147 + k148 + k149 + k150 + k151;
+        let k172: f64 = k86 + k94 + k95 + k96 + k146 + k152 + k154 + k156 + k170;
+        let k173: f64 = k153 + k155 + k157 + k171;
+        let k174: f64 = k35 + k99 + k100 + k101 + k102 + k103 + k158 + k159 + k172;
+        let k175: f64 = k104 + k174;
         PhaseBPrecomputed {
             params: self.params,
             k: [
                 p.Ixx_body,
-                k4,
-                k5,
-                k16,
-                k17,
-                k19,
-                k20,
-                k21,
-                k22,
+                k69,
+                k70,
+                k71,
                 k72,
                 k73,
-                k79,
-                k85,
-                k91,
-                k97,
-                k112,
-                k127,
-                k141,
-                k155,
-                k156,
+                k76,
+                k75,
+                k74,
+                k62,
+                k133,
+                k169,
+                k168,
+                k167,
+                k164,
+                k166,
+                k163,
+                k161,
                 k173,
-                k174,
+                k139,
                 k175,
+                k138,
+                k140,
             ],
         }
     }

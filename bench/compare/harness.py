@@ -92,6 +92,7 @@ def programs(name):
     p = paths(name)
     return [
         ("pdac", [TIMER], name),
+        ("pdac_pre", [TIMER], name + "_pre"),
         ("pdac_folded", [TIMER], name + "_folded"),
         ("pdac_angles", [TIMER], name + "_angles"),
         ("pin_native", [os.path.join(BIN, "pin_native")], p["pin_dump"]),
@@ -284,28 +285,42 @@ def fmt(ns):
     return f"{ns:.1f} ns" if ns < 100 else f"{ns:.0f} ns"
 
 
+def precomputed():
+    """The named models that have a `Robot::precompute` (pdac-compare-gen's list)."""
+    path = os.path.join(BUILD, "precomputed.txt")
+    return set(open(path).read().split()) if os.path.exists(path) else set()
+
+
 def table(samples):
     med = {k: statistics.median(v) for k, v in samples.items()}
     lines = [
-        "| robot | what | pdac (named parameters) | pdac (named, angles folded) | pdac (folded) | Pinocchio (headers, -march=native) | Pinocchio (wheel's library) | MuJoCo | Pinocchio / pdac | MuJoCo / pdac | Pinocchio / pdac (angles folded) | MuJoCo / pdac (angles folded) |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| robot | what | pdac (named) | pdac (named, precomputed) | pdac (named, angles folded) | pdac (folded) | Pinocchio (headers, -march=native) | Pinocchio (wheel's library) | MuJoCo | Pinocchio / pdac precomputed | MuJoCo / pdac precomputed | Pinocchio / pdac folded | MuJoCo / pdac folded |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in robots():
         name = r["name"]
         for f in FUNCS:
             get = lambda lab: med.get((name, lab, f))
-            ours = get("pdac")
+            pre, fold = get("pdac_pre"), get("pdac_folded")
             pins = [x for x in (get("pin_native"), get("pin_lib")) if x is not None]
             best_pin = min(pins) if pins else None
             mj = get("mujoco")
-            ang = get("pdac_angles")
-            ratio = lambda x, o=ours: f"{x / o:.1f}×" if (x is not None and o) else "—"
+            ratio = lambda x, o: f"{x / o:.1f}×" if (x is not None and o) else "—"
             lines.append(
-                f"| {name} | {FUNC_LABEL[f]} | {fmt(ours)} | {fmt(ang)} | {fmt(get('pdac_folded'))} | "
+                f"| {name} | {FUNC_LABEL[f]} | {fmt(get('pdac'))} | {fmt(pre)} | "
+                f"{fmt(get('pdac_angles'))} | {fmt(fold)} | "
                 f"{fmt(get('pin_native'))} | {fmt(get('pin_lib'))} | {fmt(mj)} | "
-                f"{ratio(best_pin)} | {ratio(mj)} | {ratio(best_pin, ang)} | {ratio(mj, ang)} |"
+                f"{ratio(best_pin, pre)} | {ratio(mj, pre)} | {ratio(best_pin, fold)} | {ratio(mj, fold)} |"
             )
     return "\n".join(lines)
+
+
+VARIANTS = [
+    ("pdac", "named parameters"),
+    ("pdac_pre", "named, precomputed"),
+    ("pdac_angles", "angles folded"),
+    ("pdac_folded", "folded"),
+]
 
 
 def targets(samples):
@@ -315,14 +330,18 @@ def targets(samples):
         return min(med[(name, "pin_native", "MGC")], med[(name, "pin_lib", "MGC")])
 
     out = []
-    r = pin("paper3link") / med[("paper3link", "pdac", "MGC")]
-    out.append(f"- paper 3-link, M + G + C(q,q̇)q̇ in one call (`dynamics`) ≥ 10× faster than "
-               f"Pinocchio `crba` + `nonLinearEffects`: {r:.1f}× — {'met' if r >= 10 else 'missed'}")
+    cells = []
+    for lab, what in VARIANTS:
+        if ("paper3link", lab, "MGC") in med:
+            r = pin("paper3link") / med[("paper3link", lab, "MGC")]
+            cells.append(f"{what}: {r:.1f}× ({'met' if r >= 10 else 'missed'})")
+    out.append("- paper 3-link, M + G + C(q,q̇)q̇ in one call (`dynamics`) ≥ 10× faster than "
+               "Pinocchio `crba` + `nonLinearEffects`: " + "; ".join(cells))
     for n in ["chain6", "chain12", "chain24"]:
         if (n, "pdac", "MGC") not in med:
             continue
         cells = []
-        for lab, what in [("pdac", "named parameters"), ("pdac_angles", "angles folded")]:
+        for lab, what in VARIANTS:
             if (n, lab, "MGC") not in med:
                 continue
             rp = pin(n) / med[(n, lab, "MGC")]
@@ -362,13 +381,16 @@ def ops_table():
     size = {}
     nm = subprocess.run(["nm", "-C", "-S", TIMER], capture_output=True, text=True).stdout
     for line in nm.splitlines():
-        m = re.match(r"\S+ (\S+) \S+ <pdac_compare_timer::(\w+)::Robot as .*>::(\w+)$", line)
+        m = re.match(r"\S+ (\S+) \S+ <pdac_compare_timer::(\w+)::(Robot\w*) as .*>::(\w+)$", line)
         if m:
-            size[(m.group(2), m.group(3))] = int(m.group(1), 16)
-    for r in manifest():
+            size[(m.group(2), m.group(3), m.group(4))] = int(m.group(1), 16)
+    rows = [(r, "") for r in manifest()]
+    rows += [(r, "precomputed: ") for r in manifest()
+             if any(o.startswith("| `precomputed: ") for o in r["ops"])]
+    for r, prefix in rows:
         cells, total = [], 0
         for fn in ["mass_matrix", "gravity", "coriolis", "dynamics"]:
-            row = next(o for o in r["ops"] if o.startswith(f"| `{fn}"))
+            row = next(o for o in r["ops"] if o.startswith(f"| `{prefix}{fn}"))
             parts = [c.strip() for c in row.strip("|").split("|")]
             emitted, kinds = int(parts[2]), parts[3]
             k = {}
@@ -384,11 +406,16 @@ def ops_table():
         base = r["name"].replace("_folded", "").replace("_angles", "")
         mode = ("folded" if r["name"].endswith("_folded")
                 else "angles folded" if r["name"].endswith("_angles") else "named")
+        if prefix:
+            pre = next(o for o in r["ops"] if o.startswith("| `precompute()"))
+            pre_ops = [c.strip() for c in pre.strip("|").split("|")][2]
+            mode = f"named, precomputed ({pre_ops} operations once)"
         floor = f"{total / ghz:.0f} ns" if ghz else "?"
         ct = f"{ctime[r['name']]:.1f} s" if r["name"] in ctime else "—"
 
         def code(fns):
-            fns = [(r["name"], f) for f in fns]
+            ty = "RobotPrecomputed" if prefix else "Robot"
+            fns = [(r["name"], ty, f) for f in fns]
             return (f"{sum(size[k] for k in fns) / 1024:.0f} KiB" if all(k in size for k in fns)
                     else "— (inlined)")
 
@@ -440,9 +467,15 @@ states (q ∈ [−π, π], q̇ ∈ [−2, 2], τ ∈ [−5, 5], seed {SEED}); jo
 **What runs.**
 - *pdac*: the code `pdac_codegen::emit::emit` writes for each URDF from the derivation `pdac
   codegen` uses (named parameters, read from `self.params` at run time, as shipped in
-  `generated/`); *pdac, named, angles folded*: the same with the joint-origin angles folded into
+  `generated/`); *pdac, named, precomputed*: that model's `Robot::precompute()`, which computes
+  the parameter-only subexpressions (joint-origin rotations and their sines and cosines, products of
+  masses and lengths) once, as a library's model holds its placements and inertias, so that each
+  call computes only what depends on q and q̇ (the 3-link model and the biped have almost nothing to
+  precompute: where the emitter leaves `precompute` out, the plain model is timed);
+  *pdac, named, angles folded*: the named model with the joint-origin angles folded into
   numeric rotations (`ParamMode::SymbolicFoldedAngles`: masses, lengths, inertias and gravity still
-  named); *pdac, folded*: every number folded in (`ParamMode::Numeric`).
+  named); *pdac, folded*: every number folded in (`ParamMode::Numeric`), the code specialised to
+  the robot's values.
   `bench/compare/rust/` (its own workspace), fat LTO, `-C target-cpu=native`. M = `mass_matrix`,
   G = `gravity`, C = `coriolis`, C q̇ + G = `coriolis` and `gravity`; M + G + C = `dynamics`, one
   emitted straight-line program for the three (`FullModel::dynamics`; the timer checks it against
@@ -471,7 +504,8 @@ every state against header-only Pinocchio; the run stops above {TOL:g}):
 round to round), pinned with `taskset -c {CORE}`; it warms up and calibrates each function to about
 {BATCH_MS:g} ms a batch, then times {BATCHES} batches with its functions interleaved, each call on
 the next of the {NSTATES} states. Medians over all {ROUNDS * BATCHES} batches of all rounds, ns per
-call. Ratios are against *pdac* (named parameters), Pinocchio's the faster of its two builds.
+call. Ratios are against *pdac, named, precomputed* and *pdac, folded*, Pinocchio's the faster
+of its two builds.
 
 {table(samples)}
 
@@ -482,7 +516,9 @@ call. Ratios are against *pdac* (named parameters), Pinocchio's the faster of it
 **Operation counts of the emitted functions** (after CSE, per function, as the emitted module's
 header counts them; "trig" counts sines and cosines, "calls" the `sin_cos` calls that compute
 them; with named parameters they include those of the joint-origin angles, up to 3 per joint of
-the chains; `dynamics` is the one program for M, G and C, and its count is the one costed) and
+the chains; `dynamics` is the one program for M, G and C, and its count is the one costed; the
+"named, precomputed" rows count what each call of the precomputed model computes, beside what
+`precompute()` computes once) and
 what it would cost at one operation per
 cycle{f' at {ghz:.2f} GHz' if ghz else ''} (a sine or cosine counted as one operation, though a
 call costs tens of cycles).

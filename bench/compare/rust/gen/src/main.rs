@@ -5,7 +5,8 @@
 //! `NAME_angles.rs` (named parameters, joint-origin angles folded) (the full model M, G, C(q,q̇)q̇ as
 //! `pdac_runtime::FullModel`, emitted by `pdac_codegen::emit::emit` from the same derivation
 //! `pdac codegen` uses: symbolic (named) parameters, gravity (0, 0, −9.81)), and
-//! `OUT_DIR/manifest.tsv`: one line a robot with its joint names in q order, the time the
+//! `OUT_DIR/emitted/precomputed.rs` and `OUT_DIR/precomputed.txt`: the named models that have a
+//! `Robot::precompute` (timed as `NAME_pre`), and `OUT_DIR/manifest.tsv`: one line a robot with its joint names in q order, the time the
 //! derivation and emission took, and the emitted functions' operation counts.
 //!
 //! The paper's 3-link model and the 5-link biped are read from `robots/`; the spatial chains
@@ -44,6 +45,9 @@ fn main() {
         ));
     }
     let mut manifest = String::new();
+    // The named-parameter models that have a `Robot::precompute` (the emitter leaves it out when
+    // there is little to precompute), for the timer's `precomputed!` list.
+    let mut precomputed: Vec<String> = Vec::new();
     for (base, text) in &robots {
         let urdf_path = out.join("urdf").join(format!("{base}.urdf"));
         write(&urdf_path, text);
@@ -85,6 +89,9 @@ fn main() {
                 .map(|l| l.trim_start_matches("// ").to_string())
                 .collect();
             write(&out.join("emitted").join(format!("{name}.rs")), &source);
+            if mode == ParamMode::Symbolic && source.contains("pub struct RobotPrecomputed") {
+                precomputed.push(name.clone());
+            }
             manifest.push_str(&format!(
                 "{name}\t{}\t{}\t{elapsed:.1}\t{}\n",
                 dynamics.dof(),
@@ -98,6 +105,11 @@ fn main() {
         }
     }
     write(&out.join("manifest.tsv"), &manifest);
+    write(
+        &out.join("emitted").join("precomputed.rs"),
+        &format!("precomputed!({});\n", precomputed.join(", ")),
+    );
+    write(&out.join("precomputed.txt"), &(precomputed.join("\n") + "\n"));
 }
 
 /// Writes `text` unless the file already holds it (so that cargo does not rebuild the timer).

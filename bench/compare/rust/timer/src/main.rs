@@ -6,7 +6,8 @@
 //! ```
 //!
 //! `ROBOT` is a module of `bench/compare/build/emitted/` (written by pdac-compare-gen), e.g.
-//! `chain6` or `chain6_folded`. `STATES` is the harness's states file: a line `nv nstates`, a
+//! `chain6` or `chain6_folded`; `chain6_pre` is `chain6`'s `Robot::precompute()`. `STATES` is
+//! the harness's states file: a line `nv nstates`, a
 //! line of joint names, then one line a state, q, q̇ and τ, in that order of joints. Outputs are
 //! in Pinocchio's conventions, so that the harness compares like with like: g = +∂V/∂q = −G,
 //! nle = C(q,q̇)q̇ + g, and qdd solves M q̈ + nle = τ.
@@ -33,6 +34,10 @@ macro_rules! robots {
             }
         )*
         fn dispatch(name: &str, args: &[String]) -> bool {
+            // A model with nothing to precompute is timed as it is.
+            if let Some(base) = name.strip_suffix("_pre") {
+                return dispatch_precomputed(base, args) || dispatch(base, args);
+            }
             $(
                 if name == stringify!($m) {
                     run(&$m::Robot::default(), args);
@@ -61,6 +66,24 @@ robots!(
     chain24_folded,
     chain24_angles,
 );
+
+/// `NAME_pre`: the named model's `Robot::precompute()`, for the models listed (by
+/// pdac-compare-gen) in `build/emitted/precomputed.rs`.
+macro_rules! precomputed {
+    ($($m:ident),* $(,)?) => {
+        fn dispatch_precomputed(name: &str, args: &[String]) -> bool {
+            $(
+                if name == stringify!($m) {
+                    run(&$m::Robot::default().precompute(), args);
+                    return true;
+                }
+            )*
+            false
+        }
+    };
+}
+
+include!("../../../build/emitted/precomputed.rs");
 
 struct State<const N: usize> {
     q: [f64; N],

@@ -39,6 +39,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("emitted dynamics() (M, G, C in one call)", |b| {
         b.iter(|| robot.dynamics(black_box(&q), black_box(&qd)))
     });
+    let pre_robot = robot.precompute();
+    g.bench_function("precomputed dynamics() (Robot::precompute)", |b| {
+        b.iter(|| black_box(&pre_robot).dynamics(black_box(&q), black_box(&qd)))
+    });
+    g.bench_function("Robot::precompute()", |b| {
+        b.iter(|| black_box(&robot).precompute())
+    });
     let old = before::Robot::default();
     g.bench_function("before: M+G+C, three calls", |b| {
         b.iter(|| {

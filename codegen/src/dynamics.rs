@@ -13,7 +13,10 @@
 //! origin (Featherstone's notation, angular part first): a body's spatial inertia is then a sum
 //! over its links, composite inertias are plain sums, and velocities add along the tree. Each
 //! step refers to the previous step's expressions, so the shared DAG grows with the number of
-//! joints times the depth, not exponentially as an expanded Lagrangian does.
+//! joints times the depth, not exponentially as an expanded Lagrangian does. In the RNEA each
+//! link's force comes from its own Newton–Euler equations at its centre of mass, moved to the
+//! origin (`Ctx::link_force`); the recursions are built under the arena flatten limit that
+//! gives the shorter program ([`DERIVE_FLATTEN_LIMITS`]).
 //!
 //! Gravity is `9.81 m/s²` along −z of the root link's frame unless [`Options::gravity`] says
 //! otherwise.

@@ -31,14 +31,7 @@ fn main() {
             rigid: None,
         })
         .unwrap_or_else(|e| panic!("{rel}: {e}"));
-        // `include!` refuses inner doc comments: the header becomes plain comments.
-        let source: String = source
-            .split_inclusive('\n')
-            .map(|l| match l.strip_prefix("//!") {
-                Some(rest) => format!("//{rest}"),
-                None => l.to_string(),
-            })
-            .collect();
+        let source = pdac_codegen::build::outer_header(&source);
         std::fs::write(out.join(format!("{name}.rs")), source).expect("write the emitted module");
     }
 }

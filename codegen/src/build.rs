@@ -231,8 +231,9 @@ impl Builder {
     }
 }
 
-/// `source` with its leading inner doc comments (`//!` lines) turned into plain `//` comments.
-fn outer_header(source: &str) -> String {
+/// `source` with its leading inner doc comments (`//!` lines) turned into plain `//` comments,
+/// so that emitted code can be `include!`d (which refuses inner doc comments).
+pub fn outer_header(source: &str) -> String {
     let mut out = String::with_capacity(source.len());
     let mut header = true;
     for line in source.split_inclusive('\n') {

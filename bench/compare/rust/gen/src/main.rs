@@ -76,13 +76,7 @@ fn main() {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
             let elapsed = t0.elapsed().as_secs_f64() * 1e3;
             // `include!` refuses inner doc comments: the header becomes plain comments.
-            let source: String = source
-                .split_inclusive('\n')
-                .map(|l| match l.strip_prefix("//!") {
-                    Some(rest) => format!("//{rest}"),
-                    None => l.to_string(),
-                })
-                .collect();
+            let source = pdac_codegen::build::outer_header(&source);
             let ops: Vec<String> = source
                 .lines()
                 .filter(|l| l.starts_with("// | `"))

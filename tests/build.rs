@@ -29,6 +29,8 @@ fn main() {
             phases: Vec::new(),
             contacts: Vec::new(),
             rigid: None,
+            center_of_mass: None,
+            walker: Err("a golden model without a spec".into()),
         })
         .unwrap_or_else(|e| panic!("{rel}: {e}"));
         let source = pdac_codegen::build::outer_header(&source);

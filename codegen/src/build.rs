@@ -17,11 +17,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::compile::{Compiled, compile_file};
-use crate::dynamics::{Dynamics, Options};
-use crate::emit::{ContactInput, EmitInput, PhaseInput, RigidInput, emit};
-use crate::reduced_impact::reduced_impact;
+use crate::emit::{EmitInput, PhaseInput, RigidInput, emit};
 use crate::spec::SpecErrors;
-use crate::sym::ExprId;
 
 /// Why generation failed.
 #[derive(Debug, thiserror::Error)]
@@ -46,39 +43,21 @@ pub enum BuildError {
 }
 
 /// The emitted module of a compiled robot: its full model with the spec's contact points and
-/// their Jacobians, and every phase with its reduced impact maps where the spec allows them
-/// (see [`crate::reduced_impact`]).
+/// their Jacobians, every phase with its reduced impact maps where the spec allows them, and the
+/// robot contract `pdac_runtime::Walker` where the robot walks (see [`crate::walker`]). The
+/// derivation is the walking stage's; this only prints it.
 pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> {
-    let mut c = c.clone();
-    let mut contacts = Vec::new();
-    for k in c.spec.contacts.clone() {
-        let point = match c.dynamics.link_point(&k.link.value, k.point) {
-            Ok(p) => p,
-            Err(e) => {
-                let err = crate::spec::SpecError::at(k.link.loc, e.to_string());
-                return Err(BuildError::Spec(c.spec.errors(vec![err])));
-            }
-        };
-        let jacobian = c.dynamics.jacobian(point);
-        contacts.push(ContactInput {
-            name: k.name.clone(),
-            point,
-            jacobian,
-        });
-    }
-    let impacts: Vec<_> = (0..c.phases.len())
-        .map(|i| reduced_impact(&mut c, i).ok())
-        .collect();
-    let extended = rigid_parts(&mut c);
+    let w = crate::walker::derive(c)?;
+    let c = &w.compiled;
     let phases = c
         .phases
         .iter()
-        .zip(impacts)
+        .zip(&w.impacts)
         .map(|(p, impact)| PhaseInput {
             name: &p.name,
             reduced: &p.reduced,
             d_normalized: p.d_normalized,
-            impact,
+            impact: impact.as_ref().ok().copied(),
         })
         .collect();
     Ok(emit(&EmitInput {
@@ -86,70 +65,20 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
         command,
         dynamics: &c.dynamics,
         phases,
-        contacts,
-        rigid: extended.as_ref().map(|(ext, parts)| RigidInput {
-            arena: &ext.arena,
-            q: ext.q.clone(),
-            mass_matrix: ext.mass_matrix.clone(),
-            swing_jacobian: parts.swing_jacobian.clone(),
-            swing_rows: parts.swing_rows.clone(),
-            stance_jacobian: parts.stance_jacobian.clone(),
-            relabel: c.relabel.clone(),
-            relabel_jacobian: parts.relabel_jacobian.clone(),
+        contacts: w.contacts.clone(),
+        center_of_mass: Some((w.center_of_mass, w.center_of_mass_jacobian.clone())),
+        rigid: w.rigid.as_ref().map(|r| RigidInput {
+            arena: &r.extended.arena,
+            q: r.extended.q.clone(),
+            mass_matrix: r.extended.mass_matrix.clone(),
+            swing_jacobian: r.swing_jacobian.clone(),
+            swing_rows: r.swing_rows.clone(),
+            stance_jacobian: r.stance_jacobian.clone(),
+            relabel: r.relabel.clone(),
+            relabel_jacobian: r.relabel_jacobian.clone(),
         }),
+        walker: w.walker.clone(),
     })?)
-}
-
-/// What the rigid impact needs beyond the extended model's mass matrix.
-struct RigidParts {
-    swing_jacobian: Vec<Vec<ExprId>>,
-    swing_rows: Vec<usize>,
-    stance_jacobian: Vec<Vec<ExprId>>,
-    relabel_jacobian: Vec<Vec<ExprId>>,
-}
-
-/// The extended (floating-base) model and the Jacobians of the rigid impact, when the spec has
-/// `stance_foot` and `swing_foot` contacts and a `[relabel]`.
-fn rigid_parts(c: &mut Compiled) -> Option<(Dynamics, RigidParts)> {
-    if c.relabel.is_empty() {
-        return None;
-    }
-    let find = |name: &str| {
-        c.spec
-            .contacts
-            .iter()
-            .find(|k| k.name == name)
-            .map(|k| (k.link.value.clone(), k.point))
-    };
-    let (swing_link, swing_point) = find("swing_foot")?;
-    let (stance_link, stance_point) = find("stance_foot")?;
-    let mut ext = Dynamics::derive(&c.robot.with_floating_translation(), &Options::default());
-    let sw = ext.link_point(&swing_link, swing_point).ok()?;
-    let st = ext.link_point(&stance_link, stance_point).ok()?;
-    let jsw = ext.jacobian(sw);
-    let jst = ext.jacobian(st);
-    let mut swing_jacobian = Vec::new();
-    let mut swing_rows = Vec::new();
-    for (r, row) in jsw.iter().enumerate() {
-        if row.iter().any(|&e| !ext.arena.is_num(e, 0.0)) {
-            swing_jacobian.push(row.clone());
-            swing_rows.push(r);
-        }
-    }
-    let q = c.dynamics.q.clone();
-    let relabel_jacobian = c
-        .relabel
-        .clone()
-        .into_iter()
-        .map(|e| q.iter().map(|&s| c.dynamics.arena.diff(e, s)).collect())
-        .collect();
-    let parts = RigidParts {
-        swing_jacobian,
-        swing_rows,
-        stance_jacobian: jst.to_vec(),
-        relabel_jacobian,
-    };
-    Some((ext, parts))
 }
 
 /// Compile a spec file and emit its module; `command` goes in the header.

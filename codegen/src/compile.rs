@@ -130,6 +130,27 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             ));
         }
     }
+    // The gait design's parameter is a parameter of the model or of the spec.
+    if let Some(g) = &spec.gait {
+        let name = &g.design.value;
+        let known = dynamics
+            .arena
+            .find_symbol(name)
+            .is_some_and(|s| dynamics.arena.symbol(s).default.is_some())
+            || spec.parameters.iter().any(|(n, _)| n.value == *name);
+        if !known {
+            let mut names: Vec<String> =
+                dynamics.parameters().into_iter().map(|(n, _)| n).collect();
+            names.extend(spec.parameters.iter().map(|(n, _)| n.value.clone()));
+            errors.push(SpecError::at(
+                g.design.loc,
+                format!(
+                    "[gait] design: '{name}' is not a parameter of the robot (its parameters: {})",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
     if !errors.is_empty() {
         return fail(&spec, errors);
     }

@@ -82,15 +82,7 @@ pub struct RigidInput<'a> {
 }
 
 /// A named contact point of the full model and its Jacobian.
-#[derive(Debug, Clone)]
-pub struct ContactInput {
-    /// The contact's name in the spec.
-    pub name: String,
-    /// Its world position as expressions of q.
-    pub point: [ExprId; 3],
-    /// ∂point/∂q: three rows, one column per joint.
-    pub jacobian: [Vec<ExprId>; 3],
-}
+pub use crate::walker::ContactPoint as ContactInput;
 
 /// Everything the emitter needs.
 #[derive(Debug, Clone)]
@@ -107,6 +99,11 @@ pub struct EmitInput<'a> {
     pub contacts: Vec<ContactInput>,
     /// The full rigid-impact map, if the spec has the contacts and the relabelling it needs.
     pub rigid: Option<RigidInput<'a>>,
+    /// The centre of mass and its Jacobian, if they are to be emitted.
+    pub center_of_mass: Option<([ExprId; 3], [Vec<ExprId>; 3])>,
+    /// The robot contract `pdac_runtime::Walker`, or why the robot has none (a sentence, put in
+    /// the emitted docs).
+    pub walker: Result<crate::walker::WalkerParts, String>,
 }
 
 /// A Rust identifier for a name that may not be one: characters other than letters, digits
@@ -420,7 +417,9 @@ fn emit_precomputed_full(
 
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl ::pdac_runtime::FullModel<#n> for RobotPrecomputed {
-            const JOINTS: [&'static str; #n] = <Robot as ::pdac_runtime::FullModel<#n>>::JOINTS;
+            fn joint_names(&self) -> [&str; #n] {
+                Robot::JOINTS
+            }
 
             /// M(q), by the composite-rigid-body algorithm.
             fn mass_matrix(&self, q: &[f64; #n]) -> [[f64; #n]; #n] {
@@ -534,6 +533,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let mut params: HashMap<SymId, Ident> = HashMap::new();
     let mut param_fields = Vec::new();
     let mut param_defaults = Vec::new();
+    let mut param_names: Vec<(String, Ident)> = Vec::new();
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
     for (i, s) in a.symbols().iter().enumerate() {
         if s.kind != SymbolKind::Parameter {
@@ -552,6 +552,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         let doc = format!(" `{}` (default {value}).", s.name);
         param_fields.push(quote!(#[doc = #doc] pub #ident: f64,));
         param_defaults.push(quote!(#ident: #lit,));
+        param_names.push((s.name.clone(), ident.clone()));
         params.insert(crate::sym::SymId(i as u32), ident);
     }
     let q_inputs: HashMap<SymId, TokenStream> =
@@ -600,8 +601,16 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         }
 
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl Robot {
+            /// Joint names in q order.
+            pub const JOINTS: [&'static str; #n] = [#(#joints),*];
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl ::pdac_runtime::FullModel<#n> for Robot {
-            const JOINTS: [&'static str; #n] = [#(#joints),*];
+            fn joint_names(&self) -> [&str; #n] {
+                Robot::JOINTS
+            }
 
             /// M(q), by the composite-rigid-body algorithm.
             fn mass_matrix(&self, q: &[f64; #n]) -> [[f64; #n]; #n] {
@@ -694,6 +703,11 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
     if let Some(rg) = &input.rigid {
         contact_fns.push(emit_rigid(rg, n, &q_inputs, &params, a, &mut table)?);
+    }
+    if let Some((com, jac)) = &input.center_of_mass {
+        contact_fns.push(emit_center_of_mass(
+            a, n, com, jac, &q_inputs, &params, &mut table,
+        )?);
     }
 
     let mut phase_items = Vec::new();
@@ -835,9 +849,16 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                 pub params: Params,
             }
 
+            impl #ty {
+                /// The θ range of the phase (rad).
+                pub const RANGE: (f64, f64) = (#lo, #hi);
+            }
+
             #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
             impl ::pdac_runtime::ReducedModel<#n> for #ty {
-                const RANGE: (f64, f64) = (#lo, #hi);
+                fn range(&self) -> (f64, f64) {
+                    #ty::RANGE
+                }
 
                 /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
                 fn m(&self, theta: f64) -> f64 {
@@ -888,6 +909,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         });
     }
 
+    let params_by_name = emit_params_by_name(&param_names);
+    let walker = emit_walker(input, a, n, &q_inputs, &params, &mut table)?;
     let file = quote! {
         /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
         /// by name. `Default` gives the values they were compiled with.
@@ -903,6 +926,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             }
         }
 
+        #params_by_name
+
         #full
 
         impl Robot {
@@ -911,6 +936,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         }
 
         #(#phase_items)*
+
+        #walker
     };
     let text = file.to_string();
     let parsed: syn::File =
@@ -1134,7 +1161,9 @@ fn emit_precomputed(
 
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl ::pdac_runtime::ReducedModel<#n> for #pty {
-            const RANGE: (f64, f64) = <#ty as ::pdac_runtime::ReducedModel<#n>>::RANGE;
+            fn range(&self) -> (f64, f64) {
+                #ty::RANGE
+            }
 
             /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
             fn m(&self, theta: f64) -> f64 {
@@ -1337,6 +1366,234 @@ fn emit_rigid(
                 q_relabelled: [#(#q_rel),*],
                 qd_relabelled: [#(#qd_rel),*],
             })
+        }
+    })
+}
+
+/// `Params::NAMES`, `Params::get` and `Params::set`: the parameters by their names in the URDF
+/// and the spec.
+fn emit_params_by_name(names: &[(String, Ident)]) -> TokenStream {
+    let k = names.len();
+    let strs: Vec<&str> = names.iter().map(|(s, _)| s.as_str()).collect();
+    let idents: Vec<&Ident> = names.iter().map(|(_, i)| i).collect();
+    quote! {
+        impl Params {
+            /// The parameters' names (the URDF's and the spec's), in field order.
+            pub const NAMES: [&'static str; #k] = [#(#strs),*];
+
+            /// A parameter's value by its name; `None` for an unknown name.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name {
+                    #(#strs => Some(self.#idents),)*
+                    _ => None,
+                }
+            }
+
+            /// Set a parameter by its name; `false` (and nothing changed) for an unknown name.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match name {
+                    #(#strs => { self.#idents = value; true })*
+                    _ => false,
+                }
+            }
+        }
+    }
+}
+
+/// `Robot::center_of_mass` and its Jacobian.
+fn emit_center_of_mass(
+    a: &mut Arena,
+    n: usize,
+    com: &[ExprId; 3],
+    jac: &[Vec<ExprId>; 3],
+    q_inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+    table: &mut String,
+) -> Result<TokenStream, EmitError> {
+    let lp = lower_t(a, "center_of_mass", com, q_inputs, params)?;
+    let jflat: Vec<ExprId> = jac.iter().flatten().copied().collect();
+    let lj = lower_t(a, "center_of_mass_jacobian", &jflat, q_inputs, params)?;
+    table.push_str(&ops_line("center_of_mass", &lp));
+    table.push_str(&ops_line("center_of_mass_jacobian", &lj));
+    let (sp, pp, op) = (&lp.stmts, params_prelude(&lp), &lp.outputs);
+    let (sj, pj) = (&lj.stmts, params_prelude(&lj));
+    let jrows: Vec<TokenStream> = lj
+        .outputs
+        .chunks(n.max(1))
+        .map(|r| quote!([#(#r),*]))
+        .collect();
+    Ok(quote! {
+        /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        pub fn center_of_mass(&self, q: &[f64; #n]) -> [f64; 3] {
+            #pp
+            #(#sp)*
+            [#(#op),*]
+        }
+
+        /// ∂/∂q of the centre of mass (rows x, y, z).
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        pub fn center_of_mass_jacobian(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
+            #pj
+            #(#sj)*
+            [#(#jrows),*]
+        }
+    })
+}
+
+/// `impl pdac_runtime::Walker for Robot`, the robot contract, when the robot walks; otherwise a
+/// documented constant that says why not.
+fn emit_walker(
+    input: &EmitInput,
+    a: &mut Arena,
+    n: usize,
+    q_inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+    table: &mut String,
+) -> Result<TokenStream, EmitError> {
+    let w = match &input.walker {
+        Ok(w) => w,
+        Err(why) => {
+            let doc = format!(" This robot does not implement `pdac_runtime::Walker`: {why}.");
+            return Ok(quote! {
+                #[doc = #doc]
+                pub const NOT_A_WALKER: &str = #why;
+            });
+        }
+    };
+    let Some(phase) = input.phases.first() else {
+        return Err(EmitError::Syntax("a walker without a phase".into()));
+    };
+    let ty = format_ident!("Phase{}", upper_camel(phase.name));
+    let pty = format_ident!("Phase{}Precomputed", upper_camel(phase.name));
+    let ctor = format_ident!(
+        "phase_{}",
+        sanitize_identifier(phase.name)
+            .to_string()
+            .trim_start_matches("r#")
+            .to_lowercase()
+    );
+    let contact_fn = |i: usize| {
+        let id = sanitize_identifier(&input.contacts[i].name).to_string();
+        let id = id.trim_start_matches("r#").to_string();
+        (
+            format_ident!("contact_{}", id),
+            format_ident!("contact_{}_jacobian", id),
+        )
+    };
+    let (stance, _) = contact_fn(w.stance);
+    let (swing, swing_jac) = contact_fn(w.swing);
+    let lt = lower_t(a, "theta_of_q", &[w.impact.theta_of_q], q_inputs, params)?;
+    table.push_str(&ops_line("theta_of_q", &lt));
+    let (st, pt, ot) = (&lt.stmts, params_prelude(&lt), &lt.outputs[0]);
+    let passive = w.passive;
+    let name = input.robot;
+    let design = match &w.design {
+        Some((p, (lo, hi))) => {
+            let (lo, hi) = (float("[gait] range", *lo)?, float("[gait] range", *hi)?);
+            quote!(Some((#p, (#lo, #hi))))
+        }
+        None => quote!(None),
+    };
+    let set = if w.tabulated {
+        quote! {
+            if !value.is_finite() {
+                return Err(::pdac_runtime::ParameterError::NotFinite);
+            }
+            match self.params.get(name) {
+                Some(_) => Err(::pdac_runtime::ParameterError::Tabulated),
+                None => Err(::pdac_runtime::ParameterError::Unknown),
+            }
+        }
+    } else {
+        quote! {
+            if !value.is_finite() {
+                return Err(::pdac_runtime::ParameterError::NotFinite);
+            }
+            if self.params.set(name, value) {
+                Ok(())
+            } else {
+                Err(::pdac_runtime::ParameterError::Unknown)
+            }
+        }
+    };
+    Ok(quote! {
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl Robot {
+            /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock
+            /// θ_p = aθ + b.
+            pub fn theta_of_q(&self, q: &[f64; #n]) -> f64 {
+                #pt
+                #(#st)*
+                #ot
+            }
+        }
+
+        /// The robot contract (`pdac_runtime::Walker`): what the controller and the plants need,
+        /// as derived by the compiler.
+        impl ::pdac_runtime::Walker<#n> for Robot {
+            type Full = Robot;
+            type Phase = #ty;
+            type Planner = #pty;
+
+            fn name(&self) -> &str {
+                #name
+            }
+            fn passive(&self) -> usize {
+                #passive
+            }
+            fn full(&self) -> Robot {
+                *self
+            }
+            fn phase(&self) -> #ty {
+                self.#ctor()
+            }
+            fn planner(&self) -> #pty {
+                self.#ctor().precompute()
+            }
+            fn impact(&self, theta_minus: f64) -> ::pdac_runtime::ImpactMaps {
+                let (theta_plus, paper_gain, exact_gain) = self.#ctor().impact(theta_minus);
+                ::pdac_runtime::ImpactMaps { theta_plus, paper_gain, exact_gain }
+            }
+            fn rigid_impact(&self, q: &[f64; #n], qd: &[f64; #n]) -> Option<::pdac_runtime::RigidImpact<#n>> {
+                Robot::rigid_impact(self, q, qd)
+            }
+            fn stance_contact(&self, q: &[f64; #n]) -> [f64; 3] {
+                self.#stance(q)
+            }
+            fn swing_contact(&self, q: &[f64; #n]) -> [f64; 3] {
+                self.#swing(q)
+            }
+            fn swing_contact_jacobian(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
+                self.#swing_jac(q)
+            }
+            fn center_of_mass(&self, q: &[f64; #n]) -> [f64; 3] {
+                Robot::center_of_mass(self, q)
+            }
+            fn center_of_mass_jacobian(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
+                Robot::center_of_mass_jacobian(self, q)
+            }
+            fn theta_of_q(&self, q: &[f64; #n]) -> f64 {
+                Robot::theta_of_q(self, q)
+            }
+            fn parameter_count(&self) -> usize {
+                Params::NAMES.len()
+            }
+            fn parameter_name(&self, i: usize) -> Option<&str> {
+                Params::NAMES.get(i).copied()
+            }
+            fn parameter(&self, name: &str) -> Option<f64> {
+                self.params.get(name)
+            }
+            fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ::pdac_runtime::ParameterError> {
+                #set
+            }
+            fn joint_names(&self) -> [&str; #n] {
+                Robot::JOINTS
+            }
+            fn design_parameter(&self) -> Option<(&str, (f64, f64))> {
+                #design
+            }
         }
     })
 }

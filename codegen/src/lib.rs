@@ -20,6 +20,7 @@ pub mod spec;
 pub mod sym;
 pub mod synthetic;
 pub mod urdf;
+pub mod walker;
 
 pub use dynamics::{Dynamics, ParamMode};
 pub use model::Robot;

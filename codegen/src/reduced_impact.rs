@@ -28,6 +28,9 @@ pub struct ReducedImpact {
     pub paper_gain: ExprId,
     /// The exact gain on the interlock.
     pub exact_gain: ExprId,
+    /// θ of a configuration, (q_p − b)/a for the passive joint's interlock θ_p = aθ + b, as an
+    /// expression of the passive joint's coordinate (a q symbol) and the parameters.
+    pub theta_of_q: ExprId,
 }
 
 /// Why a robot has no reduced impact maps (not an error: emission then leaves them out).
@@ -158,9 +161,13 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     let l_w = [0, 1, 2].map(|i| a.sub(l_o[i], wxp[i]));
     let l_axis = dot(a, ax, l_w);
     let exact_gain = a.div(l_axis, m_plus);
+    let qp = a.sym(d.q[c.passive]);
+    let num = a.sub(qp, b);
+    let theta_of_q = a.div(num, a_coef);
     Ok(ReducedImpact {
         theta_plus,
         paper_gain,
         exact_gain,
+        theta_of_q,
     })
 }

@@ -1,11 +1,8 @@
 //! The emitted code of the reference robot against a baseline measured in the same run: the
 //! same derived expressions evaluated by the compiler's tape interpreter (`sym::Tape`), which
-//! is what `pdac eval` does, and the same robot as emitted before issue 6's part 3 (commit
-//! 9131af6, `before/`), in the same run. Reported as ratios in docs/BENCHMARKS.md.
-
-#[allow(dead_code, clippy::all)]
-#[path = "before/gorilla2_sagittal.rs"]
-mod before;
+//! is what `pdac eval` does, in the same run. Reported as ratios in docs/BENCHMARKS.md. (An
+//! older emission is compared by checking out its commit and running this bench there, with
+//! criterion's `--save-baseline` / `--baseline`, not from a frozen copy in the tree.)
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pdac_codegen::compile::compile_file;
@@ -45,17 +42,6 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("Robot::precompute()", |b| {
         b.iter(|| black_box(&robot).precompute())
-    });
-    let old = before::Robot::default();
-    g.bench_function("before: M+G+C, three calls", |b| {
-        b.iter(|| {
-            let q = black_box(&q);
-            (
-                old.mass_matrix(q),
-                old.gravity(q),
-                old.coriolis(q, black_box(&qd)),
-            )
-        })
     });
     let tape = Tape::new(&d.arena, &d.outputs());
     let mut values = default_values(&d.arena);
@@ -100,13 +86,6 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("precompute()", |b| {
         b.iter(|| black_box(&phase).precompute())
-    });
-    let old_phase = before::PhaseMain::default();
-    g.bench_function("before: f(theta, c)", |b| {
-        b.iter(|| old_phase.f(black_box(0.1), black_box(1.75)))
-    });
-    g.bench_function("before: d(theta)", |b| {
-        b.iter(|| old_phase.d(black_box(0.1)))
     });
     g.bench_function("emitted impact(theta)", |b| {
         b.iter(|| phase.impact(black_box(0.15)))

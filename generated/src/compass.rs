@@ -15,6 +15,8 @@
 //! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `rigid_impact: extended model` | 766 | 130 | 47 add, 79 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `rigid_impact: relabelling` | 3 | 2 | 1 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `center_of_mass` | 49 | 36 | 10 add, 21 mul, 1 div, 0 sqrt, 4 sin/cos in 2 calls |
+//! | `center_of_mass_jacobian` | 81 | 54 | 12 add, 37 mul, 1 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: m` | 12 | 12 | 3 add, 9 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: g` | 47 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -27,6 +29,7 @@
 //! | `main: precomputed g` | — | 5 | 1 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `main: precomputed d` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `main: precomputed m and d` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `theta_of_q` | 1 | 1 | 1 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -70,6 +73,83 @@ impl Default for Params {
         }
     }
 }
+impl Params {
+    /// The parameters' names (the URDF's and the spec's), in field order.
+    pub const NAMES: [&'static str; 10usize] = [
+        "m_stance_leg",
+        "cz_stance_leg",
+        "z_hip_mass",
+        "m_hip",
+        "z_hip",
+        "m_swing_leg",
+        "cz_swing_leg",
+        "z_swing_foot_fixed",
+        "g",
+        "beta",
+    ];
+    /// A parameter's value by its name; `None` for an unknown name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match name {
+            "m_stance_leg" => Some(self.m_stance_leg),
+            "cz_stance_leg" => Some(self.cz_stance_leg),
+            "z_hip_mass" => Some(self.z_hip_mass),
+            "m_hip" => Some(self.m_hip),
+            "z_hip" => Some(self.z_hip),
+            "m_swing_leg" => Some(self.m_swing_leg),
+            "cz_swing_leg" => Some(self.cz_swing_leg),
+            "z_swing_foot_fixed" => Some(self.z_swing_foot_fixed),
+            "g" => Some(self.g),
+            "beta" => Some(self.beta),
+            _ => None,
+        }
+    }
+    /// Set a parameter by its name; `false` (and nothing changed) for an unknown name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "m_stance_leg" => {
+                self.m_stance_leg = value;
+                true
+            }
+            "cz_stance_leg" => {
+                self.cz_stance_leg = value;
+                true
+            }
+            "z_hip_mass" => {
+                self.z_hip_mass = value;
+                true
+            }
+            "m_hip" => {
+                self.m_hip = value;
+                true
+            }
+            "z_hip" => {
+                self.z_hip = value;
+                true
+            }
+            "m_swing_leg" => {
+                self.m_swing_leg = value;
+                true
+            }
+            "cz_swing_leg" => {
+                self.cz_swing_leg = value;
+                true
+            }
+            "z_swing_foot_fixed" => {
+                self.z_swing_foot_fixed = value;
+                true
+            }
+            "g" => {
+                self.g = value;
+                true
+            }
+            "beta" => {
+                self.beta = value;
+                true
+            }
+            _ => false,
+        }
+    }
+}
 /// The full model of the robot pinned at its stance foot (paper Eq. 3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Robot {
@@ -77,8 +157,15 @@ pub struct Robot {
     pub params: Params,
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl Robot {
+    /// Joint names in q order.
+    pub const JOINTS: [&'static str; 2usize] = ["ankle", "hip"];
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::FullModel<2usize> for Robot {
-    const JOINTS: [&'static str; 2usize] = ["ankle", "hip"];
+    fn joint_names(&self) -> [&str; 2usize] {
+        Robot::JOINTS
+    }
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 2usize] {
         let p = &self.params;
@@ -531,6 +618,78 @@ impl Robot {
             ],
         })
     }
+    /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass(&self, q: &[f64; 2usize]) -> [f64; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t1 * p.m_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t0 * p.z_hip_mass * p.m_hip;
+        let t5: f64 = t1 * p.z_hip_mass * p.m_hip;
+        let t6: f64 = t0 * p.z_hip;
+        let t7: f64 = t1 * p.z_hip;
+        let (t8, t9): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t10: f64 = t1 * t9;
+        let t11: f64 = t0 * t8;
+        let t12: f64 = t10 + t11;
+        let t13: f64 = -(t1 * t8);
+        let t14: f64 = t0 * t9;
+        let t15: f64 = t13 + t14;
+        let t16: f64 = t15 * p.cz_swing_leg;
+        let t17: f64 = t12 * p.cz_swing_leg;
+        let t18: f64 = t6 + t16;
+        let t19: f64 = t7 + t17;
+        let t20: f64 = p.m_swing_leg * t18;
+        let t21: f64 = p.m_swing_leg * t19;
+        let t22: f64 = p.m_stance_leg + p.m_hip + p.m_swing_leg;
+        let t23: f64 = t2 + t4 + t20;
+        let t24: f64 = t3 + t5 + t21;
+        let t25: f64 = 1.0f64 / (t22);
+        let t26: f64 = t23 * t25;
+        let t27: f64 = t24 * t25;
+        [t26, 0f64, t27]
+    }
+    /// ∂/∂q of the centre of mass (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t1 * p.z_hip_mass * p.m_hip;
+        let t4: f64 = t1 * p.z_hip;
+        let (t5, t6): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t7: f64 = t1 * t6;
+        let t8: f64 = t0 * t5;
+        let t9: f64 = t7 + t8;
+        let t10: f64 = -(t1 * t5);
+        let t11: f64 = t0 * t6;
+        let t12: f64 = t1 * t5;
+        let t13: f64 = t10 + t11;
+        let t14: f64 = -(t0 * t6);
+        let t15: f64 = t12 + t14;
+        let t16: f64 = -(t0 * p.z_hip);
+        let t17: f64 = t9 * p.cz_swing_leg;
+        let t18: f64 = t4 + t17;
+        let t19: f64 = p.m_swing_leg * t18;
+        let t20: f64 = p.m_stance_leg + p.m_hip + p.m_swing_leg;
+        let t21: f64 = t2 + t3 + t19;
+        let t22: f64 = -(t0 * p.m_stance_leg * p.cz_stance_leg);
+        let t23: f64 = -(t0 * p.z_hip_mass * p.m_hip);
+        let t24: f64 = -(t1 * t6);
+        let t25: f64 = -(t0 * t5);
+        let t26: f64 = t24 + t25;
+        let t27: f64 = 1.0f64 / (t20);
+        let t28: f64 = t21 * t27;
+        let t29: f64 = t15 * p.cz_swing_leg;
+        let t30: f64 = t16 + t29;
+        let t31: f64 = p.m_swing_leg * t30;
+        let t32: f64 = t22 + t23 + t31;
+        let t33: f64 = t27 * t32;
+        let t34: f64 = p.m_swing_leg * p.cz_swing_leg * t26 * t27;
+        let t35: f64 = t13 * p.m_swing_leg * p.cz_swing_leg * t27;
+        [[t28, t34], [0f64, 0f64], [t33, t35]]
+    }
 }
 /// The reduced target dynamics of phase `main` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -538,9 +697,15 @@ pub struct PhaseMain {
     /// The model's parameters.
     pub params: Params,
 }
+impl PhaseMain {
+    /// The θ range of the phase (rad).
+    pub const RANGE: (f64, f64) = ((-0.3f64), 0.3f64);
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseMain {
-    const RANGE: (f64, f64) = ((-0.3f64), 0.3f64);
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -813,8 +978,8 @@ impl PhaseMain {
         let t8: f64 = -(p.m_swing_leg * t7);
         let t9: f64 = t3 + t4 + t6 + t8;
         let (t10, t11): (f64, f64) = ::pdac_runtime::math::sin_cos(p.beta);
-        let t12: f64 = -(theta);
-        let t13: f64 = 1.0f64 / (t2);
+        let t12: f64 = 1.0f64 / (t2);
+        let t13: f64 = -(theta);
         let t14: f64 = 1.0f64 / (t9);
         let (t15, t16): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
         let t17: f64 = t11 * t15;
@@ -836,12 +1001,12 @@ impl PhaseMain {
         let t33: f64 = t25 + t32;
         let t34: f64 = p.m_swing_leg * t33;
         let t35: f64 = t23 + t24 + t34;
-        let t36: f64 = t13 * t35;
+        let t36: f64 = t12 * t35;
         let t37: f64 = -(p.z_hip * t20);
         let t38: f64 = -(p.z_swing_foot_fixed * t31);
         let t39: f64 = p.z_swing_foot_fixed * t31;
         let t40: f64 = t36 + t37 + t38;
-        let t41: f64 = t13 * t35 * t40;
+        let t41: f64 = t12 * t35 * t40;
         let t42: f64 = p.m_stance_leg * p.cz_stance_leg * t22;
         let t43: f64 = p.z_hip_mass * p.m_hip * t22;
         let t44: f64 = p.z_hip * t22;
@@ -852,12 +1017,12 @@ impl PhaseMain {
         let t49: f64 = t44 + t48;
         let t50: f64 = p.m_swing_leg * t49;
         let t51: f64 = t42 + t43 + t50;
-        let t52: f64 = t13 * t51;
+        let t52: f64 = t12 * t51;
         let t53: f64 = -(p.z_hip * t22);
         let t54: f64 = -(p.z_swing_foot_fixed * t47);
         let t55: f64 = p.z_swing_foot_fixed * t47;
         let t56: f64 = t52 + t53 + t54;
-        let t57: f64 = t13 * t51 * t56;
+        let t57: f64 = t12 * t51 * t56;
         let t58: f64 = t41 + t57;
         let t59: f64 = t40 * t40;
         let t60: f64 = t56 * t56;
@@ -893,7 +1058,7 @@ impl PhaseMain {
         let t90: f64 = -(t86 * t89);
         let t91: f64 = t69 + t73 + t77 + t78 + t79 + t85 + t90;
         let t92: f64 = t14 * t91;
-        (t12, t63, t92)
+        (t13, t63, t92)
     }
 }
 /// The reduced model of phase `main` with its 6 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
@@ -990,7 +1155,9 @@ impl PhaseMainPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
-    const RANGE: (f64, f64) = <PhaseMain as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
     fn m(&self, theta: f64) -> f64 {
         (self.k[0usize])
@@ -1032,5 +1199,99 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
         PhaseMain { params: self.params }.dq_dtheta(theta)
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl Robot {
+    /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock
+    /// θ_p = aθ + b.
+    pub fn theta_of_q(&self, q: &[f64; 2usize]) -> f64 {
+        let p = &self.params;
+        let t0: f64 = q[0usize] + p.beta;
+        t0
+    }
+}
+/// The robot contract (`pdac_runtime::Walker`): what the controller and the plants need,
+/// as derived by the compiler.
+impl ::pdac_runtime::Walker<2usize> for Robot {
+    type Full = Robot;
+    type Phase = PhaseMain;
+    type Planner = PhaseMainPrecomputed;
+    fn name(&self) -> &str {
+        "compass"
+    }
+    fn passive(&self) -> usize {
+        0usize
+    }
+    fn full(&self) -> Robot {
+        *self
+    }
+    fn phase(&self) -> PhaseMain {
+        self.phase_main()
+    }
+    fn planner(&self) -> PhaseMainPrecomputed {
+        self.phase_main().precompute()
+    }
+    fn impact(&self, theta_minus: f64) -> ::pdac_runtime::ImpactMaps {
+        let (theta_plus, paper_gain, exact_gain) = self.phase_main().impact(theta_minus);
+        ::pdac_runtime::ImpactMaps {
+            theta_plus,
+            paper_gain,
+            exact_gain,
+        }
+    }
+    fn rigid_impact(
+        &self,
+        q: &[f64; 2usize],
+        qd: &[f64; 2usize],
+    ) -> Option<::pdac_runtime::RigidImpact<2usize>> {
+        Robot::rigid_impact(self, q, qd)
+    }
+    fn stance_contact(&self, q: &[f64; 2usize]) -> [f64; 3] {
+        self.contact_stance_foot(q)
+    }
+    fn swing_contact(&self, q: &[f64; 2usize]) -> [f64; 3] {
+        self.contact_swing_foot(q)
+    }
+    fn swing_contact_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
+        self.contact_swing_foot_jacobian(q)
+    }
+    fn center_of_mass(&self, q: &[f64; 2usize]) -> [f64; 3] {
+        Robot::center_of_mass(self, q)
+    }
+    fn center_of_mass_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
+        Robot::center_of_mass_jacobian(self, q)
+    }
+    fn theta_of_q(&self, q: &[f64; 2usize]) -> f64 {
+        Robot::theta_of_q(self, q)
+    }
+    fn parameter_count(&self) -> usize {
+        Params::NAMES.len()
+    }
+    fn parameter_name(&self, i: usize) -> Option<&str> {
+        Params::NAMES.get(i).copied()
+    }
+    fn parameter(&self, name: &str) -> Option<f64> {
+        self.params.get(name)
+    }
+    fn set_parameter(
+        &mut self,
+        name: &str,
+        value: f64,
+    ) -> Result<(), ::pdac_runtime::ParameterError> {
+        if !value.is_finite() {
+            return Err(::pdac_runtime::ParameterError::NotFinite);
+        }
+        if self.params.set(name, value) {
+            Ok(())
+        } else {
+            Err(::pdac_runtime::ParameterError::Unknown)
+        }
+    }
+    fn joint_names(&self) -> [&str; 2usize] {
+        Robot::JOINTS
+    }
+    fn design_parameter(&self) -> Option<(&str, (f64, f64))> {
+        Some(("beta", ((-0.2f64), 0f64)))
     }
 }

@@ -11,6 +11,8 @@
 //! | `dynamics (M, G, C together)` | 93 | 51 | 9 add, 40 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `contact_stance_foot` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `contact_stance_foot_jacobian` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `center_of_mass` | 4 | 4 | 0 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `center_of_mass_jacobian` | 7 | 5 | 0 add, 3 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `A: m` | 37 | 20 | 5 add, 12 mul, 1 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `A: g` | 17 | 14 | 3 add, 9 mul, 1 div, 0 sqrt, 1 sin/cos in 1 calls |
 //! | `A: q` | 13 | 10 | 3 add, 6 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -79,6 +81,89 @@ impl Default for Params {
         }
     }
 }
+impl Params {
+    /// The parameters' names (the URDF's and the spec's), in field order.
+    pub const NAMES: [&'static str; 11usize] = [
+        "m_body",
+        "Ixx_body",
+        "Iyy_body",
+        "Izz_body",
+        "g",
+        "phi0",
+        "phi1",
+        "phi2",
+        "phi3",
+        "l0",
+        "dl",
+    ];
+    /// A parameter's value by its name; `None` for an unknown name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match name {
+            "m_body" => Some(self.m_body),
+            "Ixx_body" => Some(self.Ixx_body),
+            "Iyy_body" => Some(self.Iyy_body),
+            "Izz_body" => Some(self.Izz_body),
+            "g" => Some(self.g),
+            "phi0" => Some(self.phi0),
+            "phi1" => Some(self.phi1),
+            "phi2" => Some(self.phi2),
+            "phi3" => Some(self.phi3),
+            "l0" => Some(self.l0),
+            "dl" => Some(self.dl),
+            _ => None,
+        }
+    }
+    /// Set a parameter by its name; `false` (and nothing changed) for an unknown name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "m_body" => {
+                self.m_body = value;
+                true
+            }
+            "Ixx_body" => {
+                self.Ixx_body = value;
+                true
+            }
+            "Iyy_body" => {
+                self.Iyy_body = value;
+                true
+            }
+            "Izz_body" => {
+                self.Izz_body = value;
+                true
+            }
+            "g" => {
+                self.g = value;
+                true
+            }
+            "phi0" => {
+                self.phi0 = value;
+                true
+            }
+            "phi1" => {
+                self.phi1 = value;
+                true
+            }
+            "phi2" => {
+                self.phi2 = value;
+                true
+            }
+            "phi3" => {
+                self.phi3 = value;
+                true
+            }
+            "l0" => {
+                self.l0 = value;
+                true
+            }
+            "dl" => {
+                self.dl = value;
+                true
+            }
+            _ => false,
+        }
+    }
+}
 /// The full model of the robot pinned at its stance foot (paper Eq. 3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Robot {
@@ -86,8 +171,15 @@ pub struct Robot {
     pub params: Params,
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl Robot {
+    /// Joint names in q order.
+    pub const JOINTS: [&'static str; 2usize] = ["phi", "l"];
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::FullModel<2usize> for Robot {
-    const JOINTS: [&'static str; 2usize] = ["phi", "l"];
+    fn joint_names(&self) -> [&str; 2usize] {
+        Robot::JOINTS
+    }
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 2usize] {
         let p = &self.params;
@@ -199,6 +291,22 @@ impl Robot {
     pub fn contact_stance_foot_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
         [[0f64, 0f64], [0f64, 0f64], [0f64, 0f64]]
     }
+    /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass(&self, q: &[f64; 2usize]) -> [f64; 3] {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * q[1usize];
+        let t3: f64 = t1 * q[1usize];
+        [0f64, t2, t3]
+    }
+    /// ∂/∂q of the centre of mass (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass_jacobian(&self, q: &[f64; 2usize]) -> [[f64; 2usize]; 3] {
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * q[1usize];
+        let t3: f64 = -(t0 * q[1usize]);
+        [[0f64, 0f64], [t2, t0], [t3, t1]]
+    }
 }
 /// The reduced target dynamics of phase `A` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -206,9 +314,15 @@ pub struct PhaseA {
     /// The model's parameters.
     pub params: Params,
 }
+impl PhaseA {
+    /// The θ range of the phase (rad).
+    pub const RANGE: (f64, f64) = (0.02f64, 0.1585f64);
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
-    const RANGE: (f64, f64) = (0.02f64, 0.1585f64);
+    fn range(&self) -> (f64, f64) {
+        PhaseA::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -601,7 +715,9 @@ impl PhaseAPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseAPrecomputed {
-    const RANGE: (f64, f64) = <PhaseA as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    fn range(&self) -> (f64, f64) {
+        PhaseA::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
     fn m(&self, theta: f64) -> f64 {
         let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
@@ -709,9 +825,15 @@ pub struct PhaseB {
     /// The model's parameters.
     pub params: Params,
 }
+impl PhaseB {
+    /// The θ range of the phase (rad).
+    pub const RANGE: (f64, f64) = ((-0.1089f64), (-0.02f64));
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
-    const RANGE: (f64, f64) = ((-0.1089f64), (-0.02f64));
+    fn range(&self) -> (f64, f64) {
+        PhaseB::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -1640,7 +1762,9 @@ impl PhaseBPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
-    const RANGE: (f64, f64) = <PhaseB as ::pdac_runtime::ReducedModel<2usize>>::RANGE;
+    fn range(&self) -> (f64, f64) {
+        PhaseB::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
     fn m(&self, theta: f64) -> f64 {
         let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
@@ -1799,3 +1923,5 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
         PhaseB { params: self.params }.dq_dtheta(theta)
     }
 }
+/// This robot does not implement `pdac_runtime::Walker`: the spec has 2 phases (A, B); the sagittal walker needs exactly one.
+pub const NOT_A_WALKER: &str = "the spec has 2 phases (A, B); the sagittal walker needs exactly one";

@@ -20,6 +20,8 @@
 //! | `contact_swing_foot_jacobian` | 43 | 29 | 6 add, 19 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `rigid_impact: extended model` | 1769 | 202 | 73 add, 121 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
 //! | `rigid_impact: relabelling` | 5 | 3 | 2 add, 1 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `center_of_mass` | 97 | 64 | 17 add, 38 mul, 1 div, 0 sqrt, 8 sin/cos in 4 calls |
+//! | `center_of_mass_jacobian` | 189 | 102 | 22 add, 71 mul, 1 div, 0 sqrt, 8 sin/cos in 4 calls |
 //! | `main: m` | 26 | 26 | 7 add, 15 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: g` | 59 | 36 | 7 add, 23 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -32,6 +34,7 @@
 //! | `main: precomputed g` | — | 6 | 2 add, 2 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `main: precomputed d` | — | 14 | 5 add, 7 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `main: precomputed m and d` | — | 18 | 7 add, 9 mul, 0 div, 0 sqrt, 2 sin/cos in 1 calls |
+//! | `theta_of_q` | 1 | 1 | 1 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
 /// by name. `Default` gives the values they were compiled with.
@@ -108,6 +111,149 @@ impl Default for Params {
         }
     }
 }
+impl Params {
+    /// The parameters' names (the URDF's and the spec's), in field order.
+    pub const NAMES: [&'static str; 21usize] = [
+        "m_stance_leg",
+        "cz_stance_leg",
+        "Ixx_stance_leg",
+        "Iyy_stance_leg",
+        "Izz_stance_leg",
+        "z_hip_swing",
+        "m_swing_leg",
+        "cz_swing_leg",
+        "Ixx_swing_leg",
+        "Iyy_swing_leg",
+        "Izz_swing_leg",
+        "z_swing_foot_fixed",
+        "z_hip_trunk",
+        "pitch_hip_trunk",
+        "m_trunk",
+        "cz_trunk",
+        "Ixx_trunk",
+        "Iyy_trunk",
+        "Izz_trunk",
+        "g",
+        "beta",
+    ];
+    /// A parameter's value by its name; `None` for an unknown name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match name {
+            "m_stance_leg" => Some(self.m_stance_leg),
+            "cz_stance_leg" => Some(self.cz_stance_leg),
+            "Ixx_stance_leg" => Some(self.Ixx_stance_leg),
+            "Iyy_stance_leg" => Some(self.Iyy_stance_leg),
+            "Izz_stance_leg" => Some(self.Izz_stance_leg),
+            "z_hip_swing" => Some(self.z_hip_swing),
+            "m_swing_leg" => Some(self.m_swing_leg),
+            "cz_swing_leg" => Some(self.cz_swing_leg),
+            "Ixx_swing_leg" => Some(self.Ixx_swing_leg),
+            "Iyy_swing_leg" => Some(self.Iyy_swing_leg),
+            "Izz_swing_leg" => Some(self.Izz_swing_leg),
+            "z_swing_foot_fixed" => Some(self.z_swing_foot_fixed),
+            "z_hip_trunk" => Some(self.z_hip_trunk),
+            "pitch_hip_trunk" => Some(self.pitch_hip_trunk),
+            "m_trunk" => Some(self.m_trunk),
+            "cz_trunk" => Some(self.cz_trunk),
+            "Ixx_trunk" => Some(self.Ixx_trunk),
+            "Iyy_trunk" => Some(self.Iyy_trunk),
+            "Izz_trunk" => Some(self.Izz_trunk),
+            "g" => Some(self.g),
+            "beta" => Some(self.beta),
+            _ => None,
+        }
+    }
+    /// Set a parameter by its name; `false` (and nothing changed) for an unknown name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "m_stance_leg" => {
+                self.m_stance_leg = value;
+                true
+            }
+            "cz_stance_leg" => {
+                self.cz_stance_leg = value;
+                true
+            }
+            "Ixx_stance_leg" => {
+                self.Ixx_stance_leg = value;
+                true
+            }
+            "Iyy_stance_leg" => {
+                self.Iyy_stance_leg = value;
+                true
+            }
+            "Izz_stance_leg" => {
+                self.Izz_stance_leg = value;
+                true
+            }
+            "z_hip_swing" => {
+                self.z_hip_swing = value;
+                true
+            }
+            "m_swing_leg" => {
+                self.m_swing_leg = value;
+                true
+            }
+            "cz_swing_leg" => {
+                self.cz_swing_leg = value;
+                true
+            }
+            "Ixx_swing_leg" => {
+                self.Ixx_swing_leg = value;
+                true
+            }
+            "Iyy_swing_leg" => {
+                self.Iyy_swing_leg = value;
+                true
+            }
+            "Izz_swing_leg" => {
+                self.Izz_swing_leg = value;
+                true
+            }
+            "z_swing_foot_fixed" => {
+                self.z_swing_foot_fixed = value;
+                true
+            }
+            "z_hip_trunk" => {
+                self.z_hip_trunk = value;
+                true
+            }
+            "pitch_hip_trunk" => {
+                self.pitch_hip_trunk = value;
+                true
+            }
+            "m_trunk" => {
+                self.m_trunk = value;
+                true
+            }
+            "cz_trunk" => {
+                self.cz_trunk = value;
+                true
+            }
+            "Ixx_trunk" => {
+                self.Ixx_trunk = value;
+                true
+            }
+            "Iyy_trunk" => {
+                self.Iyy_trunk = value;
+                true
+            }
+            "Izz_trunk" => {
+                self.Izz_trunk = value;
+                true
+            }
+            "g" => {
+                self.g = value;
+                true
+            }
+            "beta" => {
+                self.beta = value;
+                true
+            }
+            _ => false,
+        }
+    }
+}
 /// The full model with its parameter-only subexpressions computed once
 /// ([`Robot::precompute`]): the same M, G and C(q, q̇)q̇ as [`Robot`], from shorter
 /// programs. It keeps the parameters it was computed from; to change them, change
@@ -140,9 +286,9 @@ impl RobotPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::FullModel<3usize> for RobotPrecomputed {
-    const JOINTS: [&'static str; 3usize] = <Robot as ::pdac_runtime::FullModel<
-        3usize,
-    >>::JOINTS;
+    fn joint_names(&self) -> [&str; 3usize] {
+        Robot::JOINTS
+    }
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3usize] {
         let k = &self.k;
@@ -520,8 +666,15 @@ pub struct Robot {
     pub params: Params,
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl Robot {
+    /// Joint names in q order.
+    pub const JOINTS: [&'static str; 3usize] = ["ankle", "hip_swing", "hip_trunk"];
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::FullModel<3usize> for Robot {
-    const JOINTS: [&'static str; 3usize] = ["ankle", "hip_swing", "hip_trunk"];
+    fn joint_names(&self) -> [&str; 3usize] {
+        Robot::JOINTS
+    }
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3usize] {
         let p = &self.params;
@@ -1210,6 +1363,135 @@ impl Robot {
             ],
         })
     }
+    /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t1 * p.m_stance_leg * p.cz_stance_leg;
+        let t4: f64 = t0 * p.z_hip_swing;
+        let t5: f64 = t1 * p.z_hip_swing;
+        let (t6, t7): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t8: f64 = t1 * t7;
+        let t9: f64 = t0 * t6;
+        let t10: f64 = t8 + t9;
+        let t11: f64 = -(t1 * t6);
+        let t12: f64 = t0 * t7;
+        let t13: f64 = t11 + t12;
+        let t14: f64 = t13 * p.cz_swing_leg;
+        let t15: f64 = t10 * p.cz_swing_leg;
+        let t16: f64 = t4 + t14;
+        let t17: f64 = t5 + t15;
+        let t18: f64 = p.m_swing_leg * t16;
+        let t19: f64 = p.m_swing_leg * t17;
+        let t20: f64 = t0 * p.z_hip_trunk;
+        let t21: f64 = t1 * p.z_hip_trunk;
+        let (t22, t23): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t24: f64 = t1 * t23;
+        let t25: f64 = -(t0 * t22);
+        let t26: f64 = t24 + t25;
+        let t27: f64 = t1 * t22;
+        let t28: f64 = t0 * t23;
+        let t29: f64 = t27 + t28;
+        let t30: f64 = -(t0 * t23);
+        let t31: f64 = -(t1 * t22);
+        let t32: f64 = t30 + t31;
+        let (t33, t34): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t35: f64 = t26 * t34;
+        let t36: f64 = -(t26 * t33);
+        let t37: f64 = t29 * t34;
+        let t38: f64 = t36 + t37;
+        let t39: f64 = -(t32 * t33);
+        let t40: f64 = t35 + t39;
+        let t41: f64 = t38 * p.cz_trunk;
+        let t42: f64 = t40 * p.cz_trunk;
+        let t43: f64 = t20 + t41;
+        let t44: f64 = t21 + t42;
+        let t45: f64 = p.m_trunk * t43;
+        let t46: f64 = p.m_trunk * t44;
+        let t47: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
+        let t48: f64 = t2 + t18 + t45;
+        let t49: f64 = t3 + t19 + t46;
+        let t50: f64 = 1.0f64 / (t47);
+        let t51: f64 = t48 * t50;
+        let t52: f64 = t49 * t50;
+        [t51, 0f64, t52]
+    }
+    /// ∂/∂q of the centre of mass (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.m_stance_leg * p.cz_stance_leg;
+        let t3: f64 = t1 * p.z_hip_swing;
+        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t6: f64 = t1 * t5;
+        let t7: f64 = t0 * t4;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = -(t1 * t4);
+        let t10: f64 = t0 * t5;
+        let t11: f64 = t1 * t4;
+        let t12: f64 = t9 + t10;
+        let t13: f64 = -(t0 * t5);
+        let t14: f64 = t11 + t13;
+        let t15: f64 = -(t0 * p.z_hip_swing);
+        let t16: f64 = t8 * p.cz_swing_leg;
+        let t17: f64 = t3 + t16;
+        let t18: f64 = p.m_swing_leg * t17;
+        let t19: f64 = t1 * p.z_hip_trunk;
+        let (t20, t21): (f64, f64) = ::pdac_runtime::math::sin_cos(p.pitch_hip_trunk);
+        let t22: f64 = t1 * t21;
+        let t23: f64 = -(t0 * t20);
+        let t24: f64 = t0 * t20;
+        let t25: f64 = t22 + t23;
+        let t26: f64 = t1 * t20;
+        let t27: f64 = t0 * t21;
+        let t28: f64 = t26 + t27;
+        let t29: f64 = -(t0 * t21);
+        let t30: f64 = -(t1 * t20);
+        let t31: f64 = t29 + t30;
+        let (t32, t33): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t34: f64 = t25 * t33;
+        let t35: f64 = -(t25 * t32);
+        let t36: f64 = t31 * t33;
+        let t37: f64 = -(t31 * t32);
+        let t38: f64 = t34 + t37;
+        let t39: f64 = -(t0 * p.z_hip_trunk);
+        let t40: f64 = t38 * p.cz_trunk;
+        let t41: f64 = t19 + t40;
+        let t42: f64 = p.m_trunk * t41;
+        let t43: f64 = p.m_stance_leg + p.m_swing_leg + p.m_trunk;
+        let t44: f64 = t2 + t18 + t42;
+        let t45: f64 = -(t0 * p.m_stance_leg * p.cz_stance_leg);
+        let t46: f64 = -(t1 * t5);
+        let t47: f64 = -(t0 * t4);
+        let t48: f64 = t46 + t47;
+        let t49: f64 = 1.0f64 / (t43);
+        let t50: f64 = t44 * t49;
+        let t51: f64 = t14 * p.cz_swing_leg;
+        let t52: f64 = t15 + t51;
+        let t53: f64 = p.m_swing_leg * t52;
+        let t54: f64 = -(t1 * t21);
+        let t55: f64 = t24 + t54;
+        let t56: f64 = -(t32 * t55);
+        let t57: f64 = t36 + t56;
+        let t58: f64 = p.cz_trunk * t57;
+        let t59: f64 = t39 + t58;
+        let t60: f64 = p.m_trunk * t59;
+        let t61: f64 = t45 + t53 + t60;
+        let t62: f64 = t49 * t61;
+        let t63: f64 = p.m_swing_leg * p.cz_swing_leg * t48 * t49;
+        let t64: f64 = t12 * p.m_swing_leg * p.cz_swing_leg * t49;
+        let t65: f64 = -(t25 * t33);
+        let t66: f64 = -(t28 * t32);
+        let t67: f64 = t65 + t66;
+        let t68: f64 = p.m_trunk * p.cz_trunk * t49 * t67;
+        let t69: f64 = -(t31 * t33);
+        let t70: f64 = t35 + t69;
+        let t71: f64 = p.m_trunk * p.cz_trunk * t49 * t70;
+        [[t50, t63, t68], [0f64, 0f64, 0f64], [t62, t64, t71]]
+    }
 }
 /// The reduced target dynamics of phase `main` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -1217,9 +1499,15 @@ pub struct PhaseMain {
     /// The model's parameters.
     pub params: Params,
 }
+impl PhaseMain {
+    /// The θ range of the phase (rad).
+    pub const RANGE: (f64, f64) = ((-0.35f64), 0.35f64);
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<3usize> for PhaseMain {
-    const RANGE: (f64, f64) = ((-0.35f64), 0.35f64);
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -2084,7 +2372,9 @@ impl PhaseMainPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<3usize> for PhaseMainPrecomputed {
-    const RANGE: (f64, f64) = <PhaseMain as ::pdac_runtime::ReducedModel<3usize>>::RANGE;
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
     fn m(&self, theta: f64) -> f64 {
         let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
@@ -2139,5 +2429,99 @@ impl ::pdac_runtime::ReducedModel<3usize> for PhaseMainPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 3usize] {
         PhaseMain { params: self.params }.dq_dtheta(theta)
+    }
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl Robot {
+    /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock
+    /// θ_p = aθ + b.
+    pub fn theta_of_q(&self, q: &[f64; 3usize]) -> f64 {
+        let p = &self.params;
+        let t0: f64 = q[0usize] + p.beta;
+        t0
+    }
+}
+/// The robot contract (`pdac_runtime::Walker`): what the controller and the plants need,
+/// as derived by the compiler.
+impl ::pdac_runtime::Walker<3usize> for Robot {
+    type Full = Robot;
+    type Phase = PhaseMain;
+    type Planner = PhaseMainPrecomputed;
+    fn name(&self) -> &str {
+        "gorilla2_sagittal"
+    }
+    fn passive(&self) -> usize {
+        0usize
+    }
+    fn full(&self) -> Robot {
+        *self
+    }
+    fn phase(&self) -> PhaseMain {
+        self.phase_main()
+    }
+    fn planner(&self) -> PhaseMainPrecomputed {
+        self.phase_main().precompute()
+    }
+    fn impact(&self, theta_minus: f64) -> ::pdac_runtime::ImpactMaps {
+        let (theta_plus, paper_gain, exact_gain) = self.phase_main().impact(theta_minus);
+        ::pdac_runtime::ImpactMaps {
+            theta_plus,
+            paper_gain,
+            exact_gain,
+        }
+    }
+    fn rigid_impact(
+        &self,
+        q: &[f64; 3usize],
+        qd: &[f64; 3usize],
+    ) -> Option<::pdac_runtime::RigidImpact<3usize>> {
+        Robot::rigid_impact(self, q, qd)
+    }
+    fn stance_contact(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        self.contact_stance_foot(q)
+    }
+    fn swing_contact(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        self.contact_swing_foot(q)
+    }
+    fn swing_contact_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
+        self.contact_swing_foot_jacobian(q)
+    }
+    fn center_of_mass(&self, q: &[f64; 3usize]) -> [f64; 3] {
+        Robot::center_of_mass(self, q)
+    }
+    fn center_of_mass_jacobian(&self, q: &[f64; 3usize]) -> [[f64; 3usize]; 3] {
+        Robot::center_of_mass_jacobian(self, q)
+    }
+    fn theta_of_q(&self, q: &[f64; 3usize]) -> f64 {
+        Robot::theta_of_q(self, q)
+    }
+    fn parameter_count(&self) -> usize {
+        Params::NAMES.len()
+    }
+    fn parameter_name(&self, i: usize) -> Option<&str> {
+        Params::NAMES.get(i).copied()
+    }
+    fn parameter(&self, name: &str) -> Option<f64> {
+        self.params.get(name)
+    }
+    fn set_parameter(
+        &mut self,
+        name: &str,
+        value: f64,
+    ) -> Result<(), ::pdac_runtime::ParameterError> {
+        if !value.is_finite() {
+            return Err(::pdac_runtime::ParameterError::NotFinite);
+        }
+        if self.params.set(name, value) {
+            Ok(())
+        } else {
+            Err(::pdac_runtime::ParameterError::Unknown)
+        }
+    }
+    fn joint_names(&self) -> [&str; 3usize] {
+        Robot::JOINTS
+    }
+    fn design_parameter(&self) -> Option<(&str, (f64, f64))> {
+        Some(("pitch_hip_trunk", (0f64, 0.3f64)))
     }
 }

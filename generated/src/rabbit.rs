@@ -15,6 +15,8 @@
 //! | `contact_swing_foot_jacobian` | 581 | 113 | 34 add, 71 mul, 0 div, 0 sqrt, 8 sin/cos in 4 calls |
 //! | `rigid_impact: extended model` | 18269 | 458 | 215 add, 233 mul, 0 div, 0 sqrt, 10 sin/cos in 5 calls |
 //! | `rigid_impact: relabelling` | 8 | 6 | 4 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `center_of_mass` | 360 | 107 | 39 add, 57 mul, 1 div, 0 sqrt, 10 sin/cos in 5 calls |
+//! | `center_of_mass_jacobian` | 1101 | 231 | 74 add, 146 mul, 1 div, 0 sqrt, 10 sin/cos in 5 calls |
 //! | `main: m` | 25043 | 302 | 107 add, 181 mul, 0 div, 0 sqrt, 14 sin/cos in 7 calls |
 //! | `main: g` | 2016 | 142 | 39 add, 89 mul, 0 div, 0 sqrt, 14 sin/cos in 7 calls |
 //! | `main: q` | 30 | 21 | 10 add, 11 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -113,6 +115,179 @@ impl Default for Params {
         }
     }
 }
+impl Params {
+    /// The parameters' names (the URDF's and the spec's), in field order.
+    pub const NAMES: [&'static str; 26usize] = [
+        "m_stance_shin",
+        "cz_stance_shin",
+        "Ixx_stance_shin",
+        "Iyy_stance_shin",
+        "z_knee_st",
+        "m_stance_thigh",
+        "cz_stance_thigh",
+        "Ixx_stance_thigh",
+        "Iyy_stance_thigh",
+        "z_hip_st",
+        "m_torso",
+        "cz_torso",
+        "Ixx_torso",
+        "Iyy_torso",
+        "z_hip_sw",
+        "m_swing_thigh",
+        "cz_swing_thigh",
+        "Ixx_swing_thigh",
+        "Iyy_swing_thigh",
+        "z_knee_sw",
+        "m_swing_shin",
+        "cz_swing_shin",
+        "Ixx_swing_shin",
+        "Iyy_swing_shin",
+        "z_swing_foot_fixed",
+        "g",
+    ];
+    /// A parameter's value by its name; `None` for an unknown name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        match name {
+            "m_stance_shin" => Some(self.m_stance_shin),
+            "cz_stance_shin" => Some(self.cz_stance_shin),
+            "Ixx_stance_shin" => Some(self.Ixx_stance_shin),
+            "Iyy_stance_shin" => Some(self.Iyy_stance_shin),
+            "z_knee_st" => Some(self.z_knee_st),
+            "m_stance_thigh" => Some(self.m_stance_thigh),
+            "cz_stance_thigh" => Some(self.cz_stance_thigh),
+            "Ixx_stance_thigh" => Some(self.Ixx_stance_thigh),
+            "Iyy_stance_thigh" => Some(self.Iyy_stance_thigh),
+            "z_hip_st" => Some(self.z_hip_st),
+            "m_torso" => Some(self.m_torso),
+            "cz_torso" => Some(self.cz_torso),
+            "Ixx_torso" => Some(self.Ixx_torso),
+            "Iyy_torso" => Some(self.Iyy_torso),
+            "z_hip_sw" => Some(self.z_hip_sw),
+            "m_swing_thigh" => Some(self.m_swing_thigh),
+            "cz_swing_thigh" => Some(self.cz_swing_thigh),
+            "Ixx_swing_thigh" => Some(self.Ixx_swing_thigh),
+            "Iyy_swing_thigh" => Some(self.Iyy_swing_thigh),
+            "z_knee_sw" => Some(self.z_knee_sw),
+            "m_swing_shin" => Some(self.m_swing_shin),
+            "cz_swing_shin" => Some(self.cz_swing_shin),
+            "Ixx_swing_shin" => Some(self.Ixx_swing_shin),
+            "Iyy_swing_shin" => Some(self.Iyy_swing_shin),
+            "z_swing_foot_fixed" => Some(self.z_swing_foot_fixed),
+            "g" => Some(self.g),
+            _ => None,
+        }
+    }
+    /// Set a parameter by its name; `false` (and nothing changed) for an unknown name.
+    pub fn set(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "m_stance_shin" => {
+                self.m_stance_shin = value;
+                true
+            }
+            "cz_stance_shin" => {
+                self.cz_stance_shin = value;
+                true
+            }
+            "Ixx_stance_shin" => {
+                self.Ixx_stance_shin = value;
+                true
+            }
+            "Iyy_stance_shin" => {
+                self.Iyy_stance_shin = value;
+                true
+            }
+            "z_knee_st" => {
+                self.z_knee_st = value;
+                true
+            }
+            "m_stance_thigh" => {
+                self.m_stance_thigh = value;
+                true
+            }
+            "cz_stance_thigh" => {
+                self.cz_stance_thigh = value;
+                true
+            }
+            "Ixx_stance_thigh" => {
+                self.Ixx_stance_thigh = value;
+                true
+            }
+            "Iyy_stance_thigh" => {
+                self.Iyy_stance_thigh = value;
+                true
+            }
+            "z_hip_st" => {
+                self.z_hip_st = value;
+                true
+            }
+            "m_torso" => {
+                self.m_torso = value;
+                true
+            }
+            "cz_torso" => {
+                self.cz_torso = value;
+                true
+            }
+            "Ixx_torso" => {
+                self.Ixx_torso = value;
+                true
+            }
+            "Iyy_torso" => {
+                self.Iyy_torso = value;
+                true
+            }
+            "z_hip_sw" => {
+                self.z_hip_sw = value;
+                true
+            }
+            "m_swing_thigh" => {
+                self.m_swing_thigh = value;
+                true
+            }
+            "cz_swing_thigh" => {
+                self.cz_swing_thigh = value;
+                true
+            }
+            "Ixx_swing_thigh" => {
+                self.Ixx_swing_thigh = value;
+                true
+            }
+            "Iyy_swing_thigh" => {
+                self.Iyy_swing_thigh = value;
+                true
+            }
+            "z_knee_sw" => {
+                self.z_knee_sw = value;
+                true
+            }
+            "m_swing_shin" => {
+                self.m_swing_shin = value;
+                true
+            }
+            "cz_swing_shin" => {
+                self.cz_swing_shin = value;
+                true
+            }
+            "Ixx_swing_shin" => {
+                self.Ixx_swing_shin = value;
+                true
+            }
+            "Iyy_swing_shin" => {
+                self.Iyy_swing_shin = value;
+                true
+            }
+            "z_swing_foot_fixed" => {
+                self.z_swing_foot_fixed = value;
+                true
+            }
+            "g" => {
+                self.g = value;
+                true
+            }
+            _ => false,
+        }
+    }
+}
 /// The full model of the robot pinned at its stance foot (paper Eq. 3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Robot {
@@ -120,14 +295,21 @@ pub struct Robot {
     pub params: Params,
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-impl ::pdac_runtime::FullModel<5usize> for Robot {
-    const JOINTS: [&'static str; 5usize] = [
+impl Robot {
+    /// Joint names in q order.
+    pub const JOINTS: [&'static str; 5usize] = [
         "ankle",
         "knee_st",
         "hip_st",
         "hip_sw",
         "knee_sw",
     ];
+}
+#[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+impl ::pdac_runtime::FullModel<5usize> for Robot {
+    fn joint_names(&self) -> [&str; 5usize] {
+        Robot::JOINTS
+    }
     /// M(q), by the composite-rigid-body algorithm.
     fn mass_matrix(&self, q: &[f64; 5usize]) -> [[f64; 5usize]; 5usize] {
         let p = &self.params;
@@ -1538,6 +1720,270 @@ impl Robot {
             ],
         })
     }
+    /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass(&self, q: &[f64; 5usize]) -> [f64; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t0 * p.m_stance_shin * p.cz_stance_shin;
+        let t3: f64 = t1 * p.m_stance_shin * p.cz_stance_shin;
+        let t4: f64 = t0 * p.z_knee_st;
+        let t5: f64 = t1 * p.z_knee_st;
+        let (t6, t7): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t8: f64 = t1 * t7;
+        let t9: f64 = t0 * t6;
+        let t10: f64 = t8 + t9;
+        let t11: f64 = -(t1 * t6);
+        let t12: f64 = t0 * t7;
+        let t13: f64 = t1 * t6;
+        let t14: f64 = t11 + t12;
+        let t15: f64 = -(t0 * t7);
+        let t16: f64 = t13 + t15;
+        let t17: f64 = t14 * p.cz_stance_thigh;
+        let t18: f64 = t10 * p.cz_stance_thigh;
+        let t19: f64 = t4 + t17;
+        let t20: f64 = t5 + t18;
+        let t21: f64 = p.m_stance_thigh * t19;
+        let t22: f64 = p.m_stance_thigh * t20;
+        let t23: f64 = t14 * p.z_hip_st;
+        let t24: f64 = t10 * p.z_hip_st;
+        let (t25, t26): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t27: f64 = t10 * t26;
+        let t28: f64 = -(t10 * t25);
+        let t29: f64 = t14 * t26;
+        let t30: f64 = t28 + t29;
+        let t31: f64 = -(t16 * t25);
+        let t32: f64 = t27 + t31;
+        let t33: f64 = t30 * p.cz_torso;
+        let t34: f64 = t32 * p.cz_torso;
+        let t35: f64 = t4 + t23 + t33;
+        let t36: f64 = t5 + t24 + t34;
+        let t37: f64 = p.m_torso * t35;
+        let t38: f64 = p.m_torso * t36;
+        let t39: f64 = t14 * p.z_hip_sw;
+        let t40: f64 = t10 * p.z_hip_sw;
+        let (t41, t42): (f64, f64) = ::pdac_runtime::math::sin_cos(q[3usize]);
+        let t43: f64 = t10 * t42;
+        let t44: f64 = t14 * t41;
+        let t45: f64 = t43 + t44;
+        let t46: f64 = -(t10 * t41);
+        let t47: f64 = t14 * t42;
+        let t48: f64 = t10 * t41;
+        let t49: f64 = t46 + t47;
+        let t50: f64 = t16 * t42;
+        let t51: f64 = t48 + t50;
+        let t52: f64 = -(t16 * t41);
+        let t53: f64 = t43 + t52;
+        let t54: f64 = t49 * p.cz_swing_thigh;
+        let t55: f64 = t53 * p.cz_swing_thigh;
+        let t56: f64 = t4 + t39 + t54;
+        let t57: f64 = t5 + t40 + t55;
+        let t58: f64 = p.m_swing_thigh * t56;
+        let t59: f64 = p.m_swing_thigh * t57;
+        let t60: f64 = t49 * p.z_knee_sw;
+        let t61: f64 = t53 * p.z_knee_sw;
+        let (t62, t63): (f64, f64) = ::pdac_runtime::math::sin_cos(q[4usize]);
+        let t64: f64 = t45 * t62;
+        let t65: f64 = t49 * t63;
+        let t66: f64 = t64 + t65;
+        let t67: f64 = t51 * t62;
+        let t68: f64 = t53 * t63;
+        let t69: f64 = t67 + t68;
+        let t70: f64 = t66 * p.cz_swing_shin;
+        let t71: f64 = t69 * p.cz_swing_shin;
+        let t72: f64 = t4 + t39 + t60 + t70;
+        let t73: f64 = t5 + t40 + t61 + t71;
+        let t74: f64 = p.m_swing_shin * t72;
+        let t75: f64 = p.m_swing_shin * t73;
+        let t76: f64 = p.m_stance_shin + p.m_stance_thigh + p.m_torso + p.m_swing_thigh
+            + p.m_swing_shin;
+        let t77: f64 = t2 + t21 + t37 + t58 + t74;
+        let t78: f64 = t3 + t22 + t38 + t59 + t75;
+        let t79: f64 = 1.0f64 / (t76);
+        let t80: f64 = t77 * t79;
+        let t81: f64 = t78 * t79;
+        [t80, 0f64, t81]
+    }
+    /// ∂/∂q of the centre of mass (rows x, y, z).
+    #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+    pub fn center_of_mass_jacobian(&self, q: &[f64; 5usize]) -> [[f64; 5usize]; 3] {
+        let p = &self.params;
+        let (t0, t1): (f64, f64) = ::pdac_runtime::math::sin_cos(q[0usize]);
+        let t2: f64 = t1 * p.m_stance_shin * p.cz_stance_shin;
+        let t3: f64 = t1 * p.z_knee_st;
+        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(q[1usize]);
+        let t6: f64 = t1 * t5;
+        let t7: f64 = t0 * t4;
+        let t8: f64 = t6 + t7;
+        let t9: f64 = -(t1 * t4);
+        let t10: f64 = t0 * t5;
+        let t11: f64 = t1 * t4;
+        let t12: f64 = t9 + t10;
+        let t13: f64 = -(t0 * t5);
+        let t14: f64 = t11 + t13;
+        let t15: f64 = -(t0 * p.z_knee_st);
+        let t16: f64 = t8 * p.cz_stance_thigh;
+        let t17: f64 = t3 + t16;
+        let t18: f64 = p.m_stance_thigh * t17;
+        let t19: f64 = t12 * p.z_hip_st;
+        let t20: f64 = t8 * p.z_hip_st;
+        let (t21, t22): (f64, f64) = ::pdac_runtime::math::sin_cos(q[2usize]);
+        let t23: f64 = t8 * t22;
+        let t24: f64 = -(t8 * t21);
+        let t25: f64 = t12 * t22;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = t14 * t22;
+        let t28: f64 = -(t14 * t21);
+        let t29: f64 = t23 + t28;
+        let t30: f64 = t26 * p.cz_torso;
+        let t31: f64 = t29 * p.cz_torso;
+        let t32: f64 = t3 + t20 + t31;
+        let t33: f64 = p.m_torso * t32;
+        let t34: f64 = t12 * p.z_hip_sw;
+        let t35: f64 = t8 * p.z_hip_sw;
+        let (t36, t37): (f64, f64) = ::pdac_runtime::math::sin_cos(q[3usize]);
+        let t38: f64 = t8 * t37;
+        let t39: f64 = t12 * t36;
+        let t40: f64 = t38 + t39;
+        let t41: f64 = -(t8 * t36);
+        let t42: f64 = t12 * t37;
+        let t43: f64 = t8 * t36;
+        let t44: f64 = t41 + t42;
+        let t45: f64 = t14 * t37;
+        let t46: f64 = t43 + t45;
+        let t47: f64 = -(t14 * t36);
+        let t48: f64 = t14 * t36;
+        let t49: f64 = t38 + t47;
+        let t50: f64 = t44 * p.cz_swing_thigh;
+        let t51: f64 = t49 * p.cz_swing_thigh;
+        let t52: f64 = t3 + t35 + t51;
+        let t53: f64 = p.m_swing_thigh * t52;
+        let t54: f64 = t44 * p.z_knee_sw;
+        let t55: f64 = t49 * p.z_knee_sw;
+        let (t56, t57): (f64, f64) = ::pdac_runtime::math::sin_cos(q[4usize]);
+        let t58: f64 = t40 * t57;
+        let t59: f64 = -(t44 * t56);
+        let t60: f64 = t44 * t56;
+        let t61: f64 = t58 + t59;
+        let t62: f64 = t40 * t56;
+        let t63: f64 = t44 * t57;
+        let t64: f64 = t62 + t63;
+        let t65: f64 = t46 * t57;
+        let t66: f64 = -(t49 * t56);
+        let t67: f64 = t49 * t56;
+        let t68: f64 = t65 + t66;
+        let t69: f64 = t46 * t56;
+        let t70: f64 = t49 * t57;
+        let t71: f64 = t69 + t70;
+        let t72: f64 = t64 * p.cz_swing_shin;
+        let t73: f64 = t71 * p.cz_swing_shin;
+        let t74: f64 = t3 + t35 + t55 + t73;
+        let t75: f64 = p.m_swing_shin * t74;
+        let t76: f64 = p.m_stance_shin + p.m_stance_thigh + p.m_torso + p.m_swing_thigh
+            + p.m_swing_shin;
+        let t77: f64 = t2 + t18 + t33 + t53 + t75;
+        let t78: f64 = -(t0 * p.m_stance_shin * p.cz_stance_shin);
+        let t79: f64 = t14 * p.z_hip_sw;
+        let t80: f64 = -(t0 * t4);
+        let t81: f64 = -(t1 * t5);
+        let t82: f64 = t80 + t81;
+        let t83: f64 = -(t36 * t82);
+        let t84: f64 = t36 * t82;
+        let t85: f64 = t45 + t83;
+        let t86: f64 = p.z_knee_sw * t85;
+        let t87: f64 = t37 * t82;
+        let t88: f64 = t48 + t87;
+        let t89: f64 = t56 * t88;
+        let t90: f64 = t57 * t85;
+        let t91: f64 = t89 + t90;
+        let t92: f64 = p.z_hip_sw * t82;
+        let t93: f64 = -(t12 * t36);
+        let t94: f64 = t87 + t93;
+        let t95: f64 = p.z_knee_sw * t94;
+        let t96: f64 = t42 + t84;
+        let t97: f64 = t56 * t96;
+        let t98: f64 = t57 * t94;
+        let t99: f64 = t97 + t98;
+        let t100: f64 = -(t8 * t37);
+        let t101: f64 = t93 + t100;
+        let t102: f64 = p.z_knee_sw * t101;
+        let t103: f64 = t57 * t101;
+        let t104: f64 = t60 + t103;
+        let t105: f64 = -(t14 * t37);
+        let t106: f64 = t41 + t105;
+        let t107: f64 = p.z_knee_sw * t106;
+        let t108: f64 = t57 * t106;
+        let t109: f64 = t67 + t108;
+        let t110: f64 = 1.0f64 / (t76);
+        let t111: f64 = t77 * t110;
+        let t112: f64 = t14 * p.cz_stance_thigh;
+        let t113: f64 = t15 + t112;
+        let t114: f64 = p.m_stance_thigh * t113;
+        let t115: f64 = t14 * p.z_hip_st;
+        let t116: f64 = -(t21 * t82);
+        let t117: f64 = t27 + t116;
+        let t118: f64 = p.cz_torso * t117;
+        let t119: f64 = t15 + t115 + t118;
+        let t120: f64 = p.m_torso * t119;
+        let t121: f64 = p.cz_swing_thigh * t85;
+        let t122: f64 = t15 + t79 + t121;
+        let t123: f64 = p.m_swing_thigh * t122;
+        let t124: f64 = p.cz_swing_shin * t91;
+        let t125: f64 = t15 + t79 + t86 + t124;
+        let t126: f64 = p.m_swing_shin * t125;
+        let t127: f64 = t78 + t114 + t120 + t123 + t126;
+        let t128: f64 = t110 * t127;
+        let t129: f64 = p.m_stance_thigh * p.cz_stance_thigh * t82;
+        let t130: f64 = p.z_hip_st * t82;
+        let t131: f64 = -(t12 * t21);
+        let t132: f64 = t22 * t82;
+        let t133: f64 = t131 + t132;
+        let t134: f64 = p.cz_torso * t133;
+        let t135: f64 = t130 + t134;
+        let t136: f64 = p.m_torso * t135;
+        let t137: f64 = p.cz_swing_thigh * t94;
+        let t138: f64 = t92 + t137;
+        let t139: f64 = p.m_swing_thigh * t138;
+        let t140: f64 = p.cz_swing_shin * t99;
+        let t141: f64 = t92 + t95 + t140;
+        let t142: f64 = p.m_swing_shin * t141;
+        let t143: f64 = t129 + t136 + t139 + t142;
+        let t144: f64 = t110 * t143;
+        let t145: f64 = t12 * p.m_stance_thigh * p.cz_stance_thigh;
+        let t146: f64 = t19 + t30;
+        let t147: f64 = p.m_torso * t146;
+        let t148: f64 = t34 + t50;
+        let t149: f64 = p.m_swing_thigh * t148;
+        let t150: f64 = t34 + t54 + t72;
+        let t151: f64 = p.m_swing_shin * t150;
+        let t152: f64 = t145 + t147 + t149 + t151;
+        let t153: f64 = t110 * t152;
+        let t154: f64 = -(t8 * t22);
+        let t155: f64 = t131 + t154;
+        let t156: f64 = p.m_torso * p.cz_torso * t110 * t155;
+        let t157: f64 = -(t14 * t22);
+        let t158: f64 = t24 + t157;
+        let t159: f64 = p.m_torso * p.cz_torso * t110 * t158;
+        let t160: f64 = p.m_swing_thigh * p.cz_swing_thigh * t101;
+        let t161: f64 = p.cz_swing_shin * t104;
+        let t162: f64 = t102 + t161;
+        let t163: f64 = p.m_swing_shin * t162;
+        let t164: f64 = t160 + t163;
+        let t165: f64 = t110 * t164;
+        let t166: f64 = p.m_swing_thigh * p.cz_swing_thigh * t106;
+        let t167: f64 = p.cz_swing_shin * t109;
+        let t168: f64 = t107 + t167;
+        let t169: f64 = p.m_swing_shin * t168;
+        let t170: f64 = t166 + t169;
+        let t171: f64 = t110 * t170;
+        let t172: f64 = t61 * p.m_swing_shin * p.cz_swing_shin * t110;
+        let t173: f64 = t68 * p.m_swing_shin * p.cz_swing_shin * t110;
+        [
+            [t111, t144, t156, t165, t172],
+            [0f64, 0f64, 0f64, 0f64, 0f64],
+            [t128, t153, t159, t171, t173],
+        ]
+    }
 }
 /// The reduced target dynamics of phase `main` (paper Eqs. 7-12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -1545,9 +1991,15 @@ pub struct PhaseMain {
     /// The model's parameters.
     pub params: Params,
 }
+impl PhaseMain {
+    /// The θ range of the phase (rad).
+    pub const RANGE: (f64, f64) = ((-0.25f64), 0.25f64);
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<5usize> for PhaseMain {
-    const RANGE: (f64, f64) = ((-0.25f64), 0.25f64);
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -2051,7 +2503,9 @@ impl PhaseMainPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
-    const RANGE: (f64, f64) = <PhaseMain as ::pdac_runtime::ReducedModel<5usize>>::RANGE;
+    fn range(&self) -> (f64, f64) {
+        PhaseMain::RANGE
+    }
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7), from the precomputed coefficients.
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
@@ -2483,3 +2937,5 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
         PhaseMain { params: self.params }.dq_dtheta(theta)
     }
 }
+/// This robot does not implement `pdac_runtime::Walker`: it has no reduced impact map: the passive joint's interlock is not affine in θ, so θ⁺ has no closed form.
+pub const NOT_A_WALKER: &str = "it has no reduced impact map: the passive joint's interlock is not affine in θ, so θ⁺ has no closed form";

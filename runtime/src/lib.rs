@@ -3,6 +3,9 @@
 //!
 //! - [`model`]: the traits of an emitted robot — the full model (M(q), G(q), C(q,q̇)q̇) and the
 //!   reduced target dynamics of PDAC (M(θ), G(θ), D(θ), F(θ) = √(2(D + C))/M, paper Eqs. 7-12);
+//! - [`walker`]: the robot contract — everything the controller and the plants need of a
+//!   walking robot (full model, reduced phase, impact maps, contacts, centre of mass, θ of q,
+//!   parameters by name), emitted for every spec;
 //! - [`math`]: `sin`, `cos`, `sqrt` for `no_std` code (from `libm`), and Chebyshev evaluation;
 //! - [`linalg`]: a fixed-size linear solve (the rigid impact's contact system);
 //! - [`cipm`]: the lateral pendulum's foot-contact map (Eqs. 63-67);
@@ -28,5 +31,7 @@ pub mod model;
 pub mod quadrature;
 pub mod roots;
 pub mod sagittal;
+pub mod walker;
 
 pub use model::{FullModel, ReducedModel, RigidImpact};
+pub use walker::{ImpactMaps, ParameterError, Walker};

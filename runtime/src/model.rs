@@ -3,8 +3,8 @@
 /// The full rigid-body model of a robot pinned at its stance foot: M(q) q̈ + C(q,q̇)q̇ − G(q) = τ
 /// (paper Eq. 3, with G = −∂V/∂q).
 pub trait FullModel<const N: usize> {
-    /// Joint names in q order.
-    const JOINTS: [&'static str; N];
+    /// Joint names in q order (emitted code also has them as the inherent constant `JOINTS`).
+    fn joint_names(&self) -> [&str; N];
     /// M(q).
     fn mass_matrix(&self, q: &[f64; N]) -> [[f64; N]; N];
     /// G(q) = −∂V/∂q.
@@ -37,8 +37,9 @@ pub struct RigidImpact<const N: usize> {
 
 /// The reduced 1-DOF target dynamics of one phase of an interlocked robot (paper Eqs. 7-12).
 pub trait ReducedModel<const N: usize> {
-    /// The θ range of the phase (rad).
-    const RANGE: (f64, f64);
+    /// The θ range of the phase (rad); emitted code also has it as the inherent constant
+    /// `RANGE`.
+    fn range(&self) -> (f64, f64);
     /// M(θ) = M₁(f(θ)) f′(θ) (Eq. 7).
     fn m(&self, theta: f64) -> f64;
     /// G(θ) = G₁(f(θ)) (Eq. 8).
@@ -74,7 +75,7 @@ pub trait ReducedModel<const N: usize> {
         if j >= N || !value.is_finite() {
             return None;
         }
-        let (mut lo, mut hi) = Self::RANGE;
+        let (mut lo, mut hi) = self.range();
         let g = |t: f64| self.q(t)[j] - value;
         let (mut glo, ghi) = (g(lo), g(hi));
         if glo == 0.0 {

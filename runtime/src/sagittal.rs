@@ -483,8 +483,20 @@ pub fn periodicity_residual<R: ReducedModel<N>, const N: usize>(
     gain: f64,
     c: f64,
 ) -> Option<f64> {
-    let v = model.f(theta_hat, c)?;
-    Some(constant_after_impact(model, -theta_hat, gain, v)? - c)
+    periodicity_residual_at(model, theta_hat, -theta_hat, gain, c)
+}
+
+/// [`periodicity_residual`] for the step [θ⁺, θ⁻] of any relabelling: C⁺ − C with
+/// C⁺ = ½(M(θ⁺) H F(θ⁻; C))² − D(θ⁺).
+pub fn periodicity_residual_at<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_minus: f64,
+    theta_plus: f64,
+    gain: f64,
+    c: f64,
+) -> Option<f64> {
+    let v = model.f(theta_minus, c)?;
+    Some(constant_after_impact(model, theta_plus, gain, v)? - c)
 }
 
 /// Eq. (45) alone solved for C (it is affine in C): C = (αD(θ̂) − D(−θ̂))/(1 − α),
@@ -495,15 +507,26 @@ pub fn periodic_constant<R: ReducedModel<N>, const N: usize>(
     theta_hat: f64,
     gain: f64,
 ) -> Result<f64, SagittalError> {
-    if !(gain.is_finite() && theta_hat.is_finite()) {
+    periodic_constant_at(model, theta_hat, -theta_hat, gain)
+}
+
+/// [`periodic_constant`] for the step [θ⁺, θ⁻] of any relabelling:
+/// C = (αD(θ⁻) − D(θ⁺))/(1 − α), α = (H M(θ⁺)/M(θ⁻))².
+pub fn periodic_constant_at<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_minus: f64,
+    theta_plus: f64,
+    gain: f64,
+) -> Result<f64, SagittalError> {
+    if !(gain.is_finite() && theta_minus.is_finite() && theta_plus.is_finite()) {
         return Err(SagittalError::BadArgument);
     }
-    let r = gain * model.m(-theta_hat) / model.m(theta_hat);
+    let r = gain * model.m(theta_plus) / model.m(theta_minus);
     let alpha = r * r;
     if !(alpha.is_finite()) || (1.0 - alpha).abs() < 1e-15 {
         return Err(SagittalError::Lossless);
     }
-    Ok((alpha * model.d(theta_hat) - model.d(-theta_hat)) / (1.0 - alpha))
+    Ok((alpha * model.d(theta_minus) - model.d(theta_plus)) / (1.0 - alpha))
 }
 
 /// A gait designed by [`design_gait`].
@@ -617,8 +640,26 @@ pub fn step_residual<R: ReducedModel<N>, const N: usize>(
 ) -> Option<f64> {
     // (D + C)/M² = F²/2 (Eq. 11): one F evaluates M and D together (one sine and cosine in
     // emitted code) where D and M apart take two. F is `None` exactly where D + C < 0 or M ≤ 0.
+    step_residual_at(model, -theta, gain, c_actual, c_desired, theta)
+}
+
+/// [`step_residual`] for any relabelling: the next step starts at θ⁺ = `theta_plus` (the
+/// impact map's θ⁺(θ⁻), which is −θ⁻ for the paper's mirror interlock on level ground).
+/// `None` also where θ⁺ is outside the phase's range.
+pub fn step_residual_at<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    theta_plus: f64,
+    gain: f64,
+    c_actual: f64,
+    c_desired: f64,
+    theta: f64,
+) -> Option<f64> {
+    let (lo, hi) = model.range();
+    if !(lo..=hi).contains(&theta_plus) {
+        return None;
+    }
     let reached = model.f(theta, c_actual)?;
-    let wanted = model.f(-theta, c_desired)?;
+    let wanted = model.f(theta_plus, c_desired)?;
     let v = 0.5 * ((gain * reached) * (gain * reached) - wanted * wanted);
     v.is_finite().then_some(v)
 }
@@ -643,15 +684,68 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
     theta_min: f64,
     theta_nominal: f64,
 ) -> Result<StepChoice, SagittalError> {
-    let theta_max = R::RANGE.1.min(-R::RANGE.0);
+    let (lo, hi) = model.range();
+    let theta_max = hi.min(-lo);
+    let r = |t: f64| {
+        let h = gain_at(t);
+        step_residual(model, h, c_actual, c_desired, t)
+    };
+    search_step(
+        model,
+        r,
+        c_actual,
+        c_desired,
+        theta_min,
+        theta_max,
+        theta_nominal,
+    )
+}
+
+/// [`stabilising_step`] for any relabelling: `impact_at(θ)` gives the impact map at θ⁻ = θ,
+/// (θ⁺, H), and the next step starts at that θ⁺ (Eq. 47 with ᵢ₊₁θ⁺ = θ⁺(θ) instead of −θ).
+/// Searched on [θ_min, RANGE.1]; the residual is undefined where θ⁺ leaves the range.
+pub fn stabilising_step_mapped<R, const N: usize, H>(
+    model: &R,
+    mut impact_at: H,
+    c_actual: f64,
+    c_desired: f64,
+    theta_min: f64,
+    theta_nominal: f64,
+) -> Result<StepChoice, SagittalError>
+where
+    R: ReducedModel<N>,
+    H: FnMut(f64) -> (f64, f64),
+{
+    let theta_max = model.range().1;
+    let r = |t: f64| {
+        let (tp, h) = impact_at(t);
+        step_residual_at(model, tp, h, c_actual, c_desired, t)
+    };
+    search_step(
+        model,
+        r,
+        c_actual,
+        c_desired,
+        theta_min,
+        theta_max,
+        theta_nominal,
+    )
+}
+
+/// The search of [`stabilising_step`] on [θ_min, θ_max] for a root of the residual `r`.
+fn search_step<R: ReducedModel<N>, const N: usize, F: FnMut(f64) -> Option<f64>>(
+    model: &R,
+    mut r: F,
+    c_actual: f64,
+    c_desired: f64,
+    theta_min: f64,
+    theta_max: f64,
+    theta_nominal: f64,
+) -> Result<StepChoice, SagittalError> {
     if !(theta_min > 0.0 && theta_min < theta_max && c_actual.is_finite() && c_desired.is_finite())
     {
         return Err(SagittalError::BadArgument);
     }
-    let mut r = |t: f64| {
-        let h = gain_at(t);
-        step_residual(model, h, c_actual, c_desired, t)
-    };
     const K: usize = 64;
     let step = (theta_max - theta_min) / K as f64;
     // The grid θ_min + i·step, i = 0…K. First walk outward from the grid point nearest the

@@ -12,8 +12,7 @@
 mod before;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pdac_runtime::sagittal::step_angle;
-use pdac_sim::robot::{Gorilla2, SagittalRobot};
+use pdac_sim::robot::{Gorilla2, Walker, step_angle};
 use pdac_sim::walk::{Command, PlantKind, Ramp, WalkOptions, choose_step, design, walk};
 use pdac_sim::walk3d::{Walk3dOptions, walk3d};
 use std::hint::black_box;
@@ -51,7 +50,7 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
     let i = 10;
     let c_actual = w.steps[i - 2].c_after;
     let c_desired = ramp.target_of(i + 1);
-    let nominal = step_angle(cmd.step_length, robot.leg_length()).expect("a step angle");
+    let nominal = step_angle(&robot, cmd.step_length).expect("a step angle");
     let (plain, planner) = (robot.phase(), robot.planner());
     let gain = |t: f64| opts.gain.gain(&robot, t);
     let theta = choose_step(&robot, &ramp, opts, i, c_actual)
@@ -103,7 +102,7 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
         b.iter(|| {
             pdac_runtime::sagittal::stabilising_step(
                 &planner,
-                |t| robot.impact(t).1,
+                |t| robot.impact(t).paper_gain,
                 black_box(1.8),
                 1.7513,
                 0.005,
@@ -117,7 +116,7 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
             b.iter(|| {
                 before::sagittal::stabilising_step(
                     &plain,
-                    |t| robot.impact(t).1,
+                    |t| robot.impact(t).paper_gain,
                     black_box(1.8),
                     1.7513,
                     0.005,

@@ -9,6 +9,7 @@ mod atomic;
 mod commands;
 mod plot;
 mod plot3d;
+mod registry;
 
 use std::process::ExitCode;
 

@@ -90,7 +90,7 @@ where
             &c,
         ))?;
         if text {
-            s.label(w.joints[j])
+            s.label(w.joints[j].clone())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
         }
     }

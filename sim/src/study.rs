@@ -39,7 +39,7 @@ use serde_json::{Value, json};
 
 use crate::plant::full::{Kick, Push, Sensing};
 use crate::plant::reduced::ImpactGain;
-use crate::robot::{Gorilla2, SagittalRobot};
+use crate::robot::{Gorilla2, Walker};
 use crate::walk::{self, Command, PlantKind, WalkOptions};
 
 /// The kinds of study.

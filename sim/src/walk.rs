@@ -24,14 +24,14 @@
 
 use pdac_runtime::ReducedModel;
 use pdac_runtime::sagittal::{
-    self, Clamp, SagittalError, StepChoice, constant_for_period, separatrix, stabilising_step,
-    step_angle,
+    self, Clamp, SagittalError, StepChoice, constant_for_period, separatrix,
+    stabilising_step_mapped,
 };
 
 use crate::plant::full::{FullPlant, FullSettings};
 use crate::plant::reduced::{ImpactGain, ReducedPlant};
 use crate::plant::{FallReason, Plant, Sample};
-use crate::robot::SagittalRobot;
+use crate::robot::{Walker, step_angle};
 
 /// Which plant to walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,6 +66,72 @@ impl Default for Command {
     }
 }
 
+/// The parameter that gait design solves for, and the interval it is searched on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeParameter {
+    /// Its index among the robot's parameters ([`Walker::parameter_name`]).
+    pub index: usize,
+    /// The search interval [lo, hi].
+    pub range: (f64, f64),
+}
+
+impl FreeParameter {
+    /// The free parameter of a robot by name: `range` if given, else the spec's `[gait] range`
+    /// when `name` is the spec's `[gait] design`. `name = None`: the spec's `[gait]` itself.
+    pub fn of<R: Walker<N>, const N: usize>(
+        robot: &R,
+        name: Option<&str>,
+        range: Option<(f64, f64)>,
+    ) -> Result<FreeParameter, WalkError> {
+        let spec = robot.design_parameter();
+        let name = match (name, spec) {
+            (Some(n), _) => n,
+            (None, Some((n, _))) => n,
+            (None, None) => {
+                return Err(WalkError::BadCommand(format!(
+                    "the spec of '{}' has no [gait] design parameter: name one with --free NAME \
+                     (and its search interval with --free-range LO,HI)",
+                    robot.name()
+                )));
+            }
+        };
+        let index = (0..robot.parameter_count())
+            .find(|&i| robot.parameter_name(i) == Some(name))
+            .ok_or_else(|| {
+                let names: Vec<&str> = (0..robot.parameter_count())
+                    .filter_map(|i| robot.parameter_name(i))
+                    .collect();
+                WalkError::BadCommand(format!(
+                    "'{name}' is not a parameter of '{}' (its parameters: {})",
+                    robot.name(),
+                    names.join(", ")
+                ))
+            })?;
+        let range = match (range, spec) {
+            (Some(r), _) => r,
+            (None, Some((n, r))) if n == name => r,
+            _ => {
+                return Err(WalkError::BadCommand(format!(
+                    "no search interval for '{name}': the spec's [gait] names another parameter; \
+                     give one with --free-range LO,HI"
+                )));
+            }
+        };
+        if !(range.0.is_finite() && range.1.is_finite() && range.0 < range.1) {
+            return Err(WalkError::BadCommand(format!(
+                "the search interval of '{name}' must be finite with LO < HI, got [{}, {}]",
+                range.0, range.1
+            )));
+        }
+        Ok(FreeParameter { index, range })
+    }
+
+    /// The parameter's name.
+    pub fn name<'r, R: Walker<N>, const N: usize>(&self, robot: &'r R) -> &'r str {
+        robot.parameter_name(self.index).unwrap_or("?")
+    }
+}
+
 /// Options of a walk.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WalkOptions {
@@ -77,8 +143,12 @@ pub struct WalkOptions {
     pub start_theta: Option<f64>,
     /// The start: θ̇₀ (rad/s).
     pub start_theta_dot: f64,
-    /// Replace the robot's γ by the designed periodic one.
+    /// Replace the free parameter's value (by default the spec's `[gait] design`, the
+    /// reference robot's trunk lean γ) by the one that makes the command periodic.
     pub design_gamma: bool,
+    /// The parameter gait design solves for and its search interval (`None`: the spec's
+    /// `[gait]`).
+    pub free: Option<FreeParameter>,
     /// When Eq. (47) has no solution because the step has too little energy, take the step
     /// angle that maximises the next constant (the largest energy gain: the trunk lean's gain
     /// D(θ) − D(−θ) against the impact's loss) instead of the runtime's clamp to `theta_min`.
@@ -99,6 +169,7 @@ impl Default for WalkOptions {
             start_theta: None,
             start_theta_dot: 0.05,
             design_gamma: false,
+            free: None,
             max_gain_when_short: true,
             reduced_dt: 1e-3,
             full: FullSettings::default(),
@@ -110,20 +181,63 @@ impl Default for WalkOptions {
 /// The gait design used by a walk.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Design {
-    /// The trunk lean γ walked with.
+    /// The free parameter's value walked with (the reference robot's trunk lean γ; the JSON
+    /// key `gamma` keeps its name).
     pub gamma: f64,
-    /// Where `gamma` comes from: `"robot"` (the emitted `pitch_hip_trunk`) or `"designed"`.
+    /// Where `gamma` comes from: `"robot"` (the robot's own value) or `"designed"`.
     pub gamma_source: &'static str,
-    /// The γ that makes the command periodic (Eqs. 44-45), if found.
+    /// The value that makes the command periodic (Eqs. 44-45), if found.
     pub gamma_periodic: Option<f64>,
+    /// The free parameter (`None`: the robot has none and was walked as it is).
+    pub free: Option<FreeParameter>,
     /// C^d for `gamma` (Eq. 44), D(0) = 0 convention.
     pub c_desired: f64,
-    /// θ̂ of the command (Eq. 43).
+    /// θ⁻ of the command: the step angle whose step length is λᵈ (Eq. 43).
     pub theta_hat: f64,
+    /// θ⁺ of the command: where the next step starts after the impact at θ̂ (−θ̂ for the
+    /// paper's mirror interlock).
+    pub theta_plus: f64,
     /// The impact gain at θ̂.
     pub gain: f64,
     /// Eq. (45)'s residual C⁺ − C at C^d with `gamma` (zero for an exactly periodic gait).
     pub periodicity_residual: f64,
+}
+
+/// Why no value of the free parameter makes a command periodic, with what is feasible.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Infeasible {
+    /// The free parameter's name.
+    pub name: String,
+    /// The interval searched.
+    pub range: (f64, f64),
+    /// The sub-interval (of the grid points) where a periodic gait of the commanded step
+    /// length exists at all (Eq. 45's constant above the separatrix), if any.
+    pub feasible: Option<(f64, f64)>,
+    /// The periods those gaits have, shortest and longest (s).
+    pub periods: Option<(f64, f64)>,
+}
+
+impl std::fmt::Display for Infeasible {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "no value of '{}' in [{}, {}] makes the command a periodic gait",
+            self.name, self.range.0, self.range.1
+        )?;
+        match (self.feasible, self.periods) {
+            (Some((a, b)), Some((t0, t1))) => write!(
+                f,
+                "; gaits of this step length exist for '{}' in [{a:.6}, {b:.6}], with periods \
+                 from {t0:.4} s to {t1:.4} s",
+                self.name
+            ),
+            _ => write!(
+                f,
+                "; no value there gives a periodic gait of this step length at all (the impact \
+                 takes more energy than the step can gain)"
+            ),
+        }
+    }
 }
 
 /// One step of a walk.
@@ -220,7 +334,7 @@ pub struct Walk<const N: usize> {
     /// The reduced map's stability at the design, if computable.
     pub stability: Option<Stability>,
     /// Joint names in q order.
-    pub joints: [&'static str; N],
+    pub joints: [String; N],
 }
 
 /// Why a walk could not start.
@@ -230,24 +344,166 @@ pub enum WalkError {
     BadCommand(String),
     /// The gait design failed.
     Design(SagittalError),
+    /// No value of the free parameter makes the command periodic.
+    Infeasible(Infeasible),
 }
 
 impl std::fmt::Display for WalkError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             WalkError::BadCommand(s) => write!(f, "{s}"),
-            WalkError::Design(e) => write!(f, "gait design failed: {e:?}"),
+            WalkError::Design(e) => write!(f, "gait design failed: {}", sagittal_sentence(e)),
+            WalkError::Infeasible(i) => write!(f, "{i}"),
         }
     }
 }
 
 impl std::error::Error for WalkError {}
 
-/// The gait design of a command for a robot (see the module doc).
-pub fn design<R: SagittalRobot<N>, const N: usize>(
+/// A sentence for a controller error.
+pub fn sagittal_sentence(e: &SagittalError) -> String {
+    match e {
+        SagittalError::Unreachable { theta, c_min } => format!(
+            "the robot cannot reach theta = {theta:.6} rad with that energy (it needs a PDAC \
+             constant of at least {c_min:.6})"
+        ),
+        SagittalError::StepTooLong => "the commanded step is longer than the legs allow".into(),
+        SagittalError::BadArgument => "an argument is out of its domain".into(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The command's step on a robot: θ⁻ with step length λᵈ (Eq. 43), θ⁺ after the impact there
+/// and the paper's gain H_s at θ⁻.
+fn command_step<R: Walker<N>, const N: usize>(
+    robot: &R,
+    step_length: f64,
+) -> Result<(f64, f64, f64), WalkError> {
+    let (lo, hi) = robot.phase().range();
+    let theta_minus = step_angle(robot, step_length).ok_or_else(|| {
+        WalkError::BadCommand(format!(
+            "--step-length {step_length} m is not reached on the interlock's range [{lo}, {hi}] \
+             rad (the longest step there is {:.4} m)",
+            robot.step_length_at(hi)
+        ))
+    })?;
+    let maps = robot.impact(theta_minus);
+    if !(lo..=hi).contains(&maps.theta_plus) || !maps.paper_gain.is_finite() {
+        return Err(WalkError::BadCommand(format!(
+            "after the impact at theta = {theta_minus:.6} rad the next step would start at \
+             theta = {:.6} rad, outside the interlock's range [{lo}, {hi}]",
+            maps.theta_plus
+        )));
+    }
+    Ok((theta_minus, maps.theta_plus, maps.paper_gain))
+}
+
+/// The robot with parameter `free` set to `value`.
+fn with_value<R: Walker<N>, const N: usize>(
+    robot: &R,
+    free: &FreeParameter,
+    value: f64,
+) -> Result<R, WalkError> {
+    let mut r = robot.clone();
+    let name = free.name(robot).to_string();
+    r.set_parameter(&name, value)
+        .map_err(|e| WalkError::BadCommand(format!("cannot set '{name}': {e}")))?;
+    Ok(r)
+}
+
+/// Eq. (45)'s residual for the command with the free parameter at `value`, and what it needs.
+fn eq45<R: Walker<N>, const N: usize>(
+    robot: &R,
+    free: &FreeParameter,
+    value: f64,
+    cmd: &Command,
+) -> Option<f64> {
+    let r = with_value(robot, free, value).ok()?;
+    let (tm, tp, h) = command_step(&r, cmd.step_length).ok()?;
+    let phase = r.planner();
+    let c = constant_for_period(&phase, tp, tm, cmd.period).ok()?;
+    sagittal::periodicity_residual_at(&phase, tm, tp, h, c)
+}
+
+/// The value of the free parameter that makes the command periodic (Eqs. 44-45): Eq. (45)'s
+/// residual at Eq. (44)'s C, on a 64-interval grid over the search interval, the sign change
+/// nearest the robot's own value refined by Brent's method. When there is none, what is
+/// feasible: where Eq. (45) alone has a gait of the commanded step length, and its periods.
+pub fn design_parameter<R: Walker<N>, const N: usize>(
+    robot: &R,
+    free: &FreeParameter,
+    cmd: &Command,
+) -> Result<f64, WalkError> {
+    const K: usize = 64;
+    let (lo, hi) = free.range;
+    let at = |i: usize| lo + (hi - lo) * i as f64 / K as f64;
+    let own = robot.parameter(free.name(robot)).unwrap_or(0.5 * (lo + hi));
+    let values: Vec<Option<f64>> = (0..=K).map(|i| eq45(robot, free, at(i), cmd)).collect();
+    let mut best: Option<(usize, f64)> = None;
+    for i in 0..K {
+        if let (Some(a), Some(b)) = (values[i], values[i + 1])
+            && (a == 0.0 || a.signum() != b.signum())
+        {
+            let dist = (0.5 * (at(i) + at(i + 1)) - own).abs();
+            if best.is_none_or(|(_, d)| dist < d) {
+                best = Some((i, dist));
+            }
+        }
+    }
+    if let Some((i, _)) = best {
+        let (a, b) = (at(i), at(i + 1));
+        if values[i] == Some(0.0) {
+            return Ok(a);
+        }
+        return pdac_runtime::roots::brent(|v| eq45(robot, free, v, cmd), a, b, 1e-13)
+            .map_err(|e| WalkError::Design(e.into()));
+    }
+    // Infeasible: where a gait of this step length exists at all, and its periods.
+    let mut feasible: Option<(f64, f64)> = None;
+    let mut periods: Option<(f64, f64)> = None;
+    for i in 0..=K {
+        let v = at(i);
+        let Ok(r) = with_value(robot, free, v) else {
+            continue;
+        };
+        let Ok((tm, tp, h)) = command_step(&r, cmd.step_length) else {
+            continue;
+        };
+        let phase = r.planner();
+        let Ok(c) = sagittal::periodic_constant_at(&phase, tm, tp, h) else {
+            continue;
+        };
+        let Ok(t) = sagittal::period(&phase, c, tp, tm) else {
+            continue;
+        };
+        feasible = Some(feasible.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
+        periods = Some(periods.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
+    }
+    Err(WalkError::Infeasible(Infeasible {
+        name: free.name(robot).to_string(),
+        range: free.range,
+        feasible,
+        periods,
+    }))
+}
+
+/// The gait design of a command for a robot (see the module doc): the free parameter is the
+/// spec's `[gait] design` (the reference robot's trunk lean) unless `opts.free` names another.
+pub fn design<R: Walker<N>, const N: usize>(
     robot: &R,
     cmd: &Command,
     design_gamma: bool,
+) -> Result<(R, Design), WalkError> {
+    design_with(robot, cmd, design_gamma, None)
+}
+
+/// [`design`] with the free parameter given (`None`: the spec's `[gait]`, if it has one; a
+/// robot without one is walked as it is, and asking to design it is an error).
+pub fn design_with<R: Walker<N>, const N: usize>(
+    robot: &R,
+    cmd: &Command,
+    design_gamma: bool,
+    free: Option<FreeParameter>,
 ) -> Result<(R, Design), WalkError> {
     if !(cmd.period > 0.0 && cmd.period.is_finite()) {
         return Err(WalkError::BadCommand(format!(
@@ -255,45 +511,43 @@ pub fn design<R: SagittalRobot<N>, const N: usize>(
             cmd.period
         )));
     }
-    let l1 = robot.leg_length();
-    let theta_hat = step_angle(cmd.step_length, l1)
-        .filter(|t| *t > 0.0)
-        .ok_or_else(|| {
-            WalkError::BadCommand(format!(
-                "--step-length must be in (0, 2 l1 = {}], got {}",
-                2.0 * l1,
-                cmd.step_length
-            ))
-        })?;
-    let model_for = |g: f64, th: f64| {
-        let r = robot.with_gamma(g);
-        (r.planner(), r.impact(th).1)
-    };
-    let periodic = sagittal::design_gait(model_for, cmd.period, cmd.step_length, l1, 0.0, 0.05)
-        .ok()
-        .map(|d| d.gamma);
-    let (robot, source) = match (design_gamma, periodic) {
-        (true, Some(g)) => (robot.with_gamma(g), "designed"),
-        (true, None) => {
-            return Err(WalkError::BadCommand(
-                "no trunk lean in [0, 0.05] rad makes the command periodic".into(),
-            ));
+    let free = match free {
+        Some(f) => Some(f),
+        None if robot.design_parameter().is_some() || design_gamma => {
+            Some(FreeParameter::of(robot, None, None)?)
         }
-        (false, _) => (robot.clone(), "robot"),
+        None => None,
     };
+    command_step(robot, cmd.step_length)?;
+    let periodic = match &free {
+        Some(f) if design_gamma => Some(design_parameter(robot, f, cmd)?),
+        Some(f) => design_parameter(robot, f, cmd).ok(),
+        None => None,
+    };
+    let (robot, source) = match (design_gamma, periodic, &free) {
+        (true, Some(g), Some(f)) => (with_value(robot, f, g)?, "designed"),
+        _ => (robot.clone(), "robot"),
+    };
+    let (theta_hat, theta_plus, gain) = command_step(&robot, cmd.step_length)?;
     let phase = robot.planner();
-    let c = constant_for_period(&phase, -theta_hat, theta_hat, cmd.period)
+    let c = constant_for_period(&phase, theta_plus, theta_hat, cmd.period)
         .map_err(WalkError::Design)?;
-    let gain = robot.impact(theta_hat).1;
-    let residual = sagittal::periodicity_residual(&phase, theta_hat, gain, c).unwrap_or(f64::NAN);
+    let residual = sagittal::periodicity_residual_at(&phase, theta_hat, theta_plus, gain, c)
+        .unwrap_or(f64::NAN);
+    let gamma = free
+        .as_ref()
+        .and_then(|f| robot.parameter(f.name(&robot)))
+        .unwrap_or(f64::NAN);
     Ok((
         robot.clone(),
         Design {
-            gamma: robot.gamma(),
+            gamma,
             gamma_source: source,
             gamma_periodic: periodic,
+            free,
             c_desired: c,
             theta_hat,
+            theta_plus,
             gain,
             periodicity_residual: residual,
         },
@@ -303,7 +557,7 @@ pub fn design<R: SagittalRobot<N>, const N: usize>(
 /// The reduced step-to-step map of the constant: the constant after the step that starts
 /// with constant `c` and ends at the stabiliser's choice for target `c_target` (or at
 /// `fixed_theta`).
-fn step_map<R: SagittalRobot<N>, const N: usize>(
+fn step_map<R: Walker<N>, const N: usize>(
     robot: &R,
     gain: ImpactGain,
     c: f64,
@@ -315,9 +569,9 @@ fn step_map<R: SagittalRobot<N>, const N: usize>(
     let phase = robot.planner();
     let theta = match fixed_theta {
         Some(t) => t,
-        None => stabilising_step(
+        None => stabilising_step_mapped(
             &phase,
-            |t| gain.gain(robot, t),
+            |t| gain.at(robot, t),
             c,
             c_target,
             theta_min,
@@ -333,14 +587,13 @@ fn step_map<R: SagittalRobot<N>, const N: usize>(
 
 /// The step angle in [θ_min, θ_max] that maximises the constant after the impact for a step
 /// with constant `c` (the reduced prediction of Eqs. 39-40). `None` if no angle is reached.
-pub fn max_gain_step<R: SagittalRobot<N>, const N: usize>(
+pub fn max_gain_step<R: Walker<N>, const N: usize>(
     robot: &R,
     gain: ImpactGain,
     c: f64,
     theta_min: f64,
 ) -> Option<f64> {
-    let (lo, hi) = <R::Phase as ReducedModel<N>>::RANGE;
-    let theta_max = hi.min(-lo);
+    let theta_max = robot.phase().range().1;
     let after = |t: f64| step_map(robot, gain, c, c, theta_min, t, Some(t));
     let (t, v) = pdac_runtime::roots::minimise(
         |t| after(t).map_or(f64::INFINITY, |v| -v),
@@ -351,7 +604,7 @@ pub fn max_gain_step<R: SagittalRobot<N>, const N: usize>(
 }
 
 /// The stability of the reduced map at the design (see [`Stability`]).
-pub fn stability<R: SagittalRobot<N>, const N: usize>(
+pub fn stability<R: Walker<N>, const N: usize>(
     robot: &R,
     design: &Design,
     opts: &WalkOptions,
@@ -365,7 +618,8 @@ pub fn stability<R: SagittalRobot<N>, const N: usize>(
     let eig = (s(cd + h)? - s(cd - h)?) / (2.0 * h);
     let phase = robot.planner();
     let g = opts.gain.gain(robot, th);
-    let open_fixed = sagittal::periodic_constant(&phase, th, g).ok()?;
+    let open_fixed =
+        sagittal::periodic_constant_at(&phase, th, opts.gain.at(robot, th).0, g).ok()?;
     let open_eig = (s0(open_fixed + h)? - s0(open_fixed - h)?) / (2.0 * h);
     Some(Stability {
         fixed_point_c: fixed,
@@ -376,7 +630,7 @@ pub fn stability<R: SagittalRobot<N>, const N: usize>(
 }
 
 /// Walk a robot: design, start, then `cmd.steps` steps (or until it falls).
-pub fn walk<R: SagittalRobot<N>, const N: usize>(
+pub fn walk<R: Walker<N>, const N: usize>(
     robot: &R,
     kind: PlantKind,
     cmd: &Command,
@@ -386,7 +640,7 @@ pub fn walk<R: SagittalRobot<N>, const N: usize>(
 }
 
 /// [`walk`], calling `progress(step)` after each completed step.
-pub fn walk_with_progress<R: SagittalRobot<N>, const N: usize>(
+pub fn walk_with_progress<R: Walker<N>, const N: usize>(
     robot: &R,
     kind: PlantKind,
     cmd: &Command,
@@ -399,7 +653,7 @@ pub fn walk_with_progress<R: SagittalRobot<N>, const N: usize>(
 /// [`walk_with_progress`] on a plant whose parameters differ from the controller's model
 /// (`plant`; `None`: the controller's model, after the gait design): the controller designs,
 /// plans and servos with `robot`, the plant integrates, impacts and measures with `plant`.
-pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
+pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     robot: &R,
     plant_robot: Option<&R>,
     kind: PlantKind,
@@ -407,13 +661,13 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
     opts: &WalkOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<Walk<N>, WalkError> {
-    let (robot, design) = design(robot, cmd, opts.design_gamma)?;
+    let (robot, design) = design_with(robot, cmd, opts.design_gamma, opts.free)?;
     let plant_robot = plant_robot.cloned().unwrap_or_else(|| robot.clone());
     let phase = robot.phase();
     let th = design.theta_hat;
     let theta0 = opts
         .start_theta
-        .unwrap_or_else(|| separatrix(&phase, -th, th).0);
+        .unwrap_or_else(|| separatrix(&phase, design.theta_plus, th).0);
     if !(opts.theta_min > 0.0 && opts.theta_min < th) {
         return Err(WalkError::BadCommand(format!(
             "theta_min must be in (0, theta_hat = {th}), got {}",
@@ -456,12 +710,12 @@ pub fn walk_on_plant<R: SagittalRobot<N>, const N: usize>(
         fell,
         trace,
         stability,
-        joints: robot.joint_names(),
+        joints: robot.joint_names().map(String::from),
     })
 }
 
 /// The plant of a walk, started on the interlock at θ₀ with the options' initial speed.
-pub(crate) fn make_plant<'a, R: SagittalRobot<N> + 'a, const N: usize>(
+pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
     robot: &R,
     plant_robot: &R,
     kind: PlantKind,
@@ -490,23 +744,24 @@ pub(crate) fn make_plant<'a, R: SagittalRobot<N> + 'a, const N: usize>(
     }
 }
 
-/// The start's ramp (Sec. 4.2): the desired step length λᵢ = λᵈ·min(1, i/ramp_steps) of step i
-/// and the constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ)), with the
-/// controller's model `P` ([`SagittalRobot::Planner`]). The ramp is fixed by the command, so
-/// its constants are solved once here, not at the impacts.
+/// The start's ramp (Sec. 4.2): the desired step length λᵢ = λᵈ·min(1, i/ramp_steps) of step i,
+/// its step angle θ⁻ᵢ (the nominal step the stabiliser starts its search from) and the
+/// constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ) on [θ⁺(θ⁻ᵢ), θ⁻ᵢ]), with the
+/// controller's model `P` ([`Walker::Planner`]). The ramp is fixed by the command, so its step
+/// angles and constants are solved once here, not at the impacts.
 #[derive(Debug, Clone)]
 pub struct Ramp<P> {
     phase: P,
-    l1: f64,
     cmd: Command,
     c_desired: f64,
-    /// Eq. (44)'s C for step i < ramp_steps at index i (index 0 unused).
-    targets: Vec<f64>,
+    theta_hat: f64,
+    /// (θ⁻ᵢ, Eq. (44)'s C) for step i < ramp_steps at index i (index 0 unused).
+    targets: Vec<(f64, f64)>,
 }
 
 impl<P> Ramp<P> {
     /// The ramp of a command for a robot and its gait design.
-    pub fn new<R: SagittalRobot<N, Planner = P>, const N: usize>(
+    pub fn new<R: Walker<N, Planner = P>, const N: usize>(
         robot: &R,
         cmd: &Command,
         design: &Design,
@@ -514,79 +769,78 @@ impl<P> Ramp<P> {
     where
         P: ReducedModel<N>,
     {
-        let mut ramp = Ramp {
-            phase: robot.planner(),
-            l1: robot.leg_length(),
-            cmd: *cmd,
-            c_desired: design.c_desired,
-            targets: Vec::new(),
-        };
+        let phase = robot.planner();
         // Steps up to cmd.steps + 1 are aimed at (the target of step i + 1 is chosen at step i).
         let targets = (0..cmd.ramp_steps.min(cmd.steps + 2))
             .map(|i| {
-                if i == 0 {
-                    design.c_desired
-                } else {
-                    ramp.solve_target(i)
+                let lam = lambda_of(cmd, i);
+                if i == 0 || lam == cmd.step_length {
+                    return (design.theta_hat, design.c_desired);
                 }
+                let Some(tm) = step_angle(robot, lam) else {
+                    return (design.theta_hat, design.c_desired);
+                };
+                let tp = robot.impact(tm).theta_plus;
+                let c = constant_for_period(&phase, tp, tm, cmd.period).unwrap_or(design.c_desired);
+                (tm, c)
             })
             .collect();
-        ramp.targets = targets;
-        ramp
+        Ramp {
+            phase,
+            cmd: *cmd,
+            c_desired: design.c_desired,
+            theta_hat: design.theta_hat,
+            targets,
+        }
     }
 
     /// λᵢ.
     pub fn lambda_of(&self, i: usize) -> f64 {
-        let (ramp, lam) = (self.cmd.ramp_steps, self.cmd.step_length);
-        if ramp == 0 || i >= ramp {
-            lam
-        } else {
-            lam * i as f64 / ramp as f64
-        }
+        lambda_of(&self.cmd, i)
     }
 
     /// The constant aimed at for step i.
     pub fn target_of(&self, i: usize) -> f64 {
-        let lam = self.lambda_of(i);
-        if lam == self.cmd.step_length {
+        if self.lambda_of(i) == self.cmd.step_length {
             return self.c_desired;
         }
-        self.targets.get(i).copied().unwrap_or(self.c_desired)
+        self.targets.get(i).map_or(self.c_desired, |t| t.1)
     }
 
-    /// Eq. (44) for (Tᵈ, λᵢ).
-    fn solve_target<const N: usize>(&self, i: usize) -> f64
-    where
-        P: ReducedModel<N>,
-    {
-        let lam = self.lambda_of(i);
-        if lam == self.cmd.step_length {
-            return self.c_desired;
+    /// The nominal step angle θ⁻ᵢ of step i (θ̂ of the command from the ramp's end on).
+    pub fn nominal_of(&self, i: usize) -> f64 {
+        if self.lambda_of(i) == self.cmd.step_length {
+            return self.theta_hat;
         }
-        step_angle(lam, self.l1)
-            .and_then(|t| constant_for_period(&self.phase, -t, t, self.cmd.period).ok())
-            .unwrap_or(self.c_desired)
+        self.targets.get(i).map_or(self.theta_hat, |t| t.0)
+    }
+}
+
+/// λᵢ = λᵈ·min(1, i/ramp_steps).
+fn lambda_of(cmd: &Command, i: usize) -> f64 {
+    let (ramp, lam) = (cmd.ramp_steps, cmd.step_length);
+    if ramp == 0 || i >= ramp {
+        lam
+    } else {
+        lam * i as f64 / ramp as f64
     }
 }
 
 /// The stabiliser's step angle for step `i` that starts with constant `c` (Eqs. 47-48), and
 /// whether it was clamped; `None` if no step angle is reachable. This is the sagittal
 /// controller's whole update at the impact that begins step `i`, as the walks run it.
-pub fn choose_step<R: SagittalRobot<N>, const N: usize>(
+pub fn choose_step<R: Walker<N>, const N: usize>(
     robot: &R,
     ramp: &Ramp<R::Planner>,
     opts: &WalkOptions,
     i: usize,
     c: f64,
 ) -> Option<(Option<Clamp>, f64)> {
-    let th = step_angle(ramp.cmd.step_length, ramp.l1)?;
-    let nominal = step_angle(ramp.lambda_of(i), ramp.l1)
-        .unwrap_or(th)
-        .max(opts.theta_min);
+    let nominal = ramp.nominal_of(i).max(opts.theta_min);
     let c_target = ramp.target_of(i + 1);
-    let choice = stabilising_step(
+    let choice = stabilising_step_mapped(
         &ramp.phase,
-        |t| opts.gain.gain(robot, t),
+        |t| opts.gain.at(robot, t),
         c,
         c_target,
         opts.theta_min,
@@ -604,4 +858,113 @@ pub fn choose_step<R: SagittalRobot<N>, const N: usize>(
         ),
         StepChoice::Clamped { why, theta } => (Some(why), theta),
     })
+}
+
+/// Whether a walk did what it was asked: the commanded gait reached in the steady state, the
+/// servos within their torque limit, no step of zero length in time, with hints at the likely
+/// cause when not (`pdac walk` prints them in the table and the JSON).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assessment {
+    /// The last `steady_steps` steps are within 10 % of λᵈ and 5 % of Tᵈ and the walk did not
+    /// fall.
+    pub reached: bool,
+    /// How many final steps were judged (up to 10, after the ramp).
+    pub steady_steps: usize,
+    /// The largest relative step-length error over those steps.
+    pub step_length_error: f64,
+    /// The largest relative period error over those steps.
+    pub period_error: f64,
+    /// The largest servo torque before clipping over the walk (N·m; 0 on the reduced plant).
+    pub peak_torque: f64,
+    /// The servos' torque limit (N·m; full plant only).
+    pub torque_limit: Option<f64>,
+    /// Whether a servo asked for more than the limit (its torque was clipped).
+    pub saturated: bool,
+    /// Sentences on what went wrong and what to try.
+    pub hints: Vec<String>,
+}
+
+/// Judge a walk (see [`Assessment`]).
+pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
+    let cmd = &w.command;
+    let after_ramp: Vec<&StepRecord> = w.steps.iter().filter(|s| s.step > cmd.ramp_steps).collect();
+    let k = after_ramp.len().min(10);
+    let last = &after_ramp[after_ramp.len() - k..];
+    let rel = |x: f64, want: f64| ((x - want) / want).abs();
+    let step_length_error = last
+        .iter()
+        .map(|s| rel(s.step_length, cmd.step_length))
+        .fold(0.0, f64::max);
+    let period_error = last
+        .iter()
+        .map(|s| rel(s.period, cmd.period))
+        .fold(0.0, f64::max);
+    let reached = w.fell.is_none() && k > 0 && step_length_error <= 0.10 && period_error <= 0.05;
+    let peak_torque = w.steps.iter().map(|s| s.peak_torque).fold(0.0, f64::max);
+    let torque_limit = (w.plant == PlantKind::Full).then_some(opts.full.torque_limit);
+    let saturated = torque_limit.is_some_and(|l| peak_torque > l);
+    let mut hints = Vec::new();
+    if let Some(f) = &w.fell {
+        hints.push(match f {
+            FallReason::StabiliserUnreachable => "the stabiliser found no step angle: the robot \
+                has too little or too much energy for any step on the interlock's range; \
+                try --design or a shorter --step-length"
+                .to_string(),
+            FallReason::FellBackward { .. } => "the robot fell back: it had too little energy \
+                to get over the top of its pendulum; try --design (a periodic gait) or a \
+                larger --start-speed"
+                .to_string(),
+            FallReason::ThetaOutOfRange { .. } => "theta left the interlock's range: widen \
+                [theta] range in the spec or command a shorter step"
+                .to_string(),
+            FallReason::HipTooLow { .. } => "the centre of mass dropped too low: the servos \
+                do not hold the interlock (raise --kv) or the gait is not feasible"
+                .to_string(),
+            FallReason::ControllerUndefined { .. } => "the servo targets are undefined: a \
+                joint left the range where its interlock can be inverted"
+                .to_string(),
+            other => format!("the walk ended: {other}"),
+        });
+    }
+    if saturated {
+        hints.push(format!(
+            "the servos hit their torque limit ({peak_torque:.1} > {:.1} N·m): raise \
+             --torque-limit or lower --kv",
+            opts.full.torque_limit
+        ));
+    }
+    if w.steps.first().is_some_and(|s| s.period <= 1e-9) {
+        hints.push(
+            "the first step lasted no time: the start is already past the step angle the \
+             stabiliser chose"
+                .into(),
+        );
+    }
+    if w.fell.is_none() && !reached {
+        hints.push(if k == 0 {
+            "the walk is too short to judge the steady state: walk more steps than the ramp".into()
+        } else {
+            format!(
+                "the commanded gait is not reached (step length off by {:.1} %, period by \
+                 {:.1} %): try --design to solve the free parameter for the command{}",
+                100.0 * step_length_error,
+                100.0 * period_error,
+                if w.plant == PlantKind::Full {
+                    ", or stiffer servos (--kv, --connection-gain)"
+                } else {
+                    ""
+                }
+            )
+        });
+    }
+    Assessment {
+        reached,
+        steady_steps: k,
+        step_length_error,
+        period_error,
+        peak_torque,
+        torque_limit,
+        saturated,
+        hints,
+    }
 }

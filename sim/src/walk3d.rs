@@ -35,7 +35,7 @@ use pdac_runtime::sagittal::{self, separatrix};
 
 use crate::plant::lateral::{LateralPlant, LateralSample, LateralSettings, lateral_planners};
 use crate::plant::{FallReason, Sample};
-use crate::robot::SagittalRobot;
+use crate::robot::{Gorilla2, Walker};
 use crate::walk::{
     self, Command, Design, PlantKind, Ramp, StepRecord, WalkError, WalkOptions, choose_step,
     make_plant,
@@ -169,8 +169,8 @@ pub struct Frame {
 const TRUNK_DRAWN: f64 = 0.45;
 
 /// Frames at `fps` from the two traces (the latest sample at or before each frame time).
-fn frames<R: SagittalRobot<3>>(
-    robot: &R,
+fn frames(
+    robot: &Gorilla2,
     sag: &[Sample<3>],
     lat: &[LateralSample],
     steps: &[Step3d],
@@ -181,8 +181,8 @@ fn frames<R: SagittalRobot<3>>(
         .map_or(0.0, |s| s.t)
         .min(lat.last().map_or(0.0, |s| s.t));
     let n = (t_end * fps).floor() as usize;
-    let l1 = robot.leg_length();
-    let gamma = robot.gamma();
+    let l1 = robot.params.z_hip_swing;
+    let gamma = robot.params.pitch_hip_trunk;
     // The stance foot's x in step k: the sum of the step lengths before it.
     let mut foot_x = vec![0.0];
     for s in steps {
@@ -203,7 +203,7 @@ fn frames<R: SagittalRobot<3>>(
         let x0 = foot_x.get(s.step - 1).copied().unwrap_or(0.0);
         let q = s.q;
         let hip = [x0 + l1 * q[0].sin(), l1 * q[0].cos()];
-        let sw = robot.swing_foot(&q);
+        let sw = robot.contact_swing_foot(&q);
         let trunk = q[0] + gamma - q[2];
         let top = [
             hip[0] + TRUNK_DRAWN * trunk.sin(),
@@ -300,8 +300,8 @@ pub fn lateral_design(
 }
 
 /// Walk a robot in 3-D: the sagittal robot `robot` with the reference robot's lateral model.
-pub fn walk3d<R: SagittalRobot<3>>(
-    robot: &R,
+pub fn walk3d(
+    robot: &Gorilla2,
     kind: PlantKind,
     cmd: &Command,
     opts: &Walk3dOptions,
@@ -450,7 +450,7 @@ pub fn walk3d<R: SagittalRobot<3>>(
         fell,
         sagittal_trace: trace,
         lateral_trace: lat_trace,
-        joints: robot.joint_names(),
+        joints: Gorilla2::JOINTS,
     })
 }
 

@@ -15,7 +15,7 @@ use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment}
 use pdac_runtime::lateral::{Contact, Gain, Options, Step, phase_time, solve_dl};
 use pdac_runtime::sagittal::{self, StepChoice};
 use pdac_sim::plant::lateral::{lateral_models, lateral_planners};
-use pdac_sim::robot::{Gorilla2, SagittalRobot};
+use pdac_sim::robot::{Gorilla2, Walker};
 use proptest::prelude::*;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -79,7 +79,7 @@ proptest! {
     ) {
         let robot = Gorilla2::default();
         let (plain, planner) = (robot.phase(), robot.planner());
-        let gain = |t: f64| robot.impact(t).1;
+        let gain = |t: f64| robot.impact(t).paper_gain;
         let old = before::sagittal::stabilising_step(&plain, gain, c_actual, c_desired, theta_min, nominal);
         let new = sagittal::stabilising_step(&planner, gain, c_actual, c_desired, theta_min, nominal);
         match (old, new) {

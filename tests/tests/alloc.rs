@@ -112,7 +112,7 @@ fn exercise<const N: usize, P: ReducedModel<N>>(
     phase: &P,
     sink: &mut f64,
 ) {
-    let (lo, hi) = P::RANGE;
+    let (lo, hi) = phase.range();
     for i in 0..500 {
         let t = lo + (hi - lo) * i as f64 / 499.0;
         let mut q = phase.q(t);

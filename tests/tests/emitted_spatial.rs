@@ -39,7 +39,7 @@ fn check<const N: usize, M: FullModel<N>>(name: &str, model: &M, json: &std::pat
         .iter()
         .map(|j| j.as_str().expect("name"))
         .collect();
-    assert_eq!(joints, M::JOINTS.to_vec(), "{name}: joint order");
+    assert_eq!(joints, model.joint_names().to_vec(), "{name}: joint order");
     for (k, s) in data["states"]
         .as_array()
         .expect("states")

@@ -136,7 +136,7 @@ fn combined_calls_equal_the_separate_ones() {
         }
     }
     fn check_reduced<const N: usize, P: ReducedModel<N>>(ph: &P) {
-        let (lo, hi) = P::RANGE;
+        let (lo, hi) = ph.range();
         for i in 0..=200 {
             let t = lo + (hi - lo) * i as f64 / 200.0;
             let (m, d) = (ph.m(t), ph.d(t));
@@ -159,8 +159,8 @@ fn combined_calls_equal_the_separate_ones() {
     }
     /// The precomputed model against the phase it comes from.
     fn check_precomputed<const N: usize, P: ReducedModel<N>, Q: ReducedModel<N>>(ph: &P, pre: &Q) {
-        assert_eq!(P::RANGE, Q::RANGE);
-        let (lo, hi) = P::RANGE;
+        assert_eq!(ph.range(), pre.range());
+        let (lo, hi) = ph.range();
         for i in 0..=200 {
             let t = lo + (hi - lo) * i as f64 / 200.0;
             let near = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);

@@ -73,7 +73,7 @@ pub fn check_phase<const N: usize, P: ReducedModel<N>>(
         close(&format!("dq[{k}]"), dq[k], p.dq_dtheta[k], 1e-12)?;
     }
     // Central differences, inside the range (a Chebyshev d is defined on it only).
-    let (lo, hi) = P::RANGE;
+    let (lo, hi) = ph.range();
     let h = 1e-5 * (hi - lo);
     let t = theta.clamp(lo + h, hi - h);
     let fd = (ph.d(t + h) - ph.d(t - h)) / (2.0 * h);

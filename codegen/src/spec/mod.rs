@@ -126,6 +126,19 @@ pub struct Spec {
     /// At foot contact, each joint's new value as an expression of the joints' old values.
     /// Only parsed here: that its names are joints is checked against the URDF later.
     pub relabel: Vec<(Located<String>, Located<Expr>)>,
+    /// `[gait]`: the parameter that gait design solves for by default, and where to search it.
+    pub gait: Option<Gait>,
+}
+
+/// `[gait]` of a spec: which parameter `pdac design` solves for by default (`design`, a URDF
+/// parameter or a spec parameter; the reference robot's trunk lean `pitch_hip_trunk`) and the
+/// interval it is searched on (`range`, in the parameter's unit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Gait {
+    /// The parameter's name.
+    pub design: Located<String>,
+    /// The search interval [lo, hi].
+    pub range: (f64, f64),
 }
 
 /// The expressions, in one arena, of θ, the parameters and the derived values of a spec.

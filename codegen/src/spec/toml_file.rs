@@ -367,7 +367,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
     };
 
     // ---- the sections ----
-    const SECTIONS: [&str; 8] = [
+    const SECTIONS: [&str; 9] = [
         "robot",
         "theta",
         "parameters",
@@ -376,6 +376,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
         "phases",
         "contacts",
         "relabel",
+        "gait",
     ];
     let mut sections: HashMap<&str, (Loc, Option<Section>)> = HashMap::new();
     for (k, v) in entries(root.get_ref()) {
@@ -634,6 +635,23 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
         None => Vec::new(),
     };
 
+    // ---- [gait] ----
+    let mut gait = None;
+    if let Some(sec) = take("gait") {
+        w.check_keys(&sec, &["design", "range"]);
+        let design = w.string(&sec, "design", true);
+        let range = match sec.get("range") {
+            Some((_, v)) => w.range(&sec.key_path("range"), v),
+            None => {
+                w.missing(&sec, "range");
+                None
+            }
+        };
+        if let (Some(design), Some(range)) = (design, range) {
+            gait = Some(super::Gait { design, range });
+        }
+    }
+
     if !w.errors.is_empty() {
         return Err(fail(w.errors));
     }
@@ -658,5 +676,6 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
         phases,
         contacts,
         relabel,
+        gait,
     })
 }

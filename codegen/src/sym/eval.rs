@@ -96,6 +96,11 @@ impl Tape {
         &self.instrs
     }
 
+    /// The number of outputs.
+    pub fn output_count(&self) -> usize {
+        self.outputs.len()
+    }
+
     /// The symbols the tape reads, in id order.
     pub fn symbols(&self) -> &[SymId] {
         &self.symbols

@@ -559,7 +559,8 @@ pub fn stabilising_step<R: ReducedModel<N>, const N: usize, H: FnMut(f64) -> f64
     theta_min: f64,
     theta_nominal: f64,
 ) -> Result<StepChoice, SagittalError> {
-    let theta_max = R::RANGE.1.min(-R::RANGE.0);
+    let (lo, hi) = model.range();
+    let theta_max = hi.min(-lo);
     if !(theta_min > 0.0 && theta_min < theta_max && c_actual.is_finite() && c_desired.is_finite())
     {
         return Err(SagittalError::BadArgument);

@@ -1,21 +1,26 @@
-//! `pdac design --robot SPEC --period 0.7 --step-length 0.15 [--json]`: the gait design for a
-//! commanded (Tᵈ, λᵈ) — the desired PDAC constant Cᵈ (Eq. 44) and the trunk lean γ that make
-//! the command a periodic gait (Eqs. 44 and 45 together), with the paper's impact map H_s
-//! (Eq. 38). Fixed interface: the JSON keys are `gamma`, `c_desired`, `theta_hat`, `gain`,
-//! `period`, `step_length`, plus the robot's own lean and C for it (`gamma_robot`,
-//! `c_desired_robot`) and the Taylor approximation's constant (`c_desired_taylor`).
+//! `pdac design --robot SPEC --period 0.7 --step-length 0.15 [--free NAME] [--json]`: the gait
+//! design for a commanded (Tᵈ, λᵈ) of any robot that walks — the value of the free parameter
+//! (by default the spec's `[gait] design`; the reference robot's trunk lean γ) that makes the
+//! command a periodic gait (Eqs. 44 and 45 together) and the desired PDAC constant Cᵈ (Eq. 44),
+//! with the paper's impact map H_s (Eq. 38). When no value in the search interval makes one, a
+//! clear error with the interval where gaits of that step length exist and their periods.
+//! Fixed interface: the JSON keys are `gamma` (the free parameter's value), `c_desired`,
+//! `theta_hat`, `gain`, `period`, `step_length`, the robot's own value and C for it
+//! (`gamma_robot`, `c_desired_robot`), the Taylor approximation's constant
+//! (`c_desired_taylor`), and `free` (the parameter's name), `theta_plus`, `robot`.
 
 use clap::Args;
 use pdac_runtime::sagittal;
-use pdac_sim::robot::{Gorilla2, SagittalRobot, Shipped};
-use pdac_sim::walk::{Command, design};
+use pdac_sim::robot::Walker;
+use pdac_sim::walk::{Command, FreeParameter, design_with};
 
+use super::walk::{apply_sets, free_range, sets};
 use crate::CliError;
 
 /// Arguments of `pdac design`.
 #[derive(Args)]
 pub struct DesignArgs {
-    /// A shipped robot's spec (robots/gorilla2/sagittal.toml) or name.
+    /// The robot: any spec file, or a compiled-in robot's name.
     #[arg(long)]
     pub robot: String,
     /// Desired foot-contact period Tᵈ (s).
@@ -24,6 +29,15 @@ pub struct DesignArgs {
     /// Desired step length λᵈ (m).
     #[arg(long = "step-length")]
     pub step_length: f64,
+    /// The parameter to solve for (default: the spec's `[gait] design`).
+    #[arg(long)]
+    pub free: Option<String>,
+    /// Its search interval `LO,HI` (default: the spec's `[gait] range`).
+    #[arg(long = "free-range", allow_hyphen_values = true)]
+    pub free_range: Option<String>,
+    /// Set a parameter first, `NAME=VALUE`; repeatable.
+    #[arg(long = "set", allow_hyphen_values = true)]
+    pub set: Vec<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -31,30 +45,43 @@ pub struct DesignArgs {
 
 /// Run `pdac design`.
 pub fn run(a: &DesignArgs) -> Result<(), CliError> {
-    let robot = match Shipped::from_spec(&a.robot) {
-        Some(Shipped::Gorilla2Sagittal | Shipped::Gorilla2) => Gorilla2::default(),
-        None => {
-            return Err(CliError(format!(
-                "'{}' is not a shipped robot the simulator knows (robots/gorilla2/sagittal.toml)",
-                a.robot
-            )));
-        }
-    };
     if !(a.period.is_finite() && a.step_length.is_finite()) {
         return Err(CliError(
             "--period and --step-length must be finite numbers".into(),
         ));
     }
+    let sets = sets(&a.set)?;
+    let robot = crate::registry::resolve(&a.robot, &sets)?;
+    let compiled_now = matches!(robot, crate::registry::Robot::Compiled(_));
+    crate::with_walker!(
+        robot,
+        |r| design_robot(r, a, if compiled_now { &[] } else { &sets }),
+        design_robot(pdac_sim::robot::Gorilla2::default(), a, &sets)
+    )
+}
+
+fn design_robot<R: Walker<N>, const N: usize>(
+    mut robot: R,
+    a: &DesignArgs,
+    sets: &[(String, f64)],
+) -> Result<(), CliError> {
+    apply_sets(&mut robot, sets)?;
     let cmd = Command {
         period: a.period,
         step_length: a.step_length,
         ..Command::default()
     };
-    let (_, own) = design(&robot, &cmd, false).map_err(|e| CliError(e.to_string()))?;
-    let (designed, d) = design(&robot, &cmd, true).map_err(|e| CliError(e.to_string()))?;
-    let phase = designed.phase();
+    let free = FreeParameter::of(
+        &robot,
+        a.free.as_deref(),
+        free_range(a.free_range.as_deref())?,
+    )?;
+    let (_, own) = design_with(&robot, &cmd, false, Some(free))?;
+    let (designed, d) = design_with(&robot, &cmd, true, Some(free))?;
+    let phase = designed.planner();
     let taylor =
-        sagittal::taylor_constant_for_period(&phase, -d.theta_hat, d.theta_hat, a.period).ok();
+        sagittal::taylor_constant_for_period(&phase, d.theta_plus, d.theta_hat, a.period).ok();
+    let name = free.name(&robot);
     if a.json {
         let out = serde_json::json!({
             "gamma": d.gamma,
@@ -66,15 +93,22 @@ pub fn run(a: &DesignArgs) -> Result<(), CliError> {
             "gamma_robot": own.gamma,
             "c_desired_robot": own.c_desired,
             "c_desired_taylor": taylor,
+            "free": name,
+            "theta_plus": d.theta_plus,
+            "robot": robot.name(),
         });
         println!("{out}");
     } else {
         println!(
-            "command: T^d = {} s, lambda^d = {} m (theta_hat = {:.9} rad)",
-            a.period, a.step_length, d.theta_hat
+            "{}: command T^d = {} s, lambda^d = {} m (theta_hat = {:.9} rad, theta+ = {:.9} rad)",
+            robot.name(),
+            a.period,
+            a.step_length,
+            d.theta_hat,
+            d.theta_plus
         );
         println!("periodic gait (Eqs. 44-45, paper's H_s = {:.6}):", d.gain);
-        println!("  trunk lean gamma = {:.9} rad", d.gamma);
+        println!("  {name} = {:.9}", d.gamma);
         println!(
             "  desired PDAC constant C^d = {:.9} (D(0) = 0)",
             d.c_desired
@@ -86,7 +120,7 @@ pub fn run(a: &DesignArgs) -> Result<(), CliError> {
             None => println!("  Taylor approximation: no solution"),
         }
         println!(
-            "the robot's own lean gamma = {:.9}: C^d = {:.9}, Eq. 45 residual {:.3e}",
+            "the robot's own {name} = {:.9}: C^d = {:.9}, Eq. 45 residual {:.3e}",
             own.gamma, own.c_desired, own.periodicity_residual
         );
     }

@@ -17,10 +17,11 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use pdac_sim::plant::reduced::ImpactGain;
-use pdac_sim::robot::{Gorilla2, SagittalRobot, Shipped};
-use pdac_sim::walk::{self, Command, PlantKind, Walk, WalkOptions};
+use pdac_sim::robot::Walker;
+use pdac_sim::walk::{self, Command, FreeParameter, PlantKind, Walk, WalkOptions};
 
 use crate::CliError;
+use crate::args::{parse_set, parse_vector};
 
 /// The plant to walk on.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -45,9 +46,25 @@ pub enum GainArg {
 /// Arguments of `pdac walk`.
 #[derive(Args)]
 pub struct WalkArgs {
-    /// The robot's spec (a shipped one: robots/gorilla2/sagittal.toml).
+    /// The robot: any spec file (compiled now unless it is one compiled into pdac), the folder
+    /// robots/gorilla2 (the reference robot's 3-D walk), or a compiled-in robot's name.
     #[arg(long)]
     pub robot: String,
+    /// Set a parameter of the robot (a URDF number or a spec parameter), `NAME=VALUE`;
+    /// repeatable.
+    #[arg(long = "set", allow_hyphen_values = true)]
+    pub set: Vec<String>,
+    /// Solve the gait design first (the free parameter that makes the command periodic,
+    /// Eqs. 44-45) and walk at it.
+    #[arg(long)]
+    pub design: bool,
+    /// The parameter the design solves for (default: the spec's `[gait] design`).
+    #[arg(long)]
+    pub free: Option<String>,
+    /// The interval the free parameter is searched on, `LO,HI` (default: the spec's
+    /// `[gait] range`).
+    #[arg(long = "free-range", allow_hyphen_values = true)]
+    pub free_range: Option<String>,
     /// The plant.
     #[arg(long, value_enum, default_value = "reduced")]
     pub plant: PlantArg,
@@ -72,7 +89,8 @@ pub struct WalkArgs {
     /// Impact gain of the reduced plant and the stabiliser.
     #[arg(long, value_enum, default_value = "paper")]
     pub gain: GainArg,
-    /// Walk with the designed periodic trunk lean instead of the robot's own.
+    /// Walk with the designed periodic trunk lean instead of the robot's own (the same as
+    /// `--design`).
     #[arg(long)]
     pub design_gamma: bool,
     /// Initial θ̇ (rad/s) at the start (the top of the pendulum).
@@ -113,21 +131,77 @@ pub struct WalkArgs {
     pub linear_coupling: bool,
 }
 
+/// The `--set` settings.
+pub(crate) fn sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
+    set.iter().map(|s| parse_set(s)).collect()
+}
+
+/// `--free-range LO,HI`.
+pub(crate) fn free_range(text: Option<&str>) -> Result<Option<(f64, f64)>, CliError> {
+    let Some(t) = text else { return Ok(None) };
+    match parse_vector("--free-range", t)?.as_slice() {
+        [lo, hi] if lo < hi => Ok(Some((*lo, *hi))),
+        _ => Err(CliError(format!(
+            "--free-range: expected LO,HI with LO < HI, got '{t}'"
+        ))),
+    }
+}
+
+/// Apply `--set` to a walker; errors name the setting.
+pub(crate) fn apply_sets<R: Walker<N>, const N: usize>(
+    robot: &mut R,
+    sets: &[(String, f64)],
+) -> Result<(), CliError> {
+    for (name, value) in sets {
+        robot.set_parameter(name, *value).map_err(|e| {
+            let names: Vec<&str> = (0..robot.parameter_count())
+                .filter_map(|i| robot.parameter_name(i))
+                .collect();
+            CliError(match e {
+                pdac_runtime::ParameterError::Unknown => format!(
+                    "--set {name}={value}: '{name}' is not a parameter of '{}' (its parameters: {})",
+                    robot.name(),
+                    names.join(", ")
+                ),
+                e => format!("--set {name}={value}: {e}"),
+            })
+        })?;
+    }
+    Ok(())
+}
+
 /// Run `pdac walk`.
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
-    let robot = match Shipped::from_spec(&a.robot) {
-        Some(Shipped::Gorilla2Sagittal) => Gorilla2::default(),
-        Some(Shipped::Gorilla2) => return super::walk3d::run(a),
-        None => {
-            return Err(CliError(format!(
-                "{}: pdac walk runs the shipped robots only (for now: robots/gorilla2, the \
-                 3-D walk, and robots/gorilla2/sagittal.toml, the sagittal one); emit the robot \
-                 with `pdac codegen` and add it to pdac-sim's robot adapter",
-                a.robot
-            )));
+    let sets = sets(&a.set)?;
+    let robot = crate::registry::resolve(&a.robot, &sets)?;
+    let compiled_now = matches!(robot, crate::registry::Robot::Compiled(_));
+    crate::with_walker!(
+        robot,
+        |r| walk_robot(r, a, if compiled_now { &[] } else { &sets }),
+        {
+            if !sets.is_empty() || a.free.is_some() {
+                return Err(CliError(
+                    "--set and --free are not available for the 3-D walk yet".into(),
+                ));
+            }
+            super::walk3d::run(a)
         }
-    };
-    let (cmd, opts, kind) = settings(a)?;
+    )
+}
+
+/// Walk one sagittal robot (any walker) and print or write what the flags ask for.
+fn walk_robot<R: Walker<N>, const N: usize>(
+    mut robot: R,
+    a: &WalkArgs,
+    sets: &[(String, f64)],
+) -> Result<(), CliError> {
+    apply_sets(&mut robot, sets)?;
+    let (cmd, mut opts, kind) = settings(a)?;
+    opts.design_gamma |= a.design;
+    let range = free_range(a.free_range.as_deref())?;
+    if a.free.is_some() || range.is_some() {
+        opts.free = Some(FreeParameter::of(&robot, a.free.as_deref(), range)?);
+    }
     let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(cmd.steps as u64);
         if let Ok(style) =
@@ -151,7 +225,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
     let text = if a.json {
         format!("{}\n", to_json(&robot, &w, &opts))
     } else {
-        table(&robot, &w)
+        table(&robot, &w, &opts)
     };
     print(&text)
 }
@@ -259,7 +333,7 @@ pub(crate) fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'s
     })
 }
 
-fn to_json<R: SagittalRobot<N>, const N: usize>(
+fn to_json<R: Walker<N>, const N: usize>(
     robot: &R,
     w: &Walk<N>,
     opts: &WalkOptions,
@@ -301,6 +375,9 @@ fn to_json<R: SagittalRobot<N>, const N: usize>(
                 "continuous_constant": opts.full.continuous_constant,
             },
         },
+        "assessment": assessment_json(&walk::assess(w, opts)),
+        "free_parameter": d.free.map(|f| f.name(robot).to_string()),
+        "theta_plus": d.theta_plus,
         "stability": w.stability.map(|s| serde_json::json!({
             "fixed_point_c": s.fixed_point_c,
             "eigenvalue": s.eigenvalue,
@@ -310,7 +387,21 @@ fn to_json<R: SagittalRobot<N>, const N: usize>(
     })
 }
 
-fn table<R: SagittalRobot<N>, const N: usize>(robot: &R, w: &Walk<N>) -> String {
+/// The JSON of an [`walk::Assessment`].
+pub(crate) fn assessment_json(a: &walk::Assessment) -> serde_json::Value {
+    serde_json::json!({
+        "reached": a.reached,
+        "steady_steps": a.steady_steps,
+        "step_length_error": a.step_length_error,
+        "period_error": a.period_error,
+        "peak_torque": a.peak_torque,
+        "torque_limit": a.torque_limit,
+        "saturated": a.saturated,
+        "hints": a.hints,
+    })
+}
+
+fn table<R: Walker<N>, const N: usize>(robot: &R, w: &Walk<N>, opts: &WalkOptions) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let d = &w.design;
@@ -327,11 +418,18 @@ fn table<R: SagittalRobot<N>, const N: usize>(robot: &R, w: &Walk<N>) -> String 
         .gamma_periodic
         .map(|g| format!("{g:.9}"))
         .unwrap_or_else(|| "none".into());
+    let free = d.free.map_or("(no free parameter)", |f| f.name(robot));
     let _ = writeln!(
         out,
-        "gamma = {:.9} rad ({}; periodic gamma {periodic}), C^d = {:.9} (D(0) = 0), \
-         theta_hat = {:.6} rad, H = {:.6}, Eq. 45 residual {:.2e}",
-        d.gamma, d.gamma_source, d.c_desired, d.theta_hat, d.gain, d.periodicity_residual
+        "{free} = {:.9} ({}; periodic {periodic}), C^d = {:.9} (D(0) = 0), \
+         theta_hat = {:.6} rad, theta+ = {:.6} rad, H = {:.6}, Eq. 45 residual {:.2e}",
+        d.gamma,
+        d.gamma_source,
+        d.c_desired,
+        d.theta_hat,
+        d.theta_plus,
+        d.gain,
+        d.periodicity_residual
     );
     let _ = writeln!(
         out,
@@ -381,6 +479,26 @@ fn table<R: SagittalRobot<N>, const N: usize>(robot: &R, w: &Walk<N>) -> String 
              fixed step theta_hat: fixed point {:.9}, eigenvalue {:.6}",
             s.fixed_point_c, s.eigenvalue, s.open_loop_fixed_point_c, s.open_loop_eigenvalue
         );
+    }
+    let a = walk::assess(w, opts);
+    let _ = writeln!(
+        out,
+        "command {}: last {} steps within {:.2} % of the step length and {:.2} % of the period; \
+         peak servo torque {:.1} N·m{}",
+        if a.reached { "reached" } else { "NOT reached" },
+        a.steady_steps,
+        100.0 * a.step_length_error,
+        100.0 * a.period_error,
+        a.peak_torque,
+        a.torque_limit
+            .map(|l| format!(
+                " (limit {l:.1}{})",
+                if a.saturated { ", SATURATED" } else { "" }
+            ))
+            .unwrap_or_default()
+    );
+    for h in &a.hints {
+        let _ = writeln!(out, "hint: {h}");
     }
     out
 }

@@ -16,7 +16,7 @@
 //!   of the new step from the measured angular momentum about the new stance foot,
 //!   C = ½P² − D(θ), P = Σⱼ M₁ⱼ(q) q̇ⱼ (Eq. 40 with P = M(θ)θ̇).
 //! - **Falls.** θ̇ < 0 below the step's start (fell backward), θ outside the phase's range, the
-//!   hip below `min_hip_height`, the controller undefined, a step longer than
+//!   centre of mass below `min_hip_fraction` of its height at θ = 0, the controller undefined, a step longer than
 //!   `max_step_time`, a singular impact, a non-finite state: a [`FallReason`], never a panic.
 //! - **Disturbance hooks (robustness studies, `pdac study`; all off by default, and then the
 //!   plant is bit-for-bit the one without them).** [`Sensing`]: the controller reads the joints
@@ -24,12 +24,9 @@
 //!   held for `dt`, from a seeded SplitMix64), quantisation of the angles, a bias on the passive
 //!   ankle's reading, and a contact signal `contact_delay` late (> 0) or early (< 0): the
 //!   servos, the step-angle event and the constant after the impact all use the sensed state,
-//!   the dynamics and the fall checks the true one. [`Push`]: a horizontal impulse p at the hip
-//!   at a phase of a step, Δq̇ = M(q)⁻¹ J_hipᵀ p. The emitted model has Jacobians of the contact
-//!   points only (the feet), so the hip's is derived here by hand: the hip is at
-//!   l₁ (sin q_p, cos q_p) from the stance foot (q_p the passive ankle, as in
-//!   [`SagittalRobot::hip_height`]), so its x row is J = l₁ cos q_p · e_p (zero for the other
-//!   joints). [`Kick`]: a perturbation of the state just after the impact ending a given step,
+//!   the dynamics and the fall checks the true one. [`Push`]: a horizontal impulse p at the
+//!   centre of mass at a phase of a step, Δq̇ = M(q)⁻¹ J_cᵀ p with J_c the emitted Jacobian of
+//!   the centre of mass (x row). [`Kick`]: a perturbation of the state just after the impact ending a given step,
 //!   before the constant is measured (Δq, Δq̇ and/or a change ΔC of the constant made by scaling
 //!   q̇): the step-to-step return map's finite differences.
 
@@ -37,7 +34,7 @@ use pdac_runtime::sagittal::desired_joint_velocities;
 use pdac_runtime::{FullModel, ReducedModel};
 
 use super::{Contact, FallReason, Plant, Sample};
-use crate::robot::SagittalRobot;
+use crate::robot::{Walker, com_height_at};
 
 /// The servo and integration settings of the full plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,7 +52,8 @@ pub struct FullSettings {
     pub record_every: usize,
     /// The longest a step may take (s).
     pub max_step_time: f64,
-    /// The lowest hip height allowed, as a fraction of l₁.
+    /// The lowest height of the centre of mass above the stance contact allowed, as a fraction
+    /// of its height at θ = 0 on the interlock (the fall reason keeps its name `hip_too_low`).
     pub min_hip_fraction: f64,
     /// The servos' PDAC constant: `false` (default) the constant measured just after the
     /// impact that began the step, held for the step; `true` re-measured from the angular
@@ -63,7 +61,7 @@ pub struct FullSettings {
     pub continuous_constant: bool,
     /// Sensing errors of the controller's joint readings (default: none).
     pub sensing: Sensing,
-    /// A horizontal impulse at the hip during one step (default: none).
+    /// A horizontal impulse at the centre of mass during one step (default: none).
     pub push: Option<Push>,
     /// A perturbation of the post-impact state of one step (default: none).
     pub kick: Option<Kick>,
@@ -97,7 +95,7 @@ impl Sensing {
     }
 }
 
-/// A horizontal impulse at the hip.
+/// A horizontal impulse at the centre of mass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Push {
     /// The step it happens in (1-based).
@@ -186,7 +184,7 @@ impl Default for FullSettings {
 
 /// The full plant of a robot.
 #[derive(Debug, Clone)]
-pub struct FullPlant<R: SagittalRobot<N>, const N: usize> {
+pub struct FullPlant<R: Walker<N>, const N: usize> {
     /// The controller's model of the robot (servo targets, the constant's D).
     robot: R,
     /// The robot as simulated (its dynamics, impacts, feet); the controller's model unless
@@ -214,7 +212,7 @@ fn momentum<F: FullModel<N>, const N: usize>(
     (0..N).map(|j| m[passive][j] * qd[j]).sum()
 }
 
-impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
+impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
     /// A plant on the interlock at θ with velocity θ̇: q = f(θ), q̇ = f′(θ) θ̇.
     pub fn new(robot: R, theta: f64, theta_dot: f64) -> Self {
         let phase = robot.phase();
@@ -281,7 +279,7 @@ fn servo_targets<P: ReducedModel<N>, const N: usize>(
     desired_joint_velocities(phase, c_eff, passive, q, theta, gains)
 }
 
-impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
+impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
     fn time(&self) -> f64 {
         self.t
     }
@@ -312,11 +310,14 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         trace: &mut Vec<Sample<N>>,
     ) -> Result<Contact, FallReason> {
         let s = self.settings;
-        let (lo, hi) = <R::Phase as ReducedModel<N>>::RANGE;
+        let (lo, hi) = self.phase.range();
         let passive = self.robot.passive();
         let mut gains = [s.connection; N];
         gains[passive] = 0.0;
-        let (full, phase, robot) = (self.full, self.phase, self.plant.clone());
+        let (full, phase, robot) = (self.full.clone(), self.phase.clone(), self.plant.clone());
+        // The fall check's reference: the centre of mass's height at θ = 0 on the interlock (the
+        // middle of the range if 0 is outside it).
+        let com_reference = com_height_at(&robot, 0.0f64.clamp(lo, hi));
         let undefined = std::cell::Cell::new(false);
         let peak = std::cell::Cell::new(0.0f64);
         let sens = s.sensing;
@@ -438,8 +439,11 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 {
                     pushed = true;
                     let m = full.mass_matrix(&x[0]);
+                    let jc = robot.center_of_mass_jacobian(&x[0]);
                     let mut jt = [0.0; N];
-                    jt[passive] = robot.leg_length() * x[0][passive].cos() * p.impulse;
+                    for (j, v) in jt.iter_mut().enumerate() {
+                        *v = jc[0][j] * p.impulse;
+                    }
                     let mut a = m;
                     if !pdac_runtime::linalg::solve(&mut a, &mut jt) {
                         return Err(FallReason::NumericalFailure);
@@ -461,8 +465,8 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 if theta < lo || theta > hi {
                     return Err(FallReason::ThetaOutOfRange { theta });
                 }
-                let height = robot.hip_height(&x[0]);
-                if height < s.min_hip_fraction * robot.leg_length() {
+                let height = robot.center_of_mass(&x[0])[2] - robot.stance_contact(&x[0])[2];
+                if height < s.min_hip_fraction * com_reference {
                     return Err(FallReason::HipTooLow { height });
                 }
                 if self.t - t0 > s.max_step_time {
@@ -510,7 +514,7 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let c_before = self.sensed_constant(&sense);
         let theta_minus_reached = self.theta();
         let td_minus = self.theta_dot();
-        let step_length = robot.swing_foot(&self.q)[0];
+        let step_length = robot.step_length(&self.q);
         let imp = robot
             .rigid_impact(&self.q, &self.qd)
             .ok_or(FallReason::SingularImpact)?;
@@ -549,7 +553,7 @@ impl FullSettings {
     }
 }
 
-impl<R: SagittalRobot<N>, const N: usize> FullPlant<R, N> {
+impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
     /// The constant the controller measures: from the sensed state (the true one without
     /// sensing errors).
     fn sensed_constant(

@@ -99,7 +99,9 @@ impl<P: Precompute> Planned<P> {
 }
 
 impl<P: Precompute + ReducedModel<2>> ReducedModel<2> for Planned<P> {
-    const RANGE: (f64, f64) = P::RANGE;
+    fn range(&self) -> (f64, f64) {
+        self.plain.range()
+    }
     fn m(&self, phi: f64) -> f64 {
         self.plain.m(phi)
     }

@@ -12,7 +12,7 @@
 use pdac_runtime::ReducedModel;
 
 use super::{Contact, FallReason, Plant, Sample, locate, rk4};
-use crate::robot::SagittalRobot;
+use crate::robot::Walker;
 
 /// Which impact gain the reduced plant (and the stabiliser) uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -32,26 +32,26 @@ pub enum ImpactGain {
 impl ImpactGain {
     /// (θ⁺, H) at θ⁻ for a robot. `Rigid` falls back to the exact gain where the contact system
     /// is singular.
-    pub fn at<R: SagittalRobot<N>, const N: usize>(
-        self,
-        robot: &R,
-        theta_minus: f64,
-    ) -> (f64, f64) {
+    pub fn at<R: Walker<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> (f64, f64) {
         let maps = robot.impact(theta_minus);
+        let tp = maps.theta_plus;
         match self {
-            ImpactGain::Paper => (maps.0, maps.1),
-            ImpactGain::Exact => (maps.0, maps.2),
-            ImpactGain::Rigid => (maps.0, rigid_gain(robot, theta_minus).unwrap_or(maps.2)),
+            ImpactGain::Paper => (tp, maps.paper_gain),
+            ImpactGain::Exact => (tp, maps.exact_gain),
+            ImpactGain::Rigid => (
+                tp,
+                rigid_gain(robot, theta_minus).unwrap_or(maps.exact_gain),
+            ),
         }
     }
     /// H at θ⁻ for a robot.
-    pub fn gain<R: SagittalRobot<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> f64 {
+    pub fn gain<R: Walker<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> f64 {
         self.at(robot, theta_minus).1
     }
 }
 
 /// The gain of the full rigid impact on the interlock state at θ⁻ (see [`ImpactGain::Rigid`]).
-pub fn rigid_gain<R: SagittalRobot<N>, const N: usize>(robot: &R, theta_minus: f64) -> Option<f64> {
+pub fn rigid_gain<R: Walker<N>, const N: usize>(robot: &R, theta_minus: f64) -> Option<f64> {
     let phase = robot.phase();
     let q = phase.q(theta_minus);
     let qd = phase.dq_dtheta(theta_minus);
@@ -67,7 +67,7 @@ pub fn rigid_gain<R: SagittalRobot<N>, const N: usize>(robot: &R, theta_minus: f
 
 /// The reduced plant of a robot.
 #[derive(Debug, Clone)]
-pub struct ReducedPlant<R: SagittalRobot<N>, const N: usize> {
+pub struct ReducedPlant<R: Walker<N>, const N: usize> {
     robot: R,
     phase: R::Phase,
     /// The impact gain used at contact.
@@ -83,7 +83,7 @@ pub struct ReducedPlant<R: SagittalRobot<N>, const N: usize> {
     p: f64,
 }
 
-impl<R: SagittalRobot<N>, const N: usize> ReducedPlant<R, N> {
+impl<R: Walker<N>, const N: usize> ReducedPlant<R, N> {
     /// A plant at θ with velocity θ̇ at time 0.
     pub fn new(robot: R, theta: f64, theta_dot: f64) -> Self {
         let phase = robot.phase();
@@ -117,7 +117,7 @@ impl<R: SagittalRobot<N>, const N: usize> ReducedPlant<R, N> {
     }
 }
 
-impl<R: SagittalRobot<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
+impl<R: Walker<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
     fn time(&self) -> f64 {
         self.t
     }
@@ -152,11 +152,11 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
         _c_ctrl: f64,
         trace: &mut Vec<Sample<N>>,
     ) -> Result<Contact, FallReason> {
-        let (lo, hi) = <R::Phase as ReducedModel<N>>::RANGE;
+        let (lo, hi) = self.phase.range();
         let t0 = self.t;
         let mut x = [self.theta, self.p];
         let mut n = 0usize;
-        let phase = self.phase;
+        let phase = self.phase.clone();
         let mut f = Self::rhs(&phase);
         loop {
             if x[0] >= theta_minus {
@@ -196,7 +196,7 @@ impl<R: SagittalRobot<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
         let (theta_plus, h) = self.gain.at(&self.robot, self.theta);
         let td_plus = h * td_minus;
         let q_minus = self.phase.q(self.theta);
-        let step_length = self.robot.swing_foot(&q_minus)[0];
+        let step_length = self.robot.step_length(&q_minus);
         let theta_minus_reached = self.theta;
         self.theta = theta_plus;
         self.p = self.phase.m(theta_plus) * td_plus;

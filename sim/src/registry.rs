@@ -1,0 +1,161 @@
+//! Which robot a `--robot` argument is, recognised by its content, never by its path: a spec
+//! whose text and URDF are byte for byte those of a robot compiled into this binary runs that
+//! robot's emitted code; any other spec is compiled now and runs on the compiler's tapes
+//! (`pdac_sim::tape`). A folder is the 3-D walk of the reference robot when its `sagittal.toml`
+//! and `lateral.toml` (and their URDFs) are the shipped ones. The binary is the only place that
+//! knows the shipped robots.
+
+use std::path::{Path, PathBuf};
+
+use pdac_codegen::compile::{Compiled, compile};
+use pdac_codegen::spec::load_spec;
+
+use crate::CliError;
+
+/// A robot compiled into the binary: its spec name, and its spec's and URDF's text.
+struct Shipped {
+    name: &'static str,
+    spec: &'static str,
+    urdf: &'static str,
+    robot: Builtin,
+}
+
+/// The robots compiled in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Builtin {
+    /// `robots/gorilla2/sagittal.toml`.
+    Gorilla2Sagittal,
+    /// `robots/compass/compass.toml`.
+    Compass,
+}
+
+const SHIPPED: &[Shipped] = &[
+    Shipped {
+        name: "gorilla2_sagittal",
+        spec: include_str!("../../robots/gorilla2/sagittal.toml"),
+        urdf: include_str!("../../robots/gorilla2/sagittal.urdf"),
+        robot: Builtin::Gorilla2Sagittal,
+    },
+    Shipped {
+        name: "compass",
+        spec: include_str!("../../robots/compass/compass.toml"),
+        urdf: include_str!("../../robots/compass/compass.urdf"),
+        robot: Builtin::Compass,
+    },
+];
+
+const LATERAL_SPEC: &str = include_str!("../../robots/gorilla2/lateral.toml");
+const LATERAL_URDF: &str = include_str!("../../robots/gorilla2/lateral.urdf");
+
+/// What a `--robot` argument is.
+pub enum Robot {
+    /// The reference robot's 3-D walk (a folder with its two plane models).
+    Gorilla2ThreeD,
+    /// A robot compiled into the binary.
+    Builtin(Builtin),
+    /// A spec compiled now, to run on tapes.
+    Compiled(Box<Compiled>),
+}
+
+/// Read a file the spec refers to, with a message that names it.
+fn read(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CliError(format!("cannot read {}: {e}", path.display())))
+}
+
+/// The spec text and its URDF's text, when `path` is a spec file.
+fn texts(path: &Path) -> Result<(String, String), CliError> {
+    let spec = load_spec(path).map_err(|e| CliError(e.to_string()))?;
+    Ok((spec.source.clone(), read(&spec.urdf)?))
+}
+
+/// Resolve `--robot` (a spec file, a robot folder, or a compiled-in robot's name) with the
+/// `--set` overrides applied at compile time for specs compiled now.
+pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError> {
+    let path = PathBuf::from(arg);
+    if path.is_dir() {
+        let (sag, lat) = (path.join("sagittal.toml"), path.join("lateral.toml"));
+        if sag.is_file() && lat.is_file() {
+            let (s, su) = texts(&sag)?;
+            let (l, lu) = texts(&lat)?;
+            let shipped = &SHIPPED[0];
+            if s == shipped.spec && su == shipped.urdf && l == LATERAL_SPEC && lu == LATERAL_URDF {
+                return Ok(Robot::Gorilla2ThreeD);
+            }
+            return Err(CliError(format!(
+                "{arg}: the 3-D walk runs the reference robot's two plane models only, and \
+                 these are not the shipped robots/gorilla2 files; walk a sagittal spec with \
+                 --robot {}",
+                sag.display()
+            )));
+        }
+        return Err(CliError(format!(
+            "{arg} is a folder without sagittal.toml and lateral.toml: give a spec file"
+        )));
+    }
+    if !path.exists() {
+        if let Some(s) = SHIPPED.iter().find(|s| s.name == arg) {
+            return Ok(Robot::Builtin(s.robot));
+        }
+        if arg == "gorilla2" {
+            return Ok(Robot::Gorilla2ThreeD);
+        }
+        return Err(CliError(format!(
+            "{arg}: no such spec file (nor a compiled-in robot: {})",
+            SHIPPED
+                .iter()
+                .map(|s| s.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let spec = load_spec(&path).map_err(|e| CliError(e.to_string()))?;
+    let urdf = read(&spec.urdf)?;
+    if overrides.is_empty()
+        && let Some(s) = SHIPPED
+            .iter()
+            .find(|s| s.spec == spec.source && s.urdf == urdf)
+    {
+        return Ok(Robot::Builtin(s.robot));
+    }
+    let compiled = compile(spec, overrides).map_err(|e| CliError(e.to_string()))?;
+    Ok(Robot::Compiled(Box::new(compiled)))
+}
+
+/// Run `$body` with `$r` bound to the walker of a resolved robot (emitted code for a builtin,
+/// tapes for a spec compiled now, for 1 to 16 joints); `$gorilla3d` for the 3-D walk.
+#[macro_export]
+macro_rules! with_walker {
+    ($robot:expr, |$r:ident| $body:expr, $gorilla3d:expr) => {{
+        use $crate::registry::{Builtin, Robot};
+        match $robot {
+            Robot::Gorilla2ThreeD => $gorilla3d,
+            Robot::Builtin(Builtin::Gorilla2Sagittal) => {
+                let $r = pdac_generated::gorilla2_sagittal::Robot::default();
+                $body
+            }
+            Robot::Builtin(Builtin::Compass) => {
+                let $r = pdac_generated::compass::Robot::default();
+                $body
+            }
+            Robot::Compiled(c) => {
+                $crate::with_walker!(@tape c, $r, $body, 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+            }
+        }
+    }};
+    (@tape $c:ident, $r:ident, $body:expr, $($n:literal)*) => {{
+        let n = $c.dynamics.dof();
+        match n {
+            $($n => {
+                let $r = pdac_sim::tape::TapeWalker::<$n>::new(&$c)
+                    .map_err(|e| $crate::CliError(e.to_string()))?;
+                $body
+            })*
+            _ => Err($crate::CliError(format!(
+                "robot '{}' has {n} joints; the command line walks robots of 1 to 16 joints \
+                 (emit a larger one with `pdac codegen` and walk it through the library)",
+                $c.spec.name
+            ))),
+        }
+    }};
+}

@@ -1,0 +1,465 @@
+//! The robot contract on the compiler's tapes: a spec compiled at run time walks without
+//! recompiling pdac. [`TapeWalker`] evaluates the very expressions the emitter prints (the
+//! walking stage of `pdac_codegen::walker`, flattened into [`Tape`]s) and implements the same
+//! traits as emitted code — `FullModel`, `ReducedModel` and `Walker` — so that the simulator and
+//! the controller run it unchanged. A test walks a shipped robot both ways and holds them equal.
+//!
+//! Slower than emitted code (an interpreter, with a small allocation per call) and meant for the
+//! command line; a robot that walks on hardware is emitted.
+
+use std::sync::Arc;
+
+use pdac_codegen::compile::Compiled;
+use pdac_codegen::integrate::{Antiderivative, ChebyshevD};
+use pdac_codegen::sym::{ExprId, SymbolKind, Tape, default_values};
+use pdac_codegen::walker::Walking;
+use pdac_runtime::{FullModel, ImpactMaps, ParameterError, ReducedModel, RigidImpact, Walker};
+
+/// Why a compiled robot cannot be walked on tapes.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TapeError {
+    /// The robot is not a walker (the walking stage says why).
+    #[error("robot '{robot}' cannot walk: {why}")]
+    NotAWalker {
+        /// The robot.
+        robot: String,
+        /// Why.
+        why: String,
+    },
+    /// The robot has another number of joints than asked for.
+    #[error("robot '{robot}' has {have} joints, not {want}")]
+    Joints {
+        /// The robot.
+        robot: String,
+        /// Its joints.
+        have: usize,
+        /// Asked for.
+        want: usize,
+    },
+}
+
+/// The programs of one robot, shared by every copy of its walker.
+#[derive(Debug)]
+struct Programs {
+    name: String,
+    joints: Vec<String>,
+    passive: usize,
+    range: (f64, f64),
+    /// The main arena's symbols: (name, is a parameter).
+    symbols: Vec<(String, bool)>,
+    q: Vec<usize>,
+    qd: Vec<usize>,
+    theta: usize,
+    /// M (row-major), G, C on (q, q̇).
+    full: Tape,
+    /// m, g, q (N), f′ (N), and D when exact, on θ.
+    phase: Tape,
+    /// D in Chebyshev form, when D has no closed form.
+    chebyshev: Option<ChebyshevD>,
+    /// θ⁺, H_s, exact gain on θ.
+    impact: Tape,
+    /// Stance (3), swing (3), swing Jacobian (3N), centre of mass (3), its Jacobian (3N), θ of q.
+    contacts: Tape,
+    /// The extended model's M_e, swing rows, stance Jacobian, on the extended arena.
+    extended: Tape,
+    /// For each extended arena symbol: the main arena symbol of the same name (parameters),
+    /// or the joint it reads (`Err(j)`; `Err(usize::MAX)` for a base translation).
+    extended_symbols: Vec<Result<usize, usize>>,
+    swing_rows: Vec<usize>,
+    /// R(q) (N), ∂R/∂q (N², row-major) on q.
+    relabel: Tape,
+    tabulated: bool,
+    design: Option<(String, (f64, f64))>,
+}
+
+/// A compiled robot walking on tapes, with its parameters (see the module doc).
+#[derive(Debug, Clone)]
+pub struct TapeWalker<const N: usize> {
+    programs: Arc<Programs>,
+    /// Values of the main arena's symbols: the parameters set, the variables unbound.
+    values: Vec<Option<f64>>,
+}
+
+/// The full model of a [`TapeWalker`].
+#[derive(Debug, Clone)]
+pub struct TapeFull<const N: usize>(TapeWalker<N>);
+
+/// The reduced phase of a [`TapeWalker`].
+#[derive(Debug, Clone)]
+pub struct TapePhase<const N: usize>(TapeWalker<N>);
+
+impl<const N: usize> TapeWalker<N> {
+    /// The walker of a compiled robot with `N` joints.
+    pub fn new(compiled: &Compiled) -> Result<Self, TapeError> {
+        let walking =
+            pdac_codegen::walker::derive(compiled).map_err(|e| TapeError::NotAWalker {
+                robot: compiled.spec.name.clone(),
+                why: e.to_string(),
+            })?;
+        Self::of_walking(&walking)
+    }
+
+    /// The walker of a robot's walking stage.
+    pub fn of_walking(w: &Walking) -> Result<Self, TapeError> {
+        let c = &w.compiled;
+        let robot = c.spec.name.clone();
+        let parts = w.walker.clone().map_err(|why| TapeError::NotAWalker {
+            robot: robot.clone(),
+            why,
+        })?;
+        let d = &c.dynamics;
+        let n = d.dof();
+        if n != N {
+            return Err(TapeError::Joints {
+                robot,
+                have: n,
+                want: N,
+            });
+        }
+        let arena = &d.arena;
+        let ph = &c.phases[0];
+        let r = &ph.reduced;
+        let mut phase_out = vec![r.m, r.g];
+        phase_out.extend(&r.q);
+        phase_out.extend(&r.dq);
+        let chebyshev = match (&r.d, ph.d_normalized) {
+            (Antiderivative::Exact(_), Some(dn)) => {
+                phase_out.push(dn);
+                None
+            }
+            (Antiderivative::Chebyshev(ch), _) => Some(ch.clone()),
+            (Antiderivative::Exact(_), None) => {
+                return Err(TapeError::NotAWalker {
+                    robot,
+                    why: "its D has no normalised form".into(),
+                });
+            }
+        };
+        let im = parts.impact;
+        let (stance, swing) = (&w.contacts[parts.stance], &w.contacts[parts.swing]);
+        let mut contact_out: Vec<ExprId> = stance.point.to_vec();
+        contact_out.extend(swing.point);
+        contact_out.extend(swing.jacobian.iter().flatten());
+        contact_out.extend(w.center_of_mass);
+        contact_out.extend(w.center_of_mass_jacobian.iter().flatten());
+        contact_out.push(im.theta_of_q);
+        let Some(rigid) = &w.rigid else {
+            return Err(TapeError::NotAWalker {
+                robot,
+                why: "it has no full rigid impact".into(),
+            });
+        };
+        let ext = &rigid.extended;
+        let mut ext_out: Vec<ExprId> = ext.mass_matrix.iter().flatten().copied().collect();
+        ext_out.extend(rigid.swing_jacobian.iter().flatten());
+        ext_out.extend(rigid.stance_jacobian.iter().flatten());
+        let extended_symbols = ext
+            .arena
+            .symbols()
+            .iter()
+            .enumerate()
+            .map(|(i, s)| match ext.q.iter().position(|x| x.index() == i) {
+                Some(k) if k < 3 => Err(usize::MAX),
+                Some(k) => Err(k - 3),
+                None => arena
+                    .symbols()
+                    .iter()
+                    .position(|m| m.name == s.name && m.kind == SymbolKind::Parameter)
+                    .ok_or(usize::MAX),
+            })
+            .collect();
+        let mut relabel_out = rigid.relabel.clone();
+        relabel_out.extend(rigid.relabel_jacobian.iter().flatten());
+        let programs = Programs {
+            name: c.spec.name.clone(),
+            joints: d.joint_names.clone(),
+            passive: parts.passive,
+            range: r.range,
+            symbols: arena
+                .symbols()
+                .iter()
+                .map(|s| (s.name.clone(), s.kind == SymbolKind::Parameter))
+                .collect(),
+            q: d.q.iter().map(|s| s.index()).collect(),
+            qd: d.qd.iter().map(|s| s.index()).collect(),
+            theta: r.theta.index(),
+            full: Tape::new(arena, &d.outputs()),
+            phase: Tape::new(arena, &phase_out),
+            chebyshev,
+            impact: Tape::new(arena, &[im.theta_plus, im.paper_gain, im.exact_gain]),
+            contacts: Tape::new(arena, &contact_out),
+            extended: Tape::new(&ext.arena, &ext_out),
+            extended_symbols,
+            swing_rows: rigid.swing_rows.clone(),
+            relabel: Tape::new(arena, &relabel_out),
+            tabulated: parts.tabulated,
+            design: parts.design.clone(),
+        };
+        Ok(TapeWalker {
+            programs: Arc::new(programs),
+            values: default_values(arena),
+        })
+    }
+
+    /// Evaluate `tape` with the joint coordinates (and velocities, and θ) given; NaN outputs
+    /// where the expressions have no finite value.
+    fn eval(
+        &self,
+        tape: &Tape,
+        q: Option<&[f64]>,
+        qd: Option<&[f64]>,
+        theta: Option<f64>,
+    ) -> Vec<f64> {
+        let p = &self.programs;
+        let mut v = self.values.clone();
+        if let Some(q) = q {
+            for (s, x) in p.q.iter().zip(q) {
+                v[*s] = Some(*x);
+            }
+        }
+        if let Some(qd) = qd {
+            for (s, x) in p.qd.iter().zip(qd) {
+                v[*s] = Some(*x);
+            }
+        }
+        if let Some(t) = theta {
+            v[p.theta] = Some(t);
+        }
+        match tape.eval(&v) {
+            Ok(out) => out,
+            Err(_) => tape_nan(tape, &v),
+        }
+    }
+
+    fn contacts(&self, q: &[f64; N]) -> Vec<f64> {
+        self.eval(&self.programs.contacts, Some(q), None, None)
+    }
+}
+
+/// The outputs of a tape whose evaluation failed: every output NaN (the plants and the
+/// controller treat a non-finite value as a failure, never as a number).
+fn tape_nan(tape: &Tape, _values: &[Option<f64>]) -> Vec<f64> {
+    vec![f64::NAN; tape.output_count()]
+}
+
+fn rows<const N: usize>(flat: &[f64]) -> [[f64; N]; 3] {
+    let mut out = [[0.0; N]; 3];
+    for (r, row) in out.iter_mut().enumerate() {
+        row.copy_from_slice(&flat[r * N..(r + 1) * N]);
+    }
+    out
+}
+
+fn array<const K: usize>(flat: &[f64]) -> [f64; K] {
+    let mut out = [0.0; K];
+    out.copy_from_slice(&flat[..K]);
+    out
+}
+
+impl<const N: usize> FullModel<N> for TapeFull<N> {
+    fn joint_names(&self) -> [&str; N] {
+        Walker::joint_names(&self.0)
+    }
+    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; N]; N] {
+        self.dynamics(q, &[0.0; N]).0
+    }
+    fn gravity(&self, q: &[f64; N]) -> [f64; N] {
+        self.dynamics(q, &[0.0; N]).1
+    }
+    fn coriolis(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N] {
+        self.dynamics(q, qd).2
+    }
+    fn dynamics(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [f64; N], [f64; N]) {
+        let v = self.0.eval(&self.0.programs.full, Some(q), Some(qd), None);
+        let mut m = [[0.0; N]; N];
+        for (i, row) in m.iter_mut().enumerate() {
+            row.copy_from_slice(&v[i * N..(i + 1) * N]);
+        }
+        (
+            m,
+            array(&v[N * N..N * N + N]),
+            array(&v[N * N + N..N * N + 2 * N]),
+        )
+    }
+}
+
+impl<const N: usize> TapePhase<N> {
+    fn at(&self, theta: f64) -> Vec<f64> {
+        self.0.eval(&self.0.programs.phase, None, None, Some(theta))
+    }
+}
+
+impl<const N: usize> ReducedModel<N> for TapePhase<N> {
+    fn range(&self) -> (f64, f64) {
+        self.0.programs.range
+    }
+    fn m(&self, theta: f64) -> f64 {
+        self.at(theta)[0]
+    }
+    fn g(&self, theta: f64) -> f64 {
+        self.at(theta)[1]
+    }
+    fn d(&self, theta: f64) -> f64 {
+        match &self.0.programs.chebyshev {
+            Some(ch) => {
+                let x = (2.0 * theta - ch.range.0 - ch.range.1) / (ch.range.1 - ch.range.0);
+                pdac_runtime::math::chebyshev(&ch.coeffs, x)
+            }
+            None => self.at(theta)[2 + 2 * N],
+        }
+    }
+    fn q(&self, theta: f64) -> [f64; N] {
+        array(&self.at(theta)[2..2 + N])
+    }
+    fn dq_dtheta(&self, theta: f64) -> [f64; N] {
+        array(&self.at(theta)[2 + N..2 + 2 * N])
+    }
+}
+
+impl<const N: usize> Walker<N> for TapeWalker<N> {
+    type Full = TapeFull<N>;
+    type Phase = TapePhase<N>;
+    type Planner = TapePhase<N>;
+
+    fn name(&self) -> &str {
+        &self.programs.name
+    }
+    fn passive(&self) -> usize {
+        self.programs.passive
+    }
+    fn full(&self) -> TapeFull<N> {
+        TapeFull(self.clone())
+    }
+    fn phase(&self) -> TapePhase<N> {
+        TapePhase(self.clone())
+    }
+    fn planner(&self) -> TapePhase<N> {
+        TapePhase(self.clone())
+    }
+    fn impact(&self, theta_minus: f64) -> ImpactMaps {
+        let v = self.eval(&self.programs.impact, None, None, Some(theta_minus));
+        ImpactMaps {
+            theta_plus: v[0],
+            paper_gain: v[1],
+            exact_gain: v[2],
+        }
+    }
+    fn rigid_impact(&self, q: &[f64; N], qd: &[f64; N]) -> Option<RigidImpact<N>> {
+        let p = &self.programs;
+        let mut ext_values = vec![None; p.extended_symbols.len()];
+        for (i, s) in p.extended_symbols.iter().enumerate() {
+            ext_values[i] = match *s {
+                Ok(main) => self.values[main],
+                Err(usize::MAX) => Some(0.0),
+                Err(j) => Some(q[j]),
+            };
+        }
+        let o = p.extended.eval(&ext_values).ok()?;
+        let e = N + 3;
+        let rows = p.swing_rows.len();
+        let k = e + rows;
+        let (me, js, jst) = (
+            &o[..e * e],
+            &o[e * e..e * e + rows * e],
+            &o[e * e + rows * e..],
+        );
+        let mut a = nalgebra::DMatrix::<f64>::zeros(k, k);
+        let mut b = nalgebra::DVector::<f64>::zeros(k);
+        for i in 0..e {
+            for j in 0..e {
+                a[(i, j)] = me[i * e + j];
+            }
+            b[i] = (3..e).map(|j| me[i * e + j] * qd[j - 3]).sum();
+        }
+        for r in 0..rows {
+            for j in 0..e {
+                a[(e + r, j)] = js[r * e + j];
+                a[(j, e + r)] = -js[r * e + j];
+            }
+        }
+        let x = a.lu().solve(&b)?;
+        if x.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let qd_plus: [f64; N] = std::array::from_fn(|j| x[j + 3]);
+        let stance_foot_velocity =
+            std::array::from_fn(|r| (0..e).map(|j| jst[r * e + j] * x[j]).sum());
+        let impulse = std::array::from_fn(|axis| {
+            p.swing_rows
+                .iter()
+                .position(|&r| r == axis)
+                .map_or(0.0, |r| x[e + r])
+        });
+        let rl = self.eval(&p.relabel, Some(q), None, None);
+        let q_relabelled = array(&rl[..N]);
+        let qd_relabelled =
+            std::array::from_fn(|i| (0..N).map(|j| rl[N + i * N + j] * qd_plus[j]).sum());
+        Some(RigidImpact {
+            qd_plus,
+            stance_foot_velocity,
+            impulse,
+            q_relabelled,
+            qd_relabelled,
+        })
+    }
+    fn stance_contact(&self, q: &[f64; N]) -> [f64; 3] {
+        array(&self.contacts(q)[0..3])
+    }
+    fn swing_contact(&self, q: &[f64; N]) -> [f64; 3] {
+        array(&self.contacts(q)[3..6])
+    }
+    fn swing_contact_jacobian(&self, q: &[f64; N]) -> [[f64; N]; 3] {
+        rows(&self.contacts(q)[6..6 + 3 * N])
+    }
+    fn center_of_mass(&self, q: &[f64; N]) -> [f64; 3] {
+        array(&self.contacts(q)[6 + 3 * N..9 + 3 * N])
+    }
+    fn center_of_mass_jacobian(&self, q: &[f64; N]) -> [[f64; N]; 3] {
+        rows(&self.contacts(q)[9 + 3 * N..9 + 6 * N])
+    }
+    fn theta_of_q(&self, q: &[f64; N]) -> f64 {
+        self.contacts(q)[9 + 6 * N]
+    }
+    fn parameter_count(&self) -> usize {
+        self.parameters().count()
+    }
+    fn parameter_name(&self, i: usize) -> Option<&str> {
+        self.parameters().nth(i).map(|(_, n)| n)
+    }
+    fn parameter(&self, name: &str) -> Option<f64> {
+        let (i, _) = self.parameters().find(|(_, n)| *n == name)?;
+        self.values[i]
+    }
+    fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ParameterError> {
+        if !value.is_finite() {
+            return Err(ParameterError::NotFinite);
+        }
+        let (i, _) = self
+            .parameters()
+            .find(|(_, n)| *n == name)
+            .ok_or(ParameterError::Unknown)?;
+        if self.programs.tabulated {
+            return Err(ParameterError::Tabulated);
+        }
+        self.values[i] = Some(value);
+        Ok(())
+    }
+    fn joint_names(&self) -> [&str; N] {
+        std::array::from_fn(|i| self.programs.joints[i].as_str())
+    }
+    fn design_parameter(&self) -> Option<(&str, (f64, f64))> {
+        self.programs.design.as_ref().map(|(n, r)| (n.as_str(), *r))
+    }
+}
+
+impl<const N: usize> TapeWalker<N> {
+    /// The parameters: (symbol index, name), in declaration order.
+    fn parameters(&self) -> impl Iterator<Item = (usize, &str)> {
+        self.programs
+            .symbols
+            .iter()
+            .enumerate()
+            .filter(|(_, (_, p))| *p)
+            .map(|(i, (n, _))| (i, n.as_str()))
+    }
+}

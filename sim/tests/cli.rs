@@ -11,6 +11,8 @@ fn root() -> PathBuf {
 fn pdac(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_pdac"))
         .args(args)
+        // From the workspace root, where the README's commands run.
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .output()
         .expect("pdac runs")
 }
@@ -186,7 +188,7 @@ fn design_reproduces_the_reference_lean() {
             "--step-length",
             "0.15",
         ],
-        "not a shipped robot",
+        "cannot walk",
     );
     assert_refused(
         &[

@@ -16,6 +16,8 @@ fn path(rel: &str) -> String {
 fn pdac(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pdac"))
         .args(args)
+        // From the workspace root, where the README's commands run.
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .output()
         .expect("pdac runs")
 }

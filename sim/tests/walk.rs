@@ -381,9 +381,13 @@ fn cli_full_plant_and_outputs() {
 
 #[test]
 fn cli_refuses_unknown_robots_and_bad_flags() {
-    let out = pdac(&["walk", "--robot", "robots/rabbit/rabbit.toml"]);
+    // A spec is recognised by its content: a missing file is refused even when its path
+    // looks like a shipped robot's.
+    let out = pdac(&["walk", "--robot", "/nonexistent/gorilla2"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("shipped robots only"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no such spec file"));
+    let out = pdac(&["walk", "--robot", "/nonexistent/gorilla2/sagittal.toml"]);
+    assert_eq!(out.status.code(), Some(2));
     let out = pdac(&[
         "walk",
         "--robot",

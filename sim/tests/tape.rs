@@ -1,0 +1,171 @@
+//! The robot contract on tapes (`pdac_sim::tape::TapeWalker`, what `pdac walk` runs for a spec
+//! that is not compiled in) against the emitted code of the same spec: every function of the
+//! contract agrees at random states, and 25-step walks on both plants agree step by step.
+
+use pdac_codegen::compile::compile_file;
+use pdac_runtime::{FullModel, ReducedModel, Walker};
+use pdac_sim::tape::TapeWalker;
+use pdac_sim::walk::{Command, PlantKind, WalkOptions, walk};
+use proptest::prelude::*;
+
+fn spec(rel: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+}
+
+fn gorilla_tapes() -> TapeWalker<3> {
+    TapeWalker::new(&compile_file(&spec("robots/gorilla2/sagittal.toml")).unwrap()).unwrap()
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+fn assert_walks_agree<A: Walker<N>, B: Walker<N>, const N: usize>(
+    a: &A,
+    b: &B,
+    kind: PlantKind,
+    cmd: &Command,
+    opts: &WalkOptions,
+) {
+    let wa = walk(a, kind, cmd, opts).unwrap();
+    let wb = walk(b, kind, cmd, opts).unwrap();
+    assert!(wa.fell.is_none() && wb.fell.is_none(), "{:?} {:?}", wa.fell, wb.fell);
+    assert_eq!(wa.steps.len(), cmd.steps);
+    assert_eq!(wa.steps.len(), wb.steps.len());
+    for (x, y) in wa.steps.iter().zip(&wb.steps) {
+        assert_eq!(x.clamped, y.clamped, "step {}", x.step);
+        // While the stabiliser is clamped for want of energy (the start), each step is the
+        // maximum of the energy gain over the step angle: a flat maximum, found to about √ε
+        // (1e-8 rad) by either model, whose rounding differs (emitted precomputed against
+        // interpreted). Where Eq. (47) is solved, the dead-beat stabiliser takes the two walks
+        // back together.
+        let tol = if x.clamped.is_some() || x.step <= 8 { 1e-5 } else { 1e-9 };
+        for (what, u, v) in [
+            ("step length", x.step_length, y.step_length),
+            ("period", x.period, y.period),
+            ("C after", x.c_after, y.c_after),
+            ("theta-", x.theta_minus, y.theta_minus),
+        ] {
+            assert!(close(u, v, tol), "step {}: {what} {u} vs {v}", x.step);
+        }
+    }
+    assert!(close(wa.design.c_desired, wb.design.c_desired, 1e-12));
+}
+
+#[test]
+fn reference_robot_walks_the_same_on_tapes_and_emitted_code() {
+    let emitted = pdac_generated::gorilla2_sagittal::Robot::default();
+    let tapes = gorilla_tapes();
+    let cmd = Command::default();
+    let opts = WalkOptions::default();
+    assert_walks_agree(&emitted, &tapes, PlantKind::Reduced, &cmd, &opts);
+    assert_walks_agree(&emitted, &tapes, PlantKind::Full, &cmd, &opts);
+}
+
+#[test]
+fn compass_walks_down_a_slope_the_same_on_tapes_and_emitted_code() {
+    let emitted = pdac_generated::compass::Robot::default();
+    let tapes: TapeWalker<2> =
+        TapeWalker::new(&compile_file(&spec("robots/compass/compass.toml")).unwrap()).unwrap();
+    let opts = WalkOptions {
+        design_gamma: true,
+        ..WalkOptions::default()
+    };
+    assert_walks_agree(&emitted, &tapes, PlantKind::Reduced, &Command::default(), &opts);
+}
+
+#[test]
+fn parameters_by_name_agree_and_refuse_unknown_names() {
+    let mut emitted = pdac_generated::gorilla2_sagittal::Robot::default();
+    let mut tapes = gorilla_tapes();
+    assert_eq!(emitted.parameter_count(), tapes.parameter_count());
+    for i in 0..emitted.parameter_count() {
+        let name = emitted.parameter_name(i).unwrap();
+        assert_eq!(Some(name), tapes.parameter_name(i));
+        assert_eq!(emitted.parameter(name), tapes.parameter(name), "{name}");
+    }
+    emitted.set_parameter("beta", 0.03).unwrap();
+    tapes.set_parameter("beta", 0.03).unwrap();
+    assert!(close(emitted.phase().d(0.2), tapes.phase().d(0.2), 1e-12));
+    assert_eq!(
+        emitted.set_parameter("no_such", 1.0),
+        Err(pdac_runtime::ParameterError::Unknown)
+    );
+    assert_eq!(
+        tapes.set_parameter("beta", f64::NAN),
+        Err(pdac_runtime::ParameterError::NotFinite)
+    );
+    assert_eq!(
+        emitted.design_parameter(),
+        Some(("pitch_hip_trunk", (0.0, 0.3)))
+    );
+    assert_eq!(emitted.design_parameter(), tapes.design_parameter());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Every function of the contract, emitted against tapes, at random states.
+    #[test]
+    fn contract_functions_agree(
+        q in prop::array::uniform3(-0.6f64..0.6),
+        qd in prop::array::uniform3(-2.0f64..2.0),
+        theta in -0.35f64..0.35,
+    ) {
+        let e = pdac_generated::gorilla2_sagittal::Robot::default();
+        let t = gorilla_tapes();
+        let (m1, g1, c1) = e.full().dynamics(&q, &qd);
+        let (m2, g2, c2) = t.full().dynamics(&q, &qd);
+        for i in 0..3 {
+            for j in 0..3 {
+                prop_assert!(close(m1[i][j], m2[i][j], 1e-12));
+            }
+            prop_assert!(close(g1[i], g2[i], 1e-12));
+            prop_assert!(close(c1[i], c2[i], 1e-12));
+        }
+        let (pe, pt) = (e.phase(), t.phase());
+        prop_assert!(close(pe.m(theta), pt.m(theta), 1e-12));
+        prop_assert!(close(pe.g(theta), pt.g(theta), 1e-12));
+        prop_assert!(close(pe.d(theta), pt.d(theta), 1e-12));
+        let (ie, it) = (e.impact(theta), t.impact(theta));
+        prop_assert!(close(ie.theta_plus, it.theta_plus, 1e-12));
+        prop_assert!(close(ie.paper_gain, it.paper_gain, 1e-12));
+        prop_assert!(close(ie.exact_gain, it.exact_gain, 1e-12));
+        let (se, st) = (e.swing_contact(&q), t.swing_contact(&q));
+        let (ce, ct) = (e.center_of_mass(&q), t.center_of_mass(&q));
+        let (je, jt) = (e.center_of_mass_jacobian(&q), t.center_of_mass_jacobian(&q));
+        for k in 0..3 {
+            prop_assert!(close(se[k], st[k], 1e-12));
+            prop_assert!(close(ce[k], ct[k], 1e-12));
+            for j in 0..3 {
+                prop_assert!(close(je[k][j], jt[k][j], 1e-12));
+            }
+        }
+        prop_assert!(close(e.theta_of_q(&q), t.theta_of_q(&q), 1e-14));
+        let (re, rt) = (e.rigid_impact(&q, &qd).unwrap(), t.rigid_impact(&q, &qd).unwrap());
+        for k in 0..3 {
+            prop_assert!(close(re.qd_plus[k], rt.qd_plus[k], 1e-10));
+            prop_assert!(close(re.qd_relabelled[k], rt.qd_relabelled[k], 1e-10));
+            prop_assert!(close(re.q_relabelled[k], rt.q_relabelled[k], 1e-12));
+            prop_assert!(close(re.impulse[k], rt.impulse[k], 1e-10));
+            prop_assert!(close(re.stance_foot_velocity[k], rt.stance_foot_velocity[k], 1e-10));
+        }
+    }
+
+    /// The centre of mass's Jacobian against central differences of the centre of mass.
+    #[test]
+    fn center_of_mass_jacobian_is_its_derivative(q in prop::array::uniform3(-0.6f64..0.6)) {
+        let e = pdac_generated::gorilla2_sagittal::Robot::default();
+        let j = e.center_of_mass_jacobian(&q);
+        let h = 1e-6;
+        for k in 0..3 {
+            let (mut qp, mut qm) = (q, q);
+            qp[k] += h;
+            qm[k] -= h;
+            let (cp, cm) = (e.center_of_mass(&qp), e.center_of_mass(&qm));
+            for r in 0..3 {
+                prop_assert!(((cp[r] - cm[r]) / (2.0 * h) - j[r][k]).abs() < 1e-8);
+            }
+        }
+    }
+}

@@ -9,7 +9,9 @@ use pdac_sim::walk::{Command, PlantKind, WalkOptions, walk};
 use proptest::prelude::*;
 
 fn spec(rel: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel)
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(rel)
 }
 
 fn gorilla_tapes() -> TapeWalker<3> {
@@ -29,17 +31,35 @@ fn assert_walks_agree<A: Walker<N>, B: Walker<N>, const N: usize>(
 ) {
     let wa = walk(a, kind, cmd, opts).unwrap();
     let wb = walk(b, kind, cmd, opts).unwrap();
-    assert!(wa.fell.is_none() && wb.fell.is_none(), "{:?} {:?}", wa.fell, wb.fell);
+    assert!(
+        wa.fell.is_none() && wb.fell.is_none(),
+        "{:?} {:?}",
+        wa.fell,
+        wb.fell
+    );
     assert_eq!(wa.steps.len(), cmd.steps);
     assert_eq!(wa.steps.len(), wb.steps.len());
+    // The last step the stabiliser was clamped at, in either walk.
+    let last_clamped = wa
+        .steps
+        .iter()
+        .chain(&wb.steps)
+        .filter(|s| s.clamped.is_some())
+        .map(|s| s.step)
+        .max()
+        .unwrap_or(0);
     for (x, y) in wa.steps.iter().zip(&wb.steps) {
         assert_eq!(x.clamped, y.clamped, "step {}", x.step);
         // While the stabiliser is clamped for want of energy (the start), each step is the
         // maximum of the energy gain over the step angle: a flat maximum, found to about √ε
         // (1e-8 rad) by either model, whose rounding differs (emitted precomputed against
         // interpreted). Where Eq. (47) is solved, the dead-beat stabiliser takes the two walks
-        // back together.
-        let tol = if x.clamped.is_some() || x.step <= 8 { 1e-5 } else { 1e-9 };
+        // back together within a few steps.
+        let tol = if x.step <= last_clamped + 4 {
+            1e-5
+        } else {
+            1e-9
+        };
         for (what, u, v) in [
             ("step length", x.step_length, y.step_length),
             ("period", x.period, y.period),
@@ -50,6 +70,10 @@ fn assert_walks_agree<A: Walker<N>, B: Walker<N>, const N: usize>(
         }
     }
     assert!(close(wa.design.c_desired, wb.design.c_desired, 1e-12));
+    assert!(
+        cmd.steps > last_clamped + 8,
+        "the walk must settle: clamped until step {last_clamped}"
+    );
 }
 
 #[test]
@@ -71,7 +95,13 @@ fn compass_walks_down_a_slope_the_same_on_tapes_and_emitted_code() {
         design_gamma: true,
         ..WalkOptions::default()
     };
-    assert_walks_agree(&emitted, &tapes, PlantKind::Reduced, &Command::default(), &opts);
+    assert_walks_agree(
+        &emitted,
+        &tapes,
+        PlantKind::Reduced,
+        &Command::default(),
+        &opts,
+    );
 }
 
 #[test]

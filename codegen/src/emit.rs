@@ -647,66 +647,43 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     for k in &input.contacts {
         let id = sanitize_identifier(&k.name).to_string();
         let id = id.trim_start_matches("r#");
-        let (pname, jname) = (
-            format_ident!("contact_{}", id),
-            format_ident!("contact_{}_jacobian", id),
-        );
-        let lp = lower_t(
-            a,
-            &format!("contact {}", k.name),
-            &k.point,
-            &q_inputs,
-            &params,
-        )?;
-        let jflat: Vec<ExprId> = k.jacobian.iter().flatten().copied().collect();
-        let lj = lower_t(
-            a,
-            &format!("jacobian of contact {}", k.name),
-            &jflat,
-            &q_inputs,
-            &params,
-        )?;
-        table.push_str(&ops_line(&format!("contact_{id}"), &lp));
-        table.push_str(&ops_line(&format!("contact_{id}_jacobian"), &lj));
-        let (sp, pp, op) = (&lp.stmts, params_prelude(&lp), &lp.outputs);
-        let (sj, pj) = (&lj.stmts, params_prelude(&lj));
-        let jrows: Vec<TokenStream> = lj
-            .outputs
-            .chunks(n.max(1))
-            .map(|r| quote!([#(#r),*]))
-            .collect();
-        let (dp, dj) = (
-            format!(" World position of the contact point `{}`.", k.name),
-            format!(
+        let names = PointNames {
+            function: format_ident!("contact_{}", id),
+            jacobian: format_ident!("contact_{}_jacobian", id),
+            lowered: format!("contact {}", k.name),
+            lowered_jacobian: format!("jacobian of contact {}", k.name),
+            doc: format!(" World position of the contact point `{}`.", k.name),
+            jacobian_doc: format!(
                 " ∂/∂q of the world position of the contact point `{}` (rows x, y, z).",
                 k.name
             ),
-        );
-        contact_fns.push(quote! {
-            #[doc = #dp]
-            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-            pub fn #pname(&self, q: &[f64; #n]) -> [f64; 3] {
-                #pp
-                #(#sp)*
-                [#(#op),*]
-            }
-
-            #[doc = #dj]
-            #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-            pub fn #jname(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
-                #pj
-                #(#sj)*
-                [#(#jrows),*]
-            }
-        });
+        };
+        contact_fns.push(emit_point(
+            a,
+            n,
+            &names,
+            &k.point,
+            &k.jacobian,
+            &q_inputs,
+            &params,
+            &mut table,
+        )?);
     }
 
     if let Some(rg) = &input.rigid {
         contact_fns.push(emit_rigid(rg, n, &q_inputs, &params, a, &mut table)?);
     }
     if let Some((com, jac)) = &input.center_of_mass {
-        contact_fns.push(emit_center_of_mass(
-            a, n, com, jac, &q_inputs, &params, &mut table,
+        let names = PointNames {
+            function: format_ident!("center_of_mass"),
+            jacobian: format_ident!("center_of_mass_jacobian"),
+            lowered: "center_of_mass".into(),
+            lowered_jacobian: "center_of_mass_jacobian".into(),
+            doc: " World position of the whole robot's centre of mass, Σ m·c / Σ m.".into(),
+            jacobian_doc: " ∂/∂q of the centre of mass (rows x, y, z).".into(),
+        };
+        contact_fns.push(emit_point(
+            a, n, &names, com, jac, &q_inputs, &params, &mut table,
         )?);
     }
 
@@ -1400,21 +1377,36 @@ fn emit_params_by_name(names: &[(String, Ident)]) -> TokenStream {
     }
 }
 
-/// `Robot::center_of_mass` and its Jacobian.
-fn emit_center_of_mass(
+/// The names and docs of a point's two emitted functions (its position and its Jacobian).
+struct PointNames {
+    function: Ident,
+    jacobian: Ident,
+    /// The names lowering reports errors with.
+    lowered: String,
+    lowered_jacobian: String,
+    doc: String,
+    jacobian_doc: String,
+}
+
+/// A point of the robot as two functions of q: its world position and its Jacobian ∂p/∂q;
+/// the header's table gets a line for each, named after the functions.
+#[allow(clippy::too_many_arguments)]
+fn emit_point(
     a: &mut Arena,
     n: usize,
-    com: &[ExprId; 3],
+    names: &PointNames,
+    point: &[ExprId; 3],
     jac: &[Vec<ExprId>; 3],
     q_inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
     table: &mut String,
 ) -> Result<TokenStream, EmitError> {
-    let lp = lower_t(a, "center_of_mass", com, q_inputs, params)?;
+    let lp = lower_t(a, &names.lowered, point, q_inputs, params)?;
     let jflat: Vec<ExprId> = jac.iter().flatten().copied().collect();
-    let lj = lower_t(a, "center_of_mass_jacobian", &jflat, q_inputs, params)?;
-    table.push_str(&ops_line("center_of_mass", &lp));
-    table.push_str(&ops_line("center_of_mass_jacobian", &lj));
+    let lj = lower_t(a, &names.lowered_jacobian, &jflat, q_inputs, params)?;
+    let (pname, jname) = (&names.function, &names.jacobian);
+    table.push_str(&ops_line(&pname.to_string(), &lp));
+    table.push_str(&ops_line(&jname.to_string(), &lj));
     let (sp, pp, op) = (&lp.stmts, params_prelude(&lp), &lp.outputs);
     let (sj, pj) = (&lj.stmts, params_prelude(&lj));
     let jrows: Vec<TokenStream> = lj
@@ -1422,18 +1414,19 @@ fn emit_center_of_mass(
         .chunks(n.max(1))
         .map(|r| quote!([#(#r),*]))
         .collect();
+    let (dp, dj) = (&names.doc, &names.jacobian_doc);
     Ok(quote! {
-        /// World position of the whole robot's centre of mass, Σ m·c / Σ m.
+        #[doc = #dp]
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-        pub fn center_of_mass(&self, q: &[f64; #n]) -> [f64; 3] {
+        pub fn #pname(&self, q: &[f64; #n]) -> [f64; 3] {
             #pp
             #(#sp)*
             [#(#op),*]
         }
 
-        /// ∂/∂q of the centre of mass (rows x, y, z).
+        #[doc = #dj]
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-        pub fn center_of_mass_jacobian(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
+        pub fn #jname(&self, q: &[f64; #n]) -> [[f64; #n]; 3] {
             #pj
             #(#sj)*
             [#(#jrows),*]

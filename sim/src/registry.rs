@@ -122,6 +122,20 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
     Ok(Robot::Compiled(Box::new(compiled)))
 }
 
+/// [`resolve`], and the `--set` values still to apply at run time (`set_parameter`): all of
+/// them for a compiled-in robot, none for a spec compiled now (they were its overrides).
+pub fn resolve_with_sets(
+    arg: &str,
+    sets: &[(String, f64)],
+) -> Result<(Robot, Vec<(String, f64)>), CliError> {
+    let robot = resolve(arg, sets)?;
+    let remaining = match robot {
+        Robot::Compiled(_) => Vec::new(),
+        _ => sets.to_vec(),
+    };
+    Ok((robot, remaining))
+}
+
 /// Run `$body` with `$r` bound to the walker of a resolved robot (emitted code for a builtin,
 /// tapes for a spec compiled now, for 1 to 16 joints); `$gorilla3d` for the 3-D walk.
 #[macro_export]

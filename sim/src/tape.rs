@@ -58,8 +58,14 @@ struct Programs {
     chebyshev: Option<ChebyshevD>,
     /// θ⁺, H_s, exact gain on θ.
     impact: Tape,
-    /// Stance (3), swing (3), swing Jacobian (3N), centre of mass (3), its Jacobian (3N), θ of q.
-    contacts: Tape,
+    /// Stance contact (3), swing contact (3), centre of mass (3), on q.
+    points: Tape,
+    /// The swing contact's Jacobian (3N, row-major) on q.
+    swing_jacobian: Tape,
+    /// The centre of mass's Jacobian (3N, row-major) on q.
+    com_jacobian: Tape,
+    /// θ of q (the simulator's hot path reads it at every integration stage).
+    theta_of_q: Tape,
     /// The extended model's M_e, swing rows, stance Jacobian, on the extended arena.
     extended: Tape,
     /// For each extended arena symbol: the main arena symbol of the same name (parameters),
@@ -137,12 +143,10 @@ impl<const N: usize> TapeWalker<N> {
         };
         let im = parts.impact;
         let (stance, swing) = (&w.contacts[parts.stance], &w.contacts[parts.swing]);
-        let mut contact_out: Vec<ExprId> = stance.point.to_vec();
-        contact_out.extend(swing.point);
-        contact_out.extend(swing.jacobian.iter().flatten());
-        contact_out.extend(w.center_of_mass);
-        contact_out.extend(w.center_of_mass_jacobian.iter().flatten());
-        contact_out.push(im.theta_of_q);
+        let mut points: Vec<ExprId> = stance.point.to_vec();
+        points.extend(swing.point);
+        points.extend(w.center_of_mass);
+        let flat = |j: &[Vec<ExprId>; 3]| j.iter().flatten().copied().collect::<Vec<_>>();
         let Some(rigid) = &w.rigid else {
             return Err(TapeError::NotAWalker {
                 robot,
@@ -187,7 +191,10 @@ impl<const N: usize> TapeWalker<N> {
             phase: Tape::new(arena, &phase_out),
             chebyshev,
             impact: Tape::new(arena, &[im.theta_plus, im.paper_gain, im.exact_gain]),
-            contacts: Tape::new(arena, &contact_out),
+            points: Tape::new(arena, &points),
+            swing_jacobian: Tape::new(arena, &flat(&swing.jacobian)),
+            com_jacobian: Tape::new(arena, &flat(&w.center_of_mass_jacobian)),
+            theta_of_q: Tape::new(arena, &[im.theta_of_q]),
             extended: Tape::new(&ext.arena, &ext_out),
             extended_symbols,
             swing_rows: rigid.swing_rows.clone(),
@@ -227,19 +234,16 @@ impl<const N: usize> TapeWalker<N> {
         }
         match tape.eval(&v) {
             Ok(out) => out,
-            Err(_) => tape_nan(tape, &v),
+            // Every output NaN: the plants and the controller treat a non-finite value as a
+            // failure, never as a number.
+            Err(_) => vec![f64::NAN; tape.output_count()],
         }
     }
 
-    fn contacts(&self, q: &[f64; N]) -> Vec<f64> {
-        self.eval(&self.programs.contacts, Some(q), None, None)
+    /// A tape of q alone.
+    fn of_q(&self, tape: &Tape, q: &[f64; N]) -> Vec<f64> {
+        self.eval(tape, Some(q), None, None)
     }
-}
-
-/// The outputs of a tape whose evaluation failed: every output NaN (the plants and the
-/// controller treat a non-finite value as a failure, never as a number).
-fn tape_nan(tape: &Tape, _values: &[Option<f64>]) -> Vec<f64> {
-    vec![f64::NAN; tape.output_count()]
 }
 
 fn rows<const N: usize>(flat: &[f64]) -> [[f64; N]; 3] {
@@ -403,22 +407,22 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
         })
     }
     fn stance_contact(&self, q: &[f64; N]) -> [f64; 3] {
-        array(&self.contacts(q)[0..3])
+        array(&self.of_q(&self.programs.points, q)[0..3])
     }
     fn swing_contact(&self, q: &[f64; N]) -> [f64; 3] {
-        array(&self.contacts(q)[3..6])
+        array(&self.of_q(&self.programs.points, q)[3..6])
     }
     fn swing_contact_jacobian(&self, q: &[f64; N]) -> [[f64; N]; 3] {
-        rows(&self.contacts(q)[6..6 + 3 * N])
+        rows(&self.of_q(&self.programs.swing_jacobian, q))
     }
     fn center_of_mass(&self, q: &[f64; N]) -> [f64; 3] {
-        array(&self.contacts(q)[6 + 3 * N..9 + 3 * N])
+        array(&self.of_q(&self.programs.points, q)[6..9])
     }
     fn center_of_mass_jacobian(&self, q: &[f64; N]) -> [[f64; N]; 3] {
-        rows(&self.contacts(q)[9 + 3 * N..9 + 6 * N])
+        rows(&self.of_q(&self.programs.com_jacobian, q))
     }
     fn theta_of_q(&self, q: &[f64; N]) -> f64 {
-        self.contacts(q)[9 + 6 * N]
+        self.of_q(&self.programs.theta_of_q, q)[0]
     }
     fn parameter_count(&self) -> usize {
         self.parameters().count()

@@ -50,12 +50,10 @@ pub fn run(a: &DesignArgs) -> Result<(), CliError> {
             "--period and --step-length must be finite numbers".into(),
         ));
     }
-    let sets = sets(&a.set)?;
-    let robot = crate::registry::resolve(&a.robot, &sets)?;
-    let compiled_now = matches!(robot, crate::registry::Robot::Compiled(_));
+    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?)?;
     crate::with_walker!(
         robot,
-        |r| design_robot(r, a, if compiled_now { &[] } else { &sets }),
+        |r| design_robot(r, a, &sets),
         design_robot(pdac_sim::robot::Gorilla2::default(), a, &sets)
     )
 }

@@ -172,21 +172,15 @@ pub(crate) fn apply_sets<R: Walker<N>, const N: usize>(
 
 /// Run `pdac walk`.
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
-    let sets = sets(&a.set)?;
-    let robot = crate::registry::resolve(&a.robot, &sets)?;
-    let compiled_now = matches!(robot, crate::registry::Robot::Compiled(_));
-    crate::with_walker!(
-        robot,
-        |r| walk_robot(r, a, if compiled_now { &[] } else { &sets }),
-        {
-            if !sets.is_empty() || a.free.is_some() {
-                return Err(CliError(
-                    "--set and --free are not available for the 3-D walk yet".into(),
-                ));
-            }
-            super::walk3d::run(a)
+    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?)?;
+    crate::with_walker!(robot, |r| walk_robot(r, a, &sets), {
+        if !sets.is_empty() || a.free.is_some() {
+            return Err(CliError(
+                "--set and --free are not available for the 3-D walk yet".into(),
+            ));
         }
-    )
+        super::walk3d::run(a)
+    })
 }
 
 /// Walk one sagittal robot (any walker) and print or write what the flags ask for.

@@ -697,11 +697,13 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         let l_g = lower_t(a, &fname("g"), &[r.g], &th, &params)?;
         let l_q = lower_t(a, &fname("q"), &r.q, &th, &params)?;
         let l_dq = lower_t(a, &fname("dq_dtheta"), &r.dq, &th, &params)?;
+        let l_ddq = lower_t(a, &fname("d2q_dtheta2"), &r.ddq, &th, &params)?;
         let pname = ph.name;
         table.push_str(&ops_line(&format!("{pname}: m"), &l_m));
         table.push_str(&ops_line(&format!("{pname}: g"), &l_g));
         table.push_str(&ops_line(&format!("{pname}: q"), &l_q));
         table.push_str(&ops_line(&format!("{pname}: dq_dtheta"), &l_dq));
+        table.push_str(&ops_line(&format!("{pname}: d2q_dtheta2"), &l_ddq));
         let d_fn = match (&r.d, ph.d_normalized) {
             (Antiderivative::Exact(_), Some(dn)) => {
                 let l_d = lower_t(a, &fname("d"), &[dn], &th, &params)?;
@@ -817,6 +819,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         let (sg, pg, og) = (&l_g.stmts, params_prelude(&l_g), &l_g.outputs[0]);
         let (sq, pq, oq) = (&l_q.stmts, params_prelude(&l_q), &l_q.outputs);
         let (sd, pd, od) = (&l_dq.stmts, params_prelude(&l_dq), &l_dq.outputs);
+        let (sdd, pdd, odd) = (&l_ddq.stmts, params_prelude(&l_ddq), &l_ddq.outputs);
         let doc = format!(" The reduced target dynamics of phase `{pname}` (paper Eqs. 7-12).");
         phase_items.push(quote! {
             #[doc = #doc]
@@ -865,6 +868,13 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                     #pd
                     #(#sd)*
                     [#(#od),*]
+                }
+
+                /// f″(θ).
+                fn d2q_dtheta2(&self, theta: f64) -> [f64; #n] {
+                    #pdd
+                    #(#sdd)*
+                    [#(#odd),*]
                 }
             }
 
@@ -1164,6 +1174,11 @@ fn emit_precomputed(
             /// f′(θ) (Eq. 5).
             fn dq_dtheta(&self, theta: f64) -> [f64; #n] {
                 #ty { params: self.params }.dq_dtheta(theta)
+            }
+
+            /// f″(θ).
+            fn d2q_dtheta2(&self, theta: f64) -> [f64; #n] {
+                #ty { params: self.params }.d2q_dtheta2(theta)
             }
         }
     })

@@ -39,6 +39,8 @@ pub struct Reduced {
     pub q: Vec<ExprId>,
     /// f′(θ), in q order.
     pub dq: Vec<ExprId>,
+    /// f″(θ), in q order (the computed-torque servo's feed-forward along the interlock).
+    pub ddq: Vec<ExprId>,
     /// M(θ) (Eq. 7), in normal form where it has one that is not larger.
     pub m: ExprId,
     /// G(θ) (Eq. 8), in normal form where it has one that is not larger.
@@ -132,6 +134,7 @@ pub fn reduce(
     let a = &mut dynamics.arena;
     let q = interlock.q_of_theta.clone();
     let dq = a.diff_all(&q, theta);
+    let ddq = a.diff_all(&dq, theta);
     let map = dynamics.q.iter().copied().zip(q.iter().copied()).collect();
     let row = dynamics.mass_matrix[passive].clone();
     let mut sub = a.subs_all(&row, &map);
@@ -166,6 +169,7 @@ pub fn reduce(
         theta,
         q,
         dq,
+        ddq,
         m,
         g,
         mg,

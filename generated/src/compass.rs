@@ -21,6 +21,7 @@
 //! | `main: g` | 47 | 26 | 5 add, 17 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d2q_dtheta2` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: d` | 376 | 217 | 33 add, 180 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: m and d (f, pdac_constant)` | 388 | 225 | 36 add, 185 mul, 0 div, 0 sqrt, 4 sin/cos in 2 calls |
 //! | `main: impact maps` | 1001 | 142 | 39 add, 96 mul, 3 div, 0 sqrt, 4 sin/cos in 2 calls |
@@ -957,6 +958,10 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseMain {
     fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
         [1f64, 2f64]
     }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        [0f64, 0f64]
+    }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl PhaseMain {
@@ -1199,6 +1204,10 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
         PhaseMain { params: self.params }.dq_dtheta(theta)
+    }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        PhaseMain { params: self.params }.d2q_dtheta2(theta)
     }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]

@@ -17,6 +17,7 @@
 //! | `A: g` | 17 | 14 | 3 add, 9 mul, 1 div, 0 sqrt, 1 sin/cos in 1 calls |
 //! | `A: q` | 13 | 10 | 3 add, 6 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `A: dq_dtheta` | 4 | 4 | 1 add, 2 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `A: d2q_dtheta2` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `A: d` | 502 | 275 | 37 add, 233 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `A: m and d (f, pdac_constant)` | 539 | 290 | 41 add, 244 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `A: precompute` | 476 | 235 | 31 add, 201 mul, 3 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -28,6 +29,7 @@
 //! | `B: g` | 33 | 25 | 5 add, 18 mul, 1 div, 0 sqrt, 1 sin/cos in 1 calls |
 //! | `B: q` | 29 | 21 | 5 add, 15 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `B: dq_dtheta` | 15 | 11 | 2 add, 8 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `B: d2q_dtheta2` | 6 | 6 | 1 add, 4 mul, 1 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `B: d` | 2423 | 1119 | 138 add, 976 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `B: m and d (f, pdac_constant)` | 2492 | 1142 | 144 add, 993 mul, 3 div, 0 sqrt, 2 sin/cos in 1 calls |
 //! | `B: precompute` | 2203 | 898 | 128 add, 767 mul, 3 div, 0 sqrt, 0 sin/cos in 0 calls |
@@ -608,6 +610,10 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseA {
         let t3: f64 = p.dl * t2;
         [1f64, t3]
     }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        [0f64, 0f64]
+    }
 }
 /// The reduced model of phase `A` with its 14 θ-free coefficients computed once (by [`PhaseA::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -817,6 +823,10 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseAPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
         PhaseA { params: self.params }.dq_dtheta(theta)
+    }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        PhaseA { params: self.params }.d2q_dtheta2(theta)
     }
 }
 /// The reduced target dynamics of phase `B` (paper Eqs. 7-12).
@@ -1525,6 +1535,15 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseB {
         let t5: f64 = t3 + t4;
         [1f64, t5]
     }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        let p = &self.params;
+        let t0: f64 = -(p.phi2);
+        let t1: f64 = p.phi3 + t0;
+        let t2: f64 = 1.0f64 / (t1 * t1);
+        let t3: f64 = 2f64 * p.dl * t2;
+        [0f64, t3]
+    }
 }
 /// The reduced model of phase `B` with its 23 θ-free coefficients computed once (by [`PhaseB::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -1921,6 +1940,10 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 2usize] {
         PhaseB { params: self.params }.dq_dtheta(theta)
+    }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 2usize] {
+        PhaseB { params: self.params }.d2q_dtheta2(theta)
     }
 }
 /// This robot does not implement `pdac_runtime::Walker`: the spec has 2 phases (A, B); the sagittal walker needs exactly one.

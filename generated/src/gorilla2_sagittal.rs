@@ -26,6 +26,7 @@
 //! | `main: g` | 59 | 36 | 7 add, 23 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `main: q` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: dq_dtheta` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d2q_dtheta2` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: d` | 955 | 504 | 81 add, 417 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `main: m and d (f, pdac_constant)` | 981 | 522 | 88 add, 428 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `main: impact maps` | 1491 | 199 | 59 add, 131 mul, 3 div, 0 sqrt, 6 sin/cos in 3 calls |
@@ -2042,6 +2043,10 @@ impl ::pdac_runtime::ReducedModel<3usize> for PhaseMain {
     fn dq_dtheta(&self, theta: f64) -> [f64; 3usize] {
         [1f64, 2f64, 1f64]
     }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 3usize] {
+        [0f64, 0f64, 0f64]
+    }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl PhaseMain {
@@ -2429,6 +2434,10 @@ impl ::pdac_runtime::ReducedModel<3usize> for PhaseMainPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 3usize] {
         PhaseMain { params: self.params }.dq_dtheta(theta)
+    }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 3usize] {
+        PhaseMain { params: self.params }.d2q_dtheta2(theta)
     }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]

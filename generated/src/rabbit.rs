@@ -21,6 +21,7 @@
 //! | `main: g` | 2016 | 142 | 39 add, 89 mul, 0 div, 0 sqrt, 14 sin/cos in 7 calls |
 //! | `main: q` | 30 | 21 | 10 add, 11 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: dq_dtheta` | 15 | 10 | 5 add, 5 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d2q_dtheta2` | 5 | 4 | 0 add, 4 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: precompute` | 75 | 72 | 11 add, 61 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `main: precomputed m` | — | 412 | 130 add, 268 mul, 0 div, 0 sqrt, 14 sin/cos in 7 calls |
 //! | `main: precomputed g` | — | 202 | 56 add, 132 mul, 0 div, 0 sqrt, 14 sin/cos in 7 calls |
@@ -2397,6 +2398,14 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMain {
         let t9: f64 = (-0.75f64) + t8;
         [t2, t4, t6, t7, t9]
     }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 5usize] {
+        let t0: f64 = (-3f64) * theta;
+        let t1: f64 = (-6f64) * theta;
+        let t2: f64 = 3f64 * theta;
+        let t3: f64 = (-12f64) * theta;
+        [t0, t1, t2, t0, t3]
+    }
 }
 /// The reduced model of phase `main` with its 28 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -2935,6 +2944,10 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 5usize] {
         PhaseMain { params: self.params }.dq_dtheta(theta)
+    }
+    /// f″(θ).
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; 5usize] {
+        PhaseMain { params: self.params }.d2q_dtheta2(theta)
     }
 }
 /// This robot does not implement `pdac_runtime::Walker`: it has no reduced impact map: the passive joint's interlock is not affine in θ, so θ⁺ has no closed form.

@@ -18,6 +18,9 @@
 //!   step-length stabilisation (Eqs. 47-48) — with [`quadrature`] for integrals with
 //!   inverse-square-root endpoints and [`roots`] (Brent) beneath them.
 //!
+//! - [`servo`]: the computed-torque servo that holds the interlock from the full model (the
+//!   alternative to the paper's velocity servos).
+//!
 //! The simulator that runs them is `pdac-sim`.
 #![no_std]
 #![deny(missing_docs)]
@@ -31,6 +34,7 @@ pub mod model;
 pub mod quadrature;
 pub mod roots;
 pub mod sagittal;
+pub mod servo;
 pub mod walker;
 
 pub use model::{FullModel, ReducedModel, RigidImpact};

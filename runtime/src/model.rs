@@ -50,6 +50,8 @@ pub trait ReducedModel<const N: usize> {
     fn q(&self, theta: f64) -> [f64; N];
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; N];
+    /// f″(θ): the interlock's curvature, the computed-torque servo's feed-forward along it.
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; N];
     /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11) for the PDAC constant `c`;
     /// `None` where D(θ) + C < 0 (the robot cannot get there) or M(θ) is not positive.
     fn f(&self, theta: f64, c: f64) -> Option<f64> {

@@ -52,7 +52,7 @@ struct Programs {
     theta: usize,
     /// M (row-major), G, C on (q, q̇).
     full: Tape,
-    /// m, g, q (N), f′ (N), and D when exact, on θ.
+    /// m, g, q (N), f′ (N), f″ (N), and D when exact, on θ.
     phase: Tape,
     /// D in Chebyshev form, when D has no closed form.
     chebyshev: Option<ChebyshevD>,
@@ -128,6 +128,7 @@ impl<const N: usize> TapeWalker<N> {
         let mut phase_out = vec![r.m, r.g];
         phase_out.extend(&r.q);
         phase_out.extend(&r.dq);
+        phase_out.extend(&r.ddq);
         let chebyshev = match (&r.d, ph.d_normalized) {
             (Antiderivative::Exact(_), Some(dn)) => {
                 phase_out.push(dn);
@@ -309,7 +310,7 @@ impl<const N: usize> ReducedModel<N> for TapePhase<N> {
                 let x = (2.0 * theta - ch.range.0 - ch.range.1) / (ch.range.1 - ch.range.0);
                 pdac_runtime::math::chebyshev(&ch.coeffs, x)
             }
-            None => self.at(theta)[2 + 2 * N],
+            None => self.at(theta)[2 + 3 * N],
         }
     }
     fn q(&self, theta: f64) -> [f64; N] {
@@ -317,6 +318,9 @@ impl<const N: usize> ReducedModel<N> for TapePhase<N> {
     }
     fn dq_dtheta(&self, theta: f64) -> [f64; N] {
         array(&self.at(theta)[2 + N..2 + 2 * N])
+    }
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; N] {
+        array(&self.at(theta)[2 + 2 * N..2 + 3 * N])
     }
 }
 

@@ -143,6 +143,12 @@ pub struct WalkOptions {
     pub start_theta: Option<f64>,
     /// The start: θ̇₀ (rad/s).
     pub start_theta_dot: f64,
+    /// Start on the designed gait instead (the paper's start, Sec. 4.2, is from near rest): at
+    /// θ⁺ of the command with θ̇ = F(θ⁺; Cᵈ), the state just after a periodic step's impact.
+    /// For robots whose energy source is weak (a compass on a slight slope) the start from rest
+    /// takes tens of steps to gain Cᵈ. There is then no ramp (the command's `ramp_steps` is
+    /// taken as 0).
+    pub start_on_gait: bool,
     /// Replace the free parameter's value (by default the spec's `[gait] design`, the
     /// reference robot's trunk lean γ) by the one that makes the command periodic.
     pub design_gamma: bool,
@@ -168,6 +174,7 @@ impl Default for WalkOptions {
             theta_min: 0.005,
             start_theta: None,
             start_theta_dot: 0.05,
+            start_on_gait: false,
             design_gamma: false,
             free: None,
             max_gain_when_short: true,
@@ -374,10 +381,11 @@ pub fn sagittal_sentence(e: &SagittalError) -> String {
 }
 
 /// The command's step on a robot: θ⁻ with step length λᵈ (Eq. 43), θ⁺ after the impact there
-/// and the paper's gain H_s at θ⁻.
+/// and the impact gain `gain` at θ⁻ (the paper's H_s by default).
 fn command_step<R: Walker<N>, const N: usize>(
     robot: &R,
     step_length: f64,
+    gain: ImpactGain,
 ) -> Result<(f64, f64, f64), WalkError> {
     let (lo, hi) = robot.phase().range();
     let theta_minus = step_angle(robot, step_length).ok_or_else(|| {
@@ -387,15 +395,14 @@ fn command_step<R: Walker<N>, const N: usize>(
             robot.step_length_at(hi)
         ))
     })?;
-    let maps = robot.impact(theta_minus);
-    if !(lo..=hi).contains(&maps.theta_plus) || !maps.paper_gain.is_finite() {
+    let (theta_plus, h) = gain.at(robot, theta_minus);
+    if !(lo..=hi).contains(&theta_plus) || !h.is_finite() {
         return Err(WalkError::BadCommand(format!(
             "after the impact at theta = {theta_minus:.6} rad the next step would start at \
-             theta = {:.6} rad, outside the interlock's range [{lo}, {hi}]",
-            maps.theta_plus
+             theta = {theta_plus:.6} rad (gain {h}), outside the interlock's range [{lo}, {hi}]"
         )));
     }
-    Ok((theta_minus, maps.theta_plus, maps.paper_gain))
+    Ok((theta_minus, theta_plus, h))
 }
 
 /// The robot with parameter `free` set to `value`.
@@ -417,9 +424,10 @@ fn eq45<R: Walker<N>, const N: usize>(
     free: &FreeParameter,
     value: f64,
     cmd: &Command,
+    gain: ImpactGain,
 ) -> Option<f64> {
     let r = with_value(robot, free, value).ok()?;
-    let (tm, tp, h) = command_step(&r, cmd.step_length).ok()?;
+    let (tm, tp, h) = command_step(&r, cmd.step_length, gain).ok()?;
     let phase = r.planner();
     let c = constant_for_period(&phase, tp, tm, cmd.period).ok()?;
     sagittal::periodicity_residual_at(&phase, tm, tp, h, c)
@@ -433,12 +441,15 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
     robot: &R,
     free: &FreeParameter,
     cmd: &Command,
+    gain: ImpactGain,
 ) -> Result<f64, WalkError> {
     const K: usize = 64;
     let (lo, hi) = free.range;
     let at = |i: usize| lo + (hi - lo) * i as f64 / K as f64;
     let own = robot.parameter(free.name(robot)).unwrap_or(0.5 * (lo + hi));
-    let values: Vec<Option<f64>> = (0..=K).map(|i| eq45(robot, free, at(i), cmd)).collect();
+    let values: Vec<Option<f64>> = (0..=K)
+        .map(|i| eq45(robot, free, at(i), cmd, gain))
+        .collect();
     let mut best: Option<(usize, f64)> = None;
     for i in 0..K {
         if let (Some(a), Some(b)) = (values[i], values[i + 1])
@@ -455,7 +466,7 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         if values[i] == Some(0.0) {
             return Ok(a);
         }
-        return pdac_runtime::roots::brent(|v| eq45(robot, free, v, cmd), a, b, 1e-13)
+        return pdac_runtime::roots::brent(|v| eq45(robot, free, v, cmd, gain), a, b, 1e-13)
             .map_err(|e| WalkError::Design(e.into()));
     }
     // Infeasible: where a gait of this step length exists at all, and its periods.
@@ -466,7 +477,7 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         let Ok(r) = with_value(robot, free, v) else {
             continue;
         };
-        let Ok((tm, tp, h)) = command_step(&r, cmd.step_length) else {
+        let Ok((tm, tp, h)) = command_step(&r, cmd.step_length, gain) else {
             continue;
         };
         let phase = r.planner();
@@ -494,16 +505,18 @@ pub fn design<R: Walker<N>, const N: usize>(
     cmd: &Command,
     design_gamma: bool,
 ) -> Result<(R, Design), WalkError> {
-    design_with(robot, cmd, design_gamma, None)
+    design_with(robot, cmd, design_gamma, None, ImpactGain::Paper)
 }
 
 /// [`design`] with the free parameter given (`None`: the spec's `[gait]`, if it has one; a
-/// robot without one is walked as it is, and asking to design it is an error).
+/// robot without one is walked as it is, and asking to design it is an error) and the impact
+/// gain of Eq. (45) (the walk's: the one the stabiliser predicts with).
 pub fn design_with<R: Walker<N>, const N: usize>(
     robot: &R,
     cmd: &Command,
     design_gamma: bool,
     free: Option<FreeParameter>,
+    gain: ImpactGain,
 ) -> Result<(R, Design), WalkError> {
     if !(cmd.period > 0.0 && cmd.period.is_finite()) {
         return Err(WalkError::BadCommand(format!(
@@ -518,17 +531,18 @@ pub fn design_with<R: Walker<N>, const N: usize>(
         }
         None => None,
     };
-    command_step(robot, cmd.step_length)?;
+    command_step(robot, cmd.step_length, gain)?;
     let periodic = match &free {
-        Some(f) if design_gamma => Some(design_parameter(robot, f, cmd)?),
-        Some(f) => design_parameter(robot, f, cmd).ok(),
+        Some(f) if design_gamma => Some(design_parameter(robot, f, cmd, gain)?),
+        Some(f) => design_parameter(robot, f, cmd, gain).ok(),
         None => None,
     };
     let (robot, source) = match (design_gamma, periodic, &free) {
         (true, Some(g), Some(f)) => (with_value(robot, f, g)?, "designed"),
         _ => (robot.clone(), "robot"),
     };
-    let (theta_hat, theta_plus, gain) = command_step(&robot, cmd.step_length)?;
+    let (theta_hat, theta_plus, h) = command_step(&robot, cmd.step_length, gain)?;
+    let gain = h;
     let phase = robot.planner();
     let c = constant_for_period(&phase, theta_plus, theta_hat, cmd.period)
         .map_err(WalkError::Design)?;
@@ -661,20 +675,41 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     opts: &WalkOptions,
     mut progress: impl FnMut(usize),
 ) -> Result<Walk<N>, WalkError> {
-    let (robot, design) = design_with(robot, cmd, opts.design_gamma, opts.free)?;
+    let (robot, design) = design_with(robot, cmd, opts.design_gamma, opts.free, opts.gain)?;
+    // On the gait from the start, there is nothing to ramp up.
+    let cmd = &Command {
+        ramp_steps: if opts.start_on_gait {
+            0
+        } else {
+            cmd.ramp_steps
+        },
+        ..*cmd
+    };
     let plant_robot = plant_robot.cloned().unwrap_or_else(|| robot.clone());
     let phase = robot.phase();
     let th = design.theta_hat;
-    let theta0 = opts
-        .start_theta
-        .unwrap_or_else(|| separatrix(&phase, design.theta_plus, th).0);
+    let (theta0, theta_dot0) = if opts.start_on_gait {
+        let tp = design.theta_plus;
+        let v = robot.planner().f(tp, design.c_desired).ok_or_else(|| {
+            WalkError::BadCommand(format!(
+                "the designed gait is not defined at theta+ = {tp:.6} rad (C^d = {:.6})",
+                design.c_desired
+            ))
+        })?;
+        (tp, v)
+    } else {
+        let t0 = opts
+            .start_theta
+            .unwrap_or_else(|| separatrix(&phase, design.theta_plus, th).0);
+        (t0, opts.start_theta_dot)
+    };
     if !(opts.theta_min > 0.0 && opts.theta_min < th) {
         return Err(WalkError::BadCommand(format!(
             "theta_min must be in (0, theta_hat = {th}), got {}",
             opts.theta_min
         )));
     }
-    let mut plant = make_plant(&robot, &plant_robot, kind, theta0, opts);
+    let mut plant = make_plant(&robot, &plant_robot, kind, theta0, theta_dot0, opts);
     let ramp = Ramp::new(&robot, cmd, &design);
     let mut trace = vec![plant.sample(1)];
     let mut steps = Vec::with_capacity(cmd.steps);
@@ -714,17 +749,18 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     })
 }
 
-/// The plant of a walk, started on the interlock at θ₀ with the options' initial speed.
+/// The plant of a walk, started on the interlock at θ₀ with θ̇₀.
 pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
     robot: &R,
     plant_robot: &R,
     kind: PlantKind,
     theta0: f64,
+    theta_dot0: f64,
     opts: &WalkOptions,
 ) -> Box<dyn Plant<N> + 'a> {
     match kind {
         PlantKind::Reduced => {
-            let mut p = ReducedPlant::new(plant_robot.clone(), theta0, opts.start_theta_dot);
+            let mut p = ReducedPlant::new(plant_robot.clone(), theta0, theta_dot0);
             p.gain = opts.gain;
             p.dt = opts.reduced_dt;
             if opts.record_every > 0 {
@@ -733,8 +769,8 @@ pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
             Box::new(p)
         }
         PlantKind::Full => {
-            let mut p = FullPlant::new(robot.clone(), theta0, opts.start_theta_dot)
-                .with_plant(plant_robot.clone());
+            let mut p =
+                FullPlant::new(robot.clone(), theta0, theta_dot0).with_plant(plant_robot.clone());
             p.settings = opts.full;
             if opts.record_every > 0 {
                 p.settings.record_every = opts.record_every;

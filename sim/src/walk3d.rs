@@ -321,7 +321,7 @@ pub fn walk3d(
     let theta0 = so
         .start_theta
         .unwrap_or_else(|| separatrix(&phase, -th, th).0);
-    let mut plant = make_plant(&robot, &robot, kind, theta0, so);
+    let mut plant = make_plant(&robot, &robot, kind, theta0, so.start_theta_dot, so);
     let ramp = Ramp::new(&robot, cmd, &design);
     let mut c = plant.measured_constant();
     let mut choice = choose_step(&robot, &ramp, so, 1, c);

@@ -454,3 +454,51 @@ fn plant_and_controller_models_can_differ() {
         );
     }
 }
+
+/// The shipped walkers on both plants, 25 steps of the paper's command (0.7 s, 0.15 m): the
+/// last 10 steps within 10 % of the step length and 5 % of the period (`walk::assess`), and the
+/// reference robot with the computed-torque servo within 1 % of both, with less torque than the
+/// velocity servos need.
+#[test]
+fn shipped_walkers_reach_the_command_on_both_plants() {
+    use pdac_sim::plant::full::Servo;
+    use pdac_sim::plant::reduced::ImpactGain;
+    use pdac_sim::walk::assess;
+    let cmd = Command::default();
+    let designed = WalkOptions {
+        design_gamma: true,
+        ..WalkOptions::default()
+    };
+    let mut ct = designed;
+    ct.full.servo = Servo::ComputedTorque;
+    let gorilla = Gorilla2::default();
+    for (kind, opts) in [(PlantKind::Reduced, designed), (PlantKind::Full, designed)] {
+        let w = walk(&gorilla, kind, &cmd, &opts).unwrap();
+        assert!(assess(&w, &opts).reached, "gorilla2 {kind:?}");
+    }
+    let w = walk(&gorilla, PlantKind::Full, &cmd, &ct).unwrap();
+    let a = assess(&w, &ct);
+    assert!(
+        a.reached && a.step_length_error < 0.01 && a.period_error < 0.01,
+        "{a:?}"
+    );
+    let velocity = assess(
+        &walk(&gorilla, PlantKind::Full, &cmd, &designed).unwrap(),
+        &designed,
+    );
+    assert!(a.peak_torque < velocity.peak_torque, "{a:?} {velocity:?}");
+
+    // The compass gait down the designed slope: its energy comes from the slope alone, so it
+    // starts on the gait, and the stabiliser predicts the impact with the exact gain.
+    let compass = pdac_generated::compass::Robot::default();
+    let mut opts = designed;
+    opts.start_on_gait = true;
+    let w = walk(&compass, PlantKind::Reduced, &cmd, &opts).unwrap();
+    assert!(assess(&w, &opts).reached);
+    assert!(w.design.gamma < 0.0, "downhill: beta = {}", w.design.gamma);
+    opts.full.servo = Servo::ComputedTorque;
+    opts.gain = ImpactGain::Exact;
+    let w = walk(&compass, PlantKind::Full, &cmd, &opts).unwrap();
+    let a = assess(&w, &opts);
+    assert!(a.reached && !a.saturated, "{a:?}");
+}

@@ -1,7 +1,8 @@
 //! Zero allocations in the emitted code: a counting global allocator around a loop that calls
 //! every emitted function of every shipped robot (full and reduced models, contacts, impact
 //! maps, the rigid impact's fixed-size solve, the interlock's inverse) and the sagittal
-//! controller's per-tick and per-impact functions. Only allocations made by the measuring
+//! controller's per-tick and per-impact functions, the robot contract (`Walker`) and the
+//! computed-torque servo. Only allocations made by the measuring
 //! thread while it measures are counted (a thread-local switch), so that the test harness's own
 //! threads cannot make the count flaky.
 
@@ -97,6 +98,36 @@ fn emitted_code_never_allocates() {
             };
         }
         sink += sagittal::constant_for_period(&phase, -0.15, 0.15, 0.7).unwrap_or(0.0);
+        // The generic stabiliser (θ⁺ from the impact map) and the computed-torque servo.
+        if let Ok(choice) = sagittal::stabilising_step_mapped(
+            &phase,
+            |th| {
+                let (tp, h, _) = phase.impact(th);
+                (tp, h)
+            },
+            1.6 + 0.01 * i as f64,
+            1.75,
+            0.02,
+            0.15,
+        ) {
+            sink += choice.theta();
+        }
+        let gains = pdac_runtime::servo::ComputedTorqueGains::critically_damped(30.0);
+        if let Some(tau) = pdac_runtime::servo::computed_torque(
+            &robot,
+            &phase,
+            0,
+            &joints,
+            &[1.0, 2.0, 1.0],
+            t,
+            gains,
+        ) {
+            sink += tau[1];
+        }
+        use pdac_runtime::Walker;
+        sink += robot.theta_of_q(&joints) + robot.step_length(&joints);
+        sink += robot.center_of_mass(&joints)[2] + robot.center_of_mass_jacobian(&joints)[0][1];
+        sink += robot.impact(t).exact_gain + robot.parameter("beta").unwrap_or(0.0);
     }
     other_shipped_robots(&mut sink);
     MEASURING.with(|m| m.set(false));

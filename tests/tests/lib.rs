@@ -19,6 +19,7 @@ mod rabbit;
 mod reduce;
 mod reliability;
 mod sagittal_controller;
+mod servo;
 mod shipped;
 mod snapshots;
 mod spec_checks;

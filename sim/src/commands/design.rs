@@ -14,7 +14,7 @@ use pdac_runtime::sagittal;
 use pdac_sim::robot::Walker;
 use pdac_sim::walk::{Command, FreeParameter, design_with};
 
-use super::walk::{apply_sets, free_range, sets};
+use super::walk::{GainArg, apply_sets, free_range, impact_gain, sets};
 use crate::CliError;
 
 /// Arguments of `pdac design`.
@@ -38,6 +38,10 @@ pub struct DesignArgs {
     /// Set a parameter first, `NAME=VALUE`; repeatable.
     #[arg(long = "set", allow_hyphen_values = true)]
     pub set: Vec<String>,
+    /// The impact gain of Eq. (45): the paper's H_s, the exact gain on the interlock, or the
+    /// full rigid impact's (what the full plant's controller measures).
+    #[arg(long, value_enum, default_value = "paper")]
+    pub gain: GainArg,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -74,8 +78,9 @@ fn design_robot<R: Walker<N>, const N: usize>(
         a.free.as_deref(),
         free_range(a.free_range.as_deref())?,
     )?;
-    let (_, own) = design_with(&robot, &cmd, false, Some(free))?;
-    let (designed, d) = design_with(&robot, &cmd, true, Some(free))?;
+    let gain = impact_gain(a.gain);
+    let (_, own) = design_with(&robot, &cmd, false, Some(free), gain)?;
+    let (designed, d) = design_with(&robot, &cmd, true, Some(free), gain)?;
     let phase = designed.planner();
     let taylor =
         sagittal::taylor_constant_for_period(&phase, d.theta_plus, d.theta_hat, a.period).ok();
@@ -105,7 +110,10 @@ fn design_robot<R: Walker<N>, const N: usize>(
             d.theta_hat,
             d.theta_plus
         );
-        println!("periodic gait (Eqs. 44-45, paper's H_s = {:.6}):", d.gain);
+        println!(
+            "periodic gait (Eqs. 44-45, {:?} impact gain H = {:.6}):",
+            a.gain, d.gain
+        );
         println!("  {name} = {:.9}", d.gamma);
         println!(
             "  desired PDAC constant C^d = {:.9} (D(0) = 0)",

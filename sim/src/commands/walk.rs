@@ -43,6 +43,15 @@ pub enum GainArg {
     Rigid,
 }
 
+/// The servo law of the full plant.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum ServoArg {
+    /// The paper's velocity servos (Eqs. 13-16).
+    Velocity,
+    /// Computed torque along the interlock from the emitted full model, with PD feedback.
+    ComputedTorque,
+}
+
 /// Arguments of `pdac walk`.
 #[derive(Args)]
 pub struct WalkArgs {
@@ -93,6 +102,10 @@ pub struct WalkArgs {
     /// `--design`).
     #[arg(long)]
     pub design_gamma: bool,
+    /// Start on the designed gait (θ⁺ of the command at C^d) instead of near rest at the top
+    /// of the pendulum (the paper's start, Sec. 4.2).
+    #[arg(long)]
+    pub start_on_gait: bool,
     /// Initial θ̇ (rad/s) at the start (the top of the pendulum).
     #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     pub start_speed: f64,
@@ -102,6 +115,12 @@ pub struct WalkArgs {
     /// Integration step (s); default 1e-3 (reduced) or 2e-4 (full).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Full plant: the servo law of the active joints.
+    #[arg(long, value_enum, default_value = "velocity")]
+    pub servo: ServoArg,
+    /// Full plant, computed-torque servo: the bandwidth ω of its PD feedback (rad/s).
+    #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().ct_bandwidth)]
+    pub ct_bandwidth: f64,
     /// Full plant: velocity-servo bandwidth K_v (1/s).
     #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().kv)]
     pub kv: f64,
@@ -129,6 +148,15 @@ pub struct WalkArgs {
     /// ε = 0) instead of its exact root.
     #[arg(long)]
     pub linear_coupling: bool,
+}
+
+/// The impact gain of a `--gain` flag.
+pub(crate) fn impact_gain(g: GainArg) -> ImpactGain {
+    match g {
+        GainArg::Paper => ImpactGain::Paper,
+        GainArg::Exact => ImpactGain::Exact,
+        GainArg::Rigid => ImpactGain::Rigid,
+    }
 }
 
 /// The `--set` settings.
@@ -230,6 +258,7 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         ("--step-length", a.step_length),
         ("--period", a.period),
         ("--kv", a.kv),
+        ("--ct-bandwidth", a.ct_bandwidth),
         ("--torque-limit", a.torque_limit),
         ("--theta-min", a.theta_min),
         ("--connection-gain", a.connection_gain),
@@ -253,17 +282,19 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         ramp_steps: a.ramp_steps,
     };
     let mut opts = WalkOptions {
-        gain: match a.gain {
-            GainArg::Paper => ImpactGain::Paper,
-            GainArg::Exact => ImpactGain::Exact,
-            GainArg::Rigid => ImpactGain::Rigid,
-        },
+        gain: impact_gain(a.gain),
         theta_min: a.theta_min,
         start_theta_dot: a.start_speed,
+        start_on_gait: a.start_on_gait,
         design_gamma: a.design_gamma,
         ..WalkOptions::default()
     };
     opts.full.kv = a.kv;
+    opts.full.servo = match a.servo {
+        ServoArg::Velocity => pdac_sim::plant::full::Servo::Velocity,
+        ServoArg::ComputedTorque => pdac_sim::plant::full::Servo::ComputedTorque,
+    };
+    opts.full.ct_bandwidth = a.ct_bandwidth;
     opts.full.torque_limit = a.torque_limit;
     opts.full.continuous_constant = a.continuous_constant;
     opts.full.connection = a.connection_gain;
@@ -360,8 +391,14 @@ fn to_json<R: Walker<N>, const N: usize>(
             "gain": format!("{:?}", opts.gain).to_lowercase(),
             "theta_min": opts.theta_min,
             "start_theta_dot": opts.start_theta_dot,
+            "start_on_gait": opts.start_on_gait,
             "reduced_dt": opts.reduced_dt,
             "full": {
+                "servo": match opts.full.servo {
+                    pdac_sim::plant::full::Servo::Velocity => "velocity",
+                    pdac_sim::plant::full::Servo::ComputedTorque => "computed-torque",
+                },
+                "ct_bandwidth": opts.full.ct_bandwidth,
                 "kv": opts.full.kv,
                 "connection_gain": opts.full.connection,
                 "torque_limit": opts.full.torque_limit,

@@ -31,14 +31,30 @@
 //!   q̇): the step-to-step return map's finite differences.
 
 use pdac_runtime::sagittal::desired_joint_velocities;
+use pdac_runtime::servo::{ComputedTorqueGains, computed_torque};
 use pdac_runtime::{FullModel, ReducedModel};
 
 use super::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, com_height_at};
 
+/// The servo law of the active joints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Servo {
+    /// The paper's velocity servos tracking θ̇ᵢᵈ (Eqs. 13-16, 33-35).
+    #[default]
+    Velocity,
+    /// Computed torque from the controller's full model along the interlock, with PD feedback
+    /// on the error (`pdac_runtime::servo::computed_torque`).
+    ComputedTorque,
+}
+
 /// The servo and integration settings of the full plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FullSettings {
+    /// The servo law.
+    pub servo: Servo,
+    /// The computed-torque servo's bandwidth ω (rad/s): K_p = ω², K_d = 2ω.
+    pub ct_bandwidth: f64,
     /// Velocity-servo bandwidth K_v (s⁻¹).
     pub kv: f64,
     /// Connection gains kᵢ of Eqs. (15), (34)-(35) (s⁻¹), one per joint (the passive one is
@@ -167,6 +183,8 @@ impl SplitMix {
 impl Default for FullSettings {
     fn default() -> Self {
         FullSettings {
+            servo: Servo::Velocity,
+            ct_bandwidth: 30.0,
             kv: 600.0,
             connection: 30.0,
             torque_limit: 300.0,
@@ -315,6 +333,8 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let mut gains = [s.connection; N];
         gains[passive] = 0.0;
         let (full, phase, robot) = (self.full.clone(), self.phase.clone(), self.plant.clone());
+        let controller_full = self.robot.full();
+        let ct_gains = ComputedTorqueGains::critically_damped(s.ct_bandwidth);
         // The fall check's reference: the centre of mass's height at θ = 0 on the interlock (the
         // middle of the range if 0 is outside it).
         let com_reference = com_height_at(&robot, 0.0f64.clamp(lo, hi));
@@ -365,21 +385,44 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             } else {
                 c_ctrl
             };
-            let Some(want) = servo_targets(&phase, c, passive, &qs, theta, &gains) else {
-                undefined.set(true);
-                return None;
+            let (m, g, cq) = full.dynamics(q, qd);
+            let raw = match s.servo {
+                Servo::Velocity => {
+                    let Some(want) = servo_targets(&phase, c, passive, &qs, theta, &gains) else {
+                        undefined.set(true);
+                        return None;
+                    };
+                    let mut raw = [0.0; N];
+                    for i in 0..N {
+                        if i != passive {
+                            raw[i] = s.kv * m[i][i] * (want[i] - qds[i]);
+                        }
+                    }
+                    raw
+                }
+                Servo::ComputedTorque => {
+                    let Some(raw) = computed_torque(
+                        &controller_full,
+                        &phase,
+                        passive,
+                        &qs,
+                        &qds,
+                        theta,
+                        ct_gains,
+                    ) else {
+                        undefined.set(true);
+                        return None;
+                    };
+                    raw
+                }
             };
-            let m = full.mass_matrix(q);
-            let g = full.gravity(q);
-            let cq = full.coriolis(q, qd);
             let mut rhs = [0.0; N];
             for i in 0..N {
                 let tau = if i == passive {
                     0.0
                 } else {
-                    let raw = s.kv * m[i][i] * (want[i] - qds[i]);
-                    peak.set(peak.get().max(raw.abs()));
-                    raw.clamp(-s.torque_limit, s.torque_limit)
+                    peak.set(peak.get().max(raw[i].abs()));
+                    raw[i].clamp(-s.torque_limit, s.torque_limit)
                 };
                 rhs[i] = tau + g[i] - cq[i];
             }

@@ -126,6 +126,9 @@ impl<P: Precompute + ReducedModel<2>> ReducedModel<2> for Planned<P> {
     fn dq_dtheta(&self, phi: f64) -> [f64; 2] {
         self.plain.dq_dtheta(phi)
     }
+    fn d2q_dtheta2(&self, phi: f64) -> [f64; 2] {
+        self.plain.d2q_dtheta2(phi)
+    }
     fn theta_of(&self, j: usize, value: f64) -> Option<f64> {
         self.plain.theta_of(j, value)
     }

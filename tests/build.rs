@@ -2,7 +2,8 @@
 //! into `OUT_DIR`, for `tests/emitted_spatial.rs`, which checks the emitted code, plain and
 //! precomputed, against Pinocchio's values. The shipped robots in `generated/` are planar; these
 //! have rotated joint frames, oblique axes, full inertia tensors, a branching tree, fixed,
-//! continuous and prismatic joints.
+//! continuous and prismatic joints. And a spec whose passive joint is not interlocked affinely
+//! (`data/nonaffine/`), for `tests/nonaffine.rs`.
 
 use std::path::PathBuf;
 
@@ -36,4 +37,11 @@ fn main() {
         let source = pdac_codegen::build::outer_header(&source);
         std::fs::write(out.join(format!("{name}.rs")), source).expect("write the emitted module");
     }
+    // A spec whose passive joint is not affine in theta: the emitted numeric inverse.
+    let spec = "data/nonaffine/nonaffine.toml";
+    println!("cargo::rerun-if-changed={spec}");
+    let source = pdac_codegen::build::generate(std::path::Path::new(spec), "tests/build.rs")
+        .unwrap_or_else(|e| panic!("{spec}: {e}"));
+    let source = pdac_codegen::build::outer_header(&source);
+    std::fs::write(out.join("nonaffine.rs"), source).expect("write the emitted module");
 }

@@ -790,6 +790,19 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                 table.push_str(&ops_line(&format!("{pname}: impact maps"), &li));
                 let (si, pi, oi) = (&li.stmts, params_prelude(&li), &li.outputs);
                 let (tp, hp, he) = (&oi[0], &oi[1], &oi[2]);
+                let result = if im.inverse {
+                    let passive = im.passive;
+                    quote! {
+                        // The passive interlock is not affine: θ⁺ = f_p⁻¹(R_p(f(θ⁻))) on the
+                        // range, and the gains are their numerators over M(θ⁺).
+                        let theta_plus = ::pdac_runtime::ReducedModel::theta_of(self, #passive, #tp)
+                            .unwrap_or(f64::NAN);
+                        let m_plus = ::pdac_runtime::ReducedModel::m(self, theta_plus);
+                        (theta_plus, (#hp) / m_plus, (#he) / m_plus)
+                    }
+                } else {
+                    quote!((#tp, #hp, #he))
+                };
                 quote! {
                     #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
                     impl #ty {
@@ -801,7 +814,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                         pub fn impact(&self, theta: f64) -> (f64, f64, f64) {
                             #pi
                             #(#si)*
-                            (#tp, #hp, #he)
+                            #result
                         }
                     }
                 }
@@ -1481,6 +1494,7 @@ fn emit_walker(
             .trim_start_matches("r#")
             .to_lowercase()
     );
+    let passive_idx = w.passive;
     let contact_fn = |i: usize| {
         let id = sanitize_identifier(&input.contacts[i].name).to_string();
         let id = id.trim_start_matches("r#").to_string();
@@ -1494,6 +1508,22 @@ fn emit_walker(
     let lt = lower_t(a, "theta_of_q", &[w.impact.theta_of_q], q_inputs, params)?;
     table.push_str(&ops_line("theta_of_q", &lt));
     let (st, pt, ot) = (&lt.stmts, params_prelude(&lt), &lt.outputs[0]);
+    let (theta_doc, theta_value) = if w.impact.inverse {
+        (
+            " θ of a measured configuration, θ = f_p⁻¹(q_p) on the phase's range (the passive \
+             joint's interlock is not affine; NaN outside the range).",
+            quote! {
+                ::pdac_runtime::ReducedModel::theta_of(&self.#ctor(), #passive_idx, #ot)
+                    .unwrap_or(f64::NAN)
+            },
+        )
+    } else {
+        (
+            " θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock \
+             θ_p = aθ + b.",
+            quote!(#ot),
+        )
+    };
     let passive = w.passive;
     let name = input.robot;
     let design = match &w.design {
@@ -1528,12 +1558,11 @@ fn emit_walker(
     Ok(quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl Robot {
-            /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock
-            /// θ_p = aθ + b.
+            #[doc = #theta_doc]
             pub fn theta_of_q(&self, q: &[f64; #n]) -> f64 {
                 #pt
                 #(#st)*
-                #ot
+                #theta_value
             }
         }
 

@@ -2,8 +2,10 @@
 //! θ̇⁺/θ̇⁻ of the paper's map H_s (Eqs. 36-39) and of the exact map on the interlock.
 //!
 //! Takes a compiled robot whose spec names the contacts `stance_foot` and `swing_foot` and has a
-//! `[relabel]`, and whose passive joint is interlocked affinely (θ_p = aθ + b, so that
-//! θ⁺ = (R_p(f(θ⁻)) − b)/a in closed form). Yields, with q⁻ = f(θ⁻) and q̇⁻ = f′(θ⁻)θ̇⁻:
+//! `[relabel]`. When its passive joint is interlocked affinely (θ_p = aθ + b), θ⁺ =
+//! (R_p(f(θ⁻)) − b)/a is in closed form; otherwise the maps are left for the inverse f_p⁻¹,
+//! which the emitted code and the tapes compute numerically ([`ReducedImpact::inverse`]).
+//! Yields, with q⁻ = f(θ⁻) and q̇⁻ = f′(θ⁻)θ̇⁻:
 //!
 //! - the paper's H_s = l⁻M(θ⁻) cos(ξ⁻ + ξ⁺) / (l⁺M(θ⁺)), written without angles: with S and W the
 //!   old and new stance feet and c the centre of mass, all projected on the plane normal to the
@@ -31,6 +33,14 @@ pub struct ReducedImpact {
     /// θ of a configuration, (q_p − b)/a for the passive joint's interlock θ_p = aθ + b, as an
     /// expression of the passive joint's coordinate (a q symbol) and the parameters.
     pub theta_of_q: ExprId,
+    /// The passive joint's interlock is not affine, so θ has no closed form: then
+    /// `theta_plus` is the passive joint's value after the impact, R_p(f(θ⁻)), from which θ⁺ is
+    /// the inverse f_p⁻¹ on the phase's range (monotone, checked by the compiler); `paper_gain`
+    /// and `exact_gain` are the gains times M(θ⁺), to be divided by it; and `theta_of_q` is
+    /// q_p itself, θ being f_p⁻¹(q_p).
+    pub inverse: bool,
+    /// The passive joint's index in q.
+    pub passive: usize,
 }
 
 /// Why a robot has no reduced impact maps (not an error: emission then leaves them out).
@@ -42,7 +52,8 @@ pub enum NoImpact {
     /// The spec has no `[relabel]`.
     #[error("the spec has no [relabel]")]
     NoRelabel,
-    /// The passive joint's interlock is not affine in θ.
+    /// The passive joint's interlock is not affine in θ (kept for callers; the maps now invert
+    /// it numerically instead).
     #[error("the passive joint's interlock is not affine in θ, so θ⁺ has no closed form")]
     NotAffine,
     /// A contact link is not in the URDF.
@@ -88,12 +99,9 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     let r = c.phases[phase].reduced.clone();
     let theta: SymId = r.theta;
     let d = &mut c.dynamics;
-    // θ_p = a θ + b, a and b free of θ.
+    // θ_p = a θ + b, a and b free of θ (else `inverse`).
     let fp = r.q[c.passive];
     let a_coef = d.arena.diff(fp, theta);
-    if d.arena.free_symbols(&[a_coef]).contains(&theta) {
-        return Err(NoImpact::NotAffine);
-    }
     let th = d.arena.sym(theta);
     let at = d.arena.mul(a_coef, th);
     let b_raw = d.arena.sub(fp, at);
@@ -101,9 +109,7 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
         .arena
         .simplify_trig(b_raw, &TrigOptions::default())
         .unwrap_or(b_raw);
-    if d.arena.free_symbols(&[b]).contains(&theta) {
-        return Err(NoImpact::NotAffine);
-    }
+    let inverse = d.arena.free_symbols(&[a_coef, b]).contains(&theta);
     // Everything at q⁻ = f(θ), q̇⁻ = f′(θ) (θ̇⁻ = 1).
     let mut on: HashMap<SymId, ExprId> = d.q.iter().copied().zip(r.q.iter().copied()).collect();
     on.extend(d.qd.iter().copied().zip(r.dq.iter().copied()));
@@ -122,13 +128,20 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     let com = [v[6], v[7], v[8]].map(|h| a.mul(h, mass_inv));
     let (l_o, p_lin) = ([v[10], v[11], v[12]], [v[13], v[14], v[15]]);
     let relabelled_passive = v[16];
-    // θ⁺ = (R_p(f(θ)) − b) / a.
-    let num = a.sub(relabelled_passive, b);
-    let theta_plus_raw = a.div(num, a_coef);
-    let theta_plus = a
-        .simplify_trig(theta_plus_raw, &TrigOptions::default())
-        .unwrap_or(theta_plus_raw);
-    let m_plus = a.subs(r.m, &HashMap::from([(theta, theta_plus)]));
+    // θ⁺ = (R_p(f(θ)) − b) / a; with an inverse, R_p(f(θ)) and M(θ⁺) = 1 (the gains' numerators).
+    let (theta_plus, m_plus) = if inverse {
+        (relabelled_passive, a.num(1.0))
+    } else {
+        let num = a.sub(relabelled_passive, b);
+        let theta_plus_raw = a.div(num, a_coef);
+        let theta_plus = a
+            .simplify_trig(theta_plus_raw, &TrigOptions::default())
+            .unwrap_or(theta_plus_raw);
+        (
+            theta_plus,
+            a.subs(r.m, &HashMap::from([(theta, theta_plus)])),
+        )
+    };
     // Projections on the plane normal to the passive axis.
     let ax = axis.map(|x| a.num(x));
     let proj = |a: &mut crate::sym::Arena, x: [ExprId; 3]| -> [ExprId; 3] {
@@ -162,12 +175,18 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     let l_axis = dot(a, ax, l_w);
     let exact_gain = a.div(l_axis, m_plus);
     let qp = a.sym(d.q[c.passive]);
-    let num = a.sub(qp, b);
-    let theta_of_q = a.div(num, a_coef);
+    let theta_of_q = if inverse {
+        qp
+    } else {
+        let num = a.sub(qp, b);
+        a.div(num, a_coef)
+    };
     Ok(ReducedImpact {
         theta_plus,
         paper_gain,
         exact_gain,
         theta_of_q,
+        inverse,
+        passive: c.passive,
     })
 }

@@ -1212,8 +1212,7 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl Robot {
-    /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock
-    /// θ_p = aθ + b.
+    /// θ of a measured configuration, θ = (q_p − b)/a for the passive joint's interlock θ_p = aθ + b.
     pub fn theta_of_q(&self, q: &[f64; 2usize]) -> f64 {
         let p = &self.params;
         let t0: f64 = q[0usize] + p.beta;

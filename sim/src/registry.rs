@@ -27,6 +27,8 @@ pub enum Builtin {
     Gorilla2Sagittal,
     /// `robots/compass/compass.toml`.
     Compass,
+    /// `robots/rabbit/rabbit.toml`.
+    Rabbit,
 }
 
 const SHIPPED: &[Shipped] = &[
@@ -41,6 +43,12 @@ const SHIPPED: &[Shipped] = &[
         spec: include_str!("../../robots/compass/compass.toml"),
         urdf: include_str!("../../robots/compass/compass.urdf"),
         robot: Builtin::Compass,
+    },
+    Shipped {
+        name: "rabbit",
+        spec: include_str!("../../robots/rabbit/rabbit.toml"),
+        urdf: include_str!("../../robots/rabbit/rabbit.urdf"),
+        robot: Builtin::Rabbit,
     },
 ];
 
@@ -150,6 +158,10 @@ macro_rules! with_walker {
             }
             Robot::Builtin(Builtin::Compass) => {
                 let $r = pdac_generated::compass::Robot::default();
+                $body
+            }
+            Robot::Builtin(Builtin::Rabbit) => {
+                let $r = pdac_generated::rabbit::Robot::default();
                 $body
             }
             Robot::Compiled(c) => {

@@ -76,6 +76,9 @@ struct Programs {
     relabel: Tape,
     tabulated: bool,
     design: Option<(String, (f64, f64))>,
+    /// The passive interlock is not affine: θ⁺ and θ of q invert it numerically (see
+    /// `pdac_codegen::reduced_impact::ReducedImpact::inverse`).
+    inverse: bool,
 }
 
 /// A compiled robot walking on tapes, with its parameters (see the module doc).
@@ -202,6 +205,7 @@ impl<const N: usize> TapeWalker<N> {
             relabel: Tape::new(arena, &relabel_out),
             tabulated: parts.tabulated,
             design: parts.design.clone(),
+            inverse: im.inverse,
         };
         Ok(TapeWalker {
             programs: Arc::new(programs),
@@ -346,6 +350,18 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
     }
     fn impact(&self, theta_minus: f64) -> ImpactMaps {
         let v = self.eval(&self.programs.impact, None, None, Some(theta_minus));
+        if self.programs.inverse {
+            let phase = self.phase();
+            let theta_plus = phase
+                .theta_of(self.programs.passive, v[0])
+                .unwrap_or(f64::NAN);
+            let m_plus = phase.m(theta_plus);
+            return ImpactMaps {
+                theta_plus,
+                paper_gain: v[1] / m_plus,
+                exact_gain: v[2] / m_plus,
+            };
+        }
         ImpactMaps {
             theta_plus: v[0],
             paper_gain: v[1],
@@ -426,7 +442,14 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
         rows(&self.of_q(&self.programs.com_jacobian, q))
     }
     fn theta_of_q(&self, q: &[f64; N]) -> f64 {
-        self.of_q(&self.programs.theta_of_q, q)[0]
+        let v = self.of_q(&self.programs.theta_of_q, q)[0];
+        if self.programs.inverse {
+            return self
+                .phase()
+                .theta_of(self.programs.passive, v)
+                .unwrap_or(f64::NAN);
+        }
+        v
     }
     fn parameter_count(&self) -> usize {
         self.parameters().count()

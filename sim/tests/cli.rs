@@ -182,13 +182,13 @@ fn design_reproduces_the_reference_lean() {
         &[
             "design",
             "--robot",
-            "robots/rabbit/rabbit.toml",
+            "robots/gorilla2/lateral.toml",
             "--period",
             "0.7",
             "--step-length",
             "0.15",
         ],
-        "cannot walk",
+        "cannot walk: the spec has 2 phases",
     );
     assert_refused(
         &[

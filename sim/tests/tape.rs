@@ -199,3 +199,70 @@ proptest! {
         }
     }
 }
+
+/// A spec whose passive joint is not interlocked affinely (ankle = θ − β + 0.2θ³): θ⁺ and θ of
+/// q are the interlock's numeric inverse, in the tapes as in emitted code. Checked against the
+/// compiler's numeric impact model (`pdac_codegen::impact::ImpactModel`, built from evaluated
+/// building blocks, not from the reduced-impact expressions), and θ⁺ against its definition
+/// f_p(θ⁺) = R_p(f(θ⁻)).
+#[test]
+fn non_affine_passive_joint_is_inverted_numerically() {
+    use pdac_codegen::dynamics::{Options, ParamMode};
+    let urdf = spec("robots/gorilla2/sagittal.urdf");
+    let text = std::fs::read_to_string(spec("robots/gorilla2/sagittal.toml"))
+        .unwrap()
+        .replace(
+            "urdf = \"sagittal.urdf\"",
+            &format!("urdf = {:?}", urdf.display().to_string()),
+        )
+        .replace(
+            "ankle = \"theta - beta\"",
+            "ankle = \"theta - beta + 0.2*theta^3\"",
+        );
+    assert!(text.contains("0.2*theta^3"));
+    let s = pdac_codegen::spec::parse_spec(&text, None).unwrap();
+    let mut c = pdac_codegen::compile::compile(s, &[]).unwrap();
+    let tapes: TapeWalker<3> = TapeWalker::new(&c).unwrap();
+    let r = c.phases[0].reduced.clone();
+    let relabel = c.relabel.clone();
+    let opts = Options {
+        params: ParamMode::Symbolic,
+        ..Options::default()
+    };
+    let robot = c.robot.clone();
+    let model = pdac_codegen::impact::ImpactModel::new(
+        &robot,
+        &mut c.dynamics,
+        &r,
+        0,
+        "swing_foot",
+        [0.0; 3],
+        &relabel,
+        &opts,
+    )
+    .unwrap();
+    let phase = tapes.phase();
+    for theta in [0.05, 0.1, 0.15, 0.2] {
+        let maps = tapes.impact(theta);
+        let paper = model.paper_gain(theta).unwrap();
+        assert!(close(maps.theta_plus, paper.theta_plus, 1e-12), "{theta}");
+        assert!(close(maps.paper_gain, paper.gain, 1e-10), "{theta}");
+        assert!(close(
+            maps.exact_gain,
+            model.exact_gain(theta).unwrap(),
+            1e-10
+        ));
+        // f_p(θ⁺) = R_p(f(θ⁻)) = ankle − hip_swing at q⁻.
+        let q = phase.q(theta);
+        assert!(close(phase.q(maps.theta_plus)[0], q[0] - q[1], 1e-13));
+        assert!(close(tapes.theta_of_q(&q), theta, 1e-13));
+    }
+    // The reduced plant walks it.
+    let w = walk(
+        &tapes,
+        PlantKind::Reduced,
+        &Command::default(),
+        &WalkOptions::default(),
+    );
+    assert!(w.unwrap().fell.is_none());
+}

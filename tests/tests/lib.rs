@@ -13,6 +13,7 @@ mod golden;
 mod impact;
 mod lateral;
 mod lateral_controller;
+mod nonaffine;
 mod paper;
 mod properties;
 mod rabbit;

@@ -1,5 +1,6 @@
-//! The RABBIT-like five-link biped (`robots/rabbit/rabbit.toml`): an interlock by non-affine
-//! polynomials of θ, for which M·G leaves the trigonometric normal form and D is a Chebyshev
+//! The RABBIT-like five-link biped (`robots/rabbit/rabbit.toml`): an interlock with non-affine
+//! polynomials of θ (the swing leg's; the passive ankle is affine and the stance knee held), for
+//! which M·G leaves the trigonometric normal form and D is a Chebyshev
 //! expansion. Its error bound holds and is below 1e-10, the emitted d(θ) − d(0) matches
 //! Gauss–Legendre quadrature of the emitted m(θ)·g(θ) to within it, the interlock's geometry is
 //! the one documented in the spec (hip over the foot at θ = 0, swing foot touching down at the

@@ -18,6 +18,9 @@
 //!   step-length stabilisation (Eqs. 47-48) — with [`quadrature`] for integrals with
 //!   inverse-square-root endpoints and [`roots`] (Brent) beneath them.
 //!
+//! - [`controller`]: the sagittal controller as a state machine over the robot contract (the
+//!   ramp, the stabiliser, the servo law; Fig. 9's order at each contact), with the loop a robot
+//!   runs;
 //! - [`servo`]: the computed-torque servo that holds the interlock from the full model (the
 //!   alternative to the paper's velocity servos).
 //!
@@ -26,6 +29,7 @@
 #![deny(missing_docs)]
 
 pub mod cipm;
+pub mod controller;
 pub mod coupling;
 pub mod lateral;
 pub mod linalg;

@@ -1,6 +1,6 @@
 //! A 25-step walk of the reference robot with the paper's command on each plant, sagittal and
 //! 3-D, and the controllers' per-impact updates alone, in one run: the sagittal update as the
-//! walks run it at each impact (`walk::choose_step`: the stabilising step of Eqs. 47-48 on the
+//! walks run it at each impact (`SagittalController::choose_step`: the stabilising step of Eqs. 47-48 on the
 //! precomputed reduced model), its pieces, the sagittal period of Eq. (49) the 3-D walk
 //! predicts at each contact, and the lateral foot-width opening (Eqs. 75-77). Each update is
 //! measured beside the controller as it was before (`before/`, commit 58017d2: the plain
@@ -13,7 +13,7 @@ mod before;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pdac_sim::robot::{Gorilla2, Walker, step_angle};
-use pdac_sim::walk::{Command, PlantKind, Ramp, WalkOptions, choose_step, design, walk};
+use pdac_sim::walk::{Command, PlantKind, WalkOptions, controller, design, walk};
 use pdac_sim::walk3d::{Walk3dOptions, walk3d};
 use std::hint::black_box;
 
@@ -46,20 +46,18 @@ fn bench(c: &mut Criterion) {
 fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &WalkOptions) {
     let w = walk(robot, PlantKind::Full, cmd, opts).expect("the reference walk");
     let (robot, d) = design(robot, cmd, false).expect("the design");
-    let ramp = Ramp::new(&robot, cmd, &d);
+    let ctl = controller(&robot, cmd, &d, opts).expect("a controller");
     let i = 10;
     let c_actual = w.steps[i - 2].c_after;
-    let c_desired = ramp.target_of(i + 1);
+    let c_desired = ctl.target_of(i + 1);
     let nominal = step_angle(&robot, cmd.step_length).expect("a step angle");
     let (plain, planner) = (robot.phase(), robot.planner());
     let gain = |t: f64| opts.gain.gain(&robot, t);
-    let theta = choose_step(&robot, &ramp, opts, i, c_actual)
-        .expect("a step")
-        .1;
+    let theta = ctl.choose_step(i, c_actual).expect("a step").1;
 
     let mut g = c.benchmark_group("per-impact update");
     g.bench_function("choose_step (what the walk runs at each impact)", |b| {
-        b.iter(|| choose_step(&robot, &ramp, opts, i, black_box(c_actual)))
+        b.iter(|| ctl.choose_step(i, black_box(c_actual)))
     });
     g.bench_function("stabilising step, precomputed model", |b| {
         b.iter(|| {

@@ -23,12 +23,15 @@
 //! stiffer servos (K_v = 1000 s⁻¹, k = 100 s⁻¹) give λ ≈ 0.1522 m, T ≈ 0.703 s.
 
 use pdac_runtime::ReducedModel;
-use pdac_runtime::sagittal::{
-    self, Clamp, SagittalError, StepChoice, constant_for_period, separatrix,
-    stabilising_step_mapped,
+use pdac_runtime::controller::{
+    ControllerError, ControllerOptions, GaitCommand, MAX_RAMP_STEPS, SagittalController, ServoLaw,
 };
+use pdac_runtime::sagittal::{
+    self, Clamp, SagittalError, constant_for_period, separatrix, stabilising_step_mapped,
+};
+use pdac_runtime::servo::ComputedTorqueGains;
 
-use crate::plant::full::{FullPlant, FullSettings};
+use crate::plant::full::{FullPlant, FullSettings, Servo};
 use crate::plant::reduced::{ImpactGain, ReducedPlant};
 use crate::plant::{FallReason, Plant, Sample};
 use crate::robot::{Walker, step_angle};
@@ -599,24 +602,6 @@ fn step_map<R: Walker<N>, const N: usize>(
     Some(phase.pdac_constant(theta_plus, h * v))
 }
 
-/// The step angle in [θ_min, θ_max] that maximises the constant after the impact for a step
-/// with constant `c` (the reduced prediction of Eqs. 39-40). `None` if no angle is reached.
-pub fn max_gain_step<R: Walker<N>, const N: usize>(
-    robot: &R,
-    gain: ImpactGain,
-    c: f64,
-    theta_min: f64,
-) -> Option<f64> {
-    let theta_max = robot.phase().range().1;
-    let after = |t: f64| step_map(robot, gain, c, c, theta_min, t, Some(t));
-    let (t, v) = pdac_runtime::roots::minimise(
-        |t| after(t).map_or(f64::INFINITY, |v| -v),
-        theta_min,
-        theta_max,
-    );
-    v.is_finite().then_some(t)
-}
-
 /// The stability of the reduced map at the design (see [`Stability`]).
 pub fn stability<R: Walker<N>, const N: usize>(
     robot: &R,
@@ -703,26 +688,22 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
             .unwrap_or_else(|| separatrix(&phase, design.theta_plus, th).0);
         (t0, opts.start_theta_dot)
     };
-    if !(opts.theta_min > 0.0 && opts.theta_min < th) {
-        return Err(WalkError::BadCommand(format!(
-            "theta_min must be in (0, theta_hat = {th}), got {}",
-            opts.theta_min
-        )));
-    }
     let mut plant = make_plant(&robot, &plant_robot, kind, theta0, theta_dot0, opts);
-    let ramp = Ramp::new(&robot, cmd, &design);
+    let mut ctl = controller(&robot, cmd, &design, opts)?;
     let mut trace = vec![plant.sample(1)];
     let mut steps = Vec::with_capacity(cmd.steps);
     let mut fell = None;
     let mut c = plant.measured_constant();
     let mut t_prev = 0.0;
     for i in 1..=cmd.steps {
-        let c_target = ramp.target_of(i + 1);
-        let Some((clamped, theta_minus)) = choose_step(&robot, &ramp, opts, i, c) else {
+        // The controller's update at the contact that begins step i (Fig. 9), then the plant
+        // to the step angle it chose.
+        let Some(plan) = ctl.on_contact(c) else {
             fell = Some(FallReason::StabiliserUnreachable);
             break;
         };
-        let contact = match plant.step(i, theta_minus, c, &mut trace) {
+        let (c_target, clamped) = (plan.c_target, plan.clamped);
+        let contact = match plant.step(i, plan.theta_minus, c, &mut trace) {
             Ok(k) => k,
             Err(e) => {
                 fell = Some(e);
@@ -780,120 +761,54 @@ pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
     }
 }
 
-/// The start's ramp (Sec. 4.2): the desired step length λᵢ = λᵈ·min(1, i/ramp_steps) of step i,
-/// its step angle θ⁻ᵢ (the nominal step the stabiliser starts its search from) and the
-/// constant the stabiliser aims at for it (Eq. 44's C for (Tᵈ, λᵢ) on [θ⁺(θ⁻ᵢ), θ⁻ᵢ]), with the
-/// controller's model `P` ([`Walker::Planner`]). The ramp is fixed by the command, so its step
-/// angles and constants are solved once here, not at the impacts.
-#[derive(Debug, Clone)]
-pub struct Ramp<P> {
-    phase: P,
-    cmd: Command,
-    c_desired: f64,
-    theta_hat: f64,
-    /// (θ⁻ᵢ, Eq. (44)'s C) for step i < ramp_steps at index i (index 0 unused).
-    targets: Vec<(f64, f64)>,
-}
-
-impl<P> Ramp<P> {
-    /// The ramp of a command for a robot and its gait design.
-    pub fn new<R: Walker<N, Planner = P>, const N: usize>(
-        robot: &R,
-        cmd: &Command,
-        design: &Design,
-    ) -> Self
-    where
-        P: ReducedModel<N>,
-    {
-        let phase = robot.planner();
-        // Steps up to cmd.steps + 1 are aimed at (the target of step i + 1 is chosen at step i).
-        let targets = (0..cmd.ramp_steps.min(cmd.steps + 2))
-            .map(|i| {
-                let lam = lambda_of(cmd, i);
-                if i == 0 || lam == cmd.step_length {
-                    return (design.theta_hat, design.c_desired);
-                }
-                let Some(tm) = step_angle(robot, lam) else {
-                    return (design.theta_hat, design.c_desired);
-                };
-                let tp = robot.impact(tm).theta_plus;
-                let c = constant_for_period(&phase, tp, tm, cmd.period).unwrap_or(design.c_desired);
-                (tm, c)
-            })
-            .collect();
-        Ramp {
-            phase,
-            cmd: *cmd,
-            c_desired: design.c_desired,
-            theta_hat: design.theta_hat,
-            targets,
-        }
-    }
-
-    /// λᵢ.
-    pub fn lambda_of(&self, i: usize) -> f64 {
-        lambda_of(&self.cmd, i)
-    }
-
-    /// The constant aimed at for step i.
-    pub fn target_of(&self, i: usize) -> f64 {
-        if self.lambda_of(i) == self.cmd.step_length {
-            return self.c_desired;
-        }
-        self.targets.get(i).map_or(self.c_desired, |t| t.1)
-    }
-
-    /// The nominal step angle θ⁻ᵢ of step i (θ̂ of the command from the ramp's end on).
-    pub fn nominal_of(&self, i: usize) -> f64 {
-        if self.lambda_of(i) == self.cmd.step_length {
-            return self.theta_hat;
-        }
-        self.targets.get(i).map_or(self.theta_hat, |t| t.0)
-    }
-}
-
-/// λᵢ = λᵈ·min(1, i/ramp_steps).
-fn lambda_of(cmd: &Command, i: usize) -> f64 {
-    let (ramp, lam) = (cmd.ramp_steps, cmd.step_length);
-    if ramp == 0 || i >= ramp {
-        lam
-    } else {
-        lam * i as f64 / ramp as f64
-    }
-}
-
-/// The stabiliser's step angle for step `i` that starts with constant `c` (Eqs. 47-48), and
-/// whether it was clamped; `None` if no step angle is reachable. This is the sagittal
-/// controller's whole update at the impact that begins step `i`, as the walks run it.
-pub fn choose_step<R: Walker<N>, const N: usize>(
+/// The runtime's sagittal controller (`pdac_runtime::controller`) for a walk: the command and
+/// its design, and the options' gain, shortest step, clamp rule, servo law and torque limit.
+pub fn controller<R: Walker<N>, const N: usize>(
     robot: &R,
-    ramp: &Ramp<R::Planner>,
+    cmd: &Command,
+    design: &Design,
     opts: &WalkOptions,
-    i: usize,
-    c: f64,
-) -> Option<(Option<Clamp>, f64)> {
-    let nominal = ramp.nominal_of(i).max(opts.theta_min);
-    let c_target = ramp.target_of(i + 1);
-    let choice = stabilising_step_mapped(
-        &ramp.phase,
-        |t| opts.gain.at(robot, t),
-        c,
-        c_target,
-        opts.theta_min,
-        nominal,
-    )
-    .ok()?;
-    Some(match choice {
-        StepChoice::Exact(t) => (None, t),
-        StepChoice::Clamped {
-            why: Clamp::TooLittleEnergy,
-            theta,
-        } if opts.max_gain_when_short => (
-            Some(Clamp::TooLittleEnergy),
-            max_gain_step(robot, opts.gain, c, opts.theta_min).unwrap_or(theta),
-        ),
-        StepChoice::Clamped { why, theta } => (Some(why), theta),
+) -> Result<SagittalController<R, N>, WalkError> {
+    let gait = GaitCommand {
+        period: cmd.period,
+        step_length: cmd.step_length,
+        ramp_steps: cmd.ramp_steps,
+        c_desired: design.c_desired,
+        theta_hat: design.theta_hat,
+    };
+    SagittalController::new(robot.clone(), gait, controller_options(opts)).map_err(|e| {
+        WalkError::BadCommand(match e {
+            ControllerError::ThetaMin => format!(
+                "theta_min must be in (0, theta_hat = {}), got {}",
+                design.theta_hat, opts.theta_min
+            ),
+            ControllerError::RampTooLong => format!(
+                "--ramp-steps must be at most {MAX_RAMP_STEPS}, got {}",
+                cmd.ramp_steps
+            ),
+            e => e.to_string(),
+        })
     })
+}
+
+/// The controller's options of a walk's options.
+pub fn controller_options(opts: &WalkOptions) -> ControllerOptions {
+    let f = &opts.full;
+    ControllerOptions {
+        gain: opts.gain,
+        theta_min: opts.theta_min,
+        max_gain_when_short: opts.max_gain_when_short,
+        servo: match f.servo {
+            Servo::Velocity => ServoLaw::Velocity {
+                kv: f.kv,
+                connection: f.connection,
+            },
+            Servo::ComputedTorque => {
+                ServoLaw::ComputedTorque(ComputedTorqueGains::critically_damped(f.ct_bandwidth))
+            }
+        },
+        torque_limit: f.torque_limit,
+    }
 }
 
 /// Whether a walk did what it was asked: the commanded gait reached in the steady state, the

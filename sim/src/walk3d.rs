@@ -37,8 +37,7 @@ use crate::plant::lateral::{LateralPlant, LateralSample, LateralSettings, latera
 use crate::plant::{FallReason, Sample};
 use crate::robot::{Gorilla2, Walker};
 use crate::walk::{
-    self, Command, Design, PlantKind, Ramp, StepRecord, WalkError, WalkOptions, choose_step,
-    make_plant,
+    self, Command, Design, PlantKind, StepRecord, WalkError, WalkOptions, controller, make_plant,
 };
 
 /// Options of the 3-D walk.
@@ -322,9 +321,9 @@ pub fn walk3d(
         .start_theta
         .unwrap_or_else(|| separatrix(&phase, -th, th).0);
     let mut plant = make_plant(&robot, &robot, kind, theta0, so.start_theta_dot, so);
-    let ramp = Ramp::new(&robot, cmd, &design);
+    let ctl = controller(&robot, cmd, &design, so)?;
     let mut c = plant.measured_constant();
-    let mut choice = choose_step(&robot, &ramp, so, 1, c);
+    let mut choice = ctl.choose_step(1, c);
     let first_period = choice
         .and_then(|(_, t)| sagittal::period(&planner, c, theta0, t).ok())
         .unwrap_or(cmd.period);
@@ -361,7 +360,7 @@ pub fn walk3d(
             fell = Some(FallReason::StabiliserUnreachable);
             break;
         };
-        let c_target = ramp.target_of(i + 1);
+        let c_target = ctl.target_of(i + 1);
         let contact = match plant.step(i, theta_minus, c, &mut trace) {
             Ok(k) => k,
             Err(e) => {
@@ -371,7 +370,7 @@ pub fn walk3d(
         };
         // Fig. 9: the sagittal controller first (the next step and its period, Eq. 49) …
         c = contact.c_after;
-        choice = choose_step(&robot, &ramp, so, i + 1, c);
+        choice = ctl.choose_step(i + 1, c);
         let t_s = choice
             .and_then(|(_, t)| sagittal::period(&planner, c, contact.theta_plus, t).ok())
             .unwrap_or(cmd.period);

@@ -244,3 +244,56 @@ fn lateral_controller_and_coupling_never_allocate() {
     assert!(sink.is_finite() && sink != 0.0);
     assert_eq!(after - before, 0, "the lateral controller allocated");
 }
+
+/// The runtime's controller state machine: per contact (`on_contact`: the stabiliser, the max
+/// energy-gain step when short) and per tick (`servo`, both laws), on the emitted reference
+/// robot, allocate nothing.
+#[test]
+fn controller_state_machine_never_allocates() {
+    use pdac_runtime::Walker;
+    use pdac_runtime::controller::{
+        ControllerOptions, GaitCommand, ImpactGain, SagittalController, ServoLaw,
+    };
+    use pdac_runtime::servo::ComputedTorqueGains;
+    let robot = Robot::default();
+    let cmd = GaitCommand::level(&robot, 0.7, 0.15, 5, 1.7513).unwrap();
+    let laws = [
+        ServoLaw::Velocity {
+            kv: 600.0,
+            connection: 30.0,
+        },
+        ServoLaw::ComputedTorque(ComputedTorqueGains::critically_damped(30.0)),
+    ];
+    let mut sink = 0.0;
+    for (k, servo) in laws.into_iter().enumerate() {
+        let opts = ControllerOptions {
+            servo,
+            gain: [ImpactGain::Paper, ImpactGain::Rigid][k],
+            ..ControllerOptions::default()
+        };
+        let mut ctl = SagittalController::new(robot, cmd, opts).unwrap();
+        let phase = robot.phase();
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        MEASURING.with(|m| m.set(true));
+        for i in 0..12 {
+            // From near rest (clamped, the max-gain step) to the designed constant.
+            let c = 0.2 + 0.15 * i as f64;
+            if let Some(plan) = ctl.on_contact(c) {
+                sink += plan.theta_minus + plan.c_target;
+            }
+            for j in 0..50 {
+                let t = -0.15 + 0.006 * j as f64;
+                let q = phase.q(t);
+                let qd = phase.dq_dtheta(t).map(|v| v * 1.2);
+                if let Some(tau) = ctl.servo(&q, &qd) {
+                    sink += tau[1] + tau[2];
+                }
+                sink += ctl.measured_constant(&q, &qd);
+            }
+        }
+        MEASURING.with(|m| m.set(false));
+        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        assert_eq!(after - before, 0, "the controller allocated ({servo:?})");
+    }
+    assert!(sink.is_finite());
+}

@@ -30,7 +30,7 @@
 //!   before the constant is measured (Δq, Δq̇ and/or a change ΔC of the constant made by scaling
 //!   q̇): the step-to-step return map's finite differences.
 
-use pdac_runtime::sagittal::desired_joint_velocities;
+use pdac_runtime::controller::{passive_momentum, velocity_targets};
 use pdac_runtime::servo::{ComputedTorqueGains, computed_torque};
 use pdac_runtime::{FullModel, ReducedModel};
 
@@ -219,17 +219,6 @@ pub struct FullPlant<R: Walker<N>, const N: usize> {
     rng: Option<SplitMix>,
 }
 
-/// The angular momentum about the stance foot, P = Σⱼ M_pj(q) q̇ⱼ (p the passive joint).
-fn momentum<F: FullModel<N>, const N: usize>(
-    full: &F,
-    passive: usize,
-    q: &[f64; N],
-    qd: &[f64; N],
-) -> f64 {
-    let m = full.mass_matrix(q);
-    (0..N).map(|j| m[passive][j] * qd[j]).sum()
-}
-
 impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
     /// A plant on the interlock at θ with velocity θ̇: q = f(θ), q̇ = f′(θ) θ̇.
     pub fn new(robot: R, theta: f64, theta_dot: f64) -> Self {
@@ -273,30 +262,6 @@ impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
     }
 }
 
-/// θ̇ᵢᵈ with the constant raised, where needed, to the least one that defines F at every
-/// active joint's θᵢ′. `None` if a joint's fᵢ⁻¹ is outside the range.
-fn servo_targets<P: ReducedModel<N>, const N: usize>(
-    phase: &P,
-    c: f64,
-    passive: usize,
-    q: &[f64; N],
-    theta: f64,
-    gains: &[f64; N],
-) -> Option<[f64; N]> {
-    if let Some(v) = desired_joint_velocities(phase, c, passive, q, theta, gains) {
-        return Some(v);
-    }
-    let dq = phase.dq_dtheta(theta);
-    let mut c_eff = c;
-    for i in 0..N {
-        if dq[i] != 0.0 {
-            let ti = phase.theta_of(i, q[i])?;
-            c_eff = c_eff.max(-phase.d(ti));
-        }
-    }
-    desired_joint_velocities(phase, c_eff, passive, q, theta, gains)
-}
-
 impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
     fn time(&self) -> f64 {
         self.t
@@ -305,7 +270,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         self.robot.theta_of_q(&self.q)
     }
     fn measured_constant(&self) -> f64 {
-        let p = momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
+        let p = passive_momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
         0.5 * p * p - self.phase.d(self.theta())
     }
     fn sample(&self, step: usize) -> Sample<N> {
@@ -380,7 +345,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             let (qs, qds) = sense(q, qd);
             let theta = robot.theta_of_q(&qs);
             let c = if s.continuous_constant {
-                let p = momentum(&full, passive, &qs, &qds);
+                let p = passive_momentum(&full, passive, &qs, &qds);
                 0.5 * p * p - phase.d(theta)
             } else {
                 c_ctrl
@@ -388,7 +353,8 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             let (m, g, cq) = full.dynamics(q, qd);
             let raw = match s.servo {
                 Servo::Velocity => {
-                    let Some(want) = servo_targets(&phase, c, passive, &qs, theta, &gains) else {
+                    let Some(want) = velocity_targets(&phase, c, passive, &qs, theta, &gains)
+                    else {
                         undefined.set(true);
                         return None;
                     };
@@ -607,7 +573,7 @@ impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
             return self.measured_constant();
         }
         let (q, qd) = sense(&self.q, &self.qd);
-        let p = momentum(&self.full, self.robot.passive(), &q, &qd);
+        let p = passive_momentum(&self.full, self.robot.passive(), &q, &qd);
         0.5 * p * p - self.phase.d(self.robot.theta_of_q(&q))
     }
 
@@ -618,7 +584,7 @@ impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
             self.qd[i] += k.dqd[i];
         }
         if k.delta_c != 0.0 {
-            let p = momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
+            let p = passive_momentum(&self.full, self.robot.passive(), &self.q, &self.qd);
             let d = self.phase.d(self.theta());
             let c = 0.5 * p * p - d;
             let want = (2.0 * (c + k.delta_c + d)).max(0.0).sqrt();

@@ -14,56 +14,8 @@ use pdac_runtime::ReducedModel;
 use super::{Contact, FallReason, Plant, Sample, locate, rk4};
 use crate::robot::Walker;
 
-/// Which impact gain the reduced plant (and the stabiliser) uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ImpactGain {
-    /// The paper's H_s (Eq. 38, from the pendulums from each foot to the centre of mass).
-    #[default]
-    Paper,
-    /// The exact gain on the interlock (angular momentum about the new contact conserved).
-    Exact,
-    /// The emitted full rigid impact applied to the state on the interlock:
-    /// H = P⁺/(M(θ⁺) θ̇⁻) with P⁺ the angular momentum about the new stance foot just after
-    /// the impact (the joint velocities after it are off the interlock; P⁺ is what the full
-    /// plant's controller measures).
-    Rigid,
-}
-
-impl ImpactGain {
-    /// (θ⁺, H) at θ⁻ for a robot. `Rigid` falls back to the exact gain where the contact system
-    /// is singular.
-    pub fn at<R: Walker<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> (f64, f64) {
-        let maps = robot.impact(theta_minus);
-        let tp = maps.theta_plus;
-        match self {
-            ImpactGain::Paper => (tp, maps.paper_gain),
-            ImpactGain::Exact => (tp, maps.exact_gain),
-            ImpactGain::Rigid => (
-                tp,
-                rigid_gain(robot, theta_minus).unwrap_or(maps.exact_gain),
-            ),
-        }
-    }
-    /// H at θ⁻ for a robot.
-    pub fn gain<R: Walker<N>, const N: usize>(self, robot: &R, theta_minus: f64) -> f64 {
-        self.at(robot, theta_minus).1
-    }
-}
-
-/// The gain of the full rigid impact on the interlock state at θ⁻ (see [`ImpactGain::Rigid`]).
-pub fn rigid_gain<R: Walker<N>, const N: usize>(robot: &R, theta_minus: f64) -> Option<f64> {
-    let phase = robot.phase();
-    let q = phase.q(theta_minus);
-    let qd = phase.dq_dtheta(theta_minus);
-    let imp = robot.rigid_impact(&q, &qd)?;
-    let full = robot.full();
-    let m = pdac_runtime::FullModel::mass_matrix(&full, &imp.q_relabelled);
-    let p = robot.passive();
-    let momentum: f64 = (0..N).map(|j| m[p][j] * imp.qd_relabelled[j]).sum();
-    let theta_plus = robot.theta_of_q(&imp.q_relabelled);
-    let h = momentum / phase.m(theta_plus);
-    h.is_finite().then_some(h)
-}
+/// Which impact gain the reduced plant (and the stabiliser) uses: the runtime's.
+pub use pdac_runtime::controller::{ImpactGain, rigid_gain};
 
 /// The reduced plant of a robot.
 #[derive(Debug, Clone)]

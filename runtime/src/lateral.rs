@@ -197,6 +197,24 @@ pub enum LateralError {
     Root(RootError),
 }
 
+impl core::fmt::Display for LateralError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            LateralError::BadArgument => f.write_str(
+                "an argument is out of its domain (not finite, or the angles not ordered)",
+            ),
+            LateralError::Unreachable { phi } => {
+                write!(f, "the lateral pendulum cannot get to phi = {phi:.6} rad")
+            }
+            LateralError::NoBracket => f.write_str("no solution in the searched interval"),
+            LateralError::Quadrature(e) => write!(f, "the quadrature failed: {e}"),
+            LateralError::Root(e) => write!(f, "a root search failed: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for LateralError {}
+
 impl From<QuadError> for LateralError {
     fn from(e: QuadError) -> Self {
         LateralError::Quadrature(e)

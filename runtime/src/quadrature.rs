@@ -245,3 +245,16 @@ pub fn integrate_endpoint_singular<F: FnMut(f64) -> Option<f64>>(
         other => other,
     }
 }
+
+impl core::fmt::Display for QuadError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            QuadError::Undefined { at } => write!(f, "the integrand is undefined at {at}"),
+            QuadError::NotConverged { estimate } => {
+                write!(f, "no convergence (the last estimate was {estimate})")
+            }
+        }
+    }
+}
+
+impl core::error::Error for QuadError {}

@@ -23,6 +23,25 @@ pub enum RootError {
     },
 }
 
+impl core::fmt::Display for RootError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            RootError::NoBracket { fa, fb } => {
+                write!(
+                    f,
+                    "no sign change in the interval (f = {fa} and {fb} at its ends)"
+                )
+            }
+            RootError::Undefined { at } => write!(f, "the function is undefined at {at}"),
+            RootError::NotConverged { best } => {
+                write!(f, "no convergence (the best abscissa was {best})")
+            }
+        }
+    }
+}
+
+impl core::error::Error for RootError {}
+
 fn eval<F: FnMut(f64) -> Option<f64>>(f: &mut F, x: f64) -> Result<f64, RootError> {
     match f(x) {
         Some(v) if v.is_finite() => Ok(v),

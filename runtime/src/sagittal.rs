@@ -106,6 +106,39 @@ pub enum SagittalError {
     Lossless,
 }
 
+impl core::fmt::Display for SagittalError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SagittalError::BadArgument => {
+                f.write_str("an argument is empty, reversed, not finite or out of its domain")
+            }
+            SagittalError::Unreachable { theta, c_min } => write!(
+                f,
+                "the robot cannot get over theta = {theta:.6} rad with this PDAC constant (it needs at least {c_min:.6})"
+            ),
+            SagittalError::Separatrix { theta } => write!(
+                f,
+                "the constant is on the separatrix (the robot comes to rest at theta = {theta:.6} rad): the period is infinite"
+            ),
+            SagittalError::PeriodTooLong { t_max } => write!(
+                f,
+                "the period is longer than any gait of this step has (at most {t_max:.6} s)"
+            ),
+            SagittalError::PeriodTooShort => {
+                f.write_str("the period is shorter than any gait of this step has")
+            }
+            SagittalError::StepTooLong => f.write_str("the step is longer than the legs reach"),
+            SagittalError::Quadrature(e) => write!(f, "the period's quadrature failed: {e}"),
+            SagittalError::Root(e) => write!(f, "a root search failed: {e}"),
+            SagittalError::Lossless => {
+                f.write_str("the impact loses no energy, so Eq. 45 has no solution")
+            }
+        }
+    }
+}
+
+impl core::error::Error for SagittalError {}
+
 impl From<QuadError> for SagittalError {
     fn from(e: QuadError) -> Self {
         SagittalError::Quadrature(e)

@@ -370,17 +370,9 @@ impl std::fmt::Display for WalkError {
 
 impl std::error::Error for WalkError {}
 
-/// A sentence for a controller error.
+/// A sentence for a controller error (its `Display`).
 pub fn sagittal_sentence(e: &SagittalError) -> String {
-    match e {
-        SagittalError::Unreachable { theta, c_min } => format!(
-            "the robot cannot reach theta = {theta:.6} rad with that energy (it needs a PDAC \
-             constant of at least {c_min:.6})"
-        ),
-        SagittalError::StepTooLong => "the commanded step is longer than the legs allow".into(),
-        SagittalError::BadArgument => "an argument is out of its domain".into(),
-        other => format!("{other:?}"),
-    }
+    e.to_string()
 }
 
 /// The command's step on a robot: θ⁻ with step length λᵈ (Eq. 43), θ⁺ after the impact there

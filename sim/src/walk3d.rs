@@ -254,13 +254,13 @@ pub fn lateral_design(
     }
     .map_err(|e| {
         WalkError::BadCommand(format!(
-            "no lateral rocking amplitude in [{}, {}] rad has the period {period} s ({e:?})",
+            "no lateral rocking amplitude in [{}, {}] rad has the period {period} s ({e})",
             range.0, range.1
         ))
     })?;
     let phi0_d = sd.phi0;
     let (t, periodic) = rocking_period(&make, &tmpl, phi0_d, &o)
-        .map_err(|e| WalkError::BadCommand(format!("lateral rocking: {e:?}")))?;
+        .map_err(|e| WalkError::BadCommand(format!("lateral rocking: {e}")))?;
     // The release: at rest at φ, phase A with Δl(φ, −φ₀ᵈ), lasting the first sagittal step.
     let release = |phi: f64| -> Option<(Step, f64)> {
         let s0 = Step {

@@ -203,3 +203,180 @@ fn design_reproduces_the_reference_lean() {
         "step-length",
     );
 }
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = pdac(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn design_solves_any_specs_named_parameter() {
+    // The compass's [gait] solves the slope; the kneeless walker of the build.rs example runs
+    // on tapes (it is not compiled into pdac).
+    for (spec, free) in [
+        ("robots/compass/compass.toml", "beta"),
+        ("examples/build-rs-walker/robot/walker.toml", "beta"),
+    ] {
+        let got = json_of(&[
+            "design",
+            "--robot",
+            spec,
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+            "--json",
+        ]);
+        assert_eq!(got["free"], free, "{spec}");
+        let beta = got["gamma"].as_f64().unwrap();
+        assert!(beta < 0.0 && beta > -0.2, "{spec}: downhill, got {beta}");
+    }
+    // No value of the spread gives the kneeless walker a gait on level ground: the error says
+    // what was searched and what is feasible.
+    assert_refused(
+        &[
+            "design",
+            "--robot",
+            "examples/build-rs-walker/robot/walker.toml",
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+            "--free",
+            "spread",
+            "--free-range",
+            "0,0.3",
+        ],
+        "no value of 'spread' in [0, 0.3] makes the command a periodic gait",
+    );
+    assert_refused(
+        &[
+            "design",
+            "--robot",
+            "robots/compass/compass.toml",
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+            "--free",
+            "m_hips",
+        ],
+        "'m_hips' is not a parameter of 'compass' (its parameters: ",
+    );
+}
+
+/// A spec is recognised by its content: the reference robot's files with a heavier trunk,
+/// saved under the same path names, are a different robot (compiled now, on tapes), and
+/// `--set` changes any parameter by name.
+#[test]
+fn walk_recognises_a_spec_by_content_and_sets_parameters_by_name() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let dir = std::env::temp_dir().join(format!("pdac-cli-content-{}", std::process::id()));
+    let sub = dir.join("robots/gorilla2");
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::copy(
+        root.join("robots/gorilla2/sagittal.toml"),
+        sub.join("sagittal.toml"),
+    )
+    .unwrap();
+    let urdf = std::fs::read_to_string(root.join("robots/gorilla2/sagittal.urdf")).unwrap();
+    assert!(urdf.contains("<mass value=\"14.0\"/>"), "the trunk's mass");
+    let heavier = urdf.replace("<mass value=\"14.0\"/>", "<mass value=\"16.0\"/>");
+    std::fs::write(sub.join("sagittal.urdf"), heavier).unwrap();
+    let args = |spec: &str| -> Vec<String> {
+        [
+            "design",
+            "--robot",
+            spec,
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let copy = sub.join("sagittal.toml").display().to_string();
+    let a = json_of(
+        &args("robots/gorilla2/sagittal.toml")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    let b = json_of(&args(&copy).iter().map(String::as_str).collect::<Vec<_>>());
+    assert!((a["gamma"].as_f64().unwrap() - 0.013181).abs() < 1e-5);
+    assert!(
+        (a["gamma"].as_f64().unwrap() - b["gamma"].as_f64().unwrap()).abs() > 1e-4,
+        "a heavier trunk needs another lean: {} vs {}",
+        a["gamma"],
+        b["gamma"]
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    // --set on a compiled-in robot, and its refusal of an unknown name.
+    let w = json_of(&[
+        "walk",
+        "--robot",
+        "robots/gorilla2/sagittal.toml",
+        "--steps",
+        "3",
+        "--set",
+        "pitch_hip_trunk=0.02",
+        "--json",
+    ]);
+    assert!((w["design"]["gamma"].as_f64().unwrap() - 0.02).abs() < 1e-15);
+    assert_refused(
+        &[
+            "walk",
+            "--robot",
+            "robots/compass/compass.toml",
+            "--set",
+            "nope=1",
+        ],
+        "'nope' is not a parameter of the model",
+    );
+}
+
+#[test]
+fn walk_reports_whether_the_command_was_reached_with_both_servos() {
+    for servo in ["velocity", "computed-torque"] {
+        let w = json_of(&[
+            "walk",
+            "--robot",
+            "robots/gorilla2/sagittal.toml",
+            "--plant",
+            "full",
+            "--steps",
+            "25",
+            "--servo",
+            servo,
+            "--json",
+        ]);
+        assert_eq!(w["options"]["full"]["servo"], servo);
+        let a = &w["assessment"];
+        assert_eq!(a["reached"], true, "{servo}: {a}");
+        assert!(a["peak_torque"].as_f64().unwrap() < a["torque_limit"].as_f64().unwrap());
+        assert!(a["hints"].as_array().unwrap().is_empty());
+    }
+    // A walk too short to judge says so.
+    let w = json_of(&[
+        "walk",
+        "--robot",
+        "robots/compass/compass.toml",
+        "--steps",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(w["assessment"]["reached"], false);
+    assert!(
+        w["assessment"]["hints"][0]
+            .as_str()
+            .unwrap()
+            .contains("too short")
+    );
+}

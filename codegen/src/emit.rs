@@ -10,6 +10,41 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+/// The Rust names one kind of emitted item takes, with the input name each came from: two input
+/// names that sanitise to the same identifier are refused ([`EmitError::Collision`]), never
+/// renamed (user code setting one would change the other).
+struct Names {
+    kind: &'static str,
+    what: &'static str,
+    taken: BTreeMap<String, String>,
+}
+
+impl Names {
+    fn new(kind: &'static str, what: &'static str) -> Names {
+        Names {
+            kind,
+            what,
+            taken: BTreeMap::new(),
+        }
+    }
+
+    fn claim(&mut self, ident: &Ident, source: &str) -> Result<(), EmitError> {
+        let key = ident.to_string();
+        match self.taken.get(&key) {
+            Some(first) if first != source => Err(EmitError::Collision {
+                kind: self.kind,
+                first: comment_text(first),
+                second: comment_text(source),
+                ident: format!("{} `{key}`", self.what),
+            }),
+            _ => {
+                self.taken.insert(key, source.to_string());
+                Ok(())
+            }
+        }
+    }
+}
+
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -40,6 +75,20 @@ pub enum EmitError {
         function: String,
         /// The symbol.
         symbol: String,
+    },
+    /// Two names of the input become the same Rust identifier.
+    #[error(
+        "the {kind} names '{first}' and '{second}' both become {ident} in the emitted code: rename one of them"
+    )]
+    Collision {
+        /// What the names name (parameter, contact, phase).
+        kind: &'static str,
+        /// The first name.
+        first: String,
+        /// The second.
+        second: String,
+        /// The identifier both become.
+        ident: String,
     },
     /// The tokens did not parse as a Rust file (a bug of the emitter).
     #[error("emitted tokens do not parse as Rust: {0}")]
@@ -104,6 +153,44 @@ pub struct EmitInput<'a> {
     /// The robot contract `pdac_runtime::Walker`, or why the robot has none (a sentence, put in
     /// the emitted docs).
     pub walker: Result<crate::walker::WalkerParts, String>,
+}
+
+/// Text from the input (a robot, link, joint, contact or phase name, a path of the command
+/// line), made safe to stand in a comment or a doc comment of emitted code: every control
+/// character (newline, carriage return, tab, …) and every Unicode line or paragraph separator is
+/// written as its escape (`\n`, `\u{2028}`), so that the text stays on its line and cannot add
+/// lines of Rust to the module or end it. Every string that reaches a comment of emitted code
+/// goes through here: the header's by name, the doc comments by [`DocText`]; strings in code are
+/// literals, which `quote` escapes.
+pub fn comment_text(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}') {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
+/// Rewrites every `#[doc = "…"]` of an emitted file through [`comment_text`] (prettyplease
+/// prints a doc attribute as `///` lines, one per line of its text).
+struct DocText;
+
+impl syn::visit_mut::VisitMut for DocText {
+    fn visit_attribute_mut(&mut self, attr: &mut syn::Attribute) {
+        if let syn::Meta::NameValue(nv) = &mut attr.meta
+            && nv.path.is_ident("doc")
+            && let syn::Expr::Lit(syn::ExprLit {
+                lit: syn::Lit::Str(text),
+                ..
+            }) = &mut nv.value
+        {
+            let safe = comment_text(&text.value());
+            *text = syn::LitStr::new(&safe, text.span());
+        }
+    }
 }
 
 /// A Rust identifier for a name that may not be one: characters other than letters, digits
@@ -501,6 +588,7 @@ fn join_mul(parts: &[TokenStream]) -> TokenStream {
 }
 
 fn ops_line(name: &str, l: &Lowered) -> String {
+    let name = &comment_text(name);
     format!(
         "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
         l.tree.total(),
@@ -534,19 +622,13 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     let mut param_fields = Vec::new();
     let mut param_defaults = Vec::new();
     let mut param_names: Vec<(String, Ident)> = Vec::new();
-    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    let mut fields = Names::new("parameter", "the field of Params");
     for (i, s) in a.symbols().iter().enumerate() {
         if s.kind != SymbolKind::Parameter {
             continue;
         }
-        let base = sanitize_identifier(&s.name);
-        let count = seen.entry(base.to_string()).or_insert(0);
-        *count += 1;
-        let ident = if *count == 1 {
-            base
-        } else {
-            format_ident!("{}_{}", base.to_string().trim_start_matches("r#"), count)
-        };
+        let ident = sanitize_identifier(&s.name);
+        fields.claim(&ident, &s.name)?;
         let value = s.default.unwrap_or(0.0);
         let lit = float("Params", value)?;
         let doc = format!(" `{}` (default {value}).", s.name);
@@ -644,9 +726,12 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
     };
 
     let mut contact_fns = Vec::new();
+    let mut contact_names = Names::new("contact", "the function");
     for k in &input.contacts {
         let id = sanitize_identifier(&k.name).to_string();
         let id = id.trim_start_matches("r#");
+        contact_names.claim(&format_ident!("contact_{}", id), &k.name)?;
+        contact_names.claim(&format_ident!("contact_{}_jacobian", id), &k.name)?;
         let names = PointNames {
             function: format_ident!("contact_{}", id),
             jacobian: format_ident!("contact_{}_jacobian", id),
@@ -689,6 +774,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
     let mut phase_items = Vec::new();
     let mut phase_ctors = Vec::new();
+    let mut phase_types = Names::new("phase", "the type");
+    let mut phase_fns = Names::new("phase", "the function");
     for ph in &input.phases {
         let r = ph.reduced;
         let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
@@ -777,6 +864,11 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
             }
         };
         let ty = format_ident!("Phase{}", upper_camel(pname));
+        phase_types.claim(&ty, pname)?;
+        phase_types.claim(
+            &format_ident!("Phase{}Precomputed", upper_camel(pname)),
+            pname,
+        )?;
         let impact_fns = match &ph.impact {
             None => TokenStream::new(),
             Some(im) => {
@@ -827,6 +919,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                 .trim_start_matches("r#")
                 .to_lowercase()
         );
+        phase_fns.claim(&ctor, pname)?;
         let (lo, hi) = (float("range", r.range.0)?, float("range", r.range.1)?);
         let (sm, pm, om) = (&l_m.stmts, params_prelude(&l_m), &l_m.outputs[0]);
         let (sg, pg, og) = (&l_g.stmts, params_prelude(&l_g), &l_g.outputs[0]);
@@ -940,12 +1033,14 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         #walker
     };
     let text = file.to_string();
-    let parsed: syn::File =
+    let mut parsed: syn::File =
         syn::parse2(file).map_err(|e| EmitError::Syntax(format!("{e} in {text}")))?;
+    syn::visit_mut::VisitMut::visit_file_mut(&mut DocText, &mut parsed);
     let body = prettyplease::unparse(&parsed);
     let header = format!(
         "//! The `{}` robot, emitted by pdac. Generated by `{}`, do not edit by hand.\n//!\n//! Operations per function, written out as trees and as emitted (after common-subexpression\n//! elimination):\n//!\n//! | function | as trees | emitted | emitted, by kind |\n//! |---|---:|---:|---|\n{table}\n",
-        input.robot, input.command
+        comment_text(input.robot),
+        comment_text(input.command)
     );
     Ok(header + &body)
 }

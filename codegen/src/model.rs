@@ -3,6 +3,11 @@
 //! Fixed joints are already folded away: each [`Body`] is a rigid set of URDF links moved by one
 //! degree-of-freedom joint (or the fixed root), carrying the inertial parts of all of its links.
 //! Values are plain numbers here; the dynamics stage decides which of them become named symbols.
+//!
+//! Mimic joints (URDF `<mimic joint="leader" multiplier="k" offset="c"/>`) stay bodies of the
+//! tree like any other degree-of-freedom joint; the coupling q_mimic = k·q_leader + c is recorded
+//! beside the tree in [`Robot::mimics`], already resolved to a leader that is itself independent,
+//! and the dynamics stage decides whether to apply it ([`Robot::coupling`]).
 
 /// A pose: translation `xyz` then fixed-axis roll-pitch-yaw `rpy` (URDF convention,
 /// R = Rz(yaw) · Ry(pitch) · Rx(roll)).
@@ -108,6 +113,34 @@ pub struct Body {
     pub parts: Vec<LinkPart>,
 }
 
+/// A mimic coupling of one degree-of-freedom joint to another: q_joint = multiplier · q_leader +
+/// offset. Chains of mimics are resolved: `leader` is never itself a mimic joint, and
+/// `multiplier` and `offset` are those of the composed map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mimic {
+    /// The mimicking joint.
+    pub joint: String,
+    /// The independent joint it follows (at the end of the chain of mimics).
+    pub leader: String,
+    /// The factor k of q_joint = k · q_leader + c.
+    pub multiplier: f64,
+    /// The offset c of q_joint = k · q_leader + c (rad or m).
+    pub offset: f64,
+}
+
+/// One row of the coupling q_full = S q + s0 ([`Robot::coupling`]): full coordinate i is
+/// `multiplier · q[independent] + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoupledCoordinate {
+    /// Index of the independent coordinate it follows, in the order of
+    /// [`Robot::independent_joint_names`].
+    pub independent: usize,
+    /// The entry of S in that column.
+    pub multiplier: f64,
+    /// The entry of s0.
+    pub offset: f64,
+}
+
 /// A validated robot: bodies in depth-first order from the root, so that parents precede
 /// children and body `k ≥ 1` carries the `k - 1`-th coordinate of q.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,6 +149,12 @@ pub struct Robot {
     pub name: String,
     /// The bodies, root first, depth-first, children in the order the URDF lists their joints.
     pub bodies: Vec<Body>,
+    /// The mimic couplings among the DOF joints, in the order of the mimicking joints in q
+    /// (empty for a robot without mimic joints).
+    pub mimics: Vec<Mimic>,
+    /// Notes about the URDF that did not stop it from being read (for example a `<mimic>` on a
+    /// fixed joint, which means nothing and is ignored); the commands print them on stderr.
+    pub warnings: Vec<String>,
 }
 
 impl Robot {
@@ -132,6 +171,55 @@ impl Robot {
     /// Names of the DOF joints in q order.
     pub fn joint_names(&self) -> Vec<String> {
         self.joints().map(|j| j.name.clone()).collect()
+    }
+
+    /// The mimic coupling of a DOF joint, if it mimics another.
+    pub fn mimic(&self, joint: &str) -> Option<&Mimic> {
+        self.mimics.iter().find(|m| m.joint == joint)
+    }
+
+    /// Names of the independent DOF joints (those that mimic no other), in q order: the
+    /// coordinates of the coupled model.
+    pub fn independent_joint_names(&self) -> Vec<String> {
+        let mimics = self.mimics_by_joint();
+        self.joints()
+            .filter(|j| !mimics.contains_key(j.name.as_str()))
+            .map(|j| j.name.clone())
+            .collect()
+    }
+
+    fn mimics_by_joint(&self) -> std::collections::HashMap<&str, &Mimic> {
+        self.mimics.iter().map(|m| (m.joint.as_str(), m)).collect()
+    }
+
+    /// The coupling q_full = S q + s0 from the independent coordinates q (in the order of
+    /// [`Robot::independent_joint_names`]) to all DOF coordinates q_full (in q order): one row
+    /// per DOF joint, an independent joint being its own row with multiplier 1 and offset 0.
+    /// S has one non-zero entry per row, so the rows describe it whole.
+    pub fn coupling(&self) -> Vec<CoupledCoordinate> {
+        let independent: std::collections::HashMap<String, usize> = self
+            .independent_joint_names()
+            .into_iter()
+            .enumerate()
+            .map(|(k, n)| (n, k))
+            .collect();
+        let index = |name: &str| independent.get(name).copied();
+        let mimics = self.mimics_by_joint();
+        self.joints()
+            .map(|j| match mimics.get(j.name.as_str()) {
+                Some(m) => CoupledCoordinate {
+                    independent: index(&m.leader)
+                        .expect("a resolved mimic's leader is an independent DOF joint"),
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                },
+                None => CoupledCoordinate {
+                    independent: index(&j.name).expect("an independent joint is listed"),
+                    multiplier: 1.0,
+                    offset: 0.0,
+                },
+            })
+            .collect()
     }
 
     /// The body holding a URDF link and the fixed chain from the body frame to the link frame.
@@ -190,6 +278,8 @@ impl Robot {
         Robot {
             name: self.name.clone(),
             bodies,
+            mimics: self.mimics.clone(),
+            warnings: self.warnings.clone(),
         }
     }
 }

@@ -6,14 +6,21 @@
 //! numbers (urdf-rs silently drops unparsable tokens), revolute and prismatic joints without a
 //! `<limit>` (urdf-rs silently gives them the limits 0, 0) and `quat_xyzw` orientations in
 //! documents older than URDF 1.1 (which urdf-rs silently ignores). After parsing it refuses
-//! unsupported joint types, mimic joints, dangling or duplicate names, anything but a single tree,
-//! non-finite numbers and physically impossible masses and inertia tensors, collecting every
-//! problem it finds rather than stopping at the first. The pre-scan also refuses what would make
+//! unsupported joint types, dangling or duplicate names, anything but a single tree, non-finite
+//! numbers, physically impossible masses and inertia tensors, and mimic tags that cannot be
+//! resolved (naming an unknown or fixed joint, or in a cycle), collecting every problem it finds
+//! rather than stopping at the first. The pre-scan also refuses what would make
 //! urdf-rs fail without a place (unclosed elements, mismatched end tags, numbers that are not
 //! numbers, unknown joint types) or overflow its stack (nesting deeper than 100 elements), and
 //! the fold refuses chains of more than [`MAX_FIXED_CHAIN`] fixed joints. [`check_for_dynamics`]
 //! is the further check of the commands that derive M(q): at most [`MAX_DOF`] degrees of freedom,
 //! and no joint that moves no mass.
+//!
+//! Mimic joints (`<mimic joint="leader" multiplier="k" offset="c"/>` on a revolute, continuous or
+//! prismatic joint) are bodies of the tree like other DOF joints; their couplings
+//! q = k·q_leader + c, chains resolved to an independent leader, are listed in
+//! [`Robot::mimics`] for the dynamics stage to apply or not. A `<mimic>` on a fixed joint means
+//! nothing: it is ignored, with a note in [`Robot::warnings`].
 //!
 //! Revolute, continuous and prismatic joints are degrees of freedom; a fixed joint merges its
 //! child link into the parent's [`Body`] as a further [`LinkPart`]. Bodies come in depth-first
@@ -126,16 +133,49 @@ pub enum UrdfError {
         /// The URDF joint type.
         kind: String,
     },
-    /// A mimic joint.
+    /// A mimic joint whose leader is not a joint of the URDF.
+    #[error("joint '{joint}' mimics '{leader}', which is not a joint of the URDF")]
+    MimicOfUnknownJoint {
+        /// The mimicking joint.
+        joint: String,
+        /// The joint it names.
+        leader: String,
+    },
+    /// A mimic joint whose leader is a fixed joint, which has no coordinate to follow.
     #[error(
-        "joint '{joint}' mimics '{mimicked}': mimic joints are not supported; express the \
-         coupling as an interlock"
+        "joint '{joint}' mimics '{leader}', which is a fixed joint: a mimic joint must follow a \
+         revolute, continuous or prismatic joint"
     )]
-    Mimic {
+    MimicOfFixedJoint {
+        /// The mimicking joint.
+        joint: String,
+        /// The fixed joint it names.
+        leader: String,
+    },
+    /// Mimic joints that follow each other in a cycle, so that none of them is independent.
+    #[error(
+        "joints {} mimic each other in a cycle ({}): one of them must be independent",
+        quoted(joints),
+        mimic_cycle(joints)
+    )]
+    MimicCycle {
+        /// The joints of the cycle, each mimicking the next and the last the first.
+        joints: Vec<String>,
+    },
+    /// A mimic with a non-finite multiplier or offset.
+    #[error(
+        "joint '{joint}' mimics '{leader}' with multiplier {multiplier} and offset {offset}: \
+         both must be finite"
+    )]
+    MimicNotFinite {
         /// The mimicking joint.
         joint: String,
         /// The joint it mimics.
-        mimicked: String,
+        leader: String,
+        /// The multiplier.
+        multiplier: f64,
+        /// The offset.
+        offset: f64,
     },
     /// A joint names a parent or child link that is not defined.
     #[error("joint '{joint}' has {role} link '{link}', which is not defined")]
@@ -400,6 +440,16 @@ fn join_lines(errors: &[UrdfError]) -> String {
         .join("\n")
 }
 
+/// `'a' mimics 'b' mimics 'a'` for the cycle `[a, b]`.
+fn mimic_cycle(joints: &[String]) -> String {
+    joints
+        .iter()
+        .chain(joints.first())
+        .map(|n| format!("'{n}'"))
+        .collect::<Vec<_>>()
+        .join(" mimics ")
+}
+
 fn quoted(names: &[String]) -> String {
     names
         .iter()
@@ -536,12 +586,6 @@ fn check_joint(joint: &urdf_rs::Joint, errors: &mut Vec<UrdfError>) -> Option<Co
     use urdf_rs::JointType as T;
     let name = &joint.name;
     let before = errors.len();
-    if let Some(mimic) = &joint.mimic {
-        errors.push(UrdfError::Mimic {
-            joint: name.clone(),
-            mimicked: mimic.joint.clone(),
-        });
-    }
     check_origin(|| format!("joint '{name}'"), &joint.origin, errors);
     let kind = match joint.joint_type {
         T::Fixed => None,
@@ -715,6 +759,7 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
         // Always an error: every broken reference pushed one.
         return gather(errors).and(Err(UrdfError::NoLinks));
     }
+    let (mut mimics, warnings) = resolve_mimics(urdf, &mut errors);
 
     // Every joint now has both ends; find each link's parent joints and child joints.
     let n = urdf.links.len();
@@ -796,7 +841,152 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
             roots.iter().map(|&k| link_name(k)).collect(),
         ));
     };
-    fold(urdf, root, &children, &ends, &connections)
+    let mut robot = fold(urdf, root, &children, &ends, &connections)?;
+    robot.mimics = robot
+        .joints()
+        .filter_map(|j| mimics.remove(&j.name))
+        .collect();
+    robot.warnings = warnings;
+    Ok(robot)
+}
+
+/// Checks the `<mimic>` tags and resolves chains of them; returns the coupling of every
+/// mimicking DOF joint, by joint name, and the warnings about tags that mean nothing.
+///
+/// A tag on a fixed joint is ignored with a warning (a fixed joint has no coordinate to
+/// couple). On a revolute, continuous or prismatic joint it must name a joint of the URDF that
+/// is not fixed, with finite multiplier (default 1) and offset (default 0); a tag on a floating,
+/// planar or spherical joint, or naming one, is left to that joint's own refusal. Mimics must not
+/// form a cycle. A chain (j3 mimics j2 mimics j1) composes: q3 = k3 (k2 q1 + c2) + c3, so every
+/// resolved [`crate::model::Mimic`] names an independent leader. Runs in time linear in the
+/// number of joints (chains are resolved once, memoised).
+fn resolve_mimics(
+    urdf: &urdf_rs::Robot,
+    errors: &mut Vec<UrdfError>,
+) -> (HashMap<String, crate::model::Mimic>, Vec<String>) {
+    use urdf_rs::JointType as T;
+    let is_dof = |t: &T| matches!(t, T::Revolute | T::Continuous | T::Prismatic);
+    let index: HashMap<&str, usize> = urdf
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(k, j)| (j.name.as_str(), k))
+        .collect();
+    let mut warnings = Vec::new();
+    let before = errors.len();
+    // The direct edge of each valid tag: (leader index, multiplier, offset).
+    let mut edge: Vec<Option<(usize, f64, f64)>> = vec![None; urdf.joints.len()];
+    for (k, joint) in urdf.joints.iter().enumerate() {
+        let Some(mimic) = &joint.mimic else { continue };
+        let (name, leader) = (&joint.name, &mimic.joint);
+        if joint.joint_type == T::Fixed {
+            warnings.push(format!(
+                "joint '{name}' is fixed: its <mimic joint=\"{leader}\"> means nothing and is \
+                 ignored"
+            ));
+            continue;
+        }
+        if !is_dof(&joint.joint_type) {
+            continue;
+        }
+        let (multiplier, offset) = (mimic.multiplier.unwrap_or(1.0), mimic.offset.unwrap_or(0.0));
+        if !(multiplier.is_finite() && offset.is_finite()) {
+            errors.push(UrdfError::MimicNotFinite {
+                joint: name.clone(),
+                leader: leader.clone(),
+                multiplier,
+                offset,
+            });
+            continue;
+        }
+        match index.get(leader.as_str()) {
+            None => errors.push(UrdfError::MimicOfUnknownJoint {
+                joint: name.clone(),
+                leader: leader.clone(),
+            }),
+            Some(&l) if urdf.joints[l].joint_type == T::Fixed => {
+                errors.push(UrdfError::MimicOfFixedJoint {
+                    joint: name.clone(),
+                    leader: leader.clone(),
+                })
+            }
+            Some(&l) if is_dof(&urdf.joints[l].joint_type) => {
+                edge[k] = Some((l, multiplier, offset));
+            }
+            // A floating, planar or spherical leader is refused as such.
+            Some(_) => {}
+        }
+    }
+    // Cycles: each joint has at most one edge, so walking edges from every joint finds each
+    // cycle exactly once, on the walk that first enters it (0: unseen, 1: on the current walk,
+    // 2: done).
+    let mut state = vec![0u8; urdf.joints.len()];
+    for start in 0..urdf.joints.len() {
+        let mut path = Vec::new();
+        let mut k = start;
+        while state[k] == 0 {
+            state[k] = 1;
+            path.push(k);
+            match edge[k] {
+                Some((l, _, _)) => k = l,
+                None => break,
+            }
+        }
+        if state[k] == 1 && edge[k].is_some() {
+            let from = path.iter().position(|&p| p == k).unwrap_or(0);
+            errors.push(UrdfError::MimicCycle {
+                joints: path[from..]
+                    .iter()
+                    .map(|&p| urdf.joints[p].name.clone())
+                    .collect(),
+            });
+        }
+        for p in path {
+            state[p] = 2;
+        }
+    }
+    if errors.len() > before {
+        return (HashMap::new(), warnings);
+    }
+    // Compose chains: resolved[k] = (independent leader, multiplier, offset) of joint k.
+    let mut resolved: Vec<Option<(usize, f64, f64)>> = vec![None; urdf.joints.len()];
+    let mut mimics = HashMap::new();
+    for start in 0..urdf.joints.len() {
+        let mut path = Vec::new();
+        let mut k = start;
+        while resolved[k].is_none() {
+            match edge[k] {
+                Some((l, _, _)) => {
+                    path.push(k);
+                    k = l;
+                }
+                None => {
+                    resolved[k] = Some((k, 1.0, 0.0));
+                    break;
+                }
+            }
+        }
+        // Unwind from the leader's end: q_p = m (M q_root + C) + c.
+        for &p in path.iter().rev() {
+            let (l, m, c) = edge[p].unwrap_or((p, 1.0, 0.0));
+            let (root, big_m, big_c) = resolved[l].unwrap_or((l, 1.0, 0.0));
+            resolved[p] = Some((root, m * big_m, m * big_c + c));
+        }
+        if edge[start].is_some()
+            && let Some((root, multiplier, offset)) = resolved[start]
+        {
+            mimics.insert(
+                urdf.joints[start].name.clone(),
+                crate::model::Mimic {
+                    joint: urdf.joints[start].name.clone(),
+                    leader: urdf.joints[root].name.clone(),
+                    multiplier,
+                    offset,
+                },
+            );
+        }
+    }
+    (mimics, warnings)
 }
 
 /// The error for the cycle of parent pointers through link `on`.
@@ -911,6 +1101,8 @@ fn fold(
     Ok(Robot {
         name: urdf.name.clone(),
         bodies,
+        mimics: Vec::new(),
+        warnings: Vec::new(),
     })
 }
 

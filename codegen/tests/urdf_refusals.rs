@@ -1,7 +1,7 @@
 //! The URDF front end: what it refuses (each message naming the offending link or joint) and
 //! the trees it builds from what it accepts.
 
-use pdac_codegen::model::{JointKind, NamedPose, Pose, Robot};
+use pdac_codegen::model::{JointKind, Mimic, NamedPose, Pose, Robot};
 use pdac_codegen::{UrdfError, load_urdf, parse_urdf};
 use proptest::prelude::*;
 
@@ -285,21 +285,137 @@ fn zero_axis() {
 }
 
 #[test]
-fn mimic_joint() {
+fn mimic_joint_is_a_coupling() {
     let xml = r#"
         <robot name="r">
           <link name="palm"/><link name="left"/><link name="right"/>
           <joint name="finger_l" type="continuous"><parent link="palm"/><child link="left"/></joint>
           <joint name="finger_r" type="continuous">
             <parent link="palm"/><child link="right"/>
-            <mimic joint="finger_l" multiplier="-1"/>
+            <mimic joint="finger_l" multiplier="-1" offset="0.25"/>
           </joint>
         </robot>"#;
-    let m = assert_refused(xml, &["joint 'finger_r' mimics 'finger_l'"]);
+    let robot = accept(xml);
+    assert_eq!(robot.joint_names(), ["finger_l", "finger_r"]);
+    assert_eq!(robot.independent_joint_names(), ["finger_l"]);
+    assert_eq!(
+        robot.mimics,
+        [Mimic {
+            joint: "finger_r".into(),
+            leader: "finger_l".into(),
+            multiplier: -1.0,
+            offset: 0.25,
+        }]
+    );
+    assert!(robot.warnings.is_empty());
+}
+
+/// Links a, b, … (`links` of them) with b under a continuous joint `j1` on a, then the joints
+/// `extra` (URDF text).
+fn two_joints(links: usize, extra: &str) -> String {
+    let links: String = (b'a'..b'a' + links as u8)
+        .map(|c| format!("<link name=\"{}\"/>", c as char))
+        .collect();
+    format!(
+        r#"<robot name="r">{links}
+             <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+             {extra}</robot>"#
+    )
+}
+
+#[test]
+fn mimic_of_an_unknown_joint() {
+    let xml = two_joints(
+        3,
+        r#"<joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="ghost"/></joint>"#,
+    );
+    let m = assert_refused(&xml, &[]);
     assert_eq!(
         m,
-        "joint 'finger_r' mimics 'finger_l': mimic joints are not supported; express the \
-         coupling as an interlock"
+        "joint 'j2' mimics 'ghost', which is not a joint of the URDF"
+    );
+    assert!(matches!(
+        parse_urdf(&xml),
+        Err(UrdfError::MimicOfUnknownJoint { .. })
+    ));
+}
+
+#[test]
+fn mimic_of_a_fixed_joint() {
+    let xml = two_joints(
+        4,
+        r#"<joint name="weld" type="fixed"><parent link="b"/><child link="c"/></joint>
+           <joint name="j2" type="continuous"><parent link="c"/><child link="d"/>
+             <mimic joint="weld"/></joint>"#,
+    );
+    let m = assert_refused(&xml, &[]);
+    assert_eq!(
+        m,
+        "joint 'j2' mimics 'weld', which is a fixed joint: a mimic joint must follow a revolute, \
+         continuous or prismatic joint"
+    );
+    assert!(matches!(
+        parse_urdf(&xml),
+        Err(UrdfError::MimicOfFixedJoint { .. })
+    ));
+}
+
+#[test]
+fn mimic_cycle_of_two_joints_and_of_one() {
+    let xml = two_joints(
+        4,
+        r#"<joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="j3"/></joint>
+           <joint name="j3" type="continuous"><parent link="c"/><child link="d"/>
+             <mimic joint="j2"/></joint>"#,
+    );
+    let m = assert_refused(&xml, &[]);
+    assert_eq!(
+        m,
+        "joints 'j2', 'j3' mimic each other in a cycle ('j2' mimics 'j3' mimics 'j2'): one of \
+         them must be independent"
+    );
+    assert!(matches!(
+        parse_urdf(&xml),
+        Err(UrdfError::MimicCycle { .. })
+    ));
+    let xml = two_joints(
+        3,
+        r#"<joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="j2"/></joint>"#,
+    );
+    assert_refused(
+        &xml,
+        &["joints 'j2' mimic each other in a cycle ('j2' mimics 'j2')"],
+    );
+}
+
+#[test]
+fn mimic_with_a_non_finite_multiplier() {
+    let xml = two_joints(
+        3,
+        r#"<joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="j1" multiplier="inf" offset="1"/></joint>"#,
+    );
+    assert_refused(
+        &xml,
+        &["joint 'j2' mimics 'j1' with multiplier inf and offset 1: both must be finite"],
+    );
+}
+
+#[test]
+fn mimic_on_a_fixed_joint_is_ignored_with_a_warning() {
+    let xml = two_joints(
+        3,
+        r#"<joint name="weld" type="fixed"><parent link="b"/><child link="c"/>
+             <mimic joint="nowhere"/></joint>"#,
+    );
+    let robot = accept(&xml);
+    assert!(robot.mimics.is_empty());
+    assert_eq!(
+        robot.warnings,
+        ["joint 'weld' is fixed: its <mimic joint=\"nowhere\"> means nothing and is ignored"]
     );
 }
 
@@ -472,7 +588,7 @@ fn every_problem_is_reported() {
           <joint name="j2" type="continuous">
             <parent link="heavy"/><child link="tip"/>
             <axis xyz="0 0 0"/>
-            <mimic joint="j1"/>
+            <mimic joint="ghost"/>
           </joint>
         </robot>"#;
     let err = parse_urdf(xml).expect_err("refused");
@@ -485,7 +601,7 @@ fn every_problem_is_reported() {
         "link 'heavy' has mass -2",
         "link 'heavy' has principal moments",
         "joint 'j1' is floating",
-        "joint 'j2' mimics 'j1'",
+        "joint 'j2' mimics 'ghost', which is not a joint",
         "joint 'j2' has axis",
     ] {
         assert!(m.contains(needle), "lacks {needle:?}:\n{m}");

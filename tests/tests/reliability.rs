@@ -280,17 +280,76 @@ fn urdf_too_many_degrees_of_freedom_for_the_cli() {
 }
 
 #[test]
-fn urdf_mimic_chain_reports_every_mimic() {
-    let m = urdf_refused(
+fn urdf_mimic_chain_resolves_transitively() {
+    // j3 mimics j2 mimics j1: both follow j1, j3 = 2·(j2) = 2·j1.
+    let robot = parse_urdf(
         r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>
            <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
            <joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
              <mimic joint="j1"/></joint>
            <joint name="j3" type="continuous"><parent link="c"/><child link="d"/>
              <mimic joint="j2" multiplier="2"/></joint></robot>"#,
-        &["'j2' mimics 'j1'", "'j3' mimics 'j2'"],
+    )
+    .unwrap_or_else(|e| panic!("refused: {e}"));
+    assert_eq!(robot.independent_joint_names(), ["j1"]);
+    let m: Vec<(&str, &str, f64, f64)> = robot
+        .mimics
+        .iter()
+        .map(|m| (m.joint.as_str(), m.leader.as_str(), m.multiplier, m.offset))
+        .collect();
+    assert_eq!(m, [("j2", "j1", 1.0, 0.0), ("j3", "j1", 2.0, 0.0)]);
+}
+
+#[test]
+fn urdf_mimic_cycle_names_every_joint_of_it() {
+    let m = urdf_refused(
+        r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+           <joint name="j1" type="continuous"><parent link="a"/><child link="b"/>
+             <mimic joint="j3"/></joint>
+           <joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="j1"/></joint>
+           <joint name="j3" type="continuous"><parent link="c"/><child link="d"/>
+             <mimic joint="j2" multiplier="2"/></joint></robot>"#,
+        &[
+            "joints 'j1', 'j3', 'j2' mimic each other in a cycle ('j1' mimics 'j3' mimics 'j2' \
+           mimics 'j1')",
+        ],
     );
-    assert_eq!(m.lines().count(), 2, "{m}");
+    assert_eq!(m.lines().count(), 1, "{m}");
+}
+
+#[test]
+fn urdf_hundred_thousand_joint_mimic_chain_resolves_quickly() {
+    // Each joint mimics the one before it: resolving must be linear, not quadratic.
+    let n = 100_000;
+    let xml = chain(n, "continuous");
+    let mut out = String::with_capacity(xml.len() + 60 * n);
+    for line in xml.lines() {
+        let mimic = line
+            .strip_prefix("<joint name=\"j")
+            .and_then(|rest| rest.split('"').next())
+            .and_then(|k| k.parse::<usize>().ok())
+            .filter(|&k| k >= 2);
+        match mimic {
+            Some(k) => out.push_str(&line.replace(
+                "</joint>",
+                &format!("<mimic joint=\"j{}\" offset=\"1e-6\"/></joint>", k - 1),
+            )),
+            None => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    let xml = out;
+    let robot = within(Duration::from_secs(60), move || {
+        parse_urdf(&xml).expect("a valid tree")
+    });
+    assert_eq!(robot.independent_joint_names(), ["j1"]);
+    let last = robot.mimic(&format!("j{}", n - 1)).expect("mimics");
+    assert_eq!(last.leader, "j1");
+    assert!(
+        (last.offset - (n - 2) as f64 * 1e-6).abs() < 1e-9,
+        "{last:?}"
+    );
 }
 
 #[test]

@@ -20,10 +20,30 @@
 //!
 //! Gravity is `9.81 m/s²` along −z of the root link's frame unless [`Options::gravity`] says
 //! otherwise.
+//!
+//! # Mimic joints
+//!
+//! A robot with mimic joints ([`Robot::mimics`]) is, by default ([`MimicMode::Couple`]), derived
+//! in its independent coordinates q: the full coordinates are q_full = S q + s0
+//! ([`Robot::coupling`]; S has one entry per row, the multiplier, and s0 holds the offsets), and
+//! the model is the full model restricted to that subspace, as Pinocchio builds it with mimic
+//! joints: M = Sᵀ M_full(q_full) S, G = Sᵀ G_full(q_full), C q̇ = Sᵀ C_full(q_full, S q̇) S q̇
+//! (S is constant, so the offset never enters a velocity and no extra Coriolis term appears).
+//!
+//! The substitution q_mimic := k·q_leader + c, q̇_mimic := k·q̇_leader is made where the
+//! coordinates enter the derivation rather than on its results: the joint transform of a mimic
+//! joint is built from the expression k·q_leader + c and the RNEA's joint rate from k·q̇_leader
+//! (no symbol of a mimic coordinate is ever declared). Every expression of the full model —
+//! frames, M_full, G_full, C_full, V, the momentum, link points — is then already the
+//! substituted one, shares the DAG with the rest, and needs no substitution pass; the last step
+//! applies Sᵀ(…)S to M_full and Sᵀ to G_full and C_full (sums of the full entries scaled by the
+//! multipliers). Link-point Jacobians, taken by differentiating with respect to the independent
+//! q, come out as J_full S by the chain rule. [`MimicMode::Independent`] ignores the couplings
+//! and derives every DOF joint as independent, the model of a robot without mimic tags.
 
 use std::collections::HashMap;
 
-use crate::model::{JointKind, NamedPose, Pose, Robot};
+use crate::model::{CoupledCoordinate, JointKind, NamedPose, Pose, Robot};
 use crate::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
 
 /// The arena flatten limits ([`Arena::set_flatten_limit`]) the recursions are built with; the
@@ -53,6 +73,17 @@ pub enum ParamMode {
     SymbolicFoldedAngles,
 }
 
+/// What the derivation does with the robot's mimic joints ([`Robot::mimics`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MimicMode {
+    /// Each mimic joint follows its leader, q_mimic = k·q_leader + c: the model is in the
+    /// independent coordinates only (see the module documentation).
+    #[default]
+    Couple,
+    /// Mimic tags are ignored: every DOF joint is an independent coordinate.
+    Independent,
+}
+
 /// Options of the derivation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
@@ -60,6 +91,8 @@ pub struct Options {
     pub params: ParamMode,
     /// Gravitational acceleration in the root frame (m/s²).
     pub gravity: [f64; 3],
+    /// Couple mimic joints to their leaders, or treat them as independent.
+    pub mimic: MimicMode,
 }
 
 impl Default for Options {
@@ -67,6 +100,7 @@ impl Default for Options {
         Options {
             params: ParamMode::Symbolic,
             gravity: [0.0, 0.0, -9.81],
+            mimic: MimicMode::Couple,
         }
     }
 }
@@ -111,7 +145,8 @@ struct LinkMass {
 pub struct Dynamics {
     /// The arena holding every expression below.
     pub arena: Arena,
-    /// DOF joint names in q order.
+    /// Names of the joints whose coordinates q are, in q order: every DOF joint, or only the
+    /// independent ones when mimic joints are coupled.
     pub joint_names: Vec<String>,
     /// The joint coordinates' symbols, in q order.
     pub q: Vec<SymId>,
@@ -134,6 +169,11 @@ pub struct Dynamics {
     pub first_moment: [ExprId; 3],
     /// The robot's total mass.
     pub total_mass: ExprId,
+    /// The coupling q_full = S q + s0 the model was derived with: one row per DOF joint of the
+    /// robot, in the robot's q order (the identity when no joint is coupled).
+    pub coupling: Vec<CoupledCoordinate>,
+    /// The body of each coordinate of q.
+    q_bodies: Vec<usize>,
     robot: Robot,
     frames: Vec<Frame>,
     mode: ParamMode,
@@ -473,8 +513,31 @@ impl Dynamics {
             mode: opts.params,
         };
         let flatten = cx.a.set_flatten_limit(limit);
+        // The full model has `n` coordinates; q has `joint_names.len()` of them.
         let n = robot.dof();
-        let joint_names = robot.joint_names();
+        let (joint_names, coupling) = match opts.mimic {
+            MimicMode::Couple => (robot.independent_joint_names(), robot.coupling()),
+            MimicMode::Independent => (
+                robot.joint_names(),
+                (0..n)
+                    .map(|k| CoupledCoordinate {
+                        independent: k,
+                        multiplier: 1.0,
+                        offset: 0.0,
+                    })
+                    .collect(),
+            ),
+        };
+        let independent: std::collections::HashSet<&str> =
+            joint_names.iter().map(String::as_str).collect();
+        let q_bodies: Vec<usize> = (1..robot.bodies.len())
+            .filter(|&k| {
+                robot.bodies[k]
+                    .joint
+                    .as_ref()
+                    .is_some_and(|j| independent.contains(j.name.as_str()))
+            })
+            .collect();
         let q: Vec<SymId> = joint_names
             .iter()
             .map(|j| {
@@ -501,7 +564,7 @@ impl Dynamics {
             if let (Some(parent), Some(joint)) = (body.parent, &body.joint) {
                 let pf = cx.compose_chain(frames[parent], &joint.parent_chain);
                 let jf = cx.compose(pf, &joint.name, &joint.origin);
-                let qk = cx.a.sym(q[k - 1]);
+                let qk = coupled(&mut cx.a, &coupling[k - 1], &q, true);
                 let axis = cx.num3(joint.axis);
                 let axis_w = cx.mat_vec(&jf.rot, axis);
                 let (frame, s) = match joint.kind {
@@ -597,7 +660,7 @@ impl Dynamics {
         let mut force = vec![z6; robot.bodies.len()];
         for k in 1..robot.bodies.len() {
             let p = robot.bodies[k].parent.unwrap_or(0);
-            let qdk = cx.a.sym(qd[k - 1]);
+            let qdk = coupled(&mut cx.a, &coupling[k - 1], &qd, false);
             let sq = cx.scale6(qdk, subspaces[k - 1]);
             vel[k] = cx.add6(vel[p], sq);
             let ca = cx.cross_motion(vel[k], sq);
@@ -615,6 +678,18 @@ impl Dynamics {
         let coriolis: Vec<ExprId> = (1..=n)
             .map(|k| cx.dot6(subspaces[k - 1], force[k]))
             .collect();
+        let (mass_matrix, gravity, coriolis) = if joint_names.len() == n {
+            (mass_matrix, gravity, coriolis)
+        } else {
+            restrict(
+                &mut cx.a,
+                &coupling,
+                joint_names.len(),
+                &mass_matrix,
+                &gravity,
+                &coriolis,
+            )
+        };
         let mut momentum = z6;
         for k in 1..robot.bodies.len() {
             let mk = cx.apply_inertia(&inertias[k], vel[k]);
@@ -634,6 +709,8 @@ impl Dynamics {
             momentum,
             first_moment: composite[0].h,
             total_mass: composite[0].m,
+            coupling,
+            q_bodies,
             robot: robot.clone(),
             frames,
             mode: opts.params,
@@ -656,9 +733,11 @@ impl Dynamics {
         &self.robot
     }
 
-    /// The DOF joints, in q order.
+    /// The joints of the coordinates q, in q order (without the coupled mimic joints).
     pub fn joints(&self) -> impl Iterator<Item = &crate::model::Joint> {
-        self.robot.joints()
+        self.q_bodies
+            .iter()
+            .filter_map(|&b| self.robot.bodies[b].joint.as_ref())
     }
 
     /// Whether joint `k` (in q order) is a revolute or continuous joint that is the only joint
@@ -666,14 +745,17 @@ impl Dynamics {
     pub fn is_root_revolute(&self, k: usize) -> bool {
         let bodies = &self.robot.bodies;
         let on_root = bodies.iter().filter(|b| b.parent == Some(0)).count();
-        bodies.get(k + 1).is_some_and(|b| {
-            b.parent == Some(0)
-                && on_root == 1
-                && matches!(
-                    b.joint.as_ref().map(|j| j.kind),
-                    Some(JointKind::Revolute { .. } | JointKind::Continuous)
-                )
-        })
+        self.q_bodies
+            .get(k)
+            .and_then(|&b| bodies.get(b))
+            .is_some_and(|b| {
+                b.parent == Some(0)
+                    && on_root == 1
+                    && matches!(
+                        b.joint.as_ref().map(|j| j.kind),
+                        Some(JointKind::Revolute { .. } | JointKind::Continuous)
+                    )
+            })
     }
 
     /// World position of the point `offset` (in the link's frame) of a URDF link.
@@ -746,6 +828,72 @@ impl Dynamics {
             .map(|(s, v)| (s, self.arena.num(v)))
             .collect()
     }
+}
+
+/// Full coordinate `c` as an expression of the independent ones: `multiplier · xs[independent]`
+/// plus `offset` if `with_offset` (q_full = S q + s0 for coordinates, q̇_full = S q̇ for rates).
+/// The multiplier and offset are folded numbers, like the joint axes. An uncoupled coordinate is
+/// the symbol itself, built as the derivation always built it.
+fn coupled(a: &mut Arena, c: &CoupledCoordinate, xs: &[SymId], with_offset: bool) -> ExprId {
+    let x = a.sym(xs[c.independent]);
+    if c.multiplier == 1.0 && (c.offset == 0.0 || !with_offset) {
+        return x;
+    }
+    let scaled = a.scale(c.multiplier, x);
+    if with_offset && c.offset != 0.0 {
+        let offset = a.num(c.offset);
+        a.add(scaled, offset)
+    } else {
+        scaled
+    }
+}
+
+/// The full model restricted to q_full = S q + s0 (see the module documentation): from the
+/// full model's M_full, G_full and C_full (already expressions of q and q̇), returns
+/// M = Sᵀ M_full S, G = Sᵀ G_full and C q̇ = Sᵀ C_full, as expressions, for `m` independent
+/// coordinates. Entry (a, b) of M is Σ k_i k_j M_full[i][j] over the full coordinates i coupled to
+/// a and j coupled to b; M is built on its upper triangle and mirrored, so that it stays one set
+/// of expressions.
+fn restrict(
+    a: &mut Arena,
+    coupling: &[CoupledCoordinate],
+    m: usize,
+    mass_matrix: &[Vec<ExprId>],
+    gravity: &[ExprId],
+    coriolis: &[ExprId],
+) -> (Vec<Vec<ExprId>>, Vec<ExprId>, Vec<ExprId>) {
+    // The full coordinates coupled to each independent one, with their multipliers.
+    let mut columns: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
+    for (i, c) in coupling.iter().enumerate() {
+        columns[c.independent].push((i, c.multiplier));
+    }
+    let zero = a.zero();
+    let mut m_ind = vec![vec![zero; m]; m];
+    for r in 0..m {
+        for s in r..m {
+            let mut terms = Vec::new();
+            for &(i, ki) in &columns[r] {
+                for &(j, kj) in &columns[s] {
+                    terms.push(a.scale(ki * kj, mass_matrix[i][j]));
+                }
+            }
+            let e = a.sum(&terms);
+            m_ind[r][s] = e;
+            m_ind[s][r] = e;
+        }
+    }
+    let mut project = |v: &[ExprId]| -> Vec<ExprId> {
+        columns
+            .iter()
+            .map(|col| {
+                let terms: Vec<ExprId> = col.iter().map(|&(i, k)| a.scale(k, v[i])).collect();
+                a.sum(&terms)
+            })
+            .collect()
+    };
+    let g_ind = project(gravity);
+    let c_ind = project(coriolis);
+    (m_ind, g_ind, c_ind)
 }
 
 /// The full model at one state.

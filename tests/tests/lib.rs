@@ -13,6 +13,7 @@ mod golden;
 mod impact;
 mod lateral;
 mod lateral_controller;
+mod mimic;
 mod nonaffine;
 mod paper;
 mod properties;

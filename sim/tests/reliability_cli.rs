@@ -536,3 +536,171 @@ fn codegen_missing_spec() {
     assert_eq!(files(&dir), Vec::<String>::new());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Mimic joints
+// ---------------------------------------------------------------------------------------------
+
+const GRIPPER: &str = "tests/data/mimic/gripper.urdf";
+
+/// `pdac eval` of the gripper at `q` (and `extra` flags), which must succeed: the JSON object.
+fn eval_gripper(q: &str, extra: &[&str]) -> (serde_json::Value, String) {
+    let urdf = path(GRIPPER);
+    let mut args = vec!["eval", "--urdf", &urdf, "--q", q, "--json"];
+    args.extend_from_slice(extra);
+    let out = pdac(&args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    let json = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    (json, err)
+}
+
+fn names(v: &serde_json::Value) -> Vec<&str> {
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_str().expect("name"))
+        .collect()
+}
+
+#[test]
+fn eval_mimic_joints_follow_their_leaders_by_default() {
+    // The first state of the Pinocchio golden file (tests/data/mimic/gripper.json).
+    let text = std::fs::read_to_string(root().join("tests/data/mimic/gripper.json")).unwrap();
+    let golden: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let s = &golden["states"][0];
+    let q: Vec<String> = s["q"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| format!("{:?}", x.as_f64().unwrap()))
+        .collect();
+    let (j, err) = eval_gripper(&q.join(","), &[]);
+    assert!(err.is_empty(), "{err}");
+    assert_eq!(
+        names(&j["joints"]),
+        ["shoulder", "elbow", "wrist", "finger_l"]
+    );
+    let m = j["M"].as_array().unwrap();
+    assert_eq!(m.len(), 4);
+    for (r, row) in m.iter().enumerate() {
+        for (c, x) in row.as_array().unwrap().iter().enumerate() {
+            let (a, b) = (x.as_f64().unwrap(), s["M"][r][c].as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-9 * 0.13,
+                "M[{r}][{c}]: {a} vs Pinocchio {b}"
+            );
+        }
+    }
+    for (k, g) in j["G"].as_array().unwrap().iter().enumerate() {
+        let (a, b) = (g.as_f64().unwrap(), -s["g"][k].as_f64().unwrap());
+        assert!(
+            (a - b).abs() <= 1e-9 * 4.0,
+            "G[{k}]: {a} vs Pinocchio's -g {b}"
+        );
+    }
+    // --mimic couple is the default, said or not.
+    let (same, _) = eval_gripper(&q.join(","), &["--mimic", "couple"]);
+    assert_eq!(same, j);
+}
+
+#[test]
+fn eval_mimic_independent_lists_every_joint() {
+    let (j, _) = eval_gripper("0.1,0.2,0.3,0.01,-0.02", &["--mimic", "independent"]);
+    assert_eq!(
+        names(&j["joints"]),
+        ["shoulder", "elbow", "wrist", "finger_l", "finger_r"]
+    );
+    assert_eq!(j["M"].as_array().unwrap().len(), 5);
+    assert_eq!(j["G"].as_array().unwrap().len(), 5);
+    assert_eq!(j["C"].as_array().unwrap().len(), 5);
+}
+
+#[test]
+fn eval_mimic_q_of_every_joint_is_refused_when_coupled() {
+    refused(
+        &["eval", "--urdf", &path(GRIPPER), "--q", "0,0,0,0,0"],
+        &[
+            "--q",
+            "expected 4 values (joints shoulder, elbow, wrist, finger_l), got 5",
+        ],
+    );
+}
+
+#[test]
+fn eval_mimic_goes_with_urdf_only() {
+    refused(
+        &[
+            "eval",
+            "--robot",
+            &path(SAGITTAL),
+            "--theta",
+            "0",
+            "--mimic",
+            "independent",
+        ],
+        &["--mimic"],
+    );
+    refused(
+        &[
+            "eval",
+            "--urdf",
+            &path(GRIPPER),
+            "--q",
+            "0,0,0,0",
+            "--mimic",
+            "both",
+        ],
+        &["--mimic", "both"],
+    );
+}
+
+#[test]
+fn eval_mimic_of_an_unknown_joint_is_refused() {
+    let dir = scratch("mimic-unknown");
+    let urdf = dir.join("r.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+           <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+           <joint name="j2" type="continuous"><parent link="b"/><child link="c"/>
+             <mimic joint="j0"/></joint></robot>"#,
+    )
+    .unwrap();
+    refused(
+        &["eval", "--urdf", urdf.to_str().unwrap(), "--q", "0"],
+        &[
+            "r.urdf",
+            "joint 'j2' mimics 'j0', which is not a joint of the URDF",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn eval_mimic_on_a_fixed_joint_is_a_warning() {
+    let dir = scratch("mimic-fixed");
+    let urdf = dir.join("r.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r"><link name="a"/>
+           <link name="b"><inertial><mass value="1"/>
+             <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+           <link name="c"/>
+           <joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+           <joint name="weld" type="fixed"><parent link="b"/><child link="c"/>
+             <mimic joint="j1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let u = urdf.to_str().unwrap();
+    let out = pdac(&["eval", "--urdf", u, "--q", "0.5", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("r.urdf: warning: joint 'weld' is fixed: its <mimic joint=\"j1\"> means nothing and is ignored"),
+        "{err}"
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(names(&j["joints"]), ["j1"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,7 +3,11 @@
 //!
 //! - `pdac eval --urdf FILE --q … [--qd …] [--gravity x,y,z] --json` prints the full model
 //!   `{"joints": [...], "M": [[...]...], "G": [...], "C": [...]}`: M(q), G(q) = −∂V/∂q and
-//!   C(q, q̇)q̇ (zero without `--qd`), joints in q order;
+//!   C(q, q̇)q̇ (zero without `--qd`), joints in q order. Mimic joints follow their leaders by
+//!   default (`--mimic couple`): "joints" lists only the independent joints and M, G, C are the
+//!   model in their coordinates (M = Sᵀ M_full S, …; see `pdac_codegen::dynamics`); with
+//!   `--mimic independent` every DOF joint is a coordinate. Notes about the URDF (a `<mimic>` on
+//!   a fixed joint, ignored) go to stderr;
 //! - `pdac eval --robot SPEC --theta 0.0,0.05 [--phase NAME] [--set name=value …] --json` prints
 //!   the reduced model of a phase `{"theta": [...], "M": [...], "G": [...], "D": [...],
 //!   "q": [[...]...], "dq_dtheta": [[...]...]}` (Eqs. 2, 5, 7, 8, 9-11), D normalised so that
@@ -11,13 +15,22 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use pdac_codegen::compile::compile;
-use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
+use pdac_codegen::dynamics::{Dynamics, MimicMode, Options, ParamMode};
 use pdac_codegen::spec::{MAIN_PHASE, load_spec};
 
 use crate::CliError;
 use crate::args::{parse_gravity, parse_joint_vector, parse_set, parse_vector};
+
+/// What `--mimic` does with mimic joints.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MimicArg {
+    /// Each mimic joint follows its leader; the model is in the independent joints only.
+    Couple,
+    /// Mimic tags are ignored; every joint is independent.
+    Independent,
+}
 
 /// Arguments of `pdac eval`.
 #[derive(Args)]
@@ -38,6 +51,9 @@ pub struct EvalArgs {
     /// Gravitational acceleration in the root frame, x,y,z (with --urdf; default 0,0,-9.81).
     #[arg(long, allow_hyphen_values = true, requires = "urdf")]
     pub gravity: Option<String>,
+    /// Mimic joints: follow their leaders (couple, the default) or independent (with --urdf).
+    #[arg(long, value_enum, requires = "urdf")]
+    pub mimic: Option<MimicArg>,
     /// Values of θ, comma-separated (with --robot).
     #[arg(long, allow_hyphen_values = true, requires = "robot")]
     pub theta: Option<String>,
@@ -69,6 +85,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         ("--q", a.q.is_some()),
         ("--qd", a.qd.is_some()),
         ("--gravity", a.gravity.is_some()),
+        ("--mimic", a.mimic.is_some()),
     ]);
     let reduced_only = given(&[
         ("--theta", a.theta.is_some()),
@@ -98,16 +115,27 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
 
 fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf(urdf)?;
+    for w in &robot.warnings {
+        eprintln!("{}: warning: {w}", urdf.display());
+    }
     pdac_codegen::urdf::check_for_dynamics(&robot)
         .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
+    let mimic = match a.mimic {
+        None | Some(MimicArg::Couple) => MimicMode::Couple,
+        Some(MimicArg::Independent) => MimicMode::Independent,
+    };
     let mut opts = Options {
         params: ParamMode::Symbolic,
+        mimic,
         ..Options::default()
     };
     if let Some(g) = &a.gravity {
         opts.gravity = parse_gravity(g)?;
     }
-    let joints = robot.joint_names();
+    let joints = match mimic {
+        MimicMode::Couple => robot.independent_joint_names(),
+        MimicMode::Independent => robot.joint_names(),
+    };
     let q = match &a.q {
         Some(t) => parse_joint_vector("--q", t, &joints)?,
         None => return Err(CliError("--q is required with --urdf".into())),

@@ -59,6 +59,16 @@ pub enum UrdfError {
     /// pre-scan).
     #[error("malformed URDF: {0}")]
     Xml(String),
+    /// A file that only xacro can read (`${…}`, `$(find …)`, `<xacro:…>`).
+    #[error("this is a xacro file: run xacro first (line {line}, column {column}: {snippet})")]
+    Xacro {
+        /// The line of the first xacro construct (1-based).
+        line: usize,
+        /// Its column (1-based, in characters).
+        column: usize,
+        /// The construct and a little after it.
+        snippet: String,
+    },
     /// An `xyz` or `rpy` attribute that is not exactly three numbers.
     #[error("{owner}: {element} {attr}=\"{value}\" is not three numbers separated by spaces")]
     BadNumbers {
@@ -489,9 +499,45 @@ pub fn load_urdf(path: &Path) -> Result<Robot, UrdfError> {
 
 /// Parses and validates the text of a URDF.
 pub fn parse_urdf(xml: &str) -> Result<Robot, UrdfError> {
+    if let Some(e) = xacro_place(xml) {
+        return Err(e);
+    }
     gather(prescan::check(xml))?;
     let urdf = urdf_rs::read_from_string(xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
     build(&urdf)
+}
+
+/// The first xacro construct outside comments (`${`, `$(`, or an element or attribute in the
+/// `xacro:` namespace), if any: such a file is a template, not a URDF.
+fn xacro_place(xml: &str) -> Option<UrdfError> {
+    let mut i = 0;
+    while i < xml.len() {
+        let rest = &xml[i..];
+        if rest.starts_with("<!--") {
+            i += rest.find("-->").map_or(rest.len(), |e| e + 3);
+            continue;
+        }
+        if rest.starts_with("${") || rest.starts_with("$(") || rest.starts_with("<xacro:") {
+            let before = &xml[..i];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            // The construct up to the end of its attribute value or tag, 40 characters at most.
+            let snippet: String = rest
+                .chars()
+                .skip(1)
+                .take_while(|c| !matches!(c, '"' | '\'' | '<' | '>') && !c.is_control())
+                .take(39)
+                .collect();
+            let snippet = format!("{}{snippet}", &rest[..1]);
+            return Some(UrdfError::Xacro {
+                line,
+                column,
+                snippet,
+            });
+        }
+        i += rest.chars().next().map_or(1, char::len_utf8);
+    }
+    None
 }
 
 /// What a joint that passed its own checks contributes to the tree.

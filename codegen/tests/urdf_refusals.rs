@@ -948,3 +948,36 @@ fn every_golden_urdf_loads_with_the_golden_joint_order() {
     }
     assert!(count >= 15, "only {count} golden URDFs");
 }
+
+/// Files that only xacro can read are refused as such, at the first construct; a `${` in a
+/// comment is only text.
+#[test]
+fn xacro_files_are_refused_with_their_first_construct() {
+    let body = |mass: &str| {
+        format!(
+            r#"<?xml version="1.0"?>
+<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <!-- a property ${{m1}} mentioned in a comment -->
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0 0 0"/><mass value="{mass}"/>
+      <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+</robot>"#
+        )
+    };
+    let m = assert_refused(&body("${m1}"), &["this is a xacro file: run xacro first"]);
+    assert!(m.contains("line 6") && m.contains("${m1}"), "{m}");
+    assert_refused(&body("$(optenv MASS 1)"), &["xacro", "$(optenv MASS 1)"]);
+    let with_macro = body("1").replace(
+        "<link name=\"base\"/>",
+        "<xacro:include filename=\"$(find arm)/parts.xacro\"/>\n  <link name=\"base\"/>",
+    );
+    assert_refused(
+        &with_macro,
+        &["xacro", "line 4", "<xacro:include filename="],
+    );
+    // The comment alone is not a xacro construct.
+    assert_eq!(accept(&body("1")).dof(), 1);
+}

@@ -380,3 +380,30 @@ fn walk_reports_whether_the_command_was_reached_with_both_servos() {
             .contains("too short")
     );
 }
+
+/// A robot with no moving joints (an object) is an empty model, not a refused command line.
+#[test]
+fn eval_of_an_object_prints_an_empty_model() {
+    let dir = std::env::temp_dir().join(format!("pdac-cli-object-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("box.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<?xml version="1.0"?>
+<robot name="box"><link name="base"><inertial><origin xyz="0 0 0"/><mass value="1"/>
+<inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link></robot>"#,
+    )
+    .unwrap();
+    let path = urdf.display().to_string();
+    for args in [
+        vec!["eval", "--urdf", &path, "--json"],
+        vec!["eval", "--urdf", &path, "--q", "", "--json"],
+    ] {
+        let got = json_of(&args);
+        assert_eq!(
+            got,
+            serde_json::json!({"joints": [], "M": [], "G": [], "C": []})
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -136,11 +136,15 @@ fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
         MimicMode::Couple => robot.independent_joint_names(),
         MimicMode::Independent => robot.joint_names(),
     };
+    // A robot with no moving joints (an object) is an empty model: no --q needed.
     let q = match &a.q {
+        Some(t) if joints.is_empty() && t.trim().is_empty() => Vec::new(),
         Some(t) => parse_joint_vector("--q", t, &joints)?,
+        None if joints.is_empty() => Vec::new(),
         None => return Err(CliError("--q is required with --urdf".into())),
     };
     let qd = match &a.qd {
+        Some(t) if joints.is_empty() && t.trim().is_empty() => Vec::new(),
         Some(t) => parse_joint_vector("--qd", t, &joints)?,
         None => vec![0.0; joints.len()],
     };

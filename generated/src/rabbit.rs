@@ -3267,6 +3267,6 @@ impl ::pdac_runtime::Walker<5usize> for Robot {
         Robot::JOINTS
     }
     fn design_parameter(&self) -> Option<(&str, (f64, f64))> {
-        None
+        Some(("cz_torso", (0.05f64, 0.6f64)))
     }
 }

@@ -55,6 +55,13 @@ const SHIPPED: &[Shipped] = &[
 const LATERAL_SPEC: &str = include_str!("../../robots/gorilla2/lateral.toml");
 const LATERAL_URDF: &str = include_str!("../../robots/gorilla2/lateral.urdf");
 
+impl Builtin {
+    /// Whether the robot's D is a Chebyshev expansion tabulated at its compiled parameters.
+    pub fn is_tabulated(self) -> bool {
+        matches!(self, Builtin::Rabbit)
+    }
+}
+
 /// What a `--robot` argument is.
 pub enum Robot {
     /// The reference robot's 3-D walk (a folder with its two plane models).
@@ -131,12 +138,32 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
 }
 
 /// [`resolve`], and the `--set` values still to apply at run time (`set_parameter`): all of
-/// them for a compiled-in robot, none for a spec compiled now (they were its overrides).
+/// them for a compiled-in robot, none for a spec compiled now (they were its overrides). A
+/// compiled-in robot whose D is tabulated (the rabbit: its emitted code cannot change a
+/// parameter) is compiled now instead when the command changes parameters (`--design`,
+/// `--free`): the tapes fit D again at each value.
 pub fn resolve_with_sets(
     arg: &str,
     sets: &[(String, f64)],
+    changes_parameters: bool,
 ) -> Result<(Robot, Vec<(String, f64)>), CliError> {
-    let robot = resolve(arg, sets)?;
+    let mut robot = resolve(arg, sets)?;
+    if changes_parameters
+        && let Robot::Builtin(b) = robot
+        && b.is_tabulated()
+        && let Some(s) = SHIPPED.iter().find(|s| s.robot == b)
+    {
+        let spec = if std::path::Path::new(arg).exists() {
+            load_spec(std::path::Path::new(arg)).map_err(|e| CliError(e.to_string()))?
+        } else {
+            return Err(CliError(format!(
+                "'{}' is tabulated and compiled in: give its spec file to change its parameters",
+                s.name
+            )));
+        };
+        let compiled = compile(spec, sets).map_err(|e| CliError(e.to_string()))?;
+        robot = Robot::Compiled(Box::new(compiled));
+    }
     let remaining = match robot {
         Robot::Compiled(_) => Vec::new(),
         _ => sets.to_vec(),

@@ -54,8 +54,8 @@ struct Programs {
     full: Tape,
     /// m, g, q (N), f′ (N), f″ (N), and D when exact, on θ.
     phase: Tape,
-    /// D in Chebyshev form, when D has no closed form.
-    chebyshev: Option<ChebyshevD>,
+    /// M·G on θ, when D has no closed form (for refitting its Chebyshev expansion).
+    mg: Option<Tape>,
     /// θ⁺, H_s, exact gain on θ.
     impact: Tape,
     /// Stance contact (3), swing contact (3), centre of mass (3), on q.
@@ -74,7 +74,6 @@ struct Programs {
     swing_rows: Vec<usize>,
     /// R(q) (N), ∂R/∂q (N², row-major) on q.
     relabel: Tape,
-    tabulated: bool,
     design: Option<(String, (f64, f64))>,
     /// The passive interlock is not affine: θ⁺ and θ of q invert it numerically (see
     /// `pdac_codegen::reduced_impact::ReducedImpact::inverse`).
@@ -87,6 +86,8 @@ pub struct TapeWalker<const N: usize> {
     programs: Arc<Programs>,
     /// Values of the main arena's symbols: the parameters set, the variables unbound.
     values: Vec<Option<f64>>,
+    /// D in Chebyshev form, when D has no closed form: fitted at these parameters.
+    chebyshev: Option<Arc<ChebyshevD>>,
 }
 
 /// The full model of a [`TapeWalker`].
@@ -137,7 +138,7 @@ impl<const N: usize> TapeWalker<N> {
                 phase_out.push(dn);
                 None
             }
-            (Antiderivative::Chebyshev(ch), _) => Some(ch.clone()),
+            (Antiderivative::Chebyshev(ch), _) => Some(Arc::new(ch.clone())),
             (Antiderivative::Exact(_), None) => {
                 return Err(TapeError::NotAWalker {
                     robot,
@@ -193,7 +194,7 @@ impl<const N: usize> TapeWalker<N> {
             theta: r.theta.index(),
             full: Tape::new(arena, &d.outputs()),
             phase: Tape::new(arena, &phase_out),
-            chebyshev,
+            mg: chebyshev.as_ref().map(|_| Tape::new(arena, &[r.mg])),
             impact: Tape::new(arena, &[im.theta_plus, im.paper_gain, im.exact_gain]),
             points: Tape::new(arena, &points),
             swing_jacobian: Tape::new(arena, &flat(&swing.jacobian)),
@@ -203,13 +204,13 @@ impl<const N: usize> TapeWalker<N> {
             extended_symbols,
             swing_rows: rigid.swing_rows.clone(),
             relabel: Tape::new(arena, &relabel_out),
-            tabulated: parts.tabulated,
             design: parts.design.clone(),
             inverse: im.inverse,
         };
         Ok(TapeWalker {
             programs: Arc::new(programs),
             values: default_values(arena),
+            chebyshev,
         })
     }
 
@@ -309,7 +310,7 @@ impl<const N: usize> ReducedModel<N> for TapePhase<N> {
         self.at(theta)[1]
     }
     fn d(&self, theta: f64) -> f64 {
-        match &self.0.programs.chebyshev {
+        match &self.0.chebyshev {
             Some(ch) => {
                 let x = (2.0 * theta - ch.range.0 - ch.range.1) / (ch.range.1 - ch.range.0);
                 pdac_runtime::math::chebyshev(&ch.coeffs, x)
@@ -469,10 +470,19 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
             .parameters()
             .find(|(_, n)| *n == name)
             .ok_or(ParameterError::Unknown)?;
-        if self.programs.tabulated {
-            return Err(ParameterError::Tabulated);
-        }
+        let old = self.values[i];
         self.values[i] = Some(value);
+        if self.chebyshev.is_some() {
+            // D has no closed form: fit its Chebyshev expansion again at the new parameters,
+            // as the compiler does (the same tolerance on M·G).
+            match self.refit() {
+                Some(ch) => self.chebyshev = Some(Arc::new(ch)),
+                None => {
+                    self.values[i] = old;
+                    return Err(ParameterError::Tabulated);
+                }
+            }
+        }
         Ok(())
     }
     fn joint_names(&self) -> [&str; N] {
@@ -484,6 +494,26 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
 }
 
 impl<const N: usize> TapeWalker<N> {
+    /// The Chebyshev expansion of D at the current parameters (`None` if M·G has no finite
+    /// value somewhere on the range or the fit does not converge).
+    fn refit(&self) -> Option<ChebyshevD> {
+        let (p, mg) = (&self.programs, self.programs.mg.as_ref()?);
+        let mut f = |t: f64| {
+            let v = self.eval(mg, None, None, Some(t))[0];
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(pdac_codegen::integrate::IntegrateError::NotFinite(t))
+            }
+        };
+        pdac_codegen::integrate::chebyshev_antiderivative(
+            &mut f,
+            p.range,
+            pdac_codegen::integrate::CHEBYSHEV_TOL,
+        )
+        .ok()
+    }
+
     /// The parameters: (symbol index, name), in declaration order.
     fn parameters(&self) -> impl Iterator<Item = (usize, &str)> {
         self.programs

@@ -266,3 +266,49 @@ fn non_affine_passive_joint_is_inverted_numerically() {
     );
     assert!(w.unwrap().fell.is_none());
 }
+
+/// A robot whose D is a Chebyshev expansion (the rabbit): the tapes fit D again when a
+/// parameter changes. The new D agrees with the compiler's own fit for a spec compiled with
+/// that value, and its differences with Gauss–Legendre quadrature of M·G (40 points).
+#[test]
+fn tabulated_d_is_fitted_again_when_a_parameter_changes() {
+    let path = spec("robots/rabbit/rabbit.toml");
+    let c = compile_file(&path).unwrap();
+    let mut tapes: TapeWalker<5> = TapeWalker::new(&c).unwrap();
+    let before = tapes.phase().d(0.2);
+    tapes.set_parameter("cz_torso", 0.3).unwrap();
+    let s = pdac_codegen::spec::load_spec(&path).unwrap();
+    let other = pdac_codegen::compile::compile(s, &[("cz_torso".to_string(), 0.3)]).unwrap();
+    let refit: TapeWalker<5> = TapeWalker::new(&other).unwrap();
+    let (p, q) = (tapes.phase(), refit.phase());
+    assert!((p.d(0.2) - before).abs() > 1e-3, "D changed with the torso");
+    for i in 0..=20 {
+        let t = -0.25 + 0.025 * i as f64;
+        assert!(
+            close(p.d(t), q.d(t), 1e-11),
+            "{t}: {} vs {}",
+            p.d(t),
+            q.d(t)
+        );
+    }
+    let (a, b) = (-0.2, 0.22);
+    let integral = pdac_runtime::quadrature::gauss_legendre_fixed(
+        &|t: f64| Some(p.m(t) * p.g(t)),
+        a,
+        b,
+        &pdac_runtime::quadrature::GL40_NODES,
+        &pdac_runtime::quadrature::GL40_WEIGHTS,
+    )
+    .unwrap();
+    assert!(
+        close(p.d(b) - p.d(a), integral, 1e-9),
+        "{} vs {integral}",
+        p.d(b) - p.d(a)
+    );
+    // The emitted rabbit, fixed at its compiled parameters, refuses instead.
+    let mut emitted = pdac_generated::rabbit::Robot::default();
+    assert_eq!(
+        emitted.set_parameter("cz_torso", 0.3),
+        Err(pdac_runtime::ParameterError::Tabulated)
+    );
+}

@@ -54,7 +54,7 @@ pub fn run(a: &DesignArgs) -> Result<(), CliError> {
             "--period and --step-length must be finite numbers".into(),
         ));
     }
-    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?)?;
+    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?, true)?;
     crate::with_walker!(
         robot,
         |r| design_robot(r, a, &sets),

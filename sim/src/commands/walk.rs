@@ -200,7 +200,11 @@ pub(crate) fn apply_sets<R: Walker<N>, const N: usize>(
 
 /// Run `pdac walk`.
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
-    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?)?;
+    let (robot, sets) = crate::registry::resolve_with_sets(
+        &a.robot,
+        &sets(&a.set)?,
+        a.design || a.design_gamma || a.free.is_some(),
+    )?;
     crate::with_walker!(robot, |r| walk_robot(r, a, &sets), {
         if !sets.is_empty() || a.free.is_some() {
             return Err(CliError(

@@ -38,6 +38,18 @@ pub enum TapeError {
     },
 }
 
+/// What a symbol of the extended (floating-base) model's arena stands for in the walker.
+#[derive(Debug, Clone, Copy)]
+enum ExtendedSymbol {
+    /// The main arena's parameter of the same name (its index).
+    Parameter(usize),
+    /// Joint j's coordinate.
+    Joint(usize),
+    /// A base translation (0 at the impact: the stance foot at the origin), or a variable the
+    /// extended programs do not read (velocities).
+    Zero,
+}
+
 /// The programs of one robot, shared by every copy of its walker.
 #[derive(Debug)]
 struct Programs {
@@ -68,9 +80,8 @@ struct Programs {
     theta_of_q: Tape,
     /// The extended model's M_e, swing rows, stance Jacobian, on the extended arena.
     extended: Tape,
-    /// For each extended arena symbol: the main arena symbol of the same name (parameters),
-    /// or the joint it reads (`Err(j)`; `Err(usize::MAX)` for a base translation).
-    extended_symbols: Vec<Result<usize, usize>>,
+    /// What each extended arena symbol reads.
+    extended_symbols: Vec<ExtendedSymbol>,
     swing_rows: Vec<usize>,
     /// R(q) (N), ∂R/∂q (N², row-major) on q.
     relabel: Tape,
@@ -162,21 +173,30 @@ impl<const N: usize> TapeWalker<N> {
         let mut ext_out: Vec<ExprId> = ext.mass_matrix.iter().flatten().copied().collect();
         ext_out.extend(rigid.swing_jacobian.iter().flatten());
         ext_out.extend(rigid.stance_jacobian.iter().flatten());
-        let extended_symbols = ext
-            .arena
-            .symbols()
-            .iter()
-            .enumerate()
-            .map(|(i, s)| match ext.q.iter().position(|x| x.index() == i) {
-                Some(k) if k < 3 => Err(usize::MAX),
-                Some(k) => Err(k - 3),
-                None => arena
+        let mut extended_symbols = Vec::new();
+        for (i, s) in ext.arena.symbols().iter().enumerate() {
+            extended_symbols.push(match ext.q.iter().position(|x| x.index() == i) {
+                Some(k) if k < 3 => ExtendedSymbol::Zero,
+                Some(k) => ExtendedSymbol::Joint(k - 3),
+                None if s.kind != SymbolKind::Parameter => ExtendedSymbol::Zero,
+                None => match arena
                     .symbols()
                     .iter()
                     .position(|m| m.name == s.name && m.kind == SymbolKind::Parameter)
-                    .ok_or(usize::MAX),
-            })
-            .collect();
+                {
+                    Some(m) => ExtendedSymbol::Parameter(m),
+                    None => {
+                        return Err(TapeError::NotAWalker {
+                            robot,
+                            why: format!(
+                                "the rigid impact's parameter '{}' is not one of the model's",
+                                s.name
+                            ),
+                        });
+                    }
+                },
+            });
+        }
         let mut relabel_out = rigid.relabel.clone();
         relabel_out.extend(rigid.relabel_jacobian.iter().flatten());
         let programs = Programs {
@@ -374,9 +394,9 @@ impl<const N: usize> Walker<N> for TapeWalker<N> {
         let mut ext_values = vec![None; p.extended_symbols.len()];
         for (i, s) in p.extended_symbols.iter().enumerate() {
             ext_values[i] = match *s {
-                Ok(main) => self.values[main],
-                Err(usize::MAX) => Some(0.0),
-                Err(j) => Some(q[j]),
+                ExtendedSymbol::Parameter(main) => self.values[main],
+                ExtendedSymbol::Zero => Some(0.0),
+                ExtendedSymbol::Joint(j) => Some(q[j]),
             };
         }
         let o = p.extended.eval(&ext_values).ok()?;

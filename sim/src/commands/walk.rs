@@ -223,7 +223,6 @@ fn walk_robot<R: Walker<N>, const N: usize>(
 ) -> Result<(), CliError> {
     apply_sets(&mut robot, sets)?;
     let (cmd, mut opts, kind) = settings(a)?;
-    opts.design_gamma |= a.design;
     let range = free_range(a.free_range.as_deref())?;
     if a.free.is_some() || range.is_some() {
         opts.free = Some(FreeParameter::of(&robot, a.free.as_deref(), range)?);
@@ -290,7 +289,7 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         theta_min: a.theta_min,
         start_theta_dot: a.start_speed,
         start_on_gait: a.start_on_gait,
-        design_gamma: a.design_gamma,
+        design_gamma: a.design_gamma || a.design,
         ..WalkOptions::default()
     };
     opts.full.kv = a.kv;

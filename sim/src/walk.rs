@@ -148,7 +148,7 @@ pub struct WalkOptions {
     pub start_theta_dot: f64,
     /// Start on the designed gait instead (the paper's start, Sec. 4.2, is from near rest): at
     /// θ⁺ of the command with θ̇ = F(θ⁺; Cᵈ), the state just after a periodic step's impact.
-    /// For robots whose energy source is weak (a compass on a slight slope) the start from rest
+    /// For robots whose energy source is weak (a walker without a trunk on a slight slope) the start from rest
     /// takes tens of steps to gain Cᵈ. There is then no ramp (the command's `ramp_steps` is
     /// taken as 0).
     pub start_on_gait: bool,

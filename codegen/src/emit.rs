@@ -786,6 +786,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         let l_dq = lower_t(a, &fname("dq_dtheta"), &r.dq, &th, &params)?;
         let l_ddq = lower_t(a, &fname("d2q_dtheta2"), &r.ddq, &th, &params)?;
         let pname = ph.name;
+        let monotone_fn = emit_monotone(&r.monotone);
         table.push_str(&ops_line(&format!("{pname}: m"), &l_m));
         table.push_str(&ops_line(&format!("{pname}: g"), &l_g));
         table.push_str(&ops_line(&format!("{pname}: q"), &l_q));
@@ -982,6 +983,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
                     #(#sdd)*
                     [#(#odd),*]
                 }
+
+                #monotone_fn
             }
 
             #impact_fns
@@ -1043,6 +1046,22 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         comment_text(input.command)
     );
     Ok(header + &body)
+}
+
+/// `ReducedModel::monotone`, where some fᵢ is not monotone on the range (the trait's default
+/// says every joint is); nothing otherwise.
+fn emit_monotone(monotone: &[bool]) -> TokenStream {
+    if monotone.iter().all(|&m| m) {
+        return TokenStream::new();
+    }
+    let n = monotone.len();
+    quote! {
+        /// Whether fⱼ is monotone on the range (Eq. 13's fⱼ⁻¹ exists), as the compiler found it.
+        fn monotone(&self, j: usize) -> bool {
+            const MONOTONE: [bool; #n] = [#(#monotone),*];
+            j < #n && MONOTONE[j]
+        }
+    }
 }
 
 /// `Phase…Precomputed`: the reduced model with every θ-free coefficient computed once, by
@@ -1219,6 +1238,7 @@ fn emit_precomputed(
         }
     };
     let pty = format_ident!("{}Precomputed", ty);
+    let monotone_fn = emit_monotone(&r.monotone);
     let nk = coeffs.len();
     let (sk, pk, ok) = (&lk.stmts, params_prelude(&lk), &lk.outputs);
     let doc = format!(
@@ -1288,6 +1308,8 @@ fn emit_precomputed(
             fn d2q_dtheta2(&self, theta: f64) -> [f64; #n] {
                 #ty { params: self.params }.d2q_dtheta2(theta)
             }
+
+            #monotone_fn
         }
     })
 }

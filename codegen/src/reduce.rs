@@ -41,6 +41,11 @@ pub struct Reduced {
     pub dq: Vec<ExprId>,
     /// f″(θ), in q order (the computed-torque servo's feed-forward along the interlock).
     pub ddq: Vec<ExprId>,
+    /// Whether fᵢ is monotone on the range (f′ᵢ keeps its sign, or fᵢ is held constant), in q
+    /// order: where it is, the velocity servo of Eq. (15) reads θ from the joint itself through
+    /// fᵢ⁻¹ (Eq. 13); where it is not (a swing knee that bends and straightens again), from the
+    /// measured θ. The passive joint's always is: θ is measured through it.
+    pub monotone: Vec<bool>,
     /// M(θ) (Eq. 7), in normal form where it has one that is not larger.
     pub m: ExprId,
     /// G(θ) (Eq. 8), in normal form where it has one that is not larger.
@@ -62,10 +67,11 @@ pub enum ReduceError {
          the whole robot to turn about the contact point)"
     )]
     PassiveNotAtRoot(String),
-    /// ∂fᵢ/∂θ changes sign on the range, so fᵢ⁻¹ (Eq. 13) does not exist there.
+    /// ∂f₁/∂θ of the passive joint changes sign on the range, so θ cannot be measured through
+    /// it (f₁⁻¹, Eq. 14, does not exist there).
     #[error(
-        "interlock of joint '{joint}' is not invertible on the range: d{joint}/dθ changes sign \
-         near θ = {theta:.6}"
+        "interlock of the passive joint '{joint}' is not invertible on the range: d{joint}/dθ \
+         changes sign near θ = {theta:.6}, so θ cannot be measured through it"
     )]
     NotInvertible {
         /// The joint.
@@ -162,7 +168,7 @@ pub fn reduce(
     let g = smaller(a, g_raw);
     let mg_raw = a.mul(m, g);
     let mg = simplify(a, mg_raw);
-    check(dynamics, theta, &q, &dq, m, interlock.range)?;
+    let monotone = check(dynamics, passive, theta, &q, &dq, m, interlock.range)?;
     let a = &mut dynamics.arena;
     let d = antiderivative(a, mg, theta, interlock.range)?;
     Ok(Reduced {
@@ -170,6 +176,7 @@ pub fn reduce(
         q,
         dq,
         ddq,
+        monotone,
         m,
         g,
         mg,
@@ -178,17 +185,21 @@ pub fn reduce(
     })
 }
 
-/// The checks of an interlock on its range, before integration, at the parameters' default values: every f′ᵢ
-/// keeps its sign (a joint held constant, f′ᵢ ≡ 0, is allowed), M(θ) > 0, joint limits hold.
+/// The checks of an interlock on its range, before integration, at the parameters' default
+/// values: the passive joint's f′₁ keeps its sign, M(θ) > 0, joint limits hold. Returns which
+/// fᵢ are monotone (f′ᵢ keeps its sign; a joint held constant, f′ᵢ ≡ 0, is).
 fn check(
     dynamics: &Dynamics,
+    passive: usize,
     theta_sym: SymId,
     q: &[ExprId],
     dq: &[ExprId],
     m: ExprId,
     (lo, hi): (f64, f64),
-) -> Result<(), ReduceError> {
+) -> Result<Vec<bool>, ReduceError> {
     let n = q.len();
+    let mut monotone = vec![true; n];
+    let mut non_positive = None;
     let mut outs = q.to_vec();
     outs.extend(dq);
     outs.push(m);
@@ -224,10 +235,13 @@ fn check(
             let scale = 1e-12 * v[n..2 * n].iter().fold(1.0f64, |m, x| m.max(x.abs()));
             if d.abs() > scale {
                 if sign[k] != 0.0 && d.signum() != sign[k] {
-                    return Err(ReduceError::NotInvertible {
-                        joint: joint.name.clone(),
-                        theta: 0.5 * (prev_theta + theta),
-                    });
+                    if k == passive {
+                        return Err(ReduceError::NotInvertible {
+                            joint: joint.name.clone(),
+                            theta: 0.5 * (prev_theta + theta),
+                        });
+                    }
+                    monotone[k] = false;
                 }
                 sign[k] = d.signum();
             }
@@ -245,10 +259,15 @@ fn check(
             }
         }
         let m = v[2 * n];
-        if m <= 0.0 {
-            return Err(ReduceError::NonPositiveInertia { theta, value: m });
+        if m <= 0.0 && non_positive.is_none() {
+            non_positive = Some(ReduceError::NonPositiveInertia { theta, value: m });
         }
         prev_theta = theta;
     }
-    Ok(())
+    // A passive joint that turns around makes M vanish before it does (M = Σ M₁ⱼ f′ⱼ): the
+    // scan goes on past M ≤ 0 so that the cause is reported.
+    match non_positive {
+        Some(e) => Err(e),
+        None => Ok(monotone),
+    }
 }

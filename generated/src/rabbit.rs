@@ -17,15 +17,15 @@
 //! | `rigid_impact: relabelling` | 8 | 6 | 4 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 //! | `center_of_mass` | 360 | 107 | 39 add, 57 mul, 1 div, 0 sqrt, 10 sin/cos in 5 calls |
 //! | `center_of_mass_jacobian` | 1101 | 231 | 74 add, 146 mul, 1 div, 0 sqrt, 10 sin/cos in 5 calls |
-//! | `main: m` | 3708 | 231 | 80 add, 141 mul, 0 div, 0 sqrt, 10 sin/cos in 5 calls |
-//! | `main: g` | 413 | 104 | 30 add, 64 mul, 0 div, 0 sqrt, 10 sin/cos in 5 calls |
-//! | `main: q` | 15 | 13 | 6 add, 7 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
-//! | `main: dq_dtheta` | 6 | 5 | 2 add, 3 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
-//! | `main: d2q_dtheta2` | 2 | 2 | 0 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
-//! | `main: impact maps` | 48276 | 681 | 241 add, 411 mul, 3 div, 0 sqrt, 26 sin/cos in 13 calls |
-//! | `main: precompute` | 103 | 93 | 18 add, 75 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
-//! | `main: precomputed m` | — | 232 | 80 add, 142 mul, 0 div, 0 sqrt, 10 sin/cos in 5 calls |
-//! | `main: precomputed g` | — | 198 | 53 add, 135 mul, 0 div, 0 sqrt, 10 sin/cos in 5 calls |
+//! | `main: m` | 3544 | 214 | 78 add, 130 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: g` | 397 | 90 | 29 add, 55 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: q` | 10 | 9 | 5 add, 4 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: dq_dtheta` | 3 | 3 | 1 add, 2 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: d2q_dtheta2` | 0 | 0 | 0 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: impact maps` | 35103 | 606 | 230 add, 363 mul, 3 div, 0 sqrt, 10 sin/cos in 5 calls |
+//! | `main: precompute` | 255 | 169 | 36 add, 133 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
+//! | `main: precomputed m` | — | 245 | 86 add, 153 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
+//! | `main: precomputed g` | — | 114 | 34 add, 74 mul, 0 div, 0 sqrt, 6 sin/cos in 3 calls |
 //! | `theta_of_q` | 1 | 1 | 1 add, 0 mul, 0 div, 0 sqrt, 0 sin/cos in 0 calls |
 
 /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
@@ -2007,281 +2007,257 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMain {
     fn m(&self, theta: f64) -> f64 {
         let p = &self.params;
         let t0: f64 = p.cz_stance_shin * p.cz_stance_shin;
-        let t1: f64 = -(p.Iyy_swing_thigh);
-        let t2: f64 = -(p.Iyy_swing_shin);
-        let t3: f64 = 1.1f64 * theta;
-        let t4: f64 = 1.625f64 * theta;
-        let t5: f64 = theta * theta * theta;
-        let t6: f64 = 0.75f64 * theta;
-        let t7: f64 = theta * theta;
-        let t8: f64 = (-3f64) * t7;
-        let t9: f64 = 1.625f64 + t8;
-        let t10: f64 = (-6f64) * t7;
-        let t11: f64 = (-0.75f64) + t10;
-        let t12: f64 = (-1.1f64) * p.Iyy_torso;
-        let (t13, t14): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t15: f64 = 0.08583176067687935f64 * t14;
-        let t16: f64 = 0.996309645069798f64 * t13;
-        let t17: f64 = 0.996309645069798f64 * t14;
-        let t18: f64 = t15 + t16;
-        let t19: f64 = (-0.08583176067687935f64) * t13;
-        let t20: f64 = t17 + t19;
-        let t21: f64 = t18 * t18;
-        let t22: f64 = t0 * t21;
-        let t23: f64 = t20 * t20;
-        let t24: f64 = t0 * t23;
-        let t25: f64 = t22 + t24;
-        let t26: f64 = p.m_stance_shin * t25;
-        let t27: f64 = p.z_knee_st * t18;
-        let t28: f64 = (-0.08583176067687937f64) * t14;
-        let t29: f64 = 0.9963096450697981f64 * t13;
-        let t30: f64 = t28 + t29;
-        let t31: f64 = p.cz_stance_thigh * t30;
-        let t32: f64 = t27 + t31;
-        let t33: f64 = t32 * t32;
-        let t34: f64 = p.z_knee_st * t20;
-        let t35: f64 = 0.9963096450697981f64 * t14;
-        let t36: f64 = 0.08583176067687937f64 * t13;
-        let t37: f64 = t35 + t36;
-        let t38: f64 = p.cz_stance_thigh * t37;
-        let t39: f64 = t34 + t38;
-        let t40: f64 = t39 * t39;
-        let t41: f64 = t33 + t40;
-        let t42: f64 = p.m_stance_thigh * t41;
-        let t43: f64 = p.z_hip_st * t30;
-        let (t44, t45): (f64, f64) = ::pdac_runtime::math::sin_cos(t3);
-        let t46: f64 = (-0.18486795529214825f64) * t45;
-        let t47: f64 = 0.9827633688259347f64 * t44;
-        let t48: f64 = 0.9827633688259347f64 * t45;
-        let t49: f64 = t46 + t47;
-        let t50: f64 = 0.18486795529214825f64 * t44;
-        let t51: f64 = t48 + t50;
-        let t52: f64 = -(t37 * t49);
-        let t53: f64 = t30 * t51;
-        let t54: f64 = t52 + t53;
-        let t55: f64 = p.cz_torso * t54;
-        let t56: f64 = t27 + t43 + t55;
-        let t57: f64 = t56 * t56;
-        let t58: f64 = p.z_hip_st * t37;
-        let t59: f64 = t37 * t51;
-        let t60: f64 = 0.08583176067687937f64 * t14;
-        let t61: f64 = (-0.9963096450697981f64) * t13;
-        let t62: f64 = t60 + t61;
-        let t63: f64 = -(t49 * t62);
-        let t64: f64 = t59 + t63;
-        let t65: f64 = p.cz_torso * t64;
-        let t66: f64 = t34 + t58 + t65;
-        let t67: f64 = t66 * t66;
-        let t68: f64 = t57 + t67;
-        let t69: f64 = p.m_torso * t68;
-        let t70: f64 = p.z_hip_sw * t30;
-        let (t71, t72): (f64, f64) = ::pdac_runtime::math::sin_cos(t4);
-        let t73: f64 = 0.10915705687532236f64 * t72;
-        let t74: f64 = 0.9940245152582091f64 * t71;
-        let t75: f64 = 0.9940245152582091f64 * t72;
-        let t76: f64 = t73 + t74;
-        let t77: f64 = (-0.10915705687532236f64) * t71;
-        let t78: f64 = t75 + t77;
-        let (t79, t80): (f64, f64) = ::pdac_runtime::math::sin_cos(t5);
-        let t81: f64 = t76 * t80;
-        let t82: f64 = -(t78 * t79);
-        let t83: f64 = t78 * t80;
-        let t84: f64 = t81 + t82;
-        let t85: f64 = t76 * t79;
-        let t86: f64 = t83 + t85;
-        let t87: f64 = -(t37 * t84);
-        let t88: f64 = t30 * t86;
-        let t89: f64 = t37 * t84;
-        let t90: f64 = t87 + t88;
+        let t1: f64 = -(p.Iyy_torso);
+        let t2: f64 = -(p.Iyy_swing_thigh);
+        let t3: f64 = -(p.Iyy_swing_shin);
+        let t4: f64 = theta * theta;
+        let t5: f64 = 1.75f64 * t4;
+        let t6: f64 = 3.5f64 * t4;
+        let t7: f64 = (-3.5f64) * theta;
+        let t8: f64 = 2f64 + t7;
+        let (t9, t10): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t11: f64 = 0.08583176067687935f64 * t10;
+        let t12: f64 = 0.996309645069798f64 * t9;
+        let t13: f64 = 0.996309645069798f64 * t10;
+        let t14: f64 = t11 + t12;
+        let t15: f64 = (-0.08583176067687935f64) * t9;
+        let t16: f64 = t13 + t15;
+        let t17: f64 = t14 * t14;
+        let t18: f64 = t0 * t17;
+        let t19: f64 = t16 * t16;
+        let t20: f64 = t0 * t19;
+        let t21: f64 = t18 + t20;
+        let t22: f64 = p.m_stance_shin * t21;
+        let t23: f64 = p.z_knee_st * t14;
+        let t24: f64 = (-0.08583176067687937f64) * t10;
+        let t25: f64 = 0.9963096450697981f64 * t9;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = p.cz_stance_thigh * t26;
+        let t28: f64 = t23 + t27;
+        let t29: f64 = t28 * t28;
+        let t30: f64 = p.z_knee_st * t16;
+        let t31: f64 = 0.9963096450697981f64 * t10;
+        let t32: f64 = 0.08583176067687937f64 * t9;
+        let t33: f64 = t31 + t32;
+        let t34: f64 = p.cz_stance_thigh * t33;
+        let t35: f64 = t30 + t34;
+        let t36: f64 = t35 * t35;
+        let t37: f64 = t29 + t36;
+        let t38: f64 = p.m_stance_thigh * t37;
+        let t39: f64 = p.z_hip_st * t26;
+        let t40: f64 = (-0.18486795529214825f64) * t10;
+        let t41: f64 = 0.9827633688259347f64 * t9;
+        let t42: f64 = 0.9827633688259347f64 * t10;
+        let t43: f64 = t40 + t41;
+        let t44: f64 = 0.18486795529214825f64 * t9;
+        let t45: f64 = t42 + t44;
+        let t46: f64 = -(t33 * t43);
+        let t47: f64 = t26 * t45;
+        let t48: f64 = t46 + t47;
+        let t49: f64 = p.cz_torso * t48;
+        let t50: f64 = t23 + t39 + t49;
+        let t51: f64 = t50 * t50;
+        let t52: f64 = p.z_hip_st * t33;
+        let t53: f64 = t33 * t45;
+        let t54: f64 = 0.08583176067687937f64 * t10;
+        let t55: f64 = (-0.9963096450697981f64) * t9;
+        let t56: f64 = t54 + t55;
+        let t57: f64 = -(t43 * t56);
+        let t58: f64 = t53 + t57;
+        let t59: f64 = p.cz_torso * t58;
+        let t60: f64 = t30 + t52 + t59;
+        let t61: f64 = t60 * t60;
+        let t62: f64 = t51 + t61;
+        let t63: f64 = p.m_torso * t62;
+        let t64: f64 = p.z_hip_sw * t26;
+        let t65: f64 = t9 * t9;
+        let t66: f64 = (-0.20277597631105929f64) * t65;
+        let t67: f64 = 1.9896939220470813f64 * t10 * t9;
+        let t68: f64 = (-1.9896939220470813f64) * t65;
+        let t69: f64 = 0.10138798815552964f64 + t66 + t67;
+        let t70: f64 = (-0.20277597631105929f64) * t10 * t9;
+        let t71: f64 = 0.9948469610235406f64 + t68 + t70;
+        let (t72, t73): (f64, f64) = ::pdac_runtime::math::sin_cos(t5);
+        let t74: f64 = t69 * t73;
+        let t75: f64 = -(t71 * t72);
+        let t76: f64 = t71 * t73;
+        let t77: f64 = t74 + t75;
+        let t78: f64 = t69 * t72;
+        let t79: f64 = t76 + t78;
+        let t80: f64 = -(t33 * t77);
+        let t81: f64 = t26 * t79;
+        let t82: f64 = t33 * t77;
+        let t83: f64 = t80 + t81;
+        let t84: f64 = p.cz_swing_thigh * t83;
+        let t85: f64 = t23 + t64 + t84;
+        let t86: f64 = t85 * t85;
+        let t87: f64 = p.z_hip_sw * t33;
+        let t88: f64 = t33 * t79;
+        let t89: f64 = -(t56 * t77);
+        let t90: f64 = t88 + t89;
         let t91: f64 = p.cz_swing_thigh * t90;
-        let t92: f64 = t27 + t70 + t91;
+        let t92: f64 = t30 + t87 + t91;
         let t93: f64 = t92 * t92;
-        let t94: f64 = p.z_hip_sw * t37;
-        let t95: f64 = t37 * t86;
-        let t96: f64 = -(t62 * t84);
-        let t97: f64 = t95 + t96;
-        let t98: f64 = p.cz_swing_thigh * t97;
-        let t99: f64 = t34 + t94 + t98;
-        let t100: f64 = t99 * t99;
-        let t101: f64 = t93 + t100;
-        let t102: f64 = p.m_swing_thigh * t101;
-        let t103: f64 = p.z_knee_sw * t90;
-        let t104: f64 = t30 * t84;
-        let t105: f64 = t95 + t104;
-        let (t106, t107): (f64, f64) = ::pdac_runtime::math::sin_cos(t6);
-        let t108: f64 = (-0.38076640899239017f64) * t107;
-        let t109: f64 = 0.924671261467036f64 * t106;
-        let t110: f64 = 0.924671261467036f64 * t107;
-        let t111: f64 = t108 + t109;
-        let t112: f64 = 0.38076640899239017f64 * t106;
-        let t113: f64 = t110 + t112;
-        let t114: f64 = t79 * t79;
-        let t115: f64 = (-2f64) * t114;
-        let t116: f64 = 1f64 + t115;
-        let t117: f64 = t111 * t116;
-        let t118: f64 = 2f64 * t79 * t80 * t113;
-        let t119: f64 = t113 * t116;
-        let t120: f64 = t117 + t118;
-        let t121: f64 = (-2f64) * t79 * t80 * t111;
-        let t122: f64 = t119 + t121;
-        let t123: f64 = -(t105 * t120);
-        let t124: f64 = t90 * t122;
-        let t125: f64 = t123 + t124;
-        let t126: f64 = p.cz_swing_shin * t125;
-        let t127: f64 = t27 + t70 + t103 + t126;
-        let t128: f64 = t127 * t127;
-        let t129: f64 = p.z_knee_sw * t97;
-        let t130: f64 = t62 * t86;
-        let t131: f64 = t89 + t130;
-        let t132: f64 = -(t120 * t131);
-        let t133: f64 = t97 * t122;
-        let t134: f64 = t132 + t133;
-        let t135: f64 = p.cz_swing_shin * t134;
-        let t136: f64 = t34 + t94 + t129 + t135;
-        let t137: f64 = t136 * t136;
-        let t138: f64 = t128 + t137;
-        let t139: f64 = p.m_swing_shin * t138;
-        let t140: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
-            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t26 + t42 + t69 + t102 + t139;
-        let t141: f64 = (-1.1f64) * p.m_torso * t68;
-        let t142: f64 = t34 + t58;
-        let t143: f64 = 1.1f64 * p.m_torso * t66 * t142;
-        let t144: f64 = -(p.z_knee_st * t18);
-        let t145: f64 = -(p.z_hip_st * t30);
-        let t146: f64 = t144 + t145;
-        let t147: f64 = (-1.1f64) * p.m_torso * t56 * t146;
-        let t148: f64 = -(p.m_swing_thigh * t101);
-        let t149: f64 = -(p.m_swing_shin * t138);
-        let t150: f64 = t34 + t94;
-        let t151: f64 = p.m_swing_thigh * t99;
-        let t152: f64 = p.m_swing_shin * t136;
-        let t153: f64 = t151 + t152;
-        let t154: f64 = t150 * t153;
-        let t155: f64 = -(p.z_hip_sw * t30);
-        let t156: f64 = t144 + t155;
-        let t157: f64 = p.m_swing_thigh * t92;
-        let t158: f64 = p.m_swing_shin * t127;
-        let t159: f64 = t157 + t158;
-        let t160: f64 = -(t156 * t159);
-        let t161: f64 = t1 + t2 + t148 + t149 + t154 + t160;
-        let t162: f64 = t9 * t161;
-        let t163: f64 = -(p.z_knee_st * t20);
-        let t164: f64 = -(p.z_hip_sw * t37);
-        let t165: f64 = -(p.z_knee_sw * t97);
-        let t166: f64 = t163 + t164 + t165;
-        let t167: f64 = p.m_swing_shin * t136 * t166;
-        let t168: f64 = t27 + t70 + t103;
-        let t169: f64 = -(p.m_swing_shin * t127 * t168);
-        let t170: f64 = p.Iyy_swing_shin + t139 + t167 + t169;
-        let t171: f64 = t11 * t170;
-        let t172: f64 = t12 + t140 + t141 + t143 + t147 + t162 + t171;
-        t172
+        let t94: f64 = t86 + t93;
+        let t95: f64 = p.m_swing_thigh * t94;
+        let t96: f64 = p.z_knee_sw * t83;
+        let t97: f64 = t26 * t77;
+        let t98: f64 = t88 + t97;
+        let (t99, t100): (f64, f64) = ::pdac_runtime::math::sin_cos(t6);
+        let t101: f64 = (-0.36627252908604757f64) * t100;
+        let t102: f64 = 0.9305076219123143f64 * t99;
+        let t103: f64 = 0.9305076219123143f64 * t100;
+        let t104: f64 = t101 + t102;
+        let t105: f64 = 0.36627252908604757f64 * t99;
+        let t106: f64 = t103 + t105;
+        let t107: f64 = -(t98 * t104);
+        let t108: f64 = t83 * t106;
+        let t109: f64 = t107 + t108;
+        let t110: f64 = p.cz_swing_shin * t109;
+        let t111: f64 = t23 + t64 + t96 + t110;
+        let t112: f64 = t111 * t111;
+        let t113: f64 = p.z_knee_sw * t90;
+        let t114: f64 = t56 * t79;
+        let t115: f64 = t82 + t114;
+        let t116: f64 = -(t104 * t115);
+        let t117: f64 = t90 * t106;
+        let t118: f64 = t116 + t117;
+        let t119: f64 = p.cz_swing_shin * t118;
+        let t120: f64 = t30 + t87 + t113 + t119;
+        let t121: f64 = t120 * t120;
+        let t122: f64 = t112 + t121;
+        let t123: f64 = p.m_swing_shin * t122;
+        let t124: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
+            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t22 + t38 + t63 + t95 + t123;
+        let t125: f64 = -(p.m_torso * t62);
+        let t126: f64 = t30 + t52;
+        let t127: f64 = p.m_torso * t60 * t126;
+        let t128: f64 = -(p.z_knee_st * t14);
+        let t129: f64 = -(p.z_hip_st * t26);
+        let t130: f64 = t128 + t129;
+        let t131: f64 = -(p.m_torso * t50 * t130);
+        let t132: f64 = -(p.m_swing_thigh * t94);
+        let t133: f64 = -(p.m_swing_shin * t122);
+        let t134: f64 = t30 + t87;
+        let t135: f64 = p.m_swing_thigh * t92;
+        let t136: f64 = p.m_swing_shin * t120;
+        let t137: f64 = t135 + t136;
+        let t138: f64 = t134 * t137;
+        let t139: f64 = -(p.z_hip_sw * t26);
+        let t140: f64 = t128 + t139;
+        let t141: f64 = p.m_swing_thigh * t85;
+        let t142: f64 = p.m_swing_shin * t111;
+        let t143: f64 = t141 + t142;
+        let t144: f64 = -(t140 * t143);
+        let t145: f64 = t2 + t3 + t132 + t133 + t138 + t144;
+        let t146: f64 = t8 * t145;
+        let t147: f64 = -(p.z_knee_st * t16);
+        let t148: f64 = -(p.z_hip_sw * t33);
+        let t149: f64 = -(p.z_knee_sw * t90);
+        let t150: f64 = t147 + t148 + t149;
+        let t151: f64 = p.m_swing_shin * t120 * t150;
+        let t152: f64 = t23 + t64 + t96;
+        let t153: f64 = -(p.m_swing_shin * t111 * t152);
+        let t154: f64 = p.Iyy_swing_shin + t123 + t151 + t153;
+        let t155: f64 = (-7f64) * theta * t154;
+        let t156: f64 = t1 + t124 + t125 + t127 + t131 + t146 + t155;
+        t156
     }
     /// G(θ) = G₁(f(θ)) (Eq. 8).
     fn g(&self, theta: f64) -> f64 {
         let p = &self.params;
-        let t0: f64 = 1.1f64 * theta;
-        let t1: f64 = 1.625f64 * theta;
-        let t2: f64 = theta * theta * theta;
-        let t3: f64 = 0.75f64 * theta;
-        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t6: f64 = 0.08583176067687935f64 * t5;
-        let t7: f64 = 0.996309645069798f64 * t4;
-        let t8: f64 = t6 + t7;
-        let t9: f64 = p.z_knee_st * t8;
-        let t10: f64 = (-0.08583176067687937f64) * t5;
-        let t11: f64 = 0.9963096450697981f64 * t4;
-        let t12: f64 = t10 + t11;
-        let t13: f64 = p.cz_stance_thigh * t12;
-        let t14: f64 = t9 + t13;
-        let t15: f64 = 0.9963096450697981f64 * t5;
-        let t16: f64 = 0.08583176067687937f64 * t4;
-        let t17: f64 = t15 + t16;
-        let t18: f64 = p.z_hip_st * t12;
-        let (t19, t20): (f64, f64) = ::pdac_runtime::math::sin_cos(t0);
-        let t21: f64 = (-0.18486795529214825f64) * t20;
-        let t22: f64 = 0.9827633688259347f64 * t19;
-        let t23: f64 = 0.9827633688259347f64 * t20;
-        let t24: f64 = t21 + t22;
-        let t25: f64 = 0.18486795529214825f64 * t19;
-        let t26: f64 = t23 + t25;
-        let t27: f64 = -(t17 * t24);
-        let t28: f64 = t12 * t26;
-        let t29: f64 = t27 + t28;
-        let t30: f64 = p.cz_torso * t29;
-        let t31: f64 = t9 + t18 + t30;
-        let t32: f64 = p.z_hip_sw * t12;
-        let (t33, t34): (f64, f64) = ::pdac_runtime::math::sin_cos(t1);
-        let t35: f64 = 0.10915705687532236f64 * t34;
-        let t36: f64 = 0.9940245152582091f64 * t33;
-        let t37: f64 = 0.9940245152582091f64 * t34;
-        let t38: f64 = t35 + t36;
-        let t39: f64 = (-0.10915705687532236f64) * t33;
-        let t40: f64 = t37 + t39;
-        let (t41, t42): (f64, f64) = ::pdac_runtime::math::sin_cos(t2);
-        let t43: f64 = t38 * t42;
-        let t44: f64 = -(t40 * t41);
-        let t45: f64 = t40 * t42;
-        let t46: f64 = t43 + t44;
-        let t47: f64 = t38 * t41;
-        let t48: f64 = t45 + t47;
-        let t49: f64 = -(t17 * t46);
-        let t50: f64 = t12 * t48;
-        let t51: f64 = t49 + t50;
-        let t52: f64 = p.cz_swing_thigh * t51;
-        let t53: f64 = t9 + t32 + t52;
-        let t54: f64 = t17 * t48;
-        let t55: f64 = p.z_knee_sw * t51;
-        let t56: f64 = t12 * t46;
-        let t57: f64 = t54 + t56;
-        let (t58, t59): (f64, f64) = ::pdac_runtime::math::sin_cos(t3);
-        let t60: f64 = (-0.38076640899239017f64) * t59;
-        let t61: f64 = 0.924671261467036f64 * t58;
-        let t62: f64 = 0.924671261467036f64 * t59;
-        let t63: f64 = t60 + t61;
-        let t64: f64 = 0.38076640899239017f64 * t58;
-        let t65: f64 = t62 + t64;
-        let t66: f64 = t41 * t41;
-        let t67: f64 = (-2f64) * t66;
-        let t68: f64 = 1f64 + t67;
-        let t69: f64 = t63 * t68;
-        let t70: f64 = 2f64 * t41 * t42 * t65;
-        let t71: f64 = t65 * t68;
-        let t72: f64 = t69 + t70;
-        let t73: f64 = (-2f64) * t41 * t42 * t63;
-        let t74: f64 = t71 + t73;
-        let t75: f64 = -(t57 * t72);
-        let t76: f64 = t51 * t74;
-        let t77: f64 = t75 + t76;
-        let t78: f64 = p.cz_swing_shin * t77;
-        let t79: f64 = t9 + t32 + t55 + t78;
-        let t80: f64 = p.m_swing_thigh * t53;
-        let t81: f64 = p.m_swing_shin * t79;
-        let t82: f64 = p.m_stance_thigh * t14;
-        let t83: f64 = p.m_torso * t31;
-        let t84: f64 = p.m_stance_shin * p.cz_stance_shin * t8;
-        let t85: f64 = t80 + t81 + t82 + t83 + t84;
-        let t86: f64 = p.g * t85;
-        t86
+        let t0: f64 = theta * theta;
+        let t1: f64 = 1.75f64 * t0;
+        let t2: f64 = 3.5f64 * t0;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t5: f64 = 0.08583176067687935f64 * t4;
+        let t6: f64 = 0.996309645069798f64 * t3;
+        let t7: f64 = t5 + t6;
+        let t8: f64 = p.z_knee_st * t7;
+        let t9: f64 = (-0.08583176067687937f64) * t4;
+        let t10: f64 = 0.9963096450697981f64 * t3;
+        let t11: f64 = t9 + t10;
+        let t12: f64 = p.cz_stance_thigh * t11;
+        let t13: f64 = t8 + t12;
+        let t14: f64 = 0.9963096450697981f64 * t4;
+        let t15: f64 = 0.08583176067687937f64 * t3;
+        let t16: f64 = t14 + t15;
+        let t17: f64 = p.z_hip_st * t11;
+        let t18: f64 = (-0.18486795529214825f64) * t4;
+        let t19: f64 = 0.9827633688259347f64 * t3;
+        let t20: f64 = 0.9827633688259347f64 * t4;
+        let t21: f64 = t18 + t19;
+        let t22: f64 = 0.18486795529214825f64 * t3;
+        let t23: f64 = t20 + t22;
+        let t24: f64 = -(t16 * t21);
+        let t25: f64 = t11 * t23;
+        let t26: f64 = t24 + t25;
+        let t27: f64 = p.cz_torso * t26;
+        let t28: f64 = t8 + t17 + t27;
+        let t29: f64 = p.z_hip_sw * t11;
+        let t30: f64 = t3 * t3;
+        let t31: f64 = (-0.20277597631105929f64) * t30;
+        let t32: f64 = 1.9896939220470813f64 * t4 * t3;
+        let t33: f64 = (-1.9896939220470813f64) * t30;
+        let t34: f64 = 0.10138798815552964f64 + t31 + t32;
+        let t35: f64 = (-0.20277597631105929f64) * t4 * t3;
+        let t36: f64 = 0.9948469610235406f64 + t33 + t35;
+        let (t37, t38): (f64, f64) = ::pdac_runtime::math::sin_cos(t1);
+        let t39: f64 = t34 * t38;
+        let t40: f64 = -(t36 * t37);
+        let t41: f64 = t36 * t38;
+        let t42: f64 = t39 + t40;
+        let t43: f64 = t34 * t37;
+        let t44: f64 = t41 + t43;
+        let t45: f64 = -(t16 * t42);
+        let t46: f64 = t11 * t44;
+        let t47: f64 = t45 + t46;
+        let t48: f64 = p.cz_swing_thigh * t47;
+        let t49: f64 = t8 + t29 + t48;
+        let t50: f64 = t16 * t44;
+        let t51: f64 = p.z_knee_sw * t47;
+        let t52: f64 = t11 * t42;
+        let t53: f64 = t50 + t52;
+        let (t54, t55): (f64, f64) = ::pdac_runtime::math::sin_cos(t2);
+        let t56: f64 = (-0.36627252908604757f64) * t55;
+        let t57: f64 = 0.9305076219123143f64 * t54;
+        let t58: f64 = 0.9305076219123143f64 * t55;
+        let t59: f64 = t56 + t57;
+        let t60: f64 = 0.36627252908604757f64 * t54;
+        let t61: f64 = t58 + t60;
+        let t62: f64 = -(t53 * t59);
+        let t63: f64 = t47 * t61;
+        let t64: f64 = t62 + t63;
+        let t65: f64 = p.cz_swing_shin * t64;
+        let t66: f64 = t8 + t29 + t51 + t65;
+        let t67: f64 = p.m_swing_thigh * t49;
+        let t68: f64 = p.m_swing_shin * t66;
+        let t69: f64 = p.m_stance_thigh * t13;
+        let t70: f64 = p.m_torso * t28;
+        let t71: f64 = p.m_stance_shin * p.cz_stance_shin * t7;
+        let t72: f64 = t67 + t68 + t69 + t70 + t71;
+        let t73: f64 = p.g * t72;
+        t73
     }
-    /// D(θ) as a Chebyshev expansion of degree 14 on the phase's range (the integrand has no closed-form antiderivative); |error| ≤ 5.135447622706124e-11 at the parameters' defaults.
+    /// D(θ) as a Chebyshev expansion of degree 15 on the phase's range (the integrand has no closed-form antiderivative); |error| ≤ 3.26281224261038e-11 at the parameters' defaults.
     fn d(&self, theta: f64) -> f64 {
-        const COEFFS: [f64; 15usize] = [
-            113.07162730413012f64,
-            49.63539063210039f64,
-            112.76445298753701f64,
-            0.1959486382445211f64,
-            (-0.3068865961215259f64),
-            0.006103526953705085f64,
-            0.00024831974588046535f64,
-            (-0.00010269341019559468f64),
-            (-0.00003885544819159925f64),
-            0.0000006136954182365015f64,
-            0.0000005424610654003459f64,
-            (-0.000000005902759493313748f64),
-            (-0.0000000027998926880693866f64),
-            0.00000000008324746020732093f64,
-            0.00000000001654289403875607f64,
+        const COEFFS: [f64; 16usize] = [
+            120.46878334343444f64,
+            46.255700825766766f64,
+            120.30117983527265f64,
+            (-1.2187756880948288f64),
+            (-0.17835127258978556f64),
+            0.02424183485102418f64,
+            (-0.010655786642798168f64),
+            0.00027078440383882755f64,
+            0.00009260231020968845f64,
+            (-0.000007058426467902261f64),
+            0.0000006146583473309875f64,
+            0.000000007782516610952618f64,
+            (-0.000000009868306024192938f64),
+            0.0000000004939640491513203f64,
+            (-0.000000000001642495663288303f64),
+            (-0.0000000000015450159670156912f64),
         ];
         let x = (2.0f64 * theta - (-0.25f64) - 0.25f64) / (0.25f64 - (-0.25f64));
         ::pdac_runtime::math::chebyshev(&COEFFS, x)
@@ -2289,31 +2265,30 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMain {
     /// The interlock q = f(θ) (Eq. 2).
     fn q(&self, theta: f64) -> [f64; 5usize] {
         let t0: f64 = 0.0859375f64 + theta;
-        let t1: f64 = 1.1f64 * theta;
-        let t2: f64 = (-0.1859375f64) + t1;
-        let t3: f64 = 1.625f64 * theta;
-        let t4: f64 = theta * theta * theta;
-        let t5: f64 = -(t4);
-        let t6: f64 = 0.109375f64 + t3 + t5;
-        let t7: f64 = (-0.75f64) * theta;
-        let t8: f64 = (-2f64) * t4;
-        let t9: f64 = 0.390625f64 + t7 + t8;
-        [t0, 0.171875f64, t2, t6, t9]
+        let t1: f64 = (-0.1859375f64) + theta;
+        let t2: f64 = 2f64 * theta;
+        let t3: f64 = theta * theta;
+        let t4: f64 = (-1.75f64) * t3;
+        let t5: f64 = 0.1015625f64 + t2 + t4;
+        let t6: f64 = (-3.5f64) * t3;
+        let t7: f64 = 0.375f64 + t6;
+        [t0, 0.171875f64, t1, t5, t7]
     }
     /// f′(θ) (Eq. 5).
     fn dq_dtheta(&self, theta: f64) -> [f64; 5usize] {
-        let t0: f64 = theta * theta;
-        let t1: f64 = (-3f64) * t0;
-        let t2: f64 = 1.625f64 + t1;
-        let t3: f64 = (-6f64) * t0;
-        let t4: f64 = (-0.75f64) + t3;
-        [1f64, 0f64, 1.1f64, t2, t4]
+        let t0: f64 = (-3.5f64) * theta;
+        let t1: f64 = 2f64 + t0;
+        let t2: f64 = (-7f64) * theta;
+        [1f64, 0f64, 1f64, t1, t2]
     }
     /// f″(θ).
     fn d2q_dtheta2(&self, theta: f64) -> [f64; 5usize] {
-        let t0: f64 = (-6f64) * theta;
-        let t1: f64 = (-12f64) * theta;
-        [0f64, 0f64, 0f64, t0, t1]
+        [0f64, 0f64, 0f64, (-3.5f64), (-7f64)]
+    }
+    /// Whether fⱼ is monotone on the range (Eq. 13's fⱼ⁻¹ exists), as the compiler found it.
+    fn monotone(&self, j: usize) -> bool {
+        const MONOTONE: [bool; 5usize] = [true, true, true, true, false];
+        j < 5usize && MONOTONE[j]
     }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
@@ -2328,546 +2303,547 @@ impl PhaseMain {
         let t0: f64 = p.cz_stance_shin * p.cz_stance_shin;
         let t1: f64 = p.m_stance_shin + p.m_stance_thigh + p.m_torso + p.m_swing_thigh
             + p.m_swing_shin;
-        let t2: f64 = -(p.Iyy_swing_thigh);
-        let t3: f64 = -(p.Iyy_swing_shin);
-        let t4: f64 = 1.1f64 * theta;
-        let t5: f64 = 1.625f64 * theta;
-        let t6: f64 = theta * theta * theta;
-        let t7: f64 = -(t6);
-        let t8: f64 = 0.75f64 * theta;
-        let t9: f64 = theta * theta;
-        let t10: f64 = 3f64 * t9;
-        let t11: f64 = (-3f64) * t9;
-        let t12: f64 = 1.625f64 + t11;
-        let t13: f64 = (-6f64) * t9;
-        let t14: f64 = (-0.75f64) + t13;
-        let t15: f64 = (-1.1f64) * p.Iyy_torso;
-        let t16: f64 = (-0.10000000000000009f64) * p.Iyy_torso;
-        let (t17, t18): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t19: f64 = 1.0f64 / (t1);
-        let t20: f64 = (-0.625f64) + t10;
-        let t21: f64 = (-1.375f64) + t11;
-        let t22: f64 = (-1.375f64) * theta;
-        let t23: f64 = 0.109375f64 + t7 + t22;
-        let t24: f64 = 1.375f64 * theta;
-        let t25: f64 = 1.1f64 * t6;
-        let t26: f64 = 1.5125000000000002f64 * theta;
-        let t27: f64 = t23 * t23 * t23;
-        let t28: f64 = 1.625f64 * t6;
-        let t29: f64 = 2.234375f64 * theta;
-        let t30: f64 = 0.75f64 * t6;
-        let t31: f64 = 1.03125f64 * theta;
-        let t32: f64 = t23 * t23;
-        let t33: f64 = (-3f64) * t32;
-        let t34: f64 = 1.625f64 + t33;
-        let t35: f64 = (-6f64) * t32;
-        let t36: f64 = (-0.75f64) + t35;
-        let t37: f64 = 0.08583176067687935f64 * t18;
-        let t38: f64 = 0.996309645069798f64 * t17;
-        let t39: f64 = 0.996309645069798f64 * t18;
-        let t40: f64 = t37 + t38;
-        let t41: f64 = (-0.08583176067687935f64) * t17;
-        let t42: f64 = t39 + t41;
-        let t43: f64 = t40 * t40;
-        let t44: f64 = t0 * t43;
-        let t45: f64 = t42 * t42;
-        let t46: f64 = t0 * t45;
-        let t47: f64 = t44 + t46;
-        let t48: f64 = p.m_stance_shin * t47;
-        let t49: f64 = p.z_knee_st * t40;
-        let t50: f64 = (-0.08583176067687937f64) * t18;
-        let t51: f64 = 0.9963096450697981f64 * t17;
-        let t52: f64 = t50 + t51;
-        let t53: f64 = p.cz_stance_thigh * t52;
-        let t54: f64 = t49 + t53;
-        let t55: f64 = t54 * t54;
-        let t56: f64 = p.z_knee_st * t42;
-        let t57: f64 = 0.9963096450697981f64 * t18;
-        let t58: f64 = 0.08583176067687937f64 * t17;
-        let t59: f64 = t57 + t58;
-        let t60: f64 = p.cz_stance_thigh * t59;
-        let t61: f64 = t56 + t60;
-        let t62: f64 = t61 * t61;
-        let t63: f64 = t55 + t62;
-        let t64: f64 = p.m_stance_thigh * t63;
-        let t65: f64 = p.z_hip_st * t52;
-        let (t66, t67): (f64, f64) = ::pdac_runtime::math::sin_cos(t4);
-        let t68: f64 = (-0.18486795529214825f64) * t67;
-        let t69: f64 = 0.9827633688259347f64 * t66;
-        let t70: f64 = 0.9827633688259347f64 * t67;
-        let t71: f64 = t68 + t69;
-        let t72: f64 = 0.18486795529214825f64 * t66;
-        let t73: f64 = t70 + t72;
-        let t74: f64 = -(t59 * t71);
-        let t75: f64 = t52 * t73;
-        let t76: f64 = t74 + t75;
-        let t77: f64 = p.cz_torso * t76;
-        let t78: f64 = t49 + t65 + t77;
-        let t79: f64 = t78 * t78;
-        let t80: f64 = p.z_hip_st * t59;
-        let t81: f64 = t59 * t73;
-        let t82: f64 = 0.08583176067687937f64 * t18;
-        let t83: f64 = (-0.9963096450697981f64) * t17;
-        let t84: f64 = t82 + t83;
-        let t85: f64 = -(t71 * t84);
-        let t86: f64 = t81 + t85;
-        let t87: f64 = p.cz_torso * t86;
-        let t88: f64 = t56 + t80 + t87;
-        let t89: f64 = t88 * t88;
-        let t90: f64 = t79 + t89;
-        let t91: f64 = p.m_torso * t90;
-        let t92: f64 = p.z_hip_sw * t52;
-        let (t93, t94): (f64, f64) = ::pdac_runtime::math::sin_cos(t5);
-        let t95: f64 = 0.10915705687532236f64 * t94;
-        let t96: f64 = 0.9940245152582091f64 * t93;
-        let t97: f64 = 0.9940245152582091f64 * t94;
-        let t98: f64 = t95 + t96;
-        let t99: f64 = (-0.10915705687532236f64) * t93;
-        let t100: f64 = t97 + t99;
-        let (t101, t102): (f64, f64) = ::pdac_runtime::math::sin_cos(t6);
-        let t103: f64 = t98 * t102;
-        let t104: f64 = -(t100 * t101);
-        let t105: f64 = t100 * t102;
-        let t106: f64 = t103 + t104;
-        let t107: f64 = t98 * t101;
-        let t108: f64 = t105 + t107;
-        let t109: f64 = -(t59 * t106);
-        let t110: f64 = t52 * t108;
-        let t111: f64 = t59 * t106;
-        let t112: f64 = t109 + t110;
-        let t113: f64 = p.cz_swing_thigh * t112;
-        let t114: f64 = t49 + t92 + t113;
-        let t115: f64 = t114 * t114;
-        let t116: f64 = p.z_hip_sw * t59;
-        let t117: f64 = t59 * t108;
-        let t118: f64 = -(t84 * t106);
-        let t119: f64 = t117 + t118;
-        let t120: f64 = p.cz_swing_thigh * t119;
-        let t121: f64 = t56 + t116 + t120;
-        let t122: f64 = t121 * t121;
-        let t123: f64 = t115 + t122;
-        let t124: f64 = p.m_swing_thigh * t123;
-        let t125: f64 = p.z_knee_sw * t112;
-        let t126: f64 = t52 * t106;
-        let t127: f64 = t117 + t126;
-        let (t128, t129): (f64, f64) = ::pdac_runtime::math::sin_cos(t8);
-        let t130: f64 = (-0.38076640899239017f64) * t129;
-        let t131: f64 = 0.924671261467036f64 * t128;
-        let t132: f64 = 0.924671261467036f64 * t129;
-        let t133: f64 = t130 + t131;
-        let t134: f64 = 0.38076640899239017f64 * t128;
-        let t135: f64 = t132 + t134;
-        let t136: f64 = t101 * t101;
-        let t137: f64 = (-2f64) * t136;
-        let t138: f64 = 1f64 + t137;
-        let t139: f64 = t133 * t138;
-        let t140: f64 = 2f64 * t101 * t102 * t135;
-        let t141: f64 = t135 * t138;
-        let t142: f64 = t139 + t140;
-        let t143: f64 = (-2f64) * t101 * t102 * t133;
-        let t144: f64 = t141 + t143;
-        let t145: f64 = -(t127 * t142);
-        let t146: f64 = t112 * t144;
-        let t147: f64 = t145 + t146;
-        let t148: f64 = p.cz_swing_shin * t147;
-        let t149: f64 = t49 + t92 + t125 + t148;
-        let t150: f64 = t149 * t149;
-        let t151: f64 = p.z_knee_sw * t119;
-        let t152: f64 = t84 * t108;
-        let t153: f64 = t111 + t152;
-        let t154: f64 = -(t142 * t153);
-        let t155: f64 = t119 * t144;
+        let t2: f64 = -(p.Iyy_torso);
+        let t3: f64 = -(p.Iyy_swing_thigh);
+        let t4: f64 = -(p.Iyy_swing_shin);
+        let t5: f64 = theta * theta;
+        let t6: f64 = 1.75f64 * t5;
+        let t7: f64 = (-1.75f64) * t5;
+        let t8: f64 = 3.5f64 * t5;
+        let t9: f64 = (-3.5f64) * theta;
+        let t10: f64 = 2f64 + t9;
+        let (t11, t12): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t13: f64 = 1.0f64 / (t1);
+        let t14: f64 = -(theta);
+        let t15: f64 = 3.5f64 * theta;
+        let t16: f64 = (-1f64) + t15;
+        let t17: f64 = (-1f64) + t9;
+        let t18: f64 = 0.1015625f64 + t7 + t14;
+        let t19: f64 = t18 * t18;
+        let t20: f64 = 1.75f64 * t19;
+        let t21: f64 = 3.5f64 * t19;
+        let t22: f64 = 6.125f64 * t5;
+        let t23: f64 = 1.64453125f64 + t15 + t22;
+        let t24: f64 = 0.08583176067687935f64 * t12;
+        let t25: f64 = 0.996309645069798f64 * t11;
+        let t26: f64 = 0.996309645069798f64 * t12;
+        let t27: f64 = t24 + t25;
+        let t28: f64 = (-0.08583176067687935f64) * t11;
+        let t29: f64 = t26 + t28;
+        let t30: f64 = t27 * t27;
+        let t31: f64 = t0 * t30;
+        let t32: f64 = t29 * t29;
+        let t33: f64 = t0 * t32;
+        let t34: f64 = t31 + t33;
+        let t35: f64 = p.m_stance_shin * t34;
+        let t36: f64 = p.z_knee_st * t27;
+        let t37: f64 = (-0.08583176067687937f64) * t12;
+        let t38: f64 = 0.9963096450697981f64 * t11;
+        let t39: f64 = t37 + t38;
+        let t40: f64 = p.cz_stance_thigh * t39;
+        let t41: f64 = t36 + t40;
+        let t42: f64 = t41 * t41;
+        let t43: f64 = p.z_knee_st * t29;
+        let t44: f64 = 0.9963096450697981f64 * t12;
+        let t45: f64 = 0.08583176067687937f64 * t11;
+        let t46: f64 = t44 + t45;
+        let t47: f64 = p.cz_stance_thigh * t46;
+        let t48: f64 = t43 + t47;
+        let t49: f64 = t48 * t48;
+        let t50: f64 = t42 + t49;
+        let t51: f64 = p.m_stance_thigh * t50;
+        let t52: f64 = p.z_hip_st * t39;
+        let t53: f64 = (-0.18486795529214825f64) * t12;
+        let t54: f64 = 0.9827633688259347f64 * t11;
+        let t55: f64 = 0.9827633688259347f64 * t12;
+        let t56: f64 = t53 + t54;
+        let t57: f64 = 0.18486795529214825f64 * t11;
+        let t58: f64 = t55 + t57;
+        let t59: f64 = -(t46 * t56);
+        let t60: f64 = t39 * t58;
+        let t61: f64 = t59 + t60;
+        let t62: f64 = p.cz_torso * t61;
+        let t63: f64 = t36 + t52 + t62;
+        let t64: f64 = t63 * t63;
+        let t65: f64 = p.z_hip_st * t46;
+        let t66: f64 = t46 * t58;
+        let t67: f64 = 0.08583176067687937f64 * t12;
+        let t68: f64 = (-0.9963096450697981f64) * t11;
+        let t69: f64 = t67 + t68;
+        let t70: f64 = -(t56 * t69);
+        let t71: f64 = t66 + t70;
+        let t72: f64 = p.cz_torso * t71;
+        let t73: f64 = t43 + t65 + t72;
+        let t74: f64 = t73 * t73;
+        let t75: f64 = t64 + t74;
+        let t76: f64 = p.m_torso * t75;
+        let t77: f64 = p.z_hip_sw * t39;
+        let t78: f64 = t11 * t11;
+        let t79: f64 = (-0.20277597631105929f64) * t78;
+        let t80: f64 = 1.9896939220470813f64 * t12 * t11;
+        let t81: f64 = (-1.9896939220470813f64) * t78;
+        let t82: f64 = 0.10138798815552964f64 + t79 + t80;
+        let t83: f64 = (-0.20277597631105929f64) * t12 * t11;
+        let t84: f64 = 0.9948469610235406f64 + t81 + t83;
+        let (t85, t86): (f64, f64) = ::pdac_runtime::math::sin_cos(t6);
+        let t87: f64 = t82 * t86;
+        let t88: f64 = -(t84 * t85);
+        let t89: f64 = t84 * t86;
+        let t90: f64 = t87 + t88;
+        let t91: f64 = t82 * t85;
+        let t92: f64 = t89 + t91;
+        let t93: f64 = -(t46 * t90);
+        let t94: f64 = t39 * t92;
+        let t95: f64 = t46 * t90;
+        let t96: f64 = t93 + t94;
+        let t97: f64 = p.cz_swing_thigh * t96;
+        let t98: f64 = t36 + t77 + t97;
+        let t99: f64 = t98 * t98;
+        let t100: f64 = p.z_hip_sw * t46;
+        let t101: f64 = t46 * t92;
+        let t102: f64 = -(t69 * t90);
+        let t103: f64 = t101 + t102;
+        let t104: f64 = p.cz_swing_thigh * t103;
+        let t105: f64 = t43 + t100 + t104;
+        let t106: f64 = t105 * t105;
+        let t107: f64 = t99 + t106;
+        let t108: f64 = p.m_swing_thigh * t107;
+        let t109: f64 = p.z_knee_sw * t96;
+        let t110: f64 = t39 * t90;
+        let t111: f64 = t101 + t110;
+        let (t112, t113): (f64, f64) = ::pdac_runtime::math::sin_cos(t8);
+        let t114: f64 = (-0.36627252908604757f64) * t113;
+        let t115: f64 = 0.9305076219123143f64 * t112;
+        let t116: f64 = 0.9305076219123143f64 * t113;
+        let t117: f64 = t114 + t115;
+        let t118: f64 = 0.36627252908604757f64 * t112;
+        let t119: f64 = t116 + t118;
+        let t120: f64 = -(t111 * t117);
+        let t121: f64 = t96 * t119;
+        let t122: f64 = t120 + t121;
+        let t123: f64 = p.cz_swing_shin * t122;
+        let t124: f64 = t36 + t77 + t109 + t123;
+        let t125: f64 = t124 * t124;
+        let t126: f64 = p.z_knee_sw * t103;
+        let t127: f64 = t69 * t92;
+        let t128: f64 = t95 + t127;
+        let t129: f64 = -(t117 * t128);
+        let t130: f64 = t103 * t119;
+        let t131: f64 = t129 + t130;
+        let t132: f64 = p.cz_swing_shin * t131;
+        let t133: f64 = t43 + t100 + t126 + t132;
+        let t134: f64 = t133 * t133;
+        let t135: f64 = t125 + t134;
+        let t136: f64 = p.m_swing_shin * t135;
+        let t137: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
+            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t35 + t51 + t76 + t108 + t136;
+        let t138: f64 = -(p.m_torso * t75);
+        let t139: f64 = t43 + t65;
+        let t140: f64 = p.m_torso * t73 * t139;
+        let t141: f64 = -(p.z_knee_st * t27);
+        let t142: f64 = -(p.z_hip_st * t39);
+        let t143: f64 = t141 + t142;
+        let t144: f64 = -(p.m_torso * t63 * t143);
+        let t145: f64 = -(p.m_swing_thigh * t107);
+        let t146: f64 = -(p.m_swing_shin * t135);
+        let t147: f64 = t43 + t100;
+        let t148: f64 = p.m_swing_thigh * t105;
+        let t149: f64 = p.m_swing_shin * t133;
+        let t150: f64 = t148 + t149;
+        let t151: f64 = t147 * t150;
+        let t152: f64 = -(p.z_hip_sw * t39);
+        let t153: f64 = t141 + t152;
+        let t154: f64 = p.m_swing_thigh * t98;
+        let t155: f64 = p.m_swing_shin * t124;
         let t156: f64 = t154 + t155;
-        let t157: f64 = p.cz_swing_shin * t156;
-        let t158: f64 = t56 + t116 + t151 + t157;
-        let t159: f64 = t158 * t158;
-        let t160: f64 = t150 + t159;
-        let t161: f64 = p.m_swing_shin * t160;
-        let t162: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
-            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t48 + t64 + t91 + t124 + t161;
-        let t163: f64 = (-1.1f64) * p.m_torso * t90;
-        let t164: f64 = t56 + t80;
-        let t165: f64 = 1.1f64 * p.m_torso * t88 * t164;
-        let t166: f64 = -(p.z_knee_st * t40);
-        let t167: f64 = -(p.z_hip_st * t52);
-        let t168: f64 = t166 + t167;
-        let t169: f64 = (-1.1f64) * p.m_torso * t78 * t168;
-        let t170: f64 = -(p.m_swing_thigh * t123);
-        let t171: f64 = -(p.m_swing_shin * t160);
-        let t172: f64 = t56 + t116;
-        let t173: f64 = p.m_swing_thigh * t121;
-        let t174: f64 = p.m_swing_shin * t158;
-        let t175: f64 = t173 + t174;
-        let t176: f64 = t172 * t175;
-        let t177: f64 = -(p.z_hip_sw * t52);
-        let t178: f64 = t166 + t177;
-        let t179: f64 = p.m_swing_thigh * t114;
-        let t180: f64 = p.m_swing_shin * t149;
-        let t181: f64 = t179 + t180;
-        let t182: f64 = -(t178 * t181);
-        let t183: f64 = t2 + t3 + t170 + t171 + t176 + t182;
-        let t184: f64 = t12 * t183;
-        let t185: f64 = -(p.z_knee_st * t42);
-        let t186: f64 = -(p.z_hip_sw * t59);
-        let t187: f64 = -(p.z_knee_sw * t119);
-        let t188: f64 = t185 + t186 + t187;
-        let t189: f64 = p.m_swing_shin * t158 * t188;
-        let t190: f64 = t49 + t92 + t125;
-        let t191: f64 = -(p.m_swing_shin * t149 * t190);
-        let t192: f64 = p.Iyy_swing_shin + t161 + t189 + t191;
-        let t193: f64 = t14 * t192;
-        let t194: f64 = t15 + t162 + t163 + t165 + t169 + t184 + t193;
-        let t195: f64 = p.m_stance_thigh * t54;
-        let t196: f64 = p.m_torso * t78;
-        let t197: f64 = p.m_stance_shin * p.cz_stance_shin * t40;
-        let t198: f64 = t179 + t180 + t195 + t196 + t197;
-        let t199: f64 = t19 * t198;
-        let t200: f64 = -(p.z_knee_sw * t112);
-        let t201: f64 = -(p.z_swing_foot_fixed * t147);
-        let t202: f64 = p.z_swing_foot_fixed * t147;
-        let t203: f64 = t166 + t177 + t199 + t200 + t201;
-        let t204: f64 = t19 * t198 * t203;
-        let t205: f64 = p.m_stance_thigh * t61;
-        let t206: f64 = p.m_torso * t88;
-        let t207: f64 = p.m_stance_shin * p.cz_stance_shin * t42;
-        let t208: f64 = t173 + t174 + t205 + t206 + t207;
-        let t209: f64 = t19 * t208;
-        let t210: f64 = -(p.z_swing_foot_fixed * t156);
-        let t211: f64 = p.z_swing_foot_fixed * t156;
-        let t212: f64 = t185 + t186 + t187 + t209 + t210;
-        let t213: f64 = t19 * t208 * t212;
-        let t214: f64 = t204 + t213;
-        let t215: f64 = (-0.1940731028929098f64) * t102;
-        let t216: f64 = 0.9809870696056692f64 * t101;
-        let t217: f64 = 0.9809870696056692f64 * t102;
-        let t218: f64 = t215 + t216;
-        let t219: f64 = 0.1940731028929098f64 * t101;
-        let t220: f64 = t217 + t219;
-        let (t221, t222): (f64, f64) = ::pdac_runtime::math::sin_cos(t24);
-        let t223: f64 = t218 * t222;
-        let t224: f64 = t220 * t221;
-        let t225: f64 = t220 * t222;
-        let t226: f64 = t223 + t224;
-        let t227: f64 = -(t218 * t221);
-        let t228: f64 = t225 + t227;
-        let t229: f64 = t226 * t226;
-        let t230: f64 = t0 * t229;
-        let t231: f64 = t228 * t228;
-        let t232: f64 = t0 * t231;
-        let t233: f64 = t230 + t232;
-        let t234: f64 = p.m_stance_shin * t233;
-        let t235: f64 = -(p.z_knee_st * t226);
-        let t236: f64 = (-0.17103002203139503f64) * t220 * t222;
-        let t237: f64 = 0.17103002203139503f64 * t218 * t221;
-        let t238: f64 = (-0.9852658177182139f64) * t218 * t222;
-        let t239: f64 = (-0.9852658177182139f64) * t220 * t221;
-        let t240: f64 = t236 + t237 + t238 + t239;
-        let t241: f64 = p.cz_stance_thigh * t240;
-        let t242: f64 = p.z_knee_st * t226;
-        let t243: f64 = t235 + t241;
-        let t244: f64 = t243 * t243;
-        let t245: f64 = p.z_knee_st * t228;
-        let t246: f64 = 0.9852658177182139f64 * t220 * t222;
-        let t247: f64 = (-0.9852658177182139f64) * t218 * t221;
-        let t248: f64 = (-0.17103002203139503f64) * t218 * t222;
-        let t249: f64 = (-0.17103002203139503f64) * t220 * t221;
-        let t250: f64 = t246 + t247 + t248 + t249;
-        let t251: f64 = p.cz_stance_thigh * t250;
-        let t252: f64 = t245 + t251;
-        let t253: f64 = t252 * t252;
-        let t254: f64 = t244 + t253;
-        let t255: f64 = p.m_stance_thigh * t254;
-        let t256: f64 = p.z_hip_st * t240;
-        let (t257, t258): (f64, f64) = ::pdac_runtime::math::sin_cos(t25);
-        let t259: f64 = 0.06557790626009861f64 * t258;
-        let t260: f64 = 0.9978474523746311f64 * t257;
-        let t261: f64 = 0.9978474523746311f64 * t258;
-        let t262: f64 = t259 + t260;
-        let t263: f64 = (-0.06557790626009861f64) * t257;
-        let t264: f64 = t261 + t263;
-        let (t265, t266): (f64, f64) = ::pdac_runtime::math::sin_cos(t26);
-        let t267: f64 = t262 * t266;
-        let t268: f64 = t264 * t265;
-        let t269: f64 = t264 * t266;
-        let t270: f64 = t267 + t268;
-        let t271: f64 = -(t262 * t265);
-        let t272: f64 = t269 + t271;
-        let t273: f64 = t250 * t270;
-        let t274: f64 = t240 * t272;
-        let t275: f64 = t273 + t274;
-        let t276: f64 = p.cz_torso * t275;
-        let t277: f64 = t235 + t256 + t276;
-        let t278: f64 = t277 * t277;
-        let t279: f64 = p.z_hip_st * t250;
-        let t280: f64 = t250 * t272;
-        let t281: f64 = 0.17103002203139503f64 * t220 * t222;
-        let t282: f64 = (-0.17103002203139503f64) * t218 * t221;
-        let t283: f64 = 0.9852658177182139f64 * t218 * t222;
-        let t284: f64 = 0.9852658177182139f64 * t220 * t221;
-        let t285: f64 = t281 + t282 + t283 + t284;
-        let t286: f64 = t270 * t285;
-        let t287: f64 = t280 + t286;
-        let t288: f64 = p.cz_torso * t287;
-        let t289: f64 = t245 + t279 + t288;
-        let t290: f64 = t289 * t289;
-        let t291: f64 = t278 + t290;
-        let t292: f64 = p.m_torso * t291;
-        let t293: f64 = p.z_hip_sw * t240;
-        let (t294, t295): (f64, f64) = ::pdac_runtime::math::sin_cos(t27);
-        let t296: f64 = (-0.2831811105931131f64) * t295;
-        let t297: f64 = 0.9590664516097157f64 * t294;
-        let t298: f64 = 0.9590664516097157f64 * t295;
-        let t299: f64 = t296 + t297;
-        let t300: f64 = 0.2831811105931131f64 * t294;
-        let t301: f64 = t298 + t300;
-        let (t302, t303): (f64, f64) = ::pdac_runtime::math::sin_cos(t28);
-        let t304: f64 = t299 * t303;
-        let t305: f64 = t301 * t302;
-        let t306: f64 = t301 * t303;
-        let t307: f64 = t304 + t305;
-        let t308: f64 = -(t299 * t302);
-        let t309: f64 = t306 + t308;
-        let (t310, t311): (f64, f64) = ::pdac_runtime::math::sin_cos(t29);
-        let t312: f64 = t307 * t311;
-        let t313: f64 = t309 * t310;
-        let t314: f64 = t309 * t311;
-        let t315: f64 = t312 + t313;
-        let t316: f64 = -(t307 * t310);
-        let t317: f64 = t314 + t316;
-        let t318: f64 = t250 * t315;
-        let t319: f64 = t240 * t317;
-        let t320: f64 = t318 + t319;
-        let t321: f64 = p.cz_swing_thigh * t320;
-        let t322: f64 = t235 + t293 + t321;
-        let t323: f64 = t322 * t322;
-        let t324: f64 = p.z_hip_sw * t250;
-        let t325: f64 = t250 * t317;
-        let t326: f64 = t285 * t315;
-        let t327: f64 = t325 + t326;
-        let t328: f64 = p.cz_swing_thigh * t327;
-        let t329: f64 = t245 + t324 + t328;
-        let t330: f64 = t329 * t329;
-        let t331: f64 = t323 + t330;
-        let t332: f64 = p.m_swing_thigh * t331;
-        let t333: f64 = p.z_knee_sw * t320;
-        let t334: f64 = -(t240 * t315);
-        let t335: f64 = t325 + t334;
-        let (t336, t337): (f64, f64) = ::pdac_runtime::math::sin_cos(t30);
-        let t338: f64 = 0.30371911616954944f64 * t337;
-        let t339: f64 = 0.9527616168135594f64 * t336;
-        let t340: f64 = 0.9527616168135594f64 * t337;
-        let t341: f64 = t338 + t339;
-        let t342: f64 = (-0.30371911616954944f64) * t336;
-        let t343: f64 = t340 + t342;
-        let (t344, t345): (f64, f64) = ::pdac_runtime::math::sin_cos(t31);
-        let t346: f64 = t341 * t345;
-        let t347: f64 = t343 * t344;
-        let t348: f64 = t343 * t345;
-        let t349: f64 = t346 + t347;
-        let t350: f64 = -(t341 * t344);
-        let t351: f64 = t348 + t350;
-        let t352: f64 = t294 * t294;
-        let t353: f64 = (-2f64) * t352;
-        let t354: f64 = 1f64 + t353;
-        let t355: f64 = t349 * t354;
-        let t356: f64 = (-2f64) * t294 * t295 * t351;
-        let t357: f64 = t351 * t354;
-        let t358: f64 = t355 + t356;
-        let t359: f64 = 2f64 * t294 * t295 * t349;
-        let t360: f64 = t357 + t359;
-        let t361: f64 = t335 * t358;
-        let t362: f64 = t320 * t360;
-        let t363: f64 = t361 + t362;
-        let t364: f64 = p.cz_swing_shin * t363;
-        let t365: f64 = t235 + t293 + t333 + t364;
-        let t366: f64 = t365 * t365;
-        let t367: f64 = p.z_knee_sw * t327;
-        let t368: f64 = -(t250 * t315);
-        let t369: f64 = t285 * t317;
-        let t370: f64 = t368 + t369;
-        let t371: f64 = t358 * t370;
-        let t372: f64 = t327 * t360;
-        let t373: f64 = t371 + t372;
-        let t374: f64 = p.cz_swing_shin * t373;
-        let t375: f64 = t245 + t324 + t367 + t374;
-        let t376: f64 = t375 * t375;
-        let t377: f64 = t366 + t376;
-        let t378: f64 = p.m_swing_shin * t377;
-        let t379: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
-            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t234 + t255 + t292 + t332 + t378;
-        let t380: f64 = (-1.1f64) * p.m_torso * t291;
-        let t381: f64 = t245 + t279;
-        let t382: f64 = 1.1f64 * p.m_torso * t289 * t381;
-        let t383: f64 = -(p.z_hip_st * t240);
-        let t384: f64 = t242 + t383;
-        let t385: f64 = (-1.1f64) * p.m_torso * t277 * t384;
-        let t386: f64 = -(p.m_swing_thigh * t331);
-        let t387: f64 = -(p.m_swing_shin * t377);
-        let t388: f64 = t245 + t324;
-        let t389: f64 = p.m_swing_thigh * t329;
-        let t390: f64 = p.m_swing_shin * t375;
-        let t391: f64 = t389 + t390;
-        let t392: f64 = t388 * t391;
-        let t393: f64 = -(p.z_hip_sw * t240);
-        let t394: f64 = t242 + t393;
-        let t395: f64 = p.m_swing_thigh * t322;
-        let t396: f64 = p.m_swing_shin * t365;
-        let t397: f64 = t395 + t396;
-        let t398: f64 = -(t394 * t397);
-        let t399: f64 = t2 + t3 + t386 + t387 + t392 + t398;
-        let t400: f64 = t34 * t399;
-        let t401: f64 = -(p.z_knee_st * t228);
-        let t402: f64 = -(p.z_hip_sw * t250);
-        let t403: f64 = -(p.z_knee_sw * t327);
-        let t404: f64 = t401 + t402 + t403;
-        let t405: f64 = p.m_swing_shin * t375 * t404;
-        let t406: f64 = t235 + t293 + t333;
-        let t407: f64 = -(p.m_swing_shin * t365 * t406);
-        let t408: f64 = p.Iyy_swing_shin + t378 + t405 + t407;
-        let t409: f64 = t36 * t408;
-        let t410: f64 = t15 + t379 + t380 + t382 + t385 + t400 + t409;
-        let t411: f64 = 1.0f64 / (t410);
-        let t412: f64 = t203 * t203;
-        let t413: f64 = t212 * t212;
-        let t414: f64 = t412 + t413;
-        let t415: f64 = 1.0f64 / (t414);
-        let t416: f64 = t194 * t214 * t411 * t415;
-        let t417: f64 = (-0.10000000000000009f64) * p.m_torso * t90;
-        let t418: f64 = 1.1f64 * p.z_knee_st * t42;
-        let t419: f64 = 1.1f64 * p.z_hip_st * t59;
-        let t420: f64 = t418 + t419;
-        let t421: f64 = p.m_torso * t88 * t420;
-        let t422: f64 = (-1.1f64) * p.z_knee_st * t40;
-        let t423: f64 = (-1.1f64) * p.z_hip_st * t52;
-        let t424: f64 = t422 + t423;
-        let t425: f64 = -(p.m_torso * t78 * t424);
-        let t426: f64 = p.Iyy_swing_thigh + t124;
-        let t427: f64 = t20 * t426;
-        let t428: f64 = p.m_swing_thigh * t12 * t121 * t172;
-        let t429: f64 = -(p.m_swing_thigh * t12 * t114 * t178);
-        let t430: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + t16 + t48 + t64 + t417
-            + t421 + t425 + t427 + t428 + t429;
-        let t431: f64 = p.Iyy_swing_shin + t161;
-        let t432: f64 = t21 * t431;
-        let t433: f64 = t12 * t172;
-        let t434: f64 = t14 * t188;
-        let t435: f64 = t433 + t434;
-        let t436: f64 = p.m_swing_shin * t158 * t435;
-        let t437: f64 = t12 * t178;
-        let t438: f64 = t14 * t190;
-        let t439: f64 = t437 + t438;
-        let t440: f64 = -(p.m_swing_shin * t149 * t439);
-        let t441: f64 = t49 + t92 + t125 + t202;
-        let t442: f64 = -(p.m_stance_shin * p.cz_stance_shin * t40);
-        let t443: f64 = -(p.m_stance_thigh * t54);
-        let t444: f64 = p.m_torso * t424;
-        let t445: f64 = 0.10000000000000009f64 * p.m_torso * t78;
-        let t446: f64 = p.m_swing_thigh * t12 * t178;
-        let t447: f64 = -(p.m_swing_thigh * t20 * t114);
-        let t448: f64 = p.m_swing_shin * t439;
-        let t449: f64 = -(p.m_swing_shin * t21 * t149);
-        let t450: f64 = t442 + t443 + t444 + t445 + t446 + t447 + t448 + t449;
-        let t451: f64 = t441 * t450;
-        let t452: f64 = t56 + t116 + t151 + t211;
-        let t453: f64 = p.m_torso * t420;
-        let t454: f64 = (-0.10000000000000009f64) * p.m_torso * t88;
-        let t455: f64 = p.m_swing_thigh * t12 * t172;
-        let t456: f64 = p.m_swing_thigh * t20 * t121;
-        let t457: f64 = p.m_swing_shin * t435;
-        let t458: f64 = p.m_swing_shin * t21 * t158;
-        let t459: f64 = t205 + t207 + t453 + t454 + t455 + t456 + t457 + t458;
-        let t460: f64 = -(t452 * t459);
-        let t461: f64 = t430 + t432 + t436 + t440 + t451 + t460;
-        let t462: f64 = t411 * t461;
-        (t23, t416, t462)
+        let t157: f64 = -(t153 * t156);
+        let t158: f64 = t3 + t4 + t145 + t146 + t151 + t157;
+        let t159: f64 = t10 * t158;
+        let t160: f64 = -(p.z_knee_st * t29);
+        let t161: f64 = -(p.z_hip_sw * t46);
+        let t162: f64 = -(p.z_knee_sw * t103);
+        let t163: f64 = t160 + t161 + t162;
+        let t164: f64 = p.m_swing_shin * t133 * t163;
+        let t165: f64 = t36 + t77 + t109;
+        let t166: f64 = -(p.m_swing_shin * t124 * t165);
+        let t167: f64 = p.Iyy_swing_shin + t136 + t164 + t166;
+        let t168: f64 = (-7f64) * theta * t167;
+        let t169: f64 = t2 + t137 + t138 + t140 + t144 + t159 + t168;
+        let t170: f64 = p.m_stance_thigh * t41;
+        let t171: f64 = p.m_torso * t63;
+        let t172: f64 = p.m_stance_shin * p.cz_stance_shin * t27;
+        let t173: f64 = t154 + t155 + t170 + t171 + t172;
+        let t174: f64 = t13 * t173;
+        let t175: f64 = -(p.z_knee_sw * t96);
+        let t176: f64 = -(p.z_swing_foot_fixed * t122);
+        let t177: f64 = p.z_swing_foot_fixed * t122;
+        let t178: f64 = t141 + t152 + t174 + t175 + t176;
+        let t179: f64 = t13 * t173 * t178;
+        let t180: f64 = p.m_stance_thigh * t48;
+        let t181: f64 = p.m_torso * t73;
+        let t182: f64 = p.m_stance_shin * p.cz_stance_shin * t29;
+        let t183: f64 = t148 + t149 + t180 + t181 + t182;
+        let t184: f64 = t13 * t183;
+        let t185: f64 = -(p.z_swing_foot_fixed * t131);
+        let t186: f64 = p.z_swing_foot_fixed * t131;
+        let t187: f64 = t160 + t161 + t162 + t184 + t185;
+        let t188: f64 = t13 * t183 * t187;
+        let t189: f64 = t179 + t188;
+        let t190: f64 = (-0.18640329676226988f64) * t12;
+        let t191: f64 = 0.9824733131012553f64 * t11;
+        let t192: f64 = 0.9824733131012553f64 * t12;
+        let t193: f64 = t190 + t191;
+        let t194: f64 = 0.18640329676226988f64 * t11;
+        let t195: f64 = t192 + t194;
+        let t196: f64 = t86 * t193;
+        let t197: f64 = t85 * t195;
+        let t198: f64 = t86 * t195;
+        let t199: f64 = t196 + t197;
+        let t200: f64 = -(t85 * t193);
+        let t201: f64 = t198 + t200;
+        let t202: f64 = t199 * t199;
+        let t203: f64 = t0 * t202;
+        let t204: f64 = t201 * t201;
+        let t205: f64 = t0 * t204;
+        let t206: f64 = t203 + t205;
+        let t207: f64 = p.m_stance_shin * t206;
+        let t208: f64 = -(p.z_knee_st * t199);
+        let t209: f64 = (-0.17103002203139503f64) * t86 * t195;
+        let t210: f64 = 0.17103002203139503f64 * t85 * t193;
+        let t211: f64 = (-0.9852658177182139f64) * t86 * t193;
+        let t212: f64 = (-0.9852658177182139f64) * t85 * t195;
+        let t213: f64 = t209 + t210 + t211 + t212;
+        let t214: f64 = p.cz_stance_thigh * t213;
+        let t215: f64 = p.z_knee_st * t199;
+        let t216: f64 = t208 + t214;
+        let t217: f64 = t216 * t216;
+        let t218: f64 = p.z_knee_st * t201;
+        let t219: f64 = 0.9852658177182139f64 * t86 * t195;
+        let t220: f64 = (-0.9852658177182139f64) * t85 * t193;
+        let t221: f64 = (-0.17103002203139503f64) * t86 * t193;
+        let t222: f64 = (-0.17103002203139503f64) * t85 * t195;
+        let t223: f64 = t219 + t220 + t221 + t222;
+        let t224: f64 = p.cz_stance_thigh * t223;
+        let t225: f64 = t218 + t224;
+        let t226: f64 = t225 * t225;
+        let t227: f64 = t217 + t226;
+        let t228: f64 = p.m_stance_thigh * t227;
+        let t229: f64 = p.z_hip_st * t213;
+        let t230: f64 = 0.08427492271481717f64 * t12;
+        let t231: f64 = 0.9964425409432355f64 * t11;
+        let t232: f64 = 0.9964425409432355f64 * t12;
+        let t233: f64 = t230 + t231;
+        let t234: f64 = (-0.08427492271481717f64) * t11;
+        let t235: f64 = t232 + t234;
+        let t236: f64 = t86 * t233;
+        let t237: f64 = t85 * t235;
+        let t238: f64 = t86 * t235;
+        let t239: f64 = t236 + t237;
+        let t240: f64 = -(t85 * t233);
+        let t241: f64 = t238 + t240;
+        let t242: f64 = t223 * t239;
+        let t243: f64 = t213 * t241;
+        let t244: f64 = t242 + t243;
+        let t245: f64 = p.cz_torso * t244;
+        let t246: f64 = t208 + t229 + t245;
+        let t247: f64 = t246 * t246;
+        let t248: f64 = p.z_hip_st * t223;
+        let t249: f64 = t223 * t241;
+        let t250: f64 = 0.17103002203139503f64 * t86 * t195;
+        let t251: f64 = (-0.17103002203139503f64) * t85 * t193;
+        let t252: f64 = 0.9852658177182139f64 * t86 * t193;
+        let t253: f64 = 0.9852658177182139f64 * t85 * t195;
+        let t254: f64 = t250 + t251 + t252 + t253;
+        let t255: f64 = t239 * t254;
+        let t256: f64 = t249 + t255;
+        let t257: f64 = p.cz_torso * t256;
+        let t258: f64 = t218 + t248 + t257;
+        let t259: f64 = t258 * t258;
+        let t260: f64 = t247 + t259;
+        let t261: f64 = p.m_torso * t260;
+        let t262: f64 = p.z_hip_sw * t213;
+        let t263: f64 = 0.599990166757366f64 * t78;
+        let t264: f64 = 1.9078814952177894f64 * t12 * t11;
+        let t265: f64 = (-1.9078814952177894f64) * t78;
+        let t266: f64 = (-0.299995083378683f64) + t263 + t264;
+        let t267: f64 = 0.599990166757366f64 * t12 * t11;
+        let t268: f64 = 0.9539407476088947f64 + t265 + t267;
+        let t269: f64 = t113 * t266;
+        let t270: f64 = t112 * t268;
+        let t271: f64 = t113 * t268;
+        let t272: f64 = t269 + t270;
+        let t273: f64 = -(t112 * t266);
+        let t274: f64 = t271 + t273;
+        let (t275, t276): (f64, f64) = ::pdac_runtime::math::sin_cos(t20);
+        let t277: f64 = t272 * t276;
+        let t278: f64 = t274 * t275;
+        let t279: f64 = t274 * t276;
+        let t280: f64 = t277 + t278;
+        let t281: f64 = -(t272 * t275);
+        let t282: f64 = t279 + t281;
+        let t283: f64 = t223 * t280;
+        let t284: f64 = t213 * t282;
+        let t285: f64 = t283 + t284;
+        let t286: f64 = p.cz_swing_thigh * t285;
+        let t287: f64 = t208 + t262 + t286;
+        let t288: f64 = t287 * t287;
+        let t289: f64 = p.z_hip_sw * t223;
+        let t290: f64 = t223 * t282;
+        let t291: f64 = t254 * t280;
+        let t292: f64 = t290 + t291;
+        let t293: f64 = p.cz_swing_thigh * t292;
+        let t294: f64 = t218 + t289 + t293;
+        let t295: f64 = t294 * t294;
+        let t296: f64 = t288 + t295;
+        let t297: f64 = p.m_swing_thigh * t296;
+        let t298: f64 = p.z_knee_sw * t285;
+        let t299: f64 = -(t213 * t280);
+        let t300: f64 = t290 + t299;
+        let (t301, t302): (f64, f64) = ::pdac_runtime::math::sin_cos(t21);
+        let t303: f64 = (-0.36627252908604757f64) * t302;
+        let t304: f64 = 0.9305076219123143f64 * t301;
+        let t305: f64 = 0.9305076219123143f64 * t302;
+        let t306: f64 = t303 + t304;
+        let t307: f64 = 0.36627252908604757f64 * t301;
+        let t308: f64 = t305 + t307;
+        let t309: f64 = -(t300 * t306);
+        let t310: f64 = t285 * t308;
+        let t311: f64 = t309 + t310;
+        let t312: f64 = p.cz_swing_shin * t311;
+        let t313: f64 = t208 + t262 + t298 + t312;
+        let t314: f64 = t313 * t313;
+        let t315: f64 = p.z_knee_sw * t292;
+        let t316: f64 = -(t223 * t280);
+        let t317: f64 = t254 * t282;
+        let t318: f64 = t316 + t317;
+        let t319: f64 = -(t306 * t318);
+        let t320: f64 = t292 * t308;
+        let t321: f64 = t319 + t320;
+        let t322: f64 = p.cz_swing_shin * t321;
+        let t323: f64 = t218 + t289 + t315 + t322;
+        let t324: f64 = t323 * t323;
+        let t325: f64 = t314 + t324;
+        let t326: f64 = p.m_swing_shin * t325;
+        let t327: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
+            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t207 + t228 + t261 + t297 + t326;
+        let t328: f64 = -(p.m_torso * t260);
+        let t329: f64 = t218 + t248;
+        let t330: f64 = p.m_torso * t258 * t329;
+        let t331: f64 = -(p.z_hip_st * t213);
+        let t332: f64 = t215 + t331;
+        let t333: f64 = -(p.m_torso * t246 * t332);
+        let t334: f64 = -(p.m_swing_thigh * t296);
+        let t335: f64 = -(p.m_swing_shin * t325);
+        let t336: f64 = t218 + t289;
+        let t337: f64 = p.m_swing_thigh * t294;
+        let t338: f64 = p.m_swing_shin * t323;
+        let t339: f64 = t337 + t338;
+        let t340: f64 = t336 * t339;
+        let t341: f64 = -(p.z_hip_sw * t213);
+        let t342: f64 = t215 + t341;
+        let t343: f64 = p.m_swing_thigh * t287;
+        let t344: f64 = p.m_swing_shin * t313;
+        let t345: f64 = t343 + t344;
+        let t346: f64 = -(t342 * t345);
+        let t347: f64 = t3 + t4 + t334 + t335 + t340 + t346;
+        let t348: f64 = t23 * t347;
+        let t349: f64 = -(p.z_knee_st * t201);
+        let t350: f64 = -(p.z_hip_sw * t223);
+        let t351: f64 = -(p.z_knee_sw * t292);
+        let t352: f64 = t349 + t350 + t351;
+        let t353: f64 = p.m_swing_shin * t323 * t352;
+        let t354: f64 = t208 + t262 + t298;
+        let t355: f64 = -(p.m_swing_shin * t313 * t354);
+        let t356: f64 = p.Iyy_swing_shin + t326 + t353 + t355;
+        let t357: f64 = (-7f64) * t18 * t356;
+        let t358: f64 = t2 + t327 + t328 + t330 + t333 + t348 + t357;
+        let t359: f64 = 1.0f64 / (t358);
+        let t360: f64 = t178 * t178;
+        let t361: f64 = t187 * t187;
+        let t362: f64 = t360 + t361;
+        let t363: f64 = 1.0f64 / (t362);
+        let t364: f64 = t169 * t189 * t359 * t363;
+        let t365: f64 = p.Iyy_swing_thigh + t108;
+        let t366: f64 = t16 * t365;
+        let t367: f64 = p.m_swing_thigh * t10 * t105 * t147;
+        let t368: f64 = -(p.m_swing_thigh * t10 * t98 * t153);
+        let t369: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + t35 + t51 + t140 + t144
+            + t366 + t367 + t368;
+        let t370: f64 = p.Iyy_swing_shin + t136;
+        let t371: f64 = t17 * t370;
+        let t372: f64 = t10 * t147;
+        let t373: f64 = (-7f64) * theta * t163;
+        let t374: f64 = t372 + t373;
+        let t375: f64 = p.m_swing_shin * t133 * t374;
+        let t376: f64 = t10 * t153;
+        let t377: f64 = (-7f64) * theta * t165;
+        let t378: f64 = t376 + t377;
+        let t379: f64 = -(p.m_swing_shin * t124 * t378);
+        let t380: f64 = t36 + t77 + t109 + t177;
+        let t381: f64 = -(p.m_stance_shin * p.cz_stance_shin * t27);
+        let t382: f64 = -(p.m_stance_thigh * t41);
+        let t383: f64 = p.m_torso * t143;
+        let t384: f64 = p.m_swing_thigh * t10 * t153;
+        let t385: f64 = -(p.m_swing_thigh * t16 * t98);
+        let t386: f64 = p.m_swing_shin * t378;
+        let t387: f64 = -(p.m_swing_shin * t17 * t124);
+        let t388: f64 = t381 + t382 + t383 + t384 + t385 + t386 + t387;
+        let t389: f64 = t380 * t388;
+        let t390: f64 = t43 + t100 + t126 + t186;
+        let t391: f64 = p.m_torso * t139;
+        let t392: f64 = p.m_swing_thigh * t10 * t147;
+        let t393: f64 = p.m_swing_thigh * t16 * t105;
+        let t394: f64 = p.m_swing_shin * t374;
+        let t395: f64 = p.m_swing_shin * t17 * t133;
+        let t396: f64 = t180 + t182 + t391 + t392 + t393 + t394 + t395;
+        let t397: f64 = -(t390 * t396);
+        let t398: f64 = t369 + t371 + t375 + t379 + t389 + t397;
+        let t399: f64 = t359 * t398;
+        (t18, t364, t399)
     }
 }
-/// The reduced model of phase `main` with its 17 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
+/// The reduced model of phase `main` with its 25 θ-free coefficients computed once (by [`PhaseMain::precompute`]): M(θ), G(θ), D(θ) and F(θ) are dot products of them with monomials of θ, sin θ and cos θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhaseMainPrecomputed {
     params: Params,
-    k: [f64; 17usize],
+    k: [f64; 25usize],
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl PhaseMain {
     /// The reduced model with its coefficients computed for these parameters (see [`PhaseMainPrecomputed`]).
     pub fn precompute(&self) -> PhaseMainPrecomputed {
         let p = &self.params;
-        let k0: f64 = 0.08583176067687935f64 * p.z_knee_st;
-        let k1: f64 = 0.996309645069798f64 * p.z_knee_st;
-        let k2: f64 = (-0.08583176067687937f64) * p.cz_stance_thigh;
-        let k3: f64 = 0.9963096450697981f64 * p.cz_stance_thigh;
-        let k4: f64 = k0 + k2;
-        let k5: f64 = k1 + k3;
-        let k6: f64 = (-0.08583176067687937f64) * p.z_hip_st;
-        let k7: f64 = 0.9963096450697981f64 * p.z_hip_st;
-        let k8: f64 = k0 + k6;
-        let k9: f64 = k1 + k7;
-        let k10: f64 = (-0.08583176067687937f64) * p.z_hip_sw;
-        let k11: f64 = 0.9963096450697981f64 * p.z_hip_sw;
-        let k12: f64 = k0 + k10;
-        let k13: f64 = k1 + k11;
-        let k14: f64 = p.m_swing_thigh * k13;
-        let k15: f64 = 0.9809870696056693f64 * p.m_swing_thigh * p.cz_swing_thigh;
-        let k16: f64 = (-0.1940731028929098f64) * p.m_swing_thigh * p.cz_swing_thigh;
-        let k17: f64 = 0.1940731028929098f64 * p.m_swing_thigh * p.cz_swing_thigh;
-        let k18: f64 = (-0.9809870696056693f64) * p.m_swing_thigh * p.cz_swing_thigh;
-        let k19: f64 = p.m_swing_shin * k13;
-        let k20: f64 = 0.9809870696056693f64 * p.z_knee_sw * p.m_swing_shin;
-        let k21: f64 = (-0.1940731028929098f64) * p.z_knee_sw * p.m_swing_shin;
-        let k22: f64 = 0.1940731028929098f64 * p.z_knee_sw * p.m_swing_shin;
-        let k23: f64 = (-0.9809870696056693f64) * p.z_knee_sw * p.m_swing_shin;
-        let k24: f64 = k15 + k20;
-        let k25: f64 = k16 + k21;
-        let k26: f64 = k17 + k22;
-        let k27: f64 = k18 + k23;
-        let k28: f64 = p.m_swing_thigh * k12;
-        let k29: f64 = p.m_swing_shin * k12;
-        let k30: f64 = p.m_stance_thigh * k4;
-        let k31: f64 = p.m_stance_thigh * k5;
-        let k32: f64 = p.m_torso * k8;
-        let k33: f64 = p.m_torso * k9;
-        let k34: f64 = 0.08583176067687935f64 * p.m_stance_shin * p.cz_stance_shin;
-        let k35: f64 = 0.996309645069798f64 * p.m_stance_shin * p.cz_stance_shin;
-        let k36: f64 = k28 + k29 + k30 + k32 + k34;
-        let k37: f64 = k14 + k19 + k31 + k33 + k35;
-        let k38: f64 = p.g * k36;
-        let k39: f64 = (-0.9950041652780258f64) * p.m_torso * p.cz_torso * p.g;
-        let k40: f64 = 0.09983341664682817f64 * p.m_torso * p.cz_torso * p.g;
-        let k41: f64 = p.g * k25;
-        let k42: f64 = 1.9619741392113383f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k43: f64 = (-0.3881462057858196f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k44: f64 = (-0.9809870696056692f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k45: f64 = 0.1940731028929098f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k46: f64 = p.g * k27;
-        let k47: f64 = (-0.1940731028929098f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k48: f64 = p.g * k24;
-        let k49: f64 = (-1.9619741392113383f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k50: f64 = 0.9809870696056692f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
-        let k51: f64 = p.g * k37;
-        let k52: f64 = 0.9950041652780258f64 * p.m_torso * p.cz_torso * p.g;
-        let k53: f64 = p.g * k26;
-        let k54: f64 = 0.3881462057858196f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k0: f64 = -(p.Iyy_torso);
+        let k1: f64 = 0.09983341664682817f64 * p.m_torso * p.cz_torso * p.g;
+        let k2: f64 = p.cz_torso * p.cz_torso;
+        let k3: f64 = 0.08583176067687935f64 * p.z_knee_st;
+        let k4: f64 = 0.996309645069798f64 * p.z_knee_st;
+        let k5: f64 = (-0.08583176067687937f64) * p.cz_stance_thigh;
+        let k6: f64 = 0.9963096450697981f64 * p.cz_stance_thigh;
+        let k7: f64 = k3 + k5;
+        let k8: f64 = k4 + k6;
+        let k9: f64 = (-0.08583176067687935f64) * p.z_knee_st;
+        let k10: f64 = (-0.08583176067687937f64) * p.z_hip_st;
+        let k11: f64 = 0.9963096450697981f64 * p.z_hip_st;
+        let k12: f64 = k3 + k10;
+        let k13: f64 = k4 + k11;
+        let k14: f64 = k12 * k12;
+        let k15: f64 = 0.19966683329365634f64 * p.cz_torso * k12;
+        let k16: f64 = 2f64 * k12 * k13;
+        let k17: f64 = 0.19966683329365634f64 * p.cz_torso * k13;
+        let k18: f64 = k13 * k13;
+        let k19: f64 = 0.08583176067687937f64 * p.z_hip_st;
+        let k20: f64 = k9 + k19;
+        let k21: f64 = 1.9900083305560516f64 * p.cz_torso * k13;
+        let k22: f64 = 2f64 * k13 * k20;
+        let k23: f64 = 1.9900083305560516f64 * p.cz_torso * k20;
+        let k24: f64 = k20 * k20;
+        let k25: f64 = k14 + k18;
+        let k26: f64 = k15 + k21;
+        let k27: f64 = k17 + k23;
+        let k28: f64 = k16 + k22;
+        let k29: f64 = k18 + k24;
+        let k30: f64 = (-0.08583176067687937f64) * p.z_hip_sw;
+        let k31: f64 = 0.9963096450697981f64 * p.z_hip_sw;
+        let k32: f64 = k3 + k30;
+        let k33: f64 = k4 + k31;
+        let k34: f64 = -(p.m_torso * k25);
+        let k35: f64 = -(p.m_torso * k26);
+        let k36: f64 = -(p.m_torso * k2);
+        let k37: f64 = -(p.m_torso * k27);
+        let k38: f64 = (-2f64) * p.m_torso * k2;
+        let k39: f64 = -(p.m_torso * k28);
+        let k40: f64 = -(p.m_torso * k29);
+        let k41: f64 = p.m_torso * k13;
+        let k42: f64 = p.m_torso * k18;
+        let k43: f64 = p.m_torso * k13 * k20;
+        let k44: f64 = 0.9950041652780258f64 * p.m_torso * p.cz_torso * k13;
+        let k45: f64 = 0.9950041652780258f64 * p.m_torso * p.cz_torso * k20;
+        let k46: f64 = p.m_torso * k24;
+        let k47: f64 = (-0.996309645069798f64) * p.z_knee_st;
+        let k48: f64 = (-0.9963096450697981f64) * p.z_hip_st;
+        let k49: f64 = k47 + k48;
+        let k50: f64 = -(p.m_torso * k12 * k20);
+        let k51: f64 = -(p.m_torso * k12 * k49);
+        let k52: f64 = (-0.09983341664682817f64) * p.m_torso * p.cz_torso * k20;
+        let k53: f64 = (-0.09983341664682817f64) * p.m_torso * p.cz_torso * k49;
+        let k54: f64 = -(p.m_torso * k13 * k49);
+        let k55: f64 = p.m_swing_thigh * k33;
+        let k56: f64 = (-0.3728065935245398f64) * p.m_swing_thigh * p.cz_swing_thigh;
+        let k57: f64 = 0.1864032967622699f64 * p.m_swing_thigh * p.cz_swing_thigh;
+        let k58: f64 = 0.9824733131012554f64 * p.m_swing_thigh * p.cz_swing_thigh;
+        let k59: f64 = p.m_swing_shin * k33;
+        let k60: f64 = (-0.3728065935245398f64) * p.z_knee_sw * p.m_swing_shin;
+        let k61: f64 = 0.1864032967622699f64 * p.z_knee_sw * p.m_swing_shin;
+        let k62: f64 = 0.9824733131012554f64 * p.z_knee_sw * p.m_swing_shin;
+        let k63: f64 = k56 + k60;
+        let k64: f64 = k57 + k61;
+        let k65: f64 = k58 + k62;
+        let k66: f64 = p.m_swing_thigh * k32;
+        let k67: f64 = (-1.9649466262025108f64) * p.m_swing_thigh * p.cz_swing_thigh;
+        let k68: f64 = (-0.1864032967622699f64) * p.m_swing_thigh * p.cz_swing_thigh;
+        let k69: f64 = p.m_swing_shin * k32;
+        let k70: f64 = (-1.9649466262025108f64) * p.z_knee_sw * p.m_swing_shin;
+        let k71: f64 = (-0.1864032967622699f64) * p.z_knee_sw * p.m_swing_shin;
+        let k72: f64 = k67 + k70;
+        let k73: f64 = k68 + k71;
+        let k74: f64 = (-7f64) * p.Iyy_swing_shin;
+        let k75: f64 = (-7f64) * p.m_swing_shin;
+        let k76: f64 = k34 + k42 + k50;
+        let k77: f64 = k35 + k44 + k52;
+        let k78: f64 = k37 + k45 + k53;
+        let k79: f64 = k39 + k43 + k51;
+        let k80: f64 = k40 + k46 + k54;
+        let k81: f64 = p.m_stance_thigh * k7;
+        let k82: f64 = p.m_stance_thigh * k8;
+        let k83: f64 = p.m_torso * k12;
+        let k84: f64 = 0.08583176067687935f64 * p.m_stance_shin * p.cz_stance_shin;
+        let k85: f64 = 0.996309645069798f64 * p.m_stance_shin * p.cz_stance_shin;
+        let k86: f64 = k66 + k69 + k81 + k83 + k84;
+        let k87: f64 = k41 + k55 + k59 + k82 + k85;
+        let k88: f64 = p.g * k86;
+        let k89: f64 = p.g * k63;
+        let k90: f64 = (-1.9649466262025108f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k91: f64 = 0.3728065935245399f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k92: f64 = p.g * k72;
+        let k93: f64 = (-0.3728065935245399f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k94: f64 = p.g * k65;
+        let k95: f64 = 0.18640329676226994f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k96: f64 = 0.9824733131012554f64 * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k97: f64 = p.g * k73;
+        let k98: f64 = (-0.9824733131012554f64) * p.m_swing_shin * p.cz_swing_shin * p.g;
+        let k99: f64 = p.g * k87;
+        let k100: f64 = p.g * k64;
+        let k101: f64 = (-0.18640329676226994f64) * p.m_swing_shin * p.cz_swing_shin
+            * p.g;
         PhaseMainPrecomputed {
             params: self.params,
             k: [
+                k0,
+                k74,
+                k75,
+                k76,
+                k77,
+                k36,
+                k78,
                 k38,
-                k39,
-                k40,
-                k41,
-                k42,
-                k43,
-                k44,
-                k45,
-                k46,
-                k47,
-                k48,
-                k49,
-                k50,
-                k51,
-                k52,
-                k53,
-                k54,
+                k79,
+                k80,
+                k88,
+                k1,
+                k89,
+                k90,
+                k91,
+                k92,
+                k93,
+                k94,
+                k95,
+                k96,
+                k97,
+                k98,
+                k99,
+                k100,
+                k101,
             ],
         }
     }
@@ -2889,278 +2865,224 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
         let t0: f64 = p.cz_stance_shin * p.cz_stance_shin;
         let t1: f64 = -(p.Iyy_swing_thigh);
         let t2: f64 = -(p.Iyy_swing_shin);
-        let t3: f64 = 1.1f64 * theta;
-        let t4: f64 = 1.625f64 * theta;
-        let t5: f64 = theta * theta * theta;
-        let t6: f64 = 0.75f64 * theta;
-        let t7: f64 = theta * theta;
-        let t8: f64 = (-3f64) * t7;
-        let t9: f64 = 1.625f64 + t8;
-        let t10: f64 = (-6f64) * t7;
-        let t11: f64 = (-0.75f64) + t10;
-        let t12: f64 = (-1.1f64) * p.Iyy_torso;
-        let (t13, t14): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let t15: f64 = 0.08583176067687935f64 * t14;
-        let t16: f64 = 0.996309645069798f64 * t13;
-        let t17: f64 = 0.996309645069798f64 * t14;
-        let t18: f64 = t15 + t16;
-        let t19: f64 = (-0.08583176067687935f64) * t13;
-        let t20: f64 = t17 + t19;
-        let t21: f64 = t18 * t18;
-        let t22: f64 = t0 * t21;
-        let t23: f64 = t20 * t20;
-        let t24: f64 = t0 * t23;
-        let t25: f64 = t22 + t24;
-        let t26: f64 = p.m_stance_shin * t25;
-        let t27: f64 = p.z_knee_st * t18;
-        let t28: f64 = (-0.08583176067687937f64) * t14;
-        let t29: f64 = 0.9963096450697981f64 * t13;
+        let t3: f64 = theta * theta;
+        let t4: f64 = 1.75f64 * t3;
+        let t5: f64 = 3.5f64 * t3;
+        let (t6, t7): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let t8: f64 = 0.08583176067687935f64 * t7;
+        let t9: f64 = 0.996309645069798f64 * t6;
+        let t10: f64 = 0.996309645069798f64 * t7;
+        let t11: f64 = t8 + t9;
+        let t12: f64 = (-0.08583176067687935f64) * t6;
+        let t13: f64 = t10 + t12;
+        let t14: f64 = t11 * t11;
+        let t15: f64 = t0 * t14;
+        let t16: f64 = t13 * t13;
+        let t17: f64 = t0 * t16;
+        let t18: f64 = t15 + t17;
+        let t19: f64 = p.m_stance_shin * t18;
+        let t20: f64 = p.z_knee_st * t11;
+        let t21: f64 = (-0.08583176067687937f64) * t7;
+        let t22: f64 = 0.9963096450697981f64 * t6;
+        let t23: f64 = t21 + t22;
+        let t24: f64 = p.cz_stance_thigh * t23;
+        let t25: f64 = t20 + t24;
+        let t26: f64 = t25 * t25;
+        let t27: f64 = p.z_knee_st * t13;
+        let t28: f64 = 0.9963096450697981f64 * t7;
+        let t29: f64 = 0.08583176067687937f64 * t6;
         let t30: f64 = t28 + t29;
         let t31: f64 = p.cz_stance_thigh * t30;
         let t32: f64 = t27 + t31;
         let t33: f64 = t32 * t32;
-        let t34: f64 = p.z_knee_st * t20;
-        let t35: f64 = 0.9963096450697981f64 * t14;
-        let t36: f64 = 0.08583176067687937f64 * t13;
-        let t37: f64 = t35 + t36;
-        let t38: f64 = p.cz_stance_thigh * t37;
-        let t39: f64 = t34 + t38;
-        let t40: f64 = t39 * t39;
-        let t41: f64 = t33 + t40;
-        let t42: f64 = p.m_stance_thigh * t41;
-        let t43: f64 = p.z_hip_st * t30;
-        let (t44, t45): (f64, f64) = ::pdac_runtime::math::sin_cos(t3);
-        let t46: f64 = (-0.18486795529214825f64) * t45;
-        let t47: f64 = 0.9827633688259347f64 * t44;
-        let t48: f64 = 0.9827633688259347f64 * t45;
-        let t49: f64 = t46 + t47;
-        let t50: f64 = 0.18486795529214825f64 * t44;
-        let t51: f64 = t48 + t50;
-        let t52: f64 = -(t37 * t49);
-        let t53: f64 = t30 * t51;
-        let t54: f64 = t52 + t53;
-        let t55: f64 = p.cz_torso * t54;
-        let t56: f64 = t27 + t43 + t55;
-        let t57: f64 = t56 * t56;
-        let t58: f64 = p.z_hip_st * t37;
-        let t59: f64 = t37 * t51;
-        let t60: f64 = 0.08583176067687937f64 * t14;
-        let t61: f64 = (-0.9963096450697981f64) * t13;
-        let t62: f64 = t60 + t61;
-        let t63: f64 = -(t49 * t62);
-        let t64: f64 = t59 + t63;
-        let t65: f64 = p.cz_torso * t64;
-        let t66: f64 = t34 + t58 + t65;
-        let t67: f64 = t66 * t66;
-        let t68: f64 = t57 + t67;
-        let t69: f64 = p.m_torso * t68;
-        let t70: f64 = p.z_hip_sw * t30;
-        let (t71, t72): (f64, f64) = ::pdac_runtime::math::sin_cos(t4);
-        let t73: f64 = 0.10915705687532236f64 * t72;
-        let t74: f64 = 0.9940245152582091f64 * t71;
-        let t75: f64 = 0.9940245152582091f64 * t72;
-        let t76: f64 = t73 + t74;
-        let t77: f64 = (-0.10915705687532236f64) * t71;
-        let t78: f64 = t75 + t77;
-        let (t79, t80): (f64, f64) = ::pdac_runtime::math::sin_cos(t5);
-        let t81: f64 = t76 * t80;
-        let t82: f64 = -(t78 * t79);
-        let t83: f64 = t78 * t80;
-        let t84: f64 = t81 + t82;
-        let t85: f64 = t76 * t79;
-        let t86: f64 = t83 + t85;
-        let t87: f64 = -(t37 * t84);
-        let t88: f64 = t30 * t86;
-        let t89: f64 = t37 * t84;
-        let t90: f64 = t87 + t88;
-        let t91: f64 = p.cz_swing_thigh * t90;
-        let t92: f64 = t27 + t70 + t91;
-        let t93: f64 = t92 * t92;
-        let t94: f64 = p.z_hip_sw * t37;
-        let t95: f64 = t37 * t86;
-        let t96: f64 = -(t62 * t84);
-        let t97: f64 = t95 + t96;
-        let t98: f64 = p.cz_swing_thigh * t97;
-        let t99: f64 = t34 + t94 + t98;
-        let t100: f64 = t99 * t99;
-        let t101: f64 = t93 + t100;
-        let t102: f64 = p.m_swing_thigh * t101;
-        let t103: f64 = p.z_knee_sw * t90;
-        let t104: f64 = t30 * t84;
-        let t105: f64 = t95 + t104;
-        let (t106, t107): (f64, f64) = ::pdac_runtime::math::sin_cos(t6);
-        let t108: f64 = (-0.38076640899239017f64) * t107;
-        let t109: f64 = 0.924671261467036f64 * t106;
-        let t110: f64 = 0.924671261467036f64 * t107;
-        let t111: f64 = t108 + t109;
-        let t112: f64 = 0.38076640899239017f64 * t106;
-        let t113: f64 = t110 + t112;
-        let t114: f64 = t79 * t79;
-        let t115: f64 = (-2f64) * t114;
-        let t116: f64 = 1f64 + t115;
-        let t117: f64 = t111 * t116;
-        let t118: f64 = 2f64 * t79 * t80 * t113;
-        let t119: f64 = t113 * t116;
-        let t120: f64 = t117 + t118;
-        let t121: f64 = (-2f64) * t79 * t80 * t111;
-        let t122: f64 = t119 + t121;
-        let t123: f64 = -(t105 * t120);
-        let t124: f64 = t90 * t122;
-        let t125: f64 = t123 + t124;
-        let t126: f64 = p.cz_swing_shin * t125;
-        let t127: f64 = t27 + t70 + t103 + t126;
-        let t128: f64 = t127 * t127;
-        let t129: f64 = p.z_knee_sw * t97;
-        let t130: f64 = t62 * t86;
-        let t131: f64 = t89 + t130;
-        let t132: f64 = -(t120 * t131);
-        let t133: f64 = t97 * t122;
+        let t34: f64 = t26 + t33;
+        let t35: f64 = p.m_stance_thigh * t34;
+        let t36: f64 = p.z_hip_st * t23;
+        let t37: f64 = (-0.18486795529214825f64) * t7;
+        let t38: f64 = 0.9827633688259347f64 * t6;
+        let t39: f64 = 0.9827633688259347f64 * t7;
+        let t40: f64 = t37 + t38;
+        let t41: f64 = 0.18486795529214825f64 * t6;
+        let t42: f64 = t39 + t41;
+        let t43: f64 = -(t30 * t40);
+        let t44: f64 = t23 * t42;
+        let t45: f64 = t43 + t44;
+        let t46: f64 = p.cz_torso * t45;
+        let t47: f64 = t20 + t36 + t46;
+        let t48: f64 = t47 * t47;
+        let t49: f64 = p.z_hip_st * t30;
+        let t50: f64 = t30 * t42;
+        let t51: f64 = 0.08583176067687937f64 * t7;
+        let t52: f64 = (-0.9963096450697981f64) * t6;
+        let t53: f64 = t51 + t52;
+        let t54: f64 = -(t40 * t53);
+        let t55: f64 = t50 + t54;
+        let t56: f64 = p.cz_torso * t55;
+        let t57: f64 = t27 + t49 + t56;
+        let t58: f64 = t57 * t57;
+        let t59: f64 = t48 + t58;
+        let t60: f64 = p.m_torso * t59;
+        let t61: f64 = p.z_hip_sw * t23;
+        let t62: f64 = t6 * t6;
+        let t63: f64 = (-0.20277597631105929f64) * t62;
+        let t64: f64 = 1.9896939220470813f64 * t7 * t6;
+        let t65: f64 = (-1.9896939220470813f64) * t62;
+        let t66: f64 = 0.10138798815552964f64 + t63 + t64;
+        let t67: f64 = (-0.20277597631105929f64) * t7 * t6;
+        let t68: f64 = 0.9948469610235406f64 + t65 + t67;
+        let (t69, t70): (f64, f64) = ::pdac_runtime::math::sin_cos(t4);
+        let t71: f64 = t66 * t70;
+        let t72: f64 = -(t68 * t69);
+        let t73: f64 = t68 * t70;
+        let t74: f64 = t71 + t72;
+        let t75: f64 = t66 * t69;
+        let t76: f64 = t73 + t75;
+        let t77: f64 = -(t30 * t74);
+        let t78: f64 = t23 * t76;
+        let t79: f64 = t30 * t74;
+        let t80: f64 = t77 + t78;
+        let t81: f64 = p.cz_swing_thigh * t80;
+        let t82: f64 = t20 + t61 + t81;
+        let t83: f64 = t82 * t82;
+        let t84: f64 = p.z_hip_sw * t30;
+        let t85: f64 = t30 * t76;
+        let t86: f64 = -(t53 * t74);
+        let t87: f64 = t85 + t86;
+        let t88: f64 = p.cz_swing_thigh * t87;
+        let t89: f64 = t27 + t84 + t88;
+        let t90: f64 = t89 * t89;
+        let t91: f64 = t83 + t90;
+        let t92: f64 = p.m_swing_thigh * t91;
+        let t93: f64 = p.z_knee_sw * t80;
+        let t94: f64 = t23 * t74;
+        let t95: f64 = t85 + t94;
+        let (t96, t97): (f64, f64) = ::pdac_runtime::math::sin_cos(t5);
+        let t98: f64 = (-0.36627252908604757f64) * t97;
+        let t99: f64 = 0.9305076219123143f64 * t96;
+        let t100: f64 = 0.9305076219123143f64 * t97;
+        let t101: f64 = t98 + t99;
+        let t102: f64 = 0.36627252908604757f64 * t96;
+        let t103: f64 = t100 + t102;
+        let t104: f64 = -(t95 * t101);
+        let t105: f64 = t80 * t103;
+        let t106: f64 = t104 + t105;
+        let t107: f64 = p.cz_swing_shin * t106;
+        let t108: f64 = t20 + t61 + t93 + t107;
+        let t109: f64 = t108 * t108;
+        let t110: f64 = p.z_knee_sw * t87;
+        let t111: f64 = t53 * t76;
+        let t112: f64 = t79 + t111;
+        let t113: f64 = -(t101 * t112);
+        let t114: f64 = t87 * t103;
+        let t115: f64 = t113 + t114;
+        let t116: f64 = p.cz_swing_shin * t115;
+        let t117: f64 = t27 + t84 + t110 + t116;
+        let t118: f64 = t117 * t117;
+        let t119: f64 = t109 + t118;
+        let t120: f64 = p.m_swing_shin * t119;
+        let t121: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
+            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t19 + t35 + t60 + t92 + t120;
+        let t122: f64 = -(p.z_knee_st * t11);
+        let t123: f64 = -(p.m_swing_thigh * t91);
+        let t124: f64 = -(p.m_swing_shin * t119);
+        let t125: f64 = t27 + t84;
+        let t126: f64 = p.m_swing_thigh * t89;
+        let t127: f64 = p.m_swing_shin * t117;
+        let t128: f64 = t126 + t127;
+        let t129: f64 = t125 * t128;
+        let t130: f64 = -(p.z_hip_sw * t23);
+        let t131: f64 = t122 + t130;
+        let t132: f64 = p.m_swing_thigh * t82;
+        let t133: f64 = p.m_swing_shin * t108;
         let t134: f64 = t132 + t133;
-        let t135: f64 = p.cz_swing_shin * t134;
-        let t136: f64 = t34 + t94 + t129 + t135;
-        let t137: f64 = t136 * t136;
-        let t138: f64 = t128 + t137;
-        let t139: f64 = p.m_swing_shin * t138;
-        let t140: f64 = p.Iyy_stance_shin + p.Iyy_stance_thigh + p.Iyy_torso
-            + p.Iyy_swing_thigh + p.Iyy_swing_shin + t26 + t42 + t69 + t102 + t139;
-        let t141: f64 = (-1.1f64) * p.m_torso * t68;
-        let t142: f64 = t34 + t58;
-        let t143: f64 = 1.1f64 * p.m_torso * t66 * t142;
-        let t144: f64 = -(p.z_knee_st * t18);
-        let t145: f64 = -(p.z_hip_st * t30);
-        let t146: f64 = t144 + t145;
-        let t147: f64 = (-1.1f64) * p.m_torso * t56 * t146;
-        let t148: f64 = -(p.m_swing_thigh * t101);
-        let t149: f64 = -(p.m_swing_shin * t138);
-        let t150: f64 = t34 + t94;
-        let t151: f64 = p.m_swing_thigh * t99;
-        let t152: f64 = p.m_swing_shin * t136;
-        let t153: f64 = t151 + t152;
-        let t154: f64 = t150 * t153;
-        let t155: f64 = -(p.z_hip_sw * t30);
-        let t156: f64 = t144 + t155;
-        let t157: f64 = p.m_swing_thigh * t92;
-        let t158: f64 = p.m_swing_shin * t127;
-        let t159: f64 = t157 + t158;
-        let t160: f64 = -(t156 * t159);
-        let t161: f64 = t1 + t2 + t148 + t149 + t154 + t160;
-        let t162: f64 = t9 * t161;
-        let t163: f64 = -(p.z_knee_st * t20);
-        let t164: f64 = -(p.z_hip_sw * t37);
-        let t165: f64 = -(p.z_knee_sw * t97);
-        let t166: f64 = t163 + t164 + t165;
-        let t167: f64 = p.m_swing_shin * t136 * t166;
-        let t168: f64 = t27 + t70 + t103;
-        let t169: f64 = -(p.m_swing_shin * t127 * t168);
-        let t170: f64 = p.Iyy_swing_shin + t139 + t167 + t169;
-        let t171: f64 = t11 * t170;
-        let t172: f64 = t12 + t140 + t141 + t143 + t147 + t162 + t171;
-        (1f64 * t172)
+        let t135: f64 = -(t131 * t134);
+        let t136: f64 = t1 + t2 + t123 + t124 + t129 + t135;
+        let t137: f64 = -(p.z_knee_st * t13);
+        let t138: f64 = -(p.z_hip_sw * t30);
+        let t139: f64 = -(p.z_knee_sw * t87);
+        let t140: f64 = t137 + t138 + t139;
+        let t141: f64 = p.m_swing_shin * t117 * t140;
+        let t142: f64 = t20 + t61 + t93;
+        let t143: f64 = -(p.m_swing_shin * t108 * t142);
+        let u0: f64 = theta * t109;
+        let u1: f64 = theta * t118;
+        let u2: f64 = theta * t136;
+        let u3: f64 = theta * t141;
+        let u4: f64 = theta * t143;
+        let u5: f64 = t7 * t7;
+        let u6: f64 = u5 * t7;
+        let u7: f64 = u6 * t7;
+        let u8: f64 = u6 * t6;
+        let u9: f64 = u5 * t6;
+        let u10: f64 = u9 * t6;
+        let u11: f64 = t7 * t6;
+        let u12: f64 = u11 * t6;
+        let u13: f64 = u12 * t6;
+        let u14: f64 = t6 * t6;
+        let u15: f64 = u14 * t6;
+        let u16: f64 = u15 * t6;
+        (self.k[0usize] + self.k[1usize] * theta + self.k[2usize] * u0
+            + self.k[2usize] * u1 + (-3.5f64) * u2 + (-7f64) * u3 + (-7f64) * u4
+            + self.k[3usize] * u5 + self.k[4usize] * u6 + self.k[5usize] * u7 + 0f64 * u8
+            + self.k[6usize] * u9 + self.k[7usize] * u10 + self.k[8usize] * u11
+            + self.k[4usize] * u12 + 0f64 * u13 + self.k[9usize] * u14
+            + self.k[6usize] * u15 + self.k[5usize] * u16 + 1f64 * t121 + 2f64 * t136)
     }
     /// G(θ) = G₁(f(θ)) (Eq. 8), from the precomputed coefficients.
     fn g(&self, theta: f64) -> f64 {
-        let t0: f64 = 1.1f64 * theta;
-        let t1: f64 = 1.625f64 * theta;
-        let t2: f64 = theta * theta * theta;
-        let t3: f64 = 0.75f64 * theta;
-        let (t4, t5): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
-        let (t6, t7): (f64, f64) = ::pdac_runtime::math::sin_cos(t0);
-        let (t8, t9): (f64, f64) = ::pdac_runtime::math::sin_cos(t1);
-        let (t10, t11): (f64, f64) = ::pdac_runtime::math::sin_cos(t2);
-        let (t12, t13): (f64, f64) = ::pdac_runtime::math::sin_cos(t3);
-        let u0: f64 = t5 * t6;
-        let u1: f64 = t5 * t7;
-        let u2: f64 = t5 * t8;
-        let u3: f64 = u2 * t10;
-        let u4: f64 = u3 * t10;
-        let u5: f64 = u4 * t10;
-        let u6: f64 = u5 * t12;
-        let u7: f64 = u5 * t13;
-        let u8: f64 = u4 * t11;
-        let u9: f64 = u8 * t12;
-        let u10: f64 = u8 * t13;
-        let u11: f64 = u3 * t11;
-        let u12: f64 = u11 * t11;
-        let u13: f64 = u12 * t12;
-        let u14: f64 = u12 * t13;
-        let u15: f64 = u3 * t12;
-        let u16: f64 = u3 * t13;
-        let u17: f64 = u2 * t11;
-        let u18: f64 = u17 * t12;
-        let u19: f64 = u17 * t13;
-        let u20: f64 = t5 * t9;
-        let u21: f64 = u20 * t10;
-        let u22: f64 = u21 * t10;
-        let u23: f64 = u22 * t10;
-        let u24: f64 = u23 * t12;
-        let u25: f64 = u23 * t13;
-        let u26: f64 = u22 * t11;
-        let u27: f64 = u26 * t12;
-        let u28: f64 = u26 * t13;
-        let u29: f64 = u21 * t11;
-        let u30: f64 = u29 * t11;
-        let u31: f64 = u30 * t12;
-        let u32: f64 = u30 * t13;
-        let u33: f64 = u21 * t12;
-        let u34: f64 = u21 * t13;
-        let u35: f64 = u20 * t11;
-        let u36: f64 = u35 * t12;
-        let u37: f64 = u35 * t13;
-        let u38: f64 = t4 * t6;
-        let u39: f64 = t4 * t7;
-        let u40: f64 = t4 * t8;
-        let u41: f64 = u40 * t10;
-        let u42: f64 = u41 * t10;
-        let u43: f64 = u42 * t10;
-        let u44: f64 = u43 * t12;
-        let u45: f64 = u43 * t13;
-        let u46: f64 = u42 * t11;
-        let u47: f64 = u46 * t12;
-        let u48: f64 = u46 * t13;
-        let u49: f64 = u41 * t11;
-        let u50: f64 = u49 * t11;
-        let u51: f64 = u50 * t12;
-        let u52: f64 = u50 * t13;
-        let u53: f64 = u41 * t12;
-        let u54: f64 = u41 * t13;
-        let u55: f64 = u40 * t11;
-        let u56: f64 = u55 * t12;
-        let u57: f64 = u55 * t13;
-        let u58: f64 = t4 * t9;
-        let u59: f64 = u58 * t10;
-        let u60: f64 = u59 * t10;
-        let u61: f64 = u60 * t10;
-        let u62: f64 = u61 * t12;
-        let u63: f64 = u61 * t13;
-        let u64: f64 = u60 * t11;
-        let u65: f64 = u64 * t12;
-        let u66: f64 = u64 * t13;
-        let u67: f64 = u59 * t11;
-        let u68: f64 = u67 * t11;
-        let u69: f64 = u68 * t12;
-        let u70: f64 = u68 * t13;
-        let u71: f64 = u59 * t12;
-        let u72: f64 = u59 * t13;
-        let u73: f64 = u58 * t11;
-        let u74: f64 = u73 * t12;
-        let u75: f64 = u73 * t13;
-        (self.k[0usize] * t5 + self.k[1usize] * u0 + self.k[2usize] * u1
-            + self.k[3usize] * u3 + self.k[4usize] * u6 + self.k[5usize] * u7 + 0f64 * u9
-            + 0f64 * u10 + self.k[4usize] * u13 + self.k[5usize] * u14
-            + self.k[6usize] * u15 + self.k[7usize] * u16 + self.k[8usize] * u17
-            + self.k[9usize] * u18 + self.k[6usize] * u19 + self.k[10usize] * u21
-            + self.k[5usize] * u24 + self.k[11usize] * u25 + 0f64 * u27 + 0f64 * u28
-            + self.k[5usize] * u31 + self.k[11usize] * u32 + self.k[7usize] * u33
-            + self.k[12usize] * u34 + self.k[3usize] * u35 + self.k[6usize] * u36
-            + self.k[7usize] * u37 + self.k[13usize] * t4 + self.k[2usize] * u38
-            + self.k[14usize] * u39 + self.k[10usize] * u41 + self.k[5usize] * u44
-            + self.k[11usize] * u45 + 0f64 * u47 + 0f64 * u48 + self.k[5usize] * u51
-            + self.k[11usize] * u52 + self.k[7usize] * u53 + self.k[12usize] * u54
-            + self.k[3usize] * u55 + self.k[6usize] * u56 + self.k[7usize] * u57
-            + self.k[15usize] * u59 + self.k[11usize] * u62 + self.k[16usize] * u63
-            + 0f64 * u65 + 0f64 * u66 + self.k[11usize] * u69 + self.k[16usize] * u70
-            + self.k[12usize] * u71 + self.k[9usize] * u72 + self.k[10usize] * u73
-            + self.k[7usize] * u74 + self.k[12usize] * u75)
+        let t0: f64 = theta * theta;
+        let t1: f64 = 1.75f64 * t0;
+        let t2: f64 = 3.5f64 * t0;
+        let (t3, t4): (f64, f64) = ::pdac_runtime::math::sin_cos(theta);
+        let (t5, t6): (f64, f64) = ::pdac_runtime::math::sin_cos(t1);
+        let (t7, t8): (f64, f64) = ::pdac_runtime::math::sin_cos(t2);
+        let u0: f64 = t4 * t4;
+        let u1: f64 = u0 * t3;
+        let u2: f64 = u1 * t5;
+        let u3: f64 = u2 * t7;
+        let u4: f64 = u2 * t8;
+        let u5: f64 = u1 * t6;
+        let u6: f64 = u5 * t7;
+        let u7: f64 = u5 * t8;
+        let u8: f64 = t4 * t3;
+        let u9: f64 = u8 * t3;
+        let u10: f64 = u9 * t5;
+        let u11: f64 = u10 * t7;
+        let u12: f64 = u10 * t8;
+        let u13: f64 = u9 * t6;
+        let u14: f64 = u13 * t7;
+        let u15: f64 = u13 * t8;
+        let u16: f64 = t4 * t5;
+        let u17: f64 = u16 * t7;
+        let u18: f64 = u16 * t8;
+        let u19: f64 = t4 * t6;
+        let u20: f64 = u19 * t7;
+        let u21: f64 = u19 * t8;
+        let u22: f64 = t3 * t3;
+        let u23: f64 = u22 * t3;
+        let u24: f64 = u23 * t5;
+        let u25: f64 = u24 * t7;
+        let u26: f64 = u24 * t8;
+        let u27: f64 = u23 * t6;
+        let u28: f64 = u27 * t7;
+        let u29: f64 = u27 * t8;
+        let u30: f64 = t3 * t5;
+        let u31: f64 = u30 * t7;
+        let u32: f64 = u30 * t8;
+        let u33: f64 = t3 * t6;
+        let u34: f64 = u33 * t7;
+        let u35: f64 = u33 * t8;
+        (self.k[10usize] * t4 + self.k[11usize] * u0 + self.k[12usize] * u2
+            + self.k[13usize] * u3 + self.k[14usize] * u4 + self.k[15usize] * u5
+            + self.k[16usize] * u6 + self.k[13usize] * u7 + 0f64 * u8 + 0f64 * u10
+            + 0f64 * u11 + 0f64 * u12 + 0f64 * u13 + 0f64 * u14 + 0f64 * u15
+            + self.k[17usize] * u16 + self.k[18usize] * u17 + self.k[19usize] * u18
+            + self.k[20usize] * u19 + self.k[21usize] * u20 + self.k[18usize] * u21
+            + self.k[22usize] * t3 + self.k[11usize] * u22 + self.k[12usize] * u24
+            + self.k[13usize] * u25 + self.k[14usize] * u26 + self.k[15usize] * u27
+            + self.k[16usize] * u28 + self.k[13usize] * u29 + self.k[23usize] * u30
+            + self.k[19usize] * u31 + self.k[24usize] * u32 + self.k[17usize] * u33
+            + self.k[18usize] * u34 + self.k[19usize] * u35)
     }
     /// D(θ), as the phase computes it.
     fn d(&self, theta: f64) -> f64 {
@@ -3177,6 +3099,11 @@ impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
     /// f″(θ).
     fn d2q_dtheta2(&self, theta: f64) -> [f64; 5usize] {
         PhaseMain { params: self.params }.d2q_dtheta2(theta)
+    }
+    /// Whether fⱼ is monotone on the range (Eq. 13's fⱼ⁻¹ exists), as the compiler found it.
+    fn monotone(&self, j: usize) -> bool {
+        const MONOTONE: [bool; 5usize] = [true, true, true, true, false];
+        j < 5usize && MONOTONE[j]
     }
 }
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]

@@ -504,9 +504,10 @@ pub fn velocity_targets<P: ReducedModel<N>, const N: usize>(
         return Some(v);
     }
     let dq = phase.dq_dtheta(theta);
-    let mut c_eff = c;
+    // F at the measured θ too, where a joint that is not monotone reads it.
+    let mut c_eff = c.max(-phase.d(theta));
     for i in 0..N {
-        if dq[i] != 0.0 {
+        if dq[i] != 0.0 && phase.monotone(i) {
             let ti = phase.theta_of(i, q[i])?;
             c_eff = c_eff.max(-phase.d(ti));
         }

@@ -69,12 +69,21 @@ pub trait ReducedModel<const N: usize> {
         0.5 * p * p - self.d(theta)
     }
 
+    /// Whether the interlock fⱼ is monotone on the phase's range (f′ⱼ keeps its sign, or the
+    /// joint is held constant), as the compiler found it: only then does θ = fⱼ⁻¹(qⱼ) (Eq. 13)
+    /// exist. A joint that turns around on the range (a swing knee that bends to clear the
+    /// ground and straightens for touchdown) is not; the passive joint always is. Emitted code
+    /// overrides this default where a joint is not.
+    fn monotone(&self, j: usize) -> bool {
+        j < N
+    }
+
     /// The interlock's inverse θ = fⱼ⁻¹(qⱼ) on the phase's range (needed by Eq. 13), by Newton's
     /// method kept inside a bracket that bisection shrinks. `None` if joint `j` does not exist,
-    /// is held constant, or `value` is not reached on the range. The compiler has checked that
-    /// fⱼ is monotone there.
+    /// is held constant, is not [`monotone`](Self::monotone), or `value` is not reached on the
+    /// range.
     fn theta_of(&self, j: usize, value: f64) -> Option<f64> {
-        if j >= N || !value.is_finite() {
+        if j >= N || !value.is_finite() || !self.monotone(j) {
             return None;
         }
         let (mut lo, mut hi) = self.range();

@@ -153,7 +153,9 @@ impl From<RootError> for SagittalError {
 /// Desired joint velocities, Eqs. (13)-(16) (sagittal instance Eqs. 33-35):
 /// θ̇ᵢᵈ = fᵢ′(θᵢ′) F(θᵢ′) + kᵢ(fᵢ(θ) − θᵢ) with θᵢ′ = fᵢ⁻¹(θᵢ) for the active joints (Eq. 15),
 /// θ̇ᵈ = f′ F(f⁻¹(θ_passive)) for the passive joint `passive` (Eq. 14, where f₁′ = 1), and
-/// θ̇ᵢᵈ = kᵢ(fᵢ(θ) − θᵢ) for joints held constant (fᵢ′(θ) = 0, where fᵢ⁻¹ does not exist).
+/// θ̇ᵢᵈ = kᵢ(fᵢ(θ) − θᵢ) for joints held constant (fᵢ′(θ) = 0, where fᵢ⁻¹ does not exist), and
+/// θ̇ᵢᵈ = fᵢ′(θ) F(θ) + kᵢ(fᵢ(θ) − θᵢ) for an active joint whose fᵢ is not monotone on the range
+/// (fᵢ⁻¹ does not exist either: the measured θ stands in for θᵢ′).
 /// `joints` are the measured angles, `theta` the measured θ (from θ₁ and the ground slope),
 /// `c` the PDAC constant. `None` where a joint's fᵢ⁻¹(θᵢ) is outside the phase's range or F is
 /// undefined there (D + C < 0), or where an input or an output is not finite.
@@ -180,8 +182,12 @@ pub fn desired_joint_velocities<R: ReducedModel<N>, const N: usize>(
             out[i] = connection;
             continue;
         }
-        let ti = model.theta_of(i, joints[i])?;
-        let v = model.dq_dtheta(ti)[i] * model.f(ti, c)?;
+        let v = if i != passive && !model.monotone(i) {
+            dq[i] * model.f(theta, c)?
+        } else {
+            let ti = model.theta_of(i, joints[i])?;
+            model.dq_dtheta(ti)[i] * model.f(ti, c)?
+        };
         out[i] = if i == passive { v } else { v + connection };
     }
     out.iter().all(|v| v.is_finite()).then_some(out)

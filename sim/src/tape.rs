@@ -57,6 +57,8 @@ struct Programs {
     joints: Vec<String>,
     passive: usize,
     range: (f64, f64),
+    /// Which fᵢ are monotone on the range (the compiler's finding).
+    monotone: Vec<bool>,
     /// The main arena's symbols: (name, is a parameter).
     symbols: Vec<(String, bool)>,
     q: Vec<usize>,
@@ -204,6 +206,7 @@ impl<const N: usize> TapeWalker<N> {
             joints: d.joint_names.clone(),
             passive: parts.passive,
             range: r.range,
+            monotone: r.monotone.clone(),
             symbols: arena
                 .symbols()
                 .iter()
@@ -346,6 +349,9 @@ impl<const N: usize> ReducedModel<N> for TapePhase<N> {
     }
     fn d2q_dtheta2(&self, theta: f64) -> [f64; N] {
         array(&self.at(theta)[2 + 2 * N..2 + 3 * N])
+    }
+    fn monotone(&self, j: usize) -> bool {
+        self.0.programs.monotone.get(j).copied().unwrap_or(false)
     }
 }
 

@@ -359,3 +359,38 @@ fn emitted_rigid_impact_matches_the_numeric_map() {
         assert!(v.abs() < 1e-12, "swing foot velocity {v}");
     }
 }
+
+/// The rabbit's swing knee bends and straightens again on the range, so it has no inverse: its
+/// velocity servo (Eq. 15) reads the measured θ, and on the interlock every joint's target is
+/// f′ᵢ(θ) F(θ) — by finite differences of the emitted f, not by the function under test.
+#[test]
+fn a_joint_that_turns_around_is_servoed_from_the_measured_theta() {
+    let robot = pdac_generated::rabbit::Robot::default();
+    check_turning_knee(&robot.phase_main());
+    check_turning_knee(&robot.phase_main().precompute());
+}
+
+fn check_turning_knee<P: ReducedModel<5>>(ph: &P) {
+    let monotone: Vec<bool> = (0..5).map(|j| ph.monotone(j)).collect();
+    assert_eq!(
+        monotone,
+        [true, true, true, true, false],
+        "knee_sw turns at θ = 0"
+    );
+    assert_eq!(ph.theta_of(4, 0.3), None, "no inverse for the knee");
+    let c = 100.0;
+    for &theta in &[-0.24, -0.1, 0.0, 0.05, 0.2] {
+        let q = ph.q(theta);
+        let gains = [0.0, 10.0, 10.0, 10.0, 10.0];
+        let v = pdac_runtime::sagittal::desired_joint_velocities(ph, c, 0, &q, theta, &gains)
+            .expect("defined on the interlock");
+        let f = (2.0 * (ph.d(theta) + c)).sqrt() / ph.m(theta);
+        let h = 1e-6;
+        let (qp, qm) = (ph.q(theta + h), ph.q(theta - h));
+        for j in 0..5 {
+            let want = (qp[j] - qm[j]) / (2.0 * h) * f;
+            let tol = 1e-7 * want.abs().max(1.0);
+            assert!((v[j] - want).abs() < tol, "joint {j}: {} vs {want}", v[j]);
+        }
+    }
+}

@@ -113,18 +113,22 @@ fn interlock_geometry() {
             "{t}: swing leg at {}",
             dx.atan2(dz)
         );
-        // The torso's angle is 0.1 − 0.1 θ.
+        // The torso is held at a 0.1 rad lean.
         let torso = (p[6] - p[0]).atan2(p[8] - p[2]);
-        assert!(
-            (torso - (0.1 - 0.1 * t)).abs() < 1e-12,
-            "{t}: torso {torso}"
-        );
-        // The swing foot clears the ground until it touches down at the end of the step.
-        if i < 50 {
+        assert!((torso - 0.1).abs() < 1e-12, "{t}: torso {torso}");
+        // The swing foot clears the ground between the two θ where the swing knee's flexion
+        // 0.375 − 3.5θ² equals the stance knee's 0.171875, and touches it at them.
+        let ts = ((0.375f64 - 0.171875) / 3.5).sqrt();
+        if t.abs() < ts - 1e-9 {
             assert!(p[5] > 0.0, "{t}: swing foot at height {}", p[5]);
-        } else {
-            assert!(p[5].abs() < 1e-14, "touchdown height {}", p[5]);
+        } else if t.abs() > ts + 1e-9 {
+            assert!(p[5] < 0.0, "{t}: swing foot at height {}", p[5]);
         }
+    }
+    let ts = ((0.375f64 - 0.171875) / 3.5).sqrt();
+    for t in [-ts, ts] {
+        let p = eval_points(c, &tape, &mut values, &ph.q(t));
+        assert!(p[5].abs() < 1e-14, "touchdown height {} at {t}", p[5]);
     }
 }
 

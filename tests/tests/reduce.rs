@@ -238,17 +238,24 @@ proptest! {
 
 #[test]
 fn refusals_name_the_theta_where_they_fail() {
-    // θ₂ = θ² turns around at θ = 0: not invertible.
-    let e = sagittal(|a, t, b| vec![a.sub(t, b), a.pow(t, 2), t])
-        .err()
-        .expect("refused");
+    // θ₁ = θ − 2θ² turns around at θ = 0.25: θ cannot be measured through the passive joint.
+    let e = sagittal(|a, t, _| {
+        let t2 = a.pow(t, 2);
+        let bend = a.scale(-2.0, t2);
+        vec![a.add(t, bend), a.scale(2.0, t), t]
+    })
+    .err()
+    .expect("refused");
     match e {
         ReduceError::NotInvertible { joint, theta } => {
-            assert_eq!(joint, "hip_swing");
-            assert!(theta.abs() < 1e-3, "{theta}");
+            assert_eq!(joint, "ankle");
+            assert!((theta - 0.25).abs() < 1e-3, "{theta}");
         }
         other => panic!("{other}"),
     }
+    // θ₂ = θ² turns around too, but it is an active joint: reduced, and marked.
+    let s = sagittal(|a, t, b| vec![a.sub(t, b), a.pow(t, 2), t]).expect("reduced");
+    assert_eq!(s.r.monotone, vec![true, false, true]);
     // θ₁ = 10θ leaves the ankle's ±π/2 limits.
     let e = sagittal(|a, t, b| vec![a.sub(t, b), a.scale(10.0, t), t])
         .err()

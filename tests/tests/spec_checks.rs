@@ -67,12 +67,38 @@ fn parameter_clashing_with_the_model_is_located() {
 }
 
 #[test]
-fn non_invertible_interlock_names_theta() {
-    let msg = refused(|t| t.replace("hip_swing = \"2*theta\"", "hip_swing = \"theta^2\""));
+fn non_invertible_passive_interlock_names_theta() {
+    // θ is measured through the passive joint: its interlock must be monotone.
+    let msg = refused(|t| {
+        t.replace(
+            "ankle = \"theta - beta\"",
+            "ankle = \"theta - 2*theta^2 - beta\"",
+        )
+    });
     assert!(
-        msg.contains("hip_swing") && msg.contains("not invertible") && msg.contains("θ = "),
+        msg.contains("ankle") && msg.contains("not invertible") && msg.contains("θ = "),
         "{msg}"
     );
+}
+
+#[test]
+fn an_active_joint_may_turn_around_on_the_range() {
+    // A joint that is not monotone (a swing knee that bends and straightens) compiles, marked
+    // so that its velocity servo reads the measured θ instead of fᵢ⁻¹ (Eq. 13).
+    let path = root().join("robots/gorilla2/sagittal.toml");
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "hip_swing = \"2*theta\"",
+        "hip_swing = \"2*theta + 2*theta^2\"",
+    );
+    let spec = parse_spec(&text, Some(&path)).expect("parses");
+    let c = compile(spec, &[]).unwrap_or_else(|e| panic!("{e}"));
+    // d/dθ (2θ + 2θ²) = 2 + 4θ turns at θ = −0.5, outside [−0.35, 0.35]: still monotone.
+    assert_eq!(c.phases[0].reduced.monotone, vec![true, true, true]);
+    let text = text.replace("2*theta + 2*theta^2", "2*theta + 4*theta^2");
+    let spec = parse_spec(&text, Some(&path)).expect("parses");
+    let c = compile(spec, &[]).unwrap_or_else(|e| panic!("{e}"));
+    // 2 + 8θ turns at θ = −0.25, inside.
+    assert_eq!(c.phases[0].reduced.monotone, vec![true, false, true]);
 }
 
 #[test]

@@ -52,6 +52,15 @@ pub enum ServoArg {
     ComputedTorque,
 }
 
+/// Where a walk starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StartArg {
+    /// On the designed gait: θ⁺ of the command at C^d.
+    Gait,
+    /// Near rest at the top of the pendulum, the step length ramped up (Sec. 4.2).
+    Rest,
+}
+
 /// Arguments of `pdac walk`.
 #[derive(Args)]
 pub struct WalkArgs {
@@ -95,16 +104,22 @@ pub struct WalkArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Impact gain of the reduced plant and the stabiliser.
-    #[arg(long, value_enum, default_value = "paper")]
+    /// Impact gain of the reduced plant and the stabiliser (`paper` is the paper's Eq. 38, an
+    /// approximation for a robot whose mass is in its trunk; `exact` holds for any robot).
+    #[arg(long, value_enum, default_value = "exact")]
     pub gain: GainArg,
     /// Walk with the designed periodic trunk lean instead of the robot's own (the same as
     /// `--design`).
     #[arg(long)]
     pub design_gamma: bool,
-    /// Start on the designed gait (θ⁺ of the command at C^d) instead of near rest at the top
-    /// of the pendulum (the paper's start, Sec. 4.2).
-    #[arg(long)]
+    /// Where the walk starts: `gait`, on the designed gait (θ⁺ of the command at C^d, no
+    /// ramp), or `rest`, near rest at the top of the pendulum with the step length ramped up
+    /// (the paper's start, Sec. 4.2). Default: `gait` with `--design` (the design gives the
+    /// gait), `rest` without.
+    #[arg(long, value_enum)]
+    pub start: Option<StartArg>,
+    /// The same as `--start gait`.
+    #[arg(long, conflicts_with = "start")]
     pub start_on_gait: bool,
     /// Initial θ̇ (rad/s) at the start (the top of the pendulum).
     #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
@@ -115,8 +130,8 @@ pub struct WalkArgs {
     /// Integration step (s); default 1e-3 (reduced) or 2e-4 (full).
     #[arg(long)]
     pub dt: Option<f64>,
-    /// Full plant: the servo law of the active joints.
-    #[arg(long, value_enum, default_value = "velocity")]
+    /// Full plant: the servo law of the active joints (`velocity` is the paper's).
+    #[arg(long, value_enum, default_value = "computed-torque")]
     pub servo: ServoArg,
     /// Full plant, computed-torque servo: the bandwidth ω of its PD feedback (rad/s).
     #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().ct_bandwidth)]
@@ -288,7 +303,10 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         gain: impact_gain(a.gain),
         theta_min: a.theta_min,
         start_theta_dot: a.start_speed,
-        start_on_gait: a.start_on_gait,
+        start_on_gait: match a.start {
+            Some(start) => start == StartArg::Gait,
+            None => a.start_on_gait || a.design,
+        },
         design_gamma: a.design_gamma || a.design,
         ..WalkOptions::default()
     };

@@ -129,6 +129,9 @@ impl<P: Precompute + ReducedModel<2>> ReducedModel<2> for Planned<P> {
     fn d2q_dtheta2(&self, phi: f64) -> [f64; 2] {
         self.plain.d2q_dtheta2(phi)
     }
+    fn monotone(&self, j: usize) -> bool {
+        self.plain.monotone(j)
+    }
     fn theta_of(&self, j: usize, value: f64) -> Option<f64> {
         self.plain.theta_of(j, value)
     }

@@ -32,6 +32,7 @@ fn main() {
             rigid: None,
             center_of_mass: None,
             walker: Err("a golden model without a spec".into()),
+            lateral: None,
         })
         .unwrap_or_else(|e| panic!("{rel}: {e}"));
         let source = pdac_codegen::build::outer_header(&source);

@@ -78,6 +78,8 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
             relabel_jacobian: r.relabel_jacobian.clone(),
         }),
         walker: w.walker.clone(),
+        // Most robots are not a lateral CIPM; `Walking::lateral` keeps why.
+        lateral: w.lateral.as_ref().ok().cloned(),
     })?)
 }
 

@@ -153,6 +153,9 @@ pub struct EmitInput<'a> {
     /// The robot contract `pdac_runtime::Walker`, or why the robot has none (a sentence, put in
     /// the emitted docs).
     pub walker: Result<crate::walker::WalkerParts, String>,
+    /// The lateral robot contract `pdac_runtime::LateralWalker`, where the robot is a lateral
+    /// CIPM.
+    pub lateral: Option<crate::walker::LateralParts>,
 }
 
 /// Text from the input (a robot, link, joint, contact or phase name, a path of the command
@@ -1007,6 +1010,10 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
     let params_by_name = emit_params_by_name(&param_names);
     let walker = emit_walker(input, a, n, &q_inputs, &params, &mut table)?;
+    let lateral = match &input.lateral {
+        Some(l) => emit_lateral(input, a, l, &params)?,
+        None => TokenStream::new(),
+    };
     let file = quote! {
         /// The parameters of the model: the URDF's numbers and the spec's runtime parameters,
         /// by name. `Default` gives the values they were compiled with.
@@ -1034,6 +1041,8 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
         #(#phase_items)*
 
         #walker
+
+        #lateral
     };
     let text = file.to_string();
     let mut parsed: syn::File =
@@ -1271,6 +1280,13 @@ fn emit_precomputed(
             /// The parameters the coefficients were computed for.
             pub fn params(&self) -> &Params {
                 &self.params
+            }
+        }
+
+        impl ::pdac_runtime::Precompute<#n> for #ty {
+            type Out = #pty;
+            fn precompute(&self) -> #pty {
+                #ty::precompute(self)
             }
         }
 
@@ -1581,6 +1597,67 @@ fn emit_point(
 
 /// `impl pdac_runtime::Walker for Robot`, the robot contract, when the robot walks; otherwise a
 /// documented constant that says why not.
+/// `impl pdac_runtime::LateralWalker for Robot`: the phases of a step set its φ₀…φ₃ and Δl (the
+/// parameters [`crate::walker::LATERAL_PARAMETERS`]), everything else is the robot's.
+fn emit_lateral(
+    input: &EmitInput,
+    a: &Arena,
+    l: &crate::walker::LateralParts,
+    params: &HashMap<SymId, Ident>,
+) -> Result<TokenStream, EmitError> {
+    let field = |name: &str| {
+        a.find_symbol(name)
+            .and_then(|s| params.get(&s))
+            .cloned()
+            .ok_or_else(|| EmitError::Syntax(format!("lateral parameter '{name}' has no field")))
+    };
+    let [phi0, phi1, phi2, phi3, dl, l0] = crate::walker::LATERAL_PARAMETERS.map(field);
+    let (phi0, phi1, phi2, phi3, dl, l0) = (phi0?, phi1?, phi2?, phi3?, dl?, l0?);
+    let ty = |i: usize| format_ident!("Phase{}", upper_camel(input.phases[i].name));
+    let (ta, tb) = (ty(l.phase_a), ty(l.phase_b));
+    let name = input.robot;
+    Ok(quote! {
+        /// The lateral robot contract (`pdac_runtime::LateralWalker`): the CIPM's two phases for
+        /// a step, as derived by the compiler.
+        impl ::pdac_runtime::LateralWalker for Robot {
+            type Full = Robot;
+            type PhaseA = #ta;
+            type PhaseB = #tb;
+
+            fn name(&self) -> &str {
+                #name
+            }
+            fn full(&self) -> Robot {
+                *self
+            }
+            fn phases(&self, s: &::pdac_runtime::lateral::Step) -> (#ta, #tb) {
+                let params = Params {
+                    #phi0: s.phi0,
+                    #phi1: s.phi1,
+                    #phi2: s.phi2,
+                    #phi3: s.phi3,
+                    #dl: s.dl,
+                    ..self.params
+                };
+                (#ta { params }, #tb { params })
+            }
+            fn step(&self) -> ::pdac_runtime::lateral::Step {
+                let p = &self.params;
+                ::pdac_runtime::lateral::Step {
+                    phi0: p.#phi0,
+                    phi1: p.#phi1,
+                    phi2: p.#phi2,
+                    phi3: p.#phi3,
+                    dl: p.#dl,
+                }
+            }
+            fn nominal_length(&self) -> f64 {
+                self.params.#l0
+            }
+        }
+    })
+}
+
 fn emit_walker(
     input: &EmitInput,
     a: &mut Arena,

@@ -81,6 +81,23 @@ pub struct Walking {
     pub rigid: Option<RigidParts>,
     /// The walker, or why the robot is not one (a sentence).
     pub walker: Result<WalkerParts, String>,
+    /// The lateral robot in the CIPM form, or why the robot is not one (a sentence).
+    pub lateral: Result<LateralParts, String>,
+}
+
+/// The run-time parameters of a lateral robot in the CIPM form (`pdac_runtime::LateralWalker`):
+/// the step's φ₀…φ₃ and Δl, and the nominal length l₀ (paper Fig. 7(a)).
+pub const LATERAL_PARAMETERS: [&str; 6] = ["phi0", "phi1", "phi2", "phi3", "dl", "l0"];
+
+/// What makes the robot a lateral CIPM robot, when it is one: two joints, the passive angle φ
+/// first and a prismatic length l, phases named `A` and `B`, and the run-time parameters
+/// [`LATERAL_PARAMETERS`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct LateralParts {
+    /// Phase A's index in the compiled phases.
+    pub phase_a: usize,
+    /// Phase B's index.
+    pub phase_b: usize,
 }
 
 /// Derive the walking stage of a compiled robot. Errors: a contact on a link the URDF lacks
@@ -110,6 +127,7 @@ pub fn derive(compiled: &Compiled) -> Result<Walking, SpecErrors> {
         .collect();
     let rigid = rigid_parts(&mut c);
     let walker = walker_parts(&c, &contacts, &impacts, rigid.is_some());
+    let lateral = lateral_parts(&c);
     Ok(Walking {
         compiled: c,
         contacts,
@@ -118,7 +136,42 @@ pub fn derive(compiled: &Compiled) -> Result<Walking, SpecErrors> {
         impacts,
         rigid,
         walker,
+        lateral,
     })
+}
+
+fn lateral_parts(c: &Compiled) -> Result<LateralParts, String> {
+    let d = &c.dynamics;
+    let prismatic = d
+        .joints()
+        .nth(1)
+        .is_some_and(|j| matches!(j.kind, crate::model::JointKind::Prismatic { .. }));
+    if d.joint_names.len() != 2 || c.passive != 0 || !prismatic {
+        return Err(
+            "the lateral CIPM needs two joints: the passive angle first, then a \
+                    prismatic length"
+                .into(),
+        );
+    }
+    let phase = |name: &str| {
+        c.phases
+            .iter()
+            .position(|p| p.name == name)
+            .ok_or_else(|| format!("the lateral CIPM needs a phase named '{name}'"))
+    };
+    let (phase_a, phase_b) = (phase("A")?, phase("B")?);
+    for name in LATERAL_PARAMETERS {
+        let is_parameter = d
+            .arena
+            .find_symbol(name)
+            .is_some_and(|s| d.arena.symbol(s).kind == crate::sym::SymbolKind::Parameter);
+        if !is_parameter {
+            return Err(format!(
+                "the lateral CIPM needs the run-time parameter '{name}' in [parameters]"
+            ));
+        }
+    }
+    Ok(LateralParts { phase_a, phase_b })
 }
 
 fn walker_parts(

@@ -1158,6 +1158,12 @@ impl PhaseMainPrecomputed {
         &self.params
     }
 }
+impl ::pdac_runtime::Precompute<2usize> for PhaseMain {
+    type Out = PhaseMainPrecomputed;
+    fn precompute(&self) -> PhaseMainPrecomputed {
+        PhaseMain::precompute(self)
+    }
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseMainPrecomputed {
     fn range(&self) -> (f64, f64) {

@@ -719,6 +719,12 @@ impl PhaseAPrecomputed {
         &self.params
     }
 }
+impl ::pdac_runtime::Precompute<2usize> for PhaseA {
+    type Out = PhaseAPrecomputed;
+    fn precompute(&self) -> PhaseAPrecomputed {
+        PhaseA::precompute(self)
+    }
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseAPrecomputed {
     fn range(&self) -> (f64, f64) {
@@ -1779,6 +1785,12 @@ impl PhaseBPrecomputed {
         &self.params
     }
 }
+impl ::pdac_runtime::Precompute<2usize> for PhaseB {
+    type Out = PhaseBPrecomputed;
+    fn precompute(&self) -> PhaseBPrecomputed {
+        PhaseB::precompute(self)
+    }
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
     fn range(&self) -> (f64, f64) {
@@ -1948,3 +1960,40 @@ impl ::pdac_runtime::ReducedModel<2usize> for PhaseBPrecomputed {
 }
 /// This robot does not implement `pdac_runtime::Walker`: the spec has 2 phases (A, B); the sagittal walker needs exactly one.
 pub const NOT_A_WALKER: &str = "the spec has 2 phases (A, B); the sagittal walker needs exactly one";
+/// The lateral robot contract (`pdac_runtime::LateralWalker`): the CIPM's two phases for
+/// a step, as derived by the compiler.
+impl ::pdac_runtime::LateralWalker for Robot {
+    type Full = Robot;
+    type PhaseA = PhaseA;
+    type PhaseB = PhaseB;
+    fn name(&self) -> &str {
+        "gorilla2_lateral"
+    }
+    fn full(&self) -> Robot {
+        *self
+    }
+    fn phases(&self, s: &::pdac_runtime::lateral::Step) -> (PhaseA, PhaseB) {
+        let params = Params {
+            phi0: s.phi0,
+            phi1: s.phi1,
+            phi2: s.phi2,
+            phi3: s.phi3,
+            dl: s.dl,
+            ..self.params
+        };
+        (PhaseA { params }, PhaseB { params })
+    }
+    fn step(&self) -> ::pdac_runtime::lateral::Step {
+        let p = &self.params;
+        ::pdac_runtime::lateral::Step {
+            phi0: p.phi0,
+            phi1: p.phi1,
+            phi2: p.phi2,
+            phi3: p.phi3,
+            dl: p.dl,
+        }
+    }
+    fn nominal_length(&self) -> f64 {
+        self.params.l0
+    }
+}

@@ -2854,6 +2854,12 @@ impl PhaseMainPrecomputed {
         &self.params
     }
 }
+impl ::pdac_runtime::Precompute<5usize> for PhaseMain {
+    type Out = PhaseMainPrecomputed;
+    fn precompute(&self) -> PhaseMainPrecomputed {
+        PhaseMain::precompute(self)
+    }
+}
 #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
 impl ::pdac_runtime::ReducedModel<5usize> for PhaseMainPrecomputed {
     fn range(&self) -> (f64, f64) {

@@ -6,6 +6,9 @@
 //! - [`walker`]: the robot contract — everything the controller and the plants need of a
 //!   walking robot (full model, reduced phase, impact maps, contacts, centre of mass, θ of q,
 //!   parameters by name), emitted for every spec;
+//! - [`lateral_walker`]: the lateral robot contract — a lateral model in the form of the
+//!   Collision Inverted Pendulum Model (phases A and B, the step's parameters), emitted for every
+//!   spec of that form;
 //! - [`math`]: `sin`, `cos`, `sqrt` for `no_std` code (from `libm`), and Chebyshev evaluation;
 //! - [`linalg`]: a fixed-size linear solve (the rigid impact's contact system);
 //! - [`cipm`]: the lateral pendulum's foot-contact map (Eqs. 63-67);
@@ -32,6 +35,7 @@ pub mod cipm;
 pub mod controller;
 pub mod coupling;
 pub mod lateral;
+pub mod lateral_walker;
 pub mod linalg;
 pub mod math;
 pub mod model;
@@ -41,5 +45,6 @@ pub mod sagittal;
 pub mod servo;
 pub mod walker;
 
+pub use lateral_walker::{LateralWalker, Precompute};
 pub use model::{FullModel, ReducedModel, RigidImpact};
 pub use walker::{ImpactMaps, ParameterError, Walker};

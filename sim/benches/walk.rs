@@ -12,7 +12,8 @@
 mod before;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pdac_sim::robot::{Gorilla2, Walker, step_angle};
+use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
+use pdac_sim::robot::{Walker, step_angle};
 use pdac_sim::walk::{Command, PlantKind, WalkOptions, controller, design, walk};
 use pdac_sim::walk3d::{Walk3dOptions, walk3d};
 use std::hint::black_box;
@@ -30,11 +31,30 @@ fn bench(c: &mut Criterion) {
         b.iter(|| walk(black_box(&robot), PlantKind::Full, &cmd, &opts))
     });
     let opts3 = Walk3dOptions::default();
+    let lateral = pdac_generated::gorilla2_lateral::Robot::default();
     g.bench_function("3-D, reduced plants", |b| {
-        b.iter(|| walk3d(black_box(&robot), PlantKind::Reduced, &cmd, &opts3, |_| {}))
+        b.iter(|| {
+            walk3d(
+                black_box(&robot),
+                &lateral,
+                PlantKind::Reduced,
+                &cmd,
+                &opts3,
+                |_| {},
+            )
+        })
     });
     g.bench_function("3-D, full plants", |b| {
-        b.iter(|| walk3d(black_box(&robot), PlantKind::Full, &cmd, &opts3, |_| {}))
+        b.iter(|| {
+            walk3d(
+                black_box(&robot),
+                &lateral,
+                PlantKind::Full,
+                &cmd,
+                &opts3,
+                |_| {},
+            )
+        })
     });
     g.finish();
     sagittal_update(c, &robot, &cmd, &opts);
@@ -141,11 +161,11 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
 /// periodic gait's contact for a changed sagittal period, on the precomputed models the 3-D
 /// walk uses, and as before (the plain models, the old module).
 fn lateral_update(c: &mut Criterion) {
-    use pdac_generated::gorilla2_lateral::Params;
+    use pdac_generated::gorilla2_lateral::Robot as Lateral;
     use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
     use pdac_runtime::lateral::{Contact, Gain, Options, Step};
     use pdac_sim::plant::lateral::{lateral_models, lateral_planners};
-    let params = Params::default();
+    let params = Lateral::default();
     let make = |s: &Step| lateral_planners(&params, s);
     let make_plain = |s: &Step| lateral_models(&params, s);
     let o = CouplingOptions {

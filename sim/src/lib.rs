@@ -1,8 +1,13 @@
-//! `pdac-sim`: the generic simulator behind the `pdac` binary — what it needs of a robot beyond
-//! the robot contract `pdac_runtime::Walker` ([`robot`]), the contract on the compiler's tapes
-//! for specs compiled at run time ([`tape`]), the reduced and full plants ([`plant`], sagittal and lateral), the sagittal walk
-//! ([`walk`]) and the 3-D walk that couples both planes ([`walk3d`]), and the robustness studies
-//! ([`study`]).
+//! `pdac-sim`: the generic simulator behind the `pdac` binary. It walks any robot through the
+//! robot contracts of `pdac-runtime` — `Walker` for the sagittal robot, `LateralWalker` for a
+//! lateral one in the CIPM form — and names none: the library does not depend on
+//! `pdac-generated` (the binary does, through the default feature `builtin-robots`).
+//!
+//! - [`robot`]: what it needs of a robot beyond the contract, computed from it;
+//! - [`tape`]: the contract on the compiler's tapes, for specs compiled at run time;
+//! - [`plant`]: the reduced and full plants, sagittal and lateral;
+//! - [`walk`]: the sagittal walk; [`walk3d`]: the 3-D walk that couples both planes;
+//! - [`study`]: the robustness studies.
 
 pub mod plant;
 pub mod robot;

@@ -89,9 +89,9 @@ fn by_step<T>(
 }
 
 /// Fig. 13 (`angles`) or Fig. 14 (`!angles`): (a) lateral φ and l − l₀, (b) sagittal joints.
-fn joints_figure<DB: DrawingBackend>(
+fn joints_figure<DB: DrawingBackend, const N: usize>(
     root: DrawingArea<DB, Shift>,
-    w: &Walk3d,
+    w: &Walk3d<N>,
     angles: bool,
 ) -> PlotResult
 where
@@ -171,7 +171,10 @@ where
 /// Fig. 7(c): the CIPM phase portrait, the centre of mass's lateral position from the middle
 /// between the feet against its velocity, with the separatrices of the two pendulums
 /// (linearised about each foot at l₀: ẏ = ±ω (y − y_f), ω² = m g l₀/(m l₀² + J)).
-fn cipm_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, w: &Walk3d) -> PlotResult
+fn cipm_figure<DB: DrawingBackend, const N: usize>(
+    root: DrawingArea<DB, Shift>,
+    w: &Walk3d<N>,
+) -> PlotResult
 where
     DB::ErrorType: 'static,
 {
@@ -236,15 +239,15 @@ where
 
 /// The stick-figure animation: one SVG with the side view (left) and the front view (right),
 /// each line's end points animated by SMIL `<animate>` over the walk's frames; it loops.
-pub fn animation_svg(w: &Walk3d) -> String {
+pub fn animation_svg<const N: usize>(w: &Walk3d<N>) -> String {
     let frames = &w.frames;
     let dur = frames.last().map_or(1.0, |f| f.t).max(0.04) + 0.04;
     let n = frames.len().max(1);
     // Side view follows the walker: x relative to the hip, drawn 1.6 m wide.
     let (wpx, hpx, scale) = (480.0, 420.0, 300.0);
-    let side_xy = |p: [f64; 2], hip_x: f64| {
+    let side_xy = |p: [f64; 2], com_x: f64| {
         (
-            wpx * 0.5 + scale * (p[0] - hip_x),
+            wpx * 0.5 + scale * (p[0] - com_x),
             hpx - 40.0 - scale * p[1],
         )
     };
@@ -265,7 +268,7 @@ pub fn animation_svg(w: &Walk3d) -> String {
     let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
     let _ = writeln!(
         out,
-        r#"<text x="10" y="20" font-family="sans-serif" font-size="14">side view (x forward), following the hip</text><text x="{}" y="20" font-family="sans-serif" font-size="14">front view (y to the side)</text>"#,
+        r#"<text x="10" y="20" font-family="sans-serif" font-size="14">side view (x forward), following the centre of mass</text><text x="{}" y="20" font-family="sans-serif" font-size="14">front view (y to the side)</text>"#,
         wpx + 10.0
     );
     let ground = hpx - 40.0;
@@ -279,19 +282,19 @@ pub fn animation_svg(w: &Walk3d) -> String {
         r#"<line x1="{wpx}" y1="0" x2="{wpx}" y2="{hpx}" stroke="lightgrey" stroke-width="1"/>"#
     );
     // Lines: (view, from index, to index, colour, width).
-    let lines: [(u8, usize, usize, &str, f64); 5] = [
-        (0, 0, 1, "red", 4.0),   // stance leg
-        (0, 1, 2, "blue", 4.0),  // swing leg
-        (0, 1, 3, "black", 6.0), // trunk
-        (1, 0, 1, "red", 4.0),   // stance leg, front
-        (1, 1, 2, "blue", 4.0),  // swing leg, front
+    // The stance (swing) foot to the centre of mass, in both views.
+    let lines: [(u8, usize, usize, &str, f64); 4] = [
+        (0, 0, 1, "red", 4.0),  // stance leg
+        (0, 1, 2, "blue", 4.0), // swing leg
+        (1, 0, 1, "red", 4.0),  // stance leg, front
+        (1, 1, 2, "blue", 4.0), // swing leg, front
     ];
     for (view, a, b, colour, width) in lines {
         let mut vals = [String::new(), String::new(), String::new(), String::new()];
         for f in frames {
-            let hip_x = f.side[1][0];
+            let com_x = f.side[1][0];
             let (p, q) = if view == 0 {
-                (side_xy(f.side[a], hip_x), side_xy(f.side[b], hip_x))
+                (side_xy(f.side[a], com_x), side_xy(f.side[b], com_x))
             } else {
                 (front_xy(f.front[a]), front_xy(f.front[b]))
             };
@@ -317,26 +320,32 @@ pub fn animation_svg(w: &Walk3d) -> String {
         }
         let _ = writeln!(out, "</line>");
     }
-    // The centre of mass in the front view.
-    let mut cx = String::new();
-    let mut cy = String::new();
-    for f in frames {
-        let p = front_xy(f.front[1]);
-        let _ = write!(cx, "{:.1};", p.0);
-        let _ = write!(cy, "{:.1};", p.1);
+    // The centre of mass in both views.
+    for view in 0..2 {
+        let mut cx = String::new();
+        let mut cy = String::new();
+        for f in frames {
+            let p = if view == 0 {
+                side_xy(f.side[1], f.side[1][0])
+            } else {
+                front_xy(f.front[1])
+            };
+            let _ = write!(cx, "{:.1};", p.0);
+            let _ = write!(cy, "{:.1};", p.1);
+        }
+        let _ = writeln!(
+            out,
+            r#"<circle r="7" fill="black"><animate attributeName="cx" dur="{dur:.3}s" repeatCount="indefinite" calcMode="discrete" values="{}"/><animate attributeName="cy" dur="{dur:.3}s" repeatCount="indefinite" calcMode="discrete" values="{}"/></circle>"#,
+            cx.trim_end_matches(';'),
+            cy.trim_end_matches(';')
+        );
     }
-    let _ = writeln!(
-        out,
-        r#"<circle r="7" fill="black"><animate attributeName="cx" dur="{dur:.3}s" repeatCount="indefinite" calcMode="discrete" values="{}"/><animate attributeName="cy" dur="{dur:.3}s" repeatCount="indefinite" calcMode="discrete" values="{}"/></circle>"#,
-        cx.trim_end_matches(';'),
-        cy.trim_end_matches(';')
-    );
     let _ = writeln!(out, "</svg>");
     out
 }
 
 /// Write `fig13.{svg,png}`, `fig14.{svg,png}`, `fig7c.{svg,png}` and `walk.svg` into `dir`.
-pub fn write_plots(dir: &Path, w: &Walk3d) -> Result<Vec<String>, CliError> {
+pub fn write_plots<const N: usize>(dir: &Path, w: &Walk3d<N>) -> Result<Vec<String>, CliError> {
     let size = (1000, 900);
     let mut written = Vec::new();
     for (name, angles) in [("fig13", true), ("fig14", false)] {

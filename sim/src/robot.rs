@@ -5,10 +5,6 @@
 
 pub use pdac_runtime::Walker;
 
-/// The emitted reference robot `gorilla2_sagittal` (paper Fig. 3), for the studies and the 3-D
-/// walk, which are still the reference robot's.
-pub type Gorilla2 = pdac_generated::gorilla2_sagittal::Robot;
-
 pub use pdac_runtime::controller::step_angle;
 
 /// The height of the centre of mass above the stance contact at θ on the interlock.

@@ -37,9 +37,9 @@ use pdac_runtime::ReducedModel;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use crate::plant::full::{Kick, Push, Sensing};
+use crate::plant::full::{KICK_JOINTS, Kick, Push, Sensing};
 use crate::plant::reduced::ImpactGain;
-use crate::robot::{Gorilla2, Walker};
+use crate::robot::Walker;
 use crate::walk::{self, Command, PlantKind, WalkOptions};
 
 /// The kinds of study.
@@ -121,6 +121,10 @@ pub struct StudyConfig {
     pub analysis: bool,
     /// Bisection halvings of the recovered-perturbation bound.
     pub bisect_iters: usize,
+    /// Solve the gait design of the command first (the spec's `[gait]` parameter) and start
+    /// every walk on the designed gait; `false`: the robot's own parameters and the paper's
+    /// start near rest.
+    pub design: bool,
 }
 
 impl StudyConfig {
@@ -138,6 +142,7 @@ impl StudyConfig {
             map_reps: 1,
             analysis: kind == StudyKind::Stability,
             bisect_iters: 20,
+            design: false,
         }
     }
 
@@ -146,7 +151,7 @@ impl StudyConfig {
             "kind": self.kind.name(), "trials": self.trials, "seed": self.seed,
             "steps": self.steps, "dt": self.dt, "scale": self.scale, "map_n": self.map_n,
             "map_reps": self.map_reps, "analysis": self.analysis,
-            "bisect_iters": self.bisect_iters,
+            "bisect_iters": self.bisect_iters, "design": self.design,
         })
     }
 
@@ -165,6 +170,7 @@ impl StudyConfig {
             map_reps: u("map_reps")? as usize,
             analysis: v.get("analysis")?.as_bool()?,
             bisect_iters: u("bisect_iters")? as usize,
+            design: v.get("design").and_then(Value::as_bool).unwrap_or(false),
         })
     }
 
@@ -240,47 +246,98 @@ pub struct JobResult {
     pub exact: Outcome,
 }
 
-/// A disturbance of one walk.
-#[derive(Debug, Clone, Copy, Default)]
-struct Disturbance {
-    plant: Option<Gorilla2>,
+/// A disturbance of one walk of a robot `R`.
+#[derive(Debug, Clone, Copy)]
+struct Disturbance<R> {
+    plant: Option<R>,
     sensing: Sensing,
     push: Option<Push>,
     kick: Option<Kick>,
 }
 
+impl<R> Default for Disturbance<R> {
+    fn default() -> Self {
+        Disturbance {
+            plant: None,
+            sensing: Sensing::default(),
+            push: None,
+            kick: None,
+        }
+    }
+}
+
+/// The parameters the model-error study perturbs, by name: the legs' (one parameter set per leg
+/// role, the same hardware) and the trunk's, as a three-link walker with a trunk names them
+/// (paper Fig. 3). A robot without them has no model-error study (yet): the study of model
+/// error of any robot needs to know which of its links are the same hardware.
+pub const MODEL_ERROR_PARAMETERS: [&str; 18] = [
+    "m_stance_leg",
+    "m_swing_leg",
+    "cz_stance_leg",
+    "cz_swing_leg",
+    "Ixx_stance_leg",
+    "Iyy_stance_leg",
+    "Izz_stance_leg",
+    "Ixx_swing_leg",
+    "Iyy_swing_leg",
+    "Izz_swing_leg",
+    "z_hip_swing",
+    "z_hip_trunk",
+    "z_swing_foot_fixed",
+    "m_trunk",
+    "cz_trunk",
+    "Ixx_trunk",
+    "Iyy_trunk",
+    "Izz_trunk",
+];
+
+/// Whether `robot` has every parameter of [`MODEL_ERROR_PARAMETERS`]; the first it lacks.
+pub fn model_error_missing<R: Walker<N>, const N: usize>(robot: &R) -> Option<&'static str> {
+    MODEL_ERROR_PARAMETERS
+        .into_iter()
+        .find(|n| robot.parameter(n).is_none())
+}
+
 /// The model error of a plant: relative errors of the legs' (mass, COM from the hip, inertia,
-/// length) and the trunk's (mass, COM, inertia).
-fn perturbed_robot(e: &[(String, f64)]) -> Gorilla2 {
+/// length) and the trunk's (mass, COM, inertia), set by name ([`MODEL_ERROR_PARAMETERS`];
+/// [`model_error_missing`] is checked before a study starts).
+fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(String, f64)]) -> R {
     let get = |k: &str| e.iter().find(|(n, _)| n == k).map_or(0.0, |(_, v)| *v);
-    let mut p = Gorilla2::default().params;
-    let leg_d = -p.cz_swing_leg * (1.0 + get("leg_com"));
-    let l = p.z_hip_swing * (1.0 + get("leg_length"));
-    p.m_stance_leg *= 1.0 + get("leg_mass");
-    p.m_swing_leg *= 1.0 + get("leg_mass");
+    let p = |n: &str| robot.parameter(n).unwrap_or(f64::NAN);
+    let mut out = robot.clone();
+    let mut set = |n: &str, v: f64| {
+        // The names were checked by `model_error_missing`; a value the robot refuses leaves
+        // the parameter as it was.
+        let _ = out.set_parameter(n, v);
+    };
+    let leg_d = -p("cz_swing_leg") * (1.0 + get("leg_com"));
+    let l = p("z_hip_swing") * (1.0 + get("leg_length"));
+    for n in ["m_stance_leg", "m_swing_leg"] {
+        set(n, p(n) * (1.0 + get("leg_mass")));
+    }
     let il = 1.0 + get("leg_inertia");
-    for v in [
-        &mut p.Ixx_stance_leg,
-        &mut p.Iyy_stance_leg,
-        &mut p.Izz_stance_leg,
-        &mut p.Ixx_swing_leg,
-        &mut p.Iyy_swing_leg,
-        &mut p.Izz_swing_leg,
+    for n in [
+        "Ixx_stance_leg",
+        "Iyy_stance_leg",
+        "Izz_stance_leg",
+        "Ixx_swing_leg",
+        "Iyy_swing_leg",
+        "Izz_swing_leg",
     ] {
-        *v *= il;
+        set(n, p(n) * il);
     }
-    p.z_hip_swing = l;
-    p.z_hip_trunk = l;
-    p.z_swing_foot_fixed = -l;
-    p.cz_stance_leg = l - leg_d;
-    p.cz_swing_leg = -leg_d;
-    p.m_trunk *= 1.0 + get("trunk_mass");
-    p.cz_trunk *= 1.0 + get("trunk_com");
+    set("z_hip_swing", l);
+    set("z_hip_trunk", l);
+    set("z_swing_foot_fixed", -l);
+    set("cz_stance_leg", l - leg_d);
+    set("cz_swing_leg", -leg_d);
+    set("m_trunk", p("m_trunk") * (1.0 + get("trunk_mass")));
+    set("cz_trunk", p("cz_trunk") * (1.0 + get("trunk_com")));
     let it = 1.0 + get("trunk_inertia");
-    for v in [&mut p.Ixx_trunk, &mut p.Iyy_trunk, &mut p.Izz_trunk] {
-        *v *= it;
+    for n in ["Ixx_trunk", "Iyy_trunk", "Izz_trunk"] {
+        set(n, p(n) * it);
     }
-    Gorilla2 { params: p }
+    out
 }
 
 /// The disturbance of job `j` (its named numbers and what they do).
@@ -361,11 +418,15 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
     (Some((ix, iy)), v)
 }
 
-fn disturbance(kind: StudyKind, v: &[(String, f64)]) -> Disturbance {
+fn disturbance<R: Walker<N>, const N: usize>(
+    robot: &R,
+    kind: StudyKind,
+    v: &[(String, f64)],
+) -> Disturbance<R> {
     let get = |k: &str| v.iter().find(|(n, _)| n == k).map_or(0.0, |(_, x)| *x);
     let mut d = Disturbance::default();
     match kind {
-        StudyKind::ModelError => d.plant = Some(perturbed_robot(v)),
+        StudyKind::ModelError => d.plant = Some(perturbed_robot(robot, v)),
         StudyKind::Sensing => {
             d.sensing = Sensing {
                 encoder_noise: get("encoder_noise"),
@@ -390,10 +451,12 @@ fn disturbance(kind: StudyKind, v: &[(String, f64)]) -> Disturbance {
     d
 }
 
-fn options(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> WalkOptions {
+fn options<R>(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance<R>) -> WalkOptions {
     let mut o = WalkOptions {
         gain,
         record_every: 1 << 40,
+        design_gamma: cfg.design,
+        start_on_gait: cfg.design,
         ..WalkOptions::default()
     };
     o.full.dt = cfg.dt;
@@ -403,11 +466,15 @@ fn options(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> WalkOptions 
     o
 }
 
-fn walk_once(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> Outcome {
-    let robot = Gorilla2::default();
+fn walk_once<R: Walker<N>, const N: usize>(
+    robot: &R,
+    cfg: &StudyConfig,
+    gain: ImpactGain,
+    d: &Disturbance<R>,
+) -> Outcome {
     let opts = options(cfg, gain, d);
     match walk::walk_on_plant(
-        &robot,
+        robot,
         d.plant.as_ref(),
         PlantKind::Full,
         &cfg.command(),
@@ -430,14 +497,14 @@ fn walk_once(cfg: &StudyConfig, gain: ImpactGain, d: &Disturbance) -> Outcome {
 }
 
 /// Run job `j`.
-pub fn run_job(cfg: &StudyConfig, j: usize) -> JobResult {
+pub fn run_job<R: Walker<N>, const N: usize>(robot: &R, cfg: &StudyConfig, j: usize) -> JobResult {
     let (cell, params) = job_disturbance(cfg, j);
-    let d = disturbance(cfg.kind, &params);
+    let d = disturbance(robot, cfg.kind, &params);
     JobResult {
         index: j,
         cell,
-        paper: walk_once(cfg, ImpactGain::Paper, &d),
-        exact: walk_once(cfg, ImpactGain::Exact, &d),
+        paper: walk_once(robot, cfg, ImpactGain::Paper, &d),
+        exact: walk_once(robot, cfg, ImpactGain::Exact, &d),
         params,
     }
 }
@@ -477,14 +544,14 @@ pub struct Analysis {
 }
 
 /// The post-impact state after step `k` (the first sample of step k + 1) and the constants.
-fn post_impact_states(
+fn post_impact_states<R: Walker<N>, const N: usize>(
+    robot: &R,
     cfg: &StudyConfig,
     gain: ImpactGain,
     kick: Option<Kick>,
     steps: usize,
-) -> Option<(Vec<[f64; 6]>, Vec<f64>)> {
-    let robot = Gorilla2::default();
-    let d = Disturbance {
+) -> Option<(Vec<Vec<f64>>, Vec<f64>)> {
+    let d = Disturbance::<R> {
         kick,
         ..Disturbance::default()
     };
@@ -494,21 +561,22 @@ fn post_impact_states(
         steps,
         ..cfg.command()
     };
-    let w = walk::walk_on_plant(&robot, None, PlantKind::Full, &cmd, &opts, |_| {}).ok()?;
+    let w = walk::walk_on_plant(robot, None, PlantKind::Full, &cmd, &opts, |_| {}).ok()?;
     if w.fell.is_some() {
         return None;
     }
     let mut states = vec![];
     for i in 1..=steps {
         let s = w.trace.iter().find(|s| s.step == i + 1)?;
-        states.push([s.q[0], s.q[1], s.q[2], s.qd[0], s.qd[1], s.qd[2]]);
+        states.push(s.q.iter().chain(s.qd.iter()).copied().collect());
     }
     Some((states, w.steps.iter().map(|s| s.c_after).collect()))
 }
 
 /// Whether the walk recovers from ΔC after step k: no fall in the `tail` steps after it and
 /// the last step's length within 1 % of the unperturbed walk's.
-fn recovers(
+fn recovers<R: Walker<N>, const N: usize>(
+    robot: &R,
     cfg: &StudyConfig,
     gain: ImpactGain,
     k: usize,
@@ -524,11 +592,13 @@ fn recovers(
         kick: Some(Kick::constant(k, dc)),
         ..Disturbance::default()
     };
-    let o = walk_once(&c, gain, &d);
+    let o = walk_once(robot, &c, gain, &d);
     o.survived && (o.last_step_length - nominal).abs() <= 0.01 * nominal
 }
 
-fn bisect_bound(
+#[allow(clippy::too_many_arguments)]
+fn bisect_bound<R: Walker<N>, const N: usize>(
+    robot: &R,
     cfg: &StudyConfig,
     gain: ImpactGain,
     k: usize,
@@ -538,19 +608,19 @@ fn bisect_bound(
     limit: f64,
 ) -> f64 {
     let (mut ok, mut bad) = (0.0, 0.25);
-    while bad < limit && recovers(cfg, gain, k, tail, sign * bad, nominal) {
+    while bad < limit && recovers(robot, cfg, gain, k, tail, sign * bad, nominal) {
         ok = bad;
         bad *= 2.0;
     }
     if bad >= limit {
         bad = limit;
-        if recovers(cfg, gain, k, tail, sign * bad, nominal) {
+        if recovers(robot, cfg, gain, k, tail, sign * bad, nominal) {
             return limit;
         }
     }
     for _ in 0..cfg.bisect_iters {
         let mid = 0.5 * (ok + bad);
-        if recovers(cfg, gain, k, tail, sign * mid, nominal) {
+        if recovers(robot, cfg, gain, k, tail, sign * mid, nominal) {
             ok = mid;
         } else {
             bad = mid;
@@ -560,41 +630,41 @@ fn bisect_bound(
 }
 
 /// The stability analysis of the full plant's return map (see the module doc).
-pub fn analysis(cfg: &StudyConfig) -> Option<Analysis> {
+pub fn analysis<R: Walker<N>, const N: usize>(robot: &R, cfg: &StudyConfig) -> Option<Analysis> {
     let k = (Command::default().ramp_steps + 5).min(cfg.steps.max(2) - 1);
     let tail = 10;
     let mut gains = vec![];
     for (name, gain) in [("paper", ImpactGain::Paper), ("exact", ImpactGain::Exact)] {
-        let robot = Gorilla2::default();
-        let opts = options(cfg, gain, &Disturbance::default());
-        let (r, design) = walk::design(&robot, &cfg.command(), false).ok()?;
+        let opts = options(cfg, gain, &Disturbance::<R>::default());
+        let (r, design) = walk::design(robot, &cfg.command(), cfg.design).ok()?;
         let red = walk::stability(&r, &design, &opts)?;
-        let (_, c0) = post_impact_states(cfg, gain, None, k + 2)?;
+        let (_, c0) = post_impact_states(robot, cfg, gain, None, k + 2)?;
         let c_nominal = c0[k - 1];
         let hc = 1e-3;
-        let (_, cp) = post_impact_states(cfg, gain, Some(Kick::constant(k, hc)), k + 2)?;
-        let (_, cm) = post_impact_states(cfg, gain, Some(Kick::constant(k, -hc)), k + 2)?;
+        let (_, cp) = post_impact_states(robot, cfg, gain, Some(Kick::constant(k, hc)), k + 2)?;
+        let (_, cm) = post_impact_states(robot, cfg, gain, Some(Kick::constant(k, -hc)), k + 2)?;
         let dc1 = (cp[k] - cm[k]) / (2.0 * hc);
         let dc2 = (cp[k + 1] - cm[k + 1]) / (2.0 * hc);
-        let mut jac = vec![vec![0.0; 6]; 6];
-        for j in 0..6 {
-            let h = if j < 3 { 1e-4 } else { 1e-3 };
+        let n2 = 2 * N.min(KICK_JOINTS);
+        let mut jac = vec![vec![0.0; n2]; n2];
+        for j in 0..n2 {
+            let h = if j < n2 / 2 { 1e-4 } else { 1e-3 };
             let kick = |s: f64| {
                 let mut kk = Kick::constant(k, 0.0);
-                if j < 3 {
+                if j < n2 / 2 {
                     kk.dq[j] = s * h;
                 } else {
-                    kk.dqd[j - 3] = s * h;
+                    kk.dqd[j - n2 / 2] = s * h;
                 }
                 kk
             };
-            let (xp, _) = post_impact_states(cfg, gain, Some(kick(1.0)), k + 1)?;
-            let (xm, _) = post_impact_states(cfg, gain, Some(kick(-1.0)), k + 1)?;
+            let (xp, _) = post_impact_states(robot, cfg, gain, Some(kick(1.0)), k + 1)?;
+            let (xm, _) = post_impact_states(robot, cfg, gain, Some(kick(-1.0)), k + 1)?;
             for (i, row) in jac.iter_mut().enumerate() {
                 row[j] = (xp[k][i] - xm[k][i]) / (2.0 * h);
             }
         }
-        let m = DMatrix::from_fn(6, 6, |i, j| jac[i][j]);
+        let m = DMatrix::from_fn(n2, n2, |i, j| jac[i][j]);
         let mut eig: Vec<(f64, f64)> = m
             .complex_eigenvalues()
             .iter()
@@ -602,18 +672,28 @@ pub fn analysis(cfg: &StudyConfig) -> Option<Analysis> {
             .collect();
         eig.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
         let nominal_len = walk_once(
+            robot,
             &StudyConfig {
                 steps: k + tail,
                 ..*cfg
             },
             gain,
-            &Disturbance::default(),
+            &Disturbance::<R>::default(),
         )
         .last_step_length;
         let phase = robot.phase();
         let floor = c_nominal + phase.d(-design.theta_hat);
-        let up = bisect_bound(cfg, gain, k, tail, 1.0, nominal_len, 64.0);
-        let down = bisect_bound(cfg, gain, k, tail, -1.0, nominal_len, floor.max(0.25));
+        let up = bisect_bound(robot, cfg, gain, k, tail, 1.0, nominal_len, 64.0);
+        let down = bisect_bound(
+            robot,
+            cfg,
+            gain,
+            k,
+            tail,
+            -1.0,
+            nominal_len,
+            floor.max(0.25),
+        );
         gains.push(GainAnalysis {
             gain: name,
             reduced_eigenvalue: red.eigenvalue,
@@ -647,19 +727,25 @@ pub struct StudyResult {
 }
 
 /// Run a study (its shard), calling `progress` after each job.
-pub fn run(cfg: &StudyConfig, progress: impl Fn() + Sync) -> StudyResult {
+pub fn run<R: Walker<N> + Sync, const N: usize>(
+    robot: &R,
+    cfg: &StudyConfig,
+    progress: impl Fn() + Sync,
+) -> StudyResult {
     let (i, n) = cfg.shard;
     let idx: Vec<usize> = (0..cfg.jobs()).filter(|j| j % n == i).collect();
     let mut jobs: Vec<JobResult> = idx
         .par_iter()
         .map(|&j| {
-            let r = run_job(cfg, j);
+            let r = run_job(robot, cfg, j);
             progress();
             r
         })
         .collect();
     jobs.sort_by_key(|r| r.index);
-    let analysis = (cfg.analysis && i == 0).then(|| analysis(cfg)).flatten();
+    let analysis = (cfg.analysis && i == 0)
+        .then(|| analysis(robot, cfg))
+        .flatten();
     StudyResult {
         config: *cfg,
         shards: vec![i],

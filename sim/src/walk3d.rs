@@ -24,18 +24,17 @@
 //! the first sagittal step (its period predicted by Eq. 49), so that the first contact finds it
 //! where it lands.
 
-use pdac_generated::gorilla2_lateral::Params as LateralParams;
-use pdac_runtime::ReducedModel;
 use pdac_runtime::coupling::{CouplingOptions, foot_width_adjustment, phase_b_after};
 use pdac_runtime::lateral::{
     Contact, Gain, Options, Step, amplitude_for_period, approx_amplitude_for_period, linear_dl,
     phase_time, rocking_period, solve_dl,
 };
 use pdac_runtime::sagittal::{self, separatrix};
+use pdac_runtime::{FullModel, LateralWalker, ReducedModel};
 
 use crate::plant::lateral::{LateralPlant, LateralSample, LateralSettings, lateral_planners};
 use crate::plant::{FallReason, Sample};
-use crate::robot::{Gorilla2, Walker};
+use crate::robot::Walker;
 use crate::walk::{
     self, Command, Design, PlantKind, StepRecord, WalkError, WalkOptions, controller, make_plant,
 };
@@ -127,9 +126,9 @@ pub struct Step3d {
     pub coupling_failed: Option<&'static str>,
 }
 
-/// A finished (or fallen) 3-D walk.
+/// A finished (or fallen) 3-D walk of a sagittal robot with `N` joints.
 #[derive(Debug, Clone)]
-pub struct Walk3d {
+pub struct Walk3d<const N: usize> {
     /// The plant walked (both planes).
     pub plant: PlantKind,
     /// The command.
@@ -143,11 +142,11 @@ pub struct Walk3d {
     /// Why the walk ended early, if it did.
     pub fell: Option<FallReason>,
     /// The sagittal trajectory.
-    pub sagittal_trace: Vec<Sample<3>>,
+    pub sagittal_trace: Vec<Sample<N>>,
     /// The lateral trajectory.
     pub lateral_trace: Vec<LateralSample>,
     /// The sagittal joint names.
-    pub joints: [&'static str; 3],
+    pub joints: Vec<String>,
     /// The stick figure at a fixed frame rate, for the animation.
     pub frames: Vec<Frame>,
 }
@@ -158,19 +157,17 @@ pub struct Walk3d {
 pub struct Frame {
     /// Time (s).
     pub t: f64,
-    /// Side view: stance foot, hip, swing foot, top of the trunk.
-    pub side: [[f64; 2]; 4],
+    /// Side view: stance foot, centre of mass, swing foot.
+    pub side: [[f64; 2]; 3],
     /// Front view: stance foot, centre of mass (the hip), swing foot.
     pub front: [[f64; 2]; 3],
 }
 
-/// The trunk drawn this long above the hip (m).
-const TRUNK_DRAWN: f64 = 0.45;
-
-/// Frames at `fps` from the two traces (the latest sample at or before each frame time).
-fn frames(
-    robot: &Gorilla2,
-    sag: &[Sample<3>],
+/// Frames at `fps` from the two traces (the latest sample at or before each frame time): the
+/// robot drawn as its centre-of-mass pendulum in both views, the legs from the feet to it.
+fn frames<R: Walker<N>, const N: usize>(
+    robot: &R,
+    sag: &[Sample<N>],
     lat: &[LateralSample],
     steps: &[Step3d],
     fps: f64,
@@ -180,8 +177,6 @@ fn frames(
         .map_or(0.0, |s| s.t)
         .min(lat.last().map_or(0.0, |s| s.t));
     let n = (t_end * fps).floor() as usize;
-    let l1 = robot.params.z_hip_swing;
-    let gamma = robot.params.pitch_hip_trunk;
     // The stance foot's x in step k: the sum of the step lengths before it.
     let mut foot_x = vec![0.0];
     for s in steps {
@@ -200,29 +195,25 @@ fn frames(
         }
         let (s, l) = (&sag[i], &lat[j]);
         let x0 = foot_x.get(s.step - 1).copied().unwrap_or(0.0);
-        let q = s.q;
-        let hip = [x0 + l1 * q[0].sin(), l1 * q[0].cos()];
-        let sw = robot.contact_swing_foot(&q);
-        let trunk = q[0] + gamma - q[2];
-        let top = [
-            hip[0] + TRUNK_DRAWN * trunk.sin(),
-            hip[1] + TRUNK_DRAWN * trunk.cos(),
-        ];
-        let lift = sw[2].max(0.0);
+        let st = robot.stance_contact(&s.q);
+        let com = robot.center_of_mass(&s.q);
+        let sw = robot.swing_contact(&s.q);
+        let side = |p: [f64; 3]| [x0 + p[0] - st[0], p[2] - st[2]];
+        let lift = (sw[2] - st[2]).max(0.0);
         out.push(Frame {
             t,
-            side: [[x0, 0.0], hip, [x0 + sw[0], sw[2]], top],
+            side: [side(st), side(com), side(sw)],
             front: [[l.foot_y, 0.0], l.com, [l.other_foot_y, lift]],
         });
     }
     out
 }
 
-fn lateral_options(params: &LateralParams, gain: Gain, width: f64) -> Options {
+fn lateral_options<L: LateralWalker>(lateral: &L, gain: Gain, width: f64) -> Options {
     Options {
         gain,
         contact: Contact::FootWidth {
-            l0: params.l0,
+            l0: lateral.nominal_length(),
             width,
         },
         dl_scale: 0.15,
@@ -231,21 +222,15 @@ fn lateral_options(params: &LateralParams, gain: Gain, width: f64) -> Options {
 }
 
 /// The lateral design: φ₀ᵈ for Tᵈ, and the release angle whose phase A lasts `first_period`.
-pub fn lateral_design(
-    params: &LateralParams,
+pub fn lateral_design<L: LateralWalker>(
+    lateral: &L,
     period: f64,
     first_period: f64,
     opts: &Walk3dOptions,
 ) -> Result<LateralDesign, WalkError> {
-    let make = |s: &Step| lateral_planners(params, s);
-    let o = lateral_options(params, opts.lateral_gain, opts.foot_width);
-    let tmpl = Step {
-        phi0: params.phi0,
-        phi1: params.phi1,
-        phi2: params.phi2,
-        phi3: params.phi3,
-        dl: params.dl,
-    };
+    let make = |s: &Step| lateral_planners(lateral, s);
+    let o = lateral_options(lateral, opts.lateral_gain, opts.foot_width);
+    let tmpl = lateral.step();
     let range = (1e-3, 0.1);
     let sd = if opts.exact_amplitude {
         amplitude_for_period(&make, &tmpl, period, range, &o)
@@ -298,14 +283,15 @@ pub fn lateral_design(
     })
 }
 
-/// Walk a robot in 3-D: the sagittal robot `robot` with the reference robot's lateral model.
-pub fn walk3d(
-    robot: &Gorilla2,
+/// Walk a robot in 3-D: the sagittal robot `robot` with the lateral robot `lateral`.
+pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
+    robot: &R,
+    lateral: &L,
     kind: PlantKind,
     cmd: &Command,
     opts: &Walk3dOptions,
     mut progress: impl FnMut(usize),
-) -> Result<Walk3d, WalkError> {
+) -> Result<Walk3d<N>, WalkError> {
     let so = &opts.sagittal;
     let (robot, design) = walk::design(robot, cmd, so.design_gamma)?;
     if !(opts.foot_width > 0.0 && opts.foot_width < 0.5) {
@@ -328,19 +314,18 @@ pub fn walk3d(
         .and_then(|(_, t)| sagittal::period(&planner, c, theta0, t).ok())
         .unwrap_or(cmd.period);
 
-    let params = LateralParams::default();
-    let ld = lateral_design(&params, cmd.period, first_period, opts)?;
-    let lo = lateral_options(&params, opts.lateral_gain, opts.foot_width);
+    let ld = lateral_design(lateral, cmd.period, first_period, opts)?;
+    let lo = lateral_options(lateral, opts.lateral_gain, opts.foot_width);
     let copts = CouplingOptions {
         lateral: lo,
-        l0: params.l0,
+        l0: lateral.nominal_length(),
         width: opts.foot_width,
         phi0_d: ld.phi0_d,
         exact_dl: opts.exact_dl,
         eps_max: opts.eps_max,
     };
-    let make = |s: &Step| lateral_planners(&params, s);
-    let mut lat = LateralPlant::new(kind, params, ld.start, lo, ld.phi0_d);
+    let make = |s: &Step| lateral_planners(lateral, s);
+    let mut lat = LateralPlant::new(kind, *lateral, ld.start, lo, ld.phi0_d);
     lat.settings = opts.lateral;
     lat.exact_dl = opts.exact_dl;
     if so.record_every > 0 {
@@ -449,7 +434,12 @@ pub fn walk3d(
         fell,
         sagittal_trace: trace,
         lateral_trace: lat_trace,
-        joints: Gorilla2::JOINTS,
+        joints: robot
+            .full()
+            .joint_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
     })
 }
 

@@ -9,13 +9,14 @@
 #[path = "../benches/before/mod.rs"]
 mod before;
 
-use pdac_generated::gorilla2_lateral::Params as LateralParams;
+use pdac_generated::gorilla2_lateral::Robot as Lateral;
+use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
 use pdac_runtime::ReducedModel;
 use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
 use pdac_runtime::lateral::{Contact, Gain, Options, Step, phase_time, solve_dl};
 use pdac_runtime::sagittal::{self, StepChoice};
 use pdac_sim::plant::lateral::{lateral_models, lateral_planners};
-use pdac_sim::robot::{Gorilla2, Walker};
+use pdac_sim::robot::Walker;
 use proptest::prelude::*;
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -101,7 +102,7 @@ proptest! {
         phi0 in 0.005f64..0.09,
         extra in prop_oneof![Just(0.0), 1e-6f64..1.0],
     ) {
-        let params = LateralParams::default();
+        let params = Lateral::default();
         let o = options();
         let s = Step { phi0, phi1: 0.0, phi2: 0.0, phi3: -phi0, dl: 0.0 };
         let Ok(s) = solve_dl(&|s: &Step| lateral_models(&params, s), &s, &o) else {
@@ -133,7 +134,7 @@ proptest! {
         t_s in 0.6f64..0.8,
         exact in any::<bool>(),
     ) {
-        let params = LateralParams::default();
+        let params = Lateral::default();
         let o = coupling_options();
         let pre = PreContact {
             phi1: 0.1355466 + dphi,

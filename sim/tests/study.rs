@@ -3,6 +3,7 @@
 //! unsharded result (also through their JSON); the stability analysis agrees with the reduced
 //! model's. Short walks (8 steps) and a coarser integration step keep this under a minute.
 
+use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
 use pdac_sim::study::{self, StudyConfig, StudyKind, StudyResult};
 
 const KINDS: [StudyKind; 4] = [
@@ -29,7 +30,7 @@ fn small(kind: StudyKind, trials: usize, scale: f64) -> StudyConfig {
 fn no_disturbance_everything_survives() {
     for kind in KINDS {
         let cfg = small(kind, 50, 0.0);
-        let r = study::run(&cfg, || {});
+        let r = study::run(&Gorilla2::default(), &cfg, || {});
         let (p, e) = study::trial_survival(&r);
         assert_eq!(p.n, 50, "{kind:?}");
         assert_eq!((p.survived, e.survived), (50, 50), "{kind:?}: {r:?}");
@@ -44,11 +45,12 @@ fn no_disturbance_everything_survives() {
 fn same_seed_same_numbers_and_shards_merge() {
     for kind in KINDS {
         let cfg = small(kind, 48, 1.0);
-        let whole = study::run(&cfg, || {});
+        let whole = study::run(&Gorilla2::default(), &cfg, || {});
         assert_eq!(whole.jobs.len(), cfg.jobs());
         let parts: Vec<StudyResult> = (0..3)
             .map(|i| {
                 let r = study::run(
+                    &Gorilla2::default(),
                     &StudyConfig {
                         shard: (i, 3),
                         ..cfg
@@ -90,7 +92,7 @@ fn stability_analysis_against_the_reduced_model() {
         bisect_iters: 2,
         ..small(StudyKind::Stability, 0, 1.0)
     };
-    let a = study::analysis(&cfg).expect("analysis");
+    let a = study::analysis(&Gorilla2::default(), &cfg).expect("analysis");
     assert_eq!(a.gains.len(), 2);
     for g in &a.gains {
         // The reduced model's stabilised map is dead-beat; the full plant's measured constant

@@ -3,11 +3,12 @@
 
 use std::process::Command as Process;
 
+use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
 use pdac_runtime::ReducedModel;
 use pdac_sim::plant::FallReason;
 use pdac_sim::plant::Plant;
 use pdac_sim::plant::reduced::ReducedPlant;
-use pdac_sim::robot::{Gorilla2, Walker};
+use pdac_sim::robot::Walker;
 use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, walk};
 
 fn root() -> std::path::PathBuf {

@@ -1,14 +1,16 @@
 //! The 3-D walk of the reference robot (paper Secs. 3.2-3.3, 4.2): sagittal and lateral PDAC
 //! coupled through the foot width, on the reduced and the full plants.
 
+use pdac_generated::gorilla2_lateral::Robot as Lateral;
+use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
 use pdac_sim::plant::FallReason;
-use pdac_sim::robot::Gorilla2;
 use pdac_sim::walk::{Command, PlantKind};
 use pdac_sim::walk3d::{Walk3d, Walk3dOptions, walk3d};
 
-fn walk(kind: PlantKind, opts: &Walk3dOptions) -> Walk3d {
+fn walk(kind: PlantKind, opts: &Walk3dOptions) -> Walk3d<3> {
     walk3d(
         &Gorilla2::default(),
+        &Lateral::default(),
         kind,
         &Command::default(),
         opts,

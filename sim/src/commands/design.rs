@@ -58,7 +58,11 @@ pub fn run(a: &DesignArgs) -> Result<(), CliError> {
     crate::with_walker!(
         robot,
         |r| design_robot(r, a, &sets),
-        design_robot(pdac_sim::robot::Gorilla2::default(), a, &sets)
+        design_robot(
+            pdac_generated::gorilla2_sagittal::Robot::default(),
+            a,
+            &sets
+        )
     )
 }
 

@@ -33,6 +33,25 @@ pub enum KindArg {
     Merge,
 }
 
+/// Run the study on one robot (any walker).
+fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
+    robot: &R,
+    cfg: &StudyConfig,
+    bar: &indicatif::ProgressBar,
+) -> Result<StudyResult, CliError> {
+    if cfg.kind == StudyKind::ModelError
+        && let Some(missing) = study::model_error_missing(robot)
+    {
+        return Err(CliError(format!(
+            "the model-error study perturbs a three-link walker's leg and trunk parameters; \
+             robot '{}' has no parameter '{missing}' (the sensing, push and stability studies \
+             walk any robot)",
+            robot.name()
+        )));
+    }
+    Ok(study::run(robot, cfg, || bar.inc(1)))
+}
+
 /// Arguments of `pdac study`.
 #[derive(Args)]
 pub struct StudyArgs {
@@ -41,6 +60,11 @@ pub struct StudyArgs {
     pub kind: KindArg,
     /// `merge`: the shards' JSON files.
     pub files: Vec<PathBuf>,
+    /// The robot: any spec file (compiled now unless it is one compiled into pdac) or a
+    /// compiled-in robot's name. The model-error study needs a three-link walker's leg and
+    /// trunk parameters (the reference robot's); the others take any walker.
+    #[arg(long, default_value = "robots/gorilla2/sagittal.toml")]
+    pub robot: String,
     /// Random trials (each walked with both gains).
     #[arg(long, default_value_t = 1000)]
     pub trials: usize,
@@ -71,6 +95,11 @@ pub struct StudyArgs {
     /// Stability: halvings of the bisection of the recovered perturbation.
     #[arg(long, default_value_t = 20)]
     pub bisect_iters: usize,
+    /// Solve the gait design of the command first (the spec's `[gait]` parameter) and start
+    /// every walk on the designed gait (a robot whose own parameters do not walk: a slope
+    /// walker on level ground).
+    #[arg(long)]
+    pub design: bool,
     /// Write the JSON and the map here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -147,6 +176,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             cfg.map_reps = a.map_reps.max(1);
             cfg.analysis = kind == StudyKind::Stability && !a.no_analysis;
             cfg.bisect_iters = a.bisect_iters;
+            cfg.design = a.design;
             let (i, n) = cfg.shard;
             let count = (0..cfg.jobs()).filter(|j| j % n == i).count();
             let bar = indicatif::ProgressBar::new(count as u64);
@@ -156,7 +186,13 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             )) {
                 bar.set_style(style);
             }
-            let r = study::run(&cfg, || bar.inc(1));
+            let robot = crate::registry::resolve(&a.robot, &[])?;
+            let r = crate::with_walker!(robot, |r| run_on(&r, &cfg, &bar), {
+                Err(CliError(
+                    "the studies walk a sagittal robot: give a spec file (robots/gorilla2/sagittal.toml)"
+                        .into(),
+                ))
+            })?;
             bar.finish_and_clear();
             r
         }
@@ -343,11 +379,18 @@ fn summary(r: &StudyResult) -> String {
         100.0 * e.rate()
     );
     let (lp, le) = study::step_length_error(r);
+    let percent = |v: f64| {
+        if v.is_finite() {
+            format!("{:.1} %", 100.0 * v)
+        } else {
+            "none survived".to_string()
+        }
+    };
     let _ = writeln!(
         out,
-        "survivors' last step off lambda^d = 0.15 m by (median): paper {:.1} %, exact {:.1} %",
-        100.0 * lp,
-        100.0 * le
+        "survivors' last step off lambda^d = 0.15 m by (median): paper {}, exact {}",
+        percent(lp),
+        percent(le)
     );
     for (code, a, b) in study::fall_counts(r) {
         let _ = writeln!(out, "  fell: {code}: paper {a}, exact {b}");

@@ -13,7 +13,7 @@
 use std::io::IsTerminal;
 
 use pdac_runtime::lateral::Gain;
-use pdac_sim::robot::Gorilla2;
+use pdac_runtime::{LateralWalker, Walker};
 use pdac_sim::walk3d::{Walk3d, Walk3dOptions, walk3d};
 
 use super::walk::{WalkArgs, clamp_name, plant_name, print, settings, step_json};
@@ -52,8 +52,10 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         }
         b
     });
-    let robot = Gorilla2::default();
-    let w = walk3d(&robot, kind, &cmd, &opts, |i| {
+    // The compiled-in 3-D robot (the registry recognised its two specs).
+    let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+    let lateral = pdac_generated::gorilla2_lateral::Robot::default();
+    let w = walk3d(&robot, &lateral, kind, &cmd, &opts, |i| {
         if let Some(b) = &bar {
             b.set_position(i as u64);
         }
@@ -66,7 +68,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         written = write_outputs(dir, &w)?;
     }
     let text = if a.json {
-        format!("{}\n", to_json(&w, &opts))
+        format!("{}\n", to_json(&w, &opts, &robot, &lateral))
     } else {
         let mut t = table(&w);
         if let Some(dir) = &a.out {
@@ -87,7 +89,7 @@ fn steady(values: impl DoubleEndedIterator<Item = f64>, k: usize) -> Option<f64>
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }
 
-fn table(w: &Walk3d) -> String {
+fn table<const N: usize>(w: &Walk3d<N>) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
     let d = &w.design;
@@ -169,7 +171,12 @@ fn table(w: &Walk3d) -> String {
     out
 }
 
-fn to_json(w: &Walk3d, opts: &Walk3dOptions) -> serde_json::Value {
+fn to_json<R: Walker<N>, L: LateralWalker, const N: usize>(
+    w: &Walk3d<N>,
+    opts: &Walk3dOptions,
+    robot: &R,
+    lateral: &L,
+) -> serde_json::Value {
     let steps: Vec<_> = w
         .steps
         .iter()
@@ -205,6 +212,8 @@ fn to_json(w: &Walk3d, opts: &Walk3dOptions) -> serde_json::Value {
         "fell": w.fell.is_some(),
         "fall_reason": w.fell.map(|f| f.to_string()),
         "robot": "gorilla2",
+        "sagittal_robot": robot.name(),
+        "lateral_robot": lateral.name(),
         "plant": plant_name(w.plant),
         "command": {
             "period": w.command.period,
@@ -244,7 +253,10 @@ fn to_json(w: &Walk3d, opts: &Walk3dOptions) -> serde_json::Value {
     })
 }
 
-fn write_outputs(dir: &std::path::Path, w: &Walk3d) -> Result<Vec<String>, CliError> {
+fn write_outputs<const N: usize>(
+    dir: &std::path::Path,
+    w: &Walk3d<N>,
+) -> Result<Vec<String>, CliError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError(format!("cannot create {}: {e}", dir.display())))?;
     let mut steps = String::from(

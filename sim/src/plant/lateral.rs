@@ -1,5 +1,5 @@
 //! The lateral plant of the 3-D walk: the Collision Inverted Pendulum Model (paper Sec. 3.2,
-//! Figs. 5-7) of the emitted `gorilla2_lateral`, reduced or full, driven from one foot contact
+//! Figs. 5-7) of a lateral robot (`pdac_runtime::LateralWalker`), reduced or full, driven from one foot contact
 //! to the next by the time the sagittal plant reaches its contact.
 //!
 //! Between two contacts the pendulum stands on one foot: phase B (it swings up toward the
@@ -22,33 +22,26 @@
 //! next stance foot); `side` (±1) maps it to the world's y, and the frame flips at each rest
 //! point.
 
-use pdac_generated::gorilla2_lateral::{
-    Params, PhaseA, PhaseAPrecomputed, PhaseB, PhaseBPrecomputed, Robot,
-};
 use pdac_runtime::coupling::{Opening, PhaseBPlan, PreContact, open_swing_leg};
 use pdac_runtime::lateral::{LateralError, Options, Step, linear_dl, solve_dl};
-use pdac_runtime::{FullModel, ReducedModel};
+use pdac_runtime::{FullModel, LateralWalker, Precompute, ReducedModel};
 
 use super::{FallReason, locate, rk4};
 use crate::walk::PlantKind;
 
-/// Builds the two phase models of the emitted lateral robot for a [`Step`].
-pub fn lateral_models(params: &Params, s: &Step) -> (PhaseA, PhaseB) {
-    let params = Params {
-        phi0: s.phi0,
-        phi1: s.phi1,
-        phi2: s.phi2,
-        phi3: s.phi3,
-        dl: s.dl,
-        ..*params
-    };
-    (PhaseA { params }, PhaseB { params })
+/// The two phase models of the lateral robot for a [`Step`] (the contract's
+/// [`LateralWalker::phases`]).
+pub fn lateral_models<L: LateralWalker>(robot: &L, s: &Step) -> (L::PhaseA, L::PhaseB) {
+    robot.phases(s)
 }
 
 /// [`lateral_models`] as the lateral controller evaluates them ([`Planned`]: the emitted
 /// `precompute()` forms, made when D is first needed; the same M, G, D, equal to rounding).
-pub fn lateral_planners(params: &Params, s: &Step) -> (Planned<PhaseA>, Planned<PhaseB>) {
-    let (a, b) = lateral_models(params, s);
+pub fn lateral_planners<L: LateralWalker>(
+    robot: &L,
+    s: &Step,
+) -> (Planned<L::PhaseA>, Planned<L::PhaseB>) {
+    let (a, b) = robot.phases(s);
     (Planned::new(a), Planned::new(b))
 }
 
@@ -58,34 +51,20 @@ pub fn lateral_planners(params: &Params, s: &Step) -> (Planned<PhaseA>, Planned<
 /// interlock stay with the plain model, which computes them in fewer operations. The same
 /// M, G, D as the plain model, equal to rounding.
 #[derive(Debug, Clone)]
-pub struct Planned<P: Precompute> {
+pub struct Planned<P: Precompute<2>> {
     plain: P,
     pre: std::cell::OnceCell<P::Out>,
 }
 
-/// The emitted lateral phases' `precompute()`.
-pub trait Precompute {
-    /// The precomputed form.
-    type Out: ReducedModel<2>;
-    /// The precomputed form of this model.
-    fn precompute(&self) -> Self::Out;
+/// The CIPM's mass m and inertia J about its centre of mass, read off the full model at q:
+/// M(q) = diag(m l² + J, m) for a body at the end of a massless leg of length l (Eq. 57).
+fn body_mass_inertia<F: FullModel<2>>(full: &F, q: &[f64; 2]) -> (f64, f64) {
+    let mm = full.mass_matrix(q);
+    let m = mm[1][1];
+    (m, mm[0][0] - m * q[1] * q[1])
 }
 
-impl Precompute for PhaseA {
-    type Out = PhaseAPrecomputed;
-    fn precompute(&self) -> PhaseAPrecomputed {
-        PhaseA::precompute(self)
-    }
-}
-
-impl Precompute for PhaseB {
-    type Out = PhaseBPrecomputed;
-    fn precompute(&self) -> PhaseBPrecomputed {
-        PhaseB::precompute(self)
-    }
-}
-
-impl<P: Precompute> Planned<P> {
+impl<P: Precompute<2>> Planned<P> {
     /// The plain model, its precomputed form to be made when needed.
     pub fn new(plain: P) -> Self {
         Planned {
@@ -98,7 +77,7 @@ impl<P: Precompute> Planned<P> {
     }
 }
 
-impl<P: Precompute + ReducedModel<2>> ReducedModel<2> for Planned<P> {
+impl<P: Precompute<2> + ReducedModel<2>> ReducedModel<2> for Planned<P> {
     fn range(&self) -> (f64, f64) {
         self.plain.range()
     }
@@ -206,9 +185,9 @@ impl Default for LateralSettings {
 
 /// The lateral plant (see the module doc).
 #[derive(Debug, Clone)]
-pub struct LateralPlant {
+pub struct LateralPlant<L: LateralWalker> {
     kind: PlantKind,
-    params: Params,
+    robot: L,
     /// Settings (the reduced plant uses `dt` and `record_every` only).
     pub settings: LateralSettings,
     /// The lateral controller's options for the Δl of each phase A.
@@ -233,16 +212,16 @@ pub struct LateralPlant {
     rest: Option<f64>,
 }
 
-impl LateralPlant {
+impl<L: LateralWalker> LateralPlant<L> {
     /// A plant at rest at the start of phase A (the start of Sec. 4.2: "we lifted up the lateral
     /// pendulum to the position at the beginning of phase (A) and released"), with phase A's
     /// step `a` (φ₀ = the release angle, its Δl and φ₁). The next foot is on the +y side.
-    pub fn new(kind: PlantKind, params: Params, a: Step, options: Options, phi0_d: f64) -> Self {
-        let (pa, _) = lateral_models(&params, &a);
+    pub fn new(kind: PlantKind, robot: L, a: Step, options: Options, phi0_d: f64) -> Self {
+        let (pa, _) = robot.phases(&a);
         let q = pa.q(a.phi0);
         LateralPlant {
             kind,
-            params,
+            robot,
             settings: LateralSettings::default(),
             options,
             phi0_d,
@@ -289,15 +268,15 @@ impl LateralPlant {
         self.foot_y
     }
 
-    /// The emitted parameters.
-    pub fn params(&self) -> &Params {
-        &self.params
+    /// The lateral robot.
+    pub fn robot(&self) -> &L {
+        &self.robot
     }
 
-    fn models(&self) -> (PhaseA, PhaseB) {
+    fn models(&self) -> (L::PhaseA, L::PhaseB) {
         match self.phase {
-            LateralPhase::A => lateral_models(&self.params, &self.step_a),
-            LateralPhase::B => lateral_models(&self.params, &self.step_b),
+            LateralPhase::A => self.robot.phases(&self.step_a),
+            LateralPhase::B => self.robot.phases(&self.step_b),
         }
     }
 
@@ -356,7 +335,7 @@ impl LateralPlant {
     }
 
     /// The right-hand side of the current phase: reduced (φ, p) or full (φ, l, φ̇, l̇).
-    fn rhs_reduced(&self) -> impl FnMut(&[f64; 2]) -> Option<[f64; 2]> + use<> {
+    fn rhs_reduced(&self) -> impl FnMut(&[f64; 2]) -> Option<[f64; 2]> + use<L> {
         let (a, b) = self.models();
         let phase = self.phase;
         move |x: &[f64; 2]| {
@@ -368,17 +347,11 @@ impl LateralPlant {
         }
     }
 
-    fn rhs_full(&self) -> impl FnMut(&[f64; 4]) -> Option<[f64; 4]> + use<> {
+    fn rhs_full(&self) -> impl FnMut(&[f64; 4]) -> Option<[f64; 4]> + use<L> {
         let (a, b) = self.models();
         let phase = self.phase;
-        let robot = Robot {
-            params: self.params,
-        };
-        let (kv, k, m) = (
-            self.settings.kv,
-            self.settings.connection,
-            self.params.m_body,
-        );
+        let robot = self.robot.full();
+        let (kv, k) = (self.settings.kv, self.settings.connection);
         move |x: &[f64; 4]| {
             let q = [x[0], x[1]];
             let qd = [x[2], x[3]];
@@ -386,9 +359,9 @@ impl LateralPlant {
                 LateralPhase::A => (a.q(x[0])[1], a.dq_dtheta(x[0])[1]),
                 LateralPhase::B => (b.q(x[0])[1], b.dq_dtheta(x[0])[1]),
             };
-            let mut mm = robot.mass_matrix(&q);
-            let g = robot.gravity(&q);
-            let c = robot.coriolis(&q, &qd);
+            let (mut mm, g, c) = robot.dynamics(&q, &qd);
+            // The body's mass m = M_ll (Eq. 57).
+            let m = mm[1][1];
             let l_dot_d = fp * qd[0] + k * (f - q[1]);
             let tau_l = -g[1] + c[1] + kv * m * (l_dot_d - qd[1]);
             let mut acc = [g[0] - c[0], g[1] - c[1] + tau_l];
@@ -497,8 +470,8 @@ impl LateralPlant {
                 phi: self.side * self.q[0],
             });
         }
-        let params = self.params;
-        let make = |s: &Step| lateral_planners(&params, s);
+        let robot = self.robot;
+        let make = |s: &Step| lateral_planners(&robot, s);
         let template = Step {
             phi0,
             phi1: 2.0 * phi0,
@@ -539,7 +512,7 @@ impl LateralPlant {
         let phi_dot_plus = match self.kind {
             PlantKind::Reduced => plan.gain * pre.phi1_dot,
             PlantKind::Full => {
-                let (m, j) = (self.params.m_body, self.params.Ixx_body);
+                let (m, j) = body_mass_inertia(&self.robot.full(), &[pre.phi1, pre.l_a]);
                 (m * opening.l_b * across + j * self.qd[0]) / (m * opening.l_b * opening.l_b + j)
             }
         };

@@ -72,6 +72,9 @@ fn main() {
                 phases: Vec::new(),
                 contacts: Vec::new(),
                 rigid: None,
+                center_of_mass: None,
+                walker: Err("a full model without a spec".into()),
+                lateral: None,
             })
             .unwrap_or_else(|e| panic!("{name}: {e}"));
             let elapsed = t0.elapsed().as_secs_f64() * 1e3;

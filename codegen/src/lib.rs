@@ -11,6 +11,7 @@ pub mod compile;
 pub mod dynamics;
 pub mod emit;
 pub mod impact;
+pub mod input;
 pub mod integrate;
 pub mod model;
 pub mod reduce;

@@ -487,7 +487,7 @@ fn gather(mut errors: Vec<UrdfError>) -> Result<(), UrdfError> {
 
 /// Reads and validates a URDF file; errors name the path.
 pub fn load_urdf(path: &Path) -> Result<Robot, UrdfError> {
-    let xml = std::fs::read_to_string(path).map_err(|error| UrdfError::Io {
+    let xml = crate::input::read_input(path).map_err(|error| UrdfError::Io {
         path: path.to_owned(),
         error,
     })?;

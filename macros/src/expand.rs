@@ -146,7 +146,7 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
             let file = cx
                 .find(&rel)
                 .map_err(|tried| syn::Error::new_spanned(lit, cx.not_found(&rel, &tried)))?;
-            let text = std::fs::read_to_string(&file).map_err(|e| {
+            let text = pdac_codegen::input::read_input(&file).map_err(|e| {
                 syn::Error::new_spanned(lit, format!("cannot read the robot spec `{rel}`: {e}"))
             })?;
             let spec = parse_spec(&text, Some(&file)).map_err(|e| spec_error(lit, &rel, &e, cx))?;

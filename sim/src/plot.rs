@@ -178,30 +178,13 @@ where
     Ok(())
 }
 
-fn wrap(what: &Path, r: PlotResult) -> Result<(), CliError> {
-    r.map_err(|e| CliError(format!("cannot plot {}: {e}", what.display())))
-}
-
-/// Renders to a temporary file beside the target and renames it over the target.
+/// Renders to an exclusively created temporary file beside the target and renames it over the
+/// target ([`crate::atomic::write_with`]: the target must be a regular file or missing).
 pub(crate) fn atomically(
     path: &Path,
     draw: impl FnOnce(&Path) -> PlotResult,
 ) -> Result<(), CliError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}.{ext}", std::process::id()));
-    let r = draw(&tmp);
-    let r = r.and_then(|()| std::fs::rename(&tmp, path).map_err(Into::into));
-    if r.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    wrap(path, r)
+    crate::atomic::write_with(path, draw)
 }
 
 /// Write `joints.{svg,png}` and `phase.{svg,png}` into `dir`.

@@ -74,7 +74,7 @@ pub enum Robot {
 
 /// Read a file the spec refers to, with a message that names it.
 fn read(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
+    pdac_codegen::input::read_input(path)
         .map_err(|e| CliError(format!("cannot read {}: {e}", path.display())))
 }
 

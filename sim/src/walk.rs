@@ -166,7 +166,9 @@ pub struct WalkOptions {
     pub reduced_dt: f64,
     /// The full plant's settings.
     pub full: FullSettings,
-    /// Record every this many integration steps (0: the plant's default).
+    /// Record every this many integration steps (0: one sample every
+    /// [`RECORD_INTERVAL_REDUCED`] or [`RECORD_INTERVAL_FULL`] of simulated time, whatever the
+    /// integration step; the full plant's own `record_every` is then not used).
     pub record_every: usize,
 }
 
@@ -722,6 +724,22 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     })
 }
 
+/// The trace's sampling interval on the reduced plant (s): every step at the default 1 ms.
+pub const RECORD_INTERVAL_REDUCED: f64 = 1e-3;
+/// The trace's sampling interval on the full plant (s): every tenth step at the default 0.2 ms.
+pub const RECORD_INTERVAL_FULL: f64 = 2e-3;
+
+/// Integration steps between two samples of the trace for an interval: the trace's memory is
+/// proportional to the time walked, whatever the integration step.
+fn samples_every(interval: f64, dt: f64) -> usize {
+    let n = (interval / dt).round();
+    if n.is_finite() && n >= 1.0 {
+        n.min(1e12) as usize
+    } else {
+        1
+    }
+}
+
 /// The plant of a walk, started on the interlock at θ₀ with θ̇₀.
 pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
     robot: &R,
@@ -736,18 +754,22 @@ pub(crate) fn make_plant<'a, R: Walker<N> + 'a, const N: usize>(
             let mut p = ReducedPlant::new(plant_robot.clone(), theta0, theta_dot0);
             p.gain = opts.gain;
             p.dt = opts.reduced_dt;
-            if opts.record_every > 0 {
-                p.record_every = opts.record_every;
-            }
+            p.record_every = if opts.record_every > 0 {
+                opts.record_every
+            } else {
+                samples_every(RECORD_INTERVAL_REDUCED, p.dt)
+            };
             Box::new(p)
         }
         PlantKind::Full => {
             let mut p =
                 FullPlant::new(robot.clone(), theta0, theta_dot0).with_plant(plant_robot.clone());
             p.settings = opts.full;
-            if opts.record_every > 0 {
-                p.settings.record_every = opts.record_every;
-            }
+            p.settings.record_every = if opts.record_every > 0 {
+                opts.record_every
+            } else {
+                samples_every(RECORD_INTERVAL_FULL, p.settings.dt)
+            };
             Box::new(p)
         }
     }

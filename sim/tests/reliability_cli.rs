@@ -704,3 +704,114 @@ fn eval_mimic_on_a_fixed_joint_is_a_warning() {
     assert_eq!(names(&j["joints"]), ["j1"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 14, class 3: an output path that is a symbolic link (to a file pdac was not asked to
+/// write) or a FIFO is refused, for `codegen -o` and for the files of `walk --out`; the linked
+/// file is untouched and no temporary file is left.
+#[cfg(unix)]
+#[test]
+fn output_files_are_never_written_through_a_link_or_into_a_pipe() {
+    let dir = scratch("links");
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, b"keep").unwrap();
+    let link = dir.join("out.rs");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    let spec = path("robots/compass/compass.toml");
+    let out = link.to_string_lossy().into_owned();
+    refused(
+        &["codegen", "--robot", &spec, "-o", &out],
+        &["symbolic link"],
+    );
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+    // walk --out: its trajectory file is a link.
+    let walk_dir = dir.join("walk");
+    std::fs::create_dir_all(&walk_dir).unwrap();
+    std::os::unix::fs::symlink(&victim, walk_dir.join("trajectory.csv")).unwrap();
+    let wd = walk_dir.to_string_lossy().into_owned();
+    refused(
+        &[
+            "walk", "--robot", &spec, "--steps", "2", "--design", "--out", &wd,
+        ],
+        &["trajectory.csv", "symbolic link"],
+    );
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+    // A FIFO as the target: refused without blocking.
+    let fifo = dir.join("pipe.rs");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let f = fifo.to_string_lossy().into_owned();
+        refused(
+            &["codegen", "--robot", &spec, "-o", &f],
+            &["not a regular file"],
+        );
+    }
+    for d in [&dir, &walk_dir] {
+        assert!(
+            files(d).iter().all(|n| !n.starts_with('.')),
+            "temporary files left: {:?}",
+            files(d)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 14, class 4: input files that are not regular files (a FIFO, which would block, a
+/// device, which would never end) are refused at once; sizes on the command line have limits.
+#[cfg(unix)]
+#[test]
+fn unbounded_inputs_are_refused() {
+    let dir = scratch("bounds");
+    let fifo = dir.join("spec.toml");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let f = fifo.to_string_lossy().into_owned();
+        refused(&["walk", "--robot", &f], &["not a regular file"]);
+        refused(&["derive", "--robot", &f], &["not a regular file"]);
+    }
+    refused(&["eval", "--urdf", "/dev/zero"], &["not a regular file"]);
+    // A spec whose URDF is a device.
+    let spec = std::fs::read_to_string(root().join("robots/compass/compass.toml"))
+        .unwrap()
+        .replace("compass.urdf", "/dev/zero");
+    let s = dir.join("dev.toml");
+    std::fs::write(&s, spec).unwrap();
+    refused(
+        &["walk", "--robot", &s.to_string_lossy()],
+        &["/dev/zero", "not a regular file"],
+    );
+    let compass = path("robots/compass/compass.toml");
+    refused(
+        &["walk", "--robot", &compass, "--steps", "100000000"],
+        &["--steps", "10000"],
+    );
+    refused(
+        &["walk", "--robot", &compass, "--ramp-steps", "100000000"],
+        &["--ramp-steps"],
+    );
+    refused(
+        &["walk", "--robot", &compass, "--dt", "1e-300"],
+        &["--dt", "1e-6"],
+    );
+    refused(
+        &[
+            "study",
+            "sensing",
+            "--robot",
+            &compass,
+            "--trials",
+            "1000000000",
+        ],
+        &["--trials", "at most"],
+    );
+    refused(
+        &["study", "push", "--map-n", "100000"],
+        &["--map-n", "at most"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -184,7 +184,7 @@ pub fn parse_spec(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors> {
 
 /// Read, parse and check a spec file.
 pub fn load_spec(path: &Path) -> Result<Spec, SpecErrors> {
-    match std::fs::read_to_string(path) {
+    match crate::input::read_input(path) {
         Ok(text) => parse_spec(&text, Some(path)),
         Err(e) => Err(SpecErrors::new(
             "",

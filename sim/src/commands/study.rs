@@ -33,6 +33,13 @@ pub enum KindArg {
     Merge,
 }
 
+/// The most trials a study may have (each is two walks; the progress bar shows them).
+const MAX_TRIALS: usize = 1_000_000;
+/// The most grid points per axis of a study's map.
+const MAX_MAP_N: usize = 101;
+/// The most walks per map cell.
+const MAX_MAP_REPS: usize = 1000;
+
 /// Run the study on one robot (any walker).
 fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
     robot: &R,
@@ -130,7 +137,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             }
             let mut parts = vec![];
             for f in &a.files {
-                let text = std::fs::read_to_string(f)
+                let text = pdac_codegen::input::read_input(f)
                     .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
                 let v: serde_json::Value = serde_json::from_str(&text)
                     .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
@@ -151,17 +158,31 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 KindArg::Push => StudyKind::Push,
                 _ => StudyKind::Stability,
             };
-            if !(a.dt.is_finite() && a.dt > 0.0 && a.dt <= 0.002) {
+            use super::walk::{MAX_STEPS, MIN_DT};
+            if !(a.dt.is_finite() && (MIN_DT..=0.002).contains(&a.dt)) {
                 return Err(CliError(format!(
-                    "--dt: must be in (0, 0.002], got {}",
+                    "--dt: must be in [{MIN_DT:e}, 0.002] s, got {}",
                     a.dt
                 )));
             }
             if !(a.scale.is_finite() && a.scale >= 0.0) {
                 return Err(CliError(format!("--scale: must be >= 0, got {}", a.scale)));
             }
-            if a.steps < 2 {
-                return Err(CliError("--steps: at least 2".into()));
+            if !(2..=MAX_STEPS).contains(&a.steps) {
+                return Err(CliError(format!(
+                    "--steps: must be in [2, {MAX_STEPS}], got {}",
+                    a.steps
+                )));
+            }
+            for (flag, v, max) in [
+                ("--trials", a.trials, MAX_TRIALS),
+                ("--map-n", a.map_n.unwrap_or(0), MAX_MAP_N),
+                ("--map-reps", a.map_reps, MAX_MAP_REPS),
+                ("--bisect-iters", a.bisect_iters, 60),
+            ] {
+                if v > max {
+                    return Err(CliError(format!("{flag}: at most {max}, got {v}")));
+                }
             }
             let mut cfg = StudyConfig::new(kind);
             cfg.trials = a.trials;

@@ -270,6 +270,14 @@ fn walk_robot<R: Walker<N>, const N: usize>(
     print(&text)
 }
 
+/// The most steps a walk may have (`--steps`, `--ramp-steps`; `pdac study --steps`). With
+/// `--out` the trajectory is kept in memory to be written: some 500 samples a second of walking.
+pub(crate) const MAX_STEPS: usize = 10_000;
+
+/// The smallest integration step (s) `--dt` may have: below it a walk's time is spent in
+/// rounding.
+pub(crate) const MIN_DT: f64 = 1e-6;
+
 /// The command, the options and the plant of the arguments, checked.
 pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind), CliError> {
     for (flag, v) in [
@@ -289,9 +297,23 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         return Err(CliError("--start-speed: must be finite".into()));
     }
     if let Some(dt) = a.dt
-        && !(dt.is_finite() && dt > 0.0 && dt <= 0.01)
+        && !(dt.is_finite() && (MIN_DT..=0.01).contains(&dt))
     {
-        return Err(CliError(format!("--dt: must be in (0, 0.01], got {dt}")));
+        return Err(CliError(format!(
+            "--dt: must be in [{MIN_DT:e}, 0.01] s, got {dt:e}"
+        )));
+    }
+    if !(1..=MAX_STEPS).contains(&a.steps) {
+        return Err(CliError(format!(
+            "--steps: must be in [1, {MAX_STEPS}], got {}",
+            a.steps
+        )));
+    }
+    if a.ramp_steps > MAX_STEPS {
+        return Err(CliError(format!(
+            "--ramp-steps: at most {MAX_STEPS}, got {}",
+            a.ramp_steps
+        )));
     }
     let cmd = Command {
         period: a.period,
@@ -308,6 +330,9 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
             None => a.start_on_gait || a.design,
         },
         design_gamma: a.design_gamma || a.design,
+        // The trajectory is kept only to be written: without --out, a walk's memory does not
+        // grow with its length beyond one record per step.
+        record_every: if a.out.is_some() { 0 } else { 1 << 40 },
         ..WalkOptions::default()
     };
     opts.full.kv = a.kv;

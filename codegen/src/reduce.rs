@@ -79,6 +79,12 @@ pub enum ReduceError {
         /// Where the derivative changes sign.
         theta: f64,
     },
+    /// The passive joint's interlock does not depend on θ, so θ cannot be measured through it.
+    #[error(
+        "interlock of the passive joint '{0}' does not depend on θ on the range: θ cannot be \
+         measured through it (the passive joint must turn with θ, Eq. 14)"
+    )]
+    PassiveConstant(String),
     /// M(θ) ≤ 0, so F(θ) (Eq. 11) is undefined.
     #[error(
         "M(θ) = {value:.6e} ≤ 0 at θ = {theta:.6}: the target dynamics (Eq. 11) is undefined there"
@@ -263,6 +269,11 @@ fn check(
             non_positive = Some(ReduceError::NonPositiveInertia { theta, value: m });
         }
         prev_theta = theta;
+    }
+    if sign[passive] == 0.0 {
+        return Err(ReduceError::PassiveConstant(
+            dynamics.joint_names[passive].clone(),
+        ));
     }
     // A passive joint that turns around makes M vanish before it does (M = Σ M₁ⱼ f′ⱼ): the
     // scan goes on past M ≤ 0 so that the cause is reported.

@@ -1425,7 +1425,12 @@ mod prescan {
                     }
                     if depth == 0 {
                         if seen_root {
-                            break;
+                            let (line, col) = line_col(xml, tags.start);
+                            errors.push(UrdfError::Xml(format!(
+                                "line {line}, column {col}: a second document element <{name}> \
+                                 after </robot>: a URDF has one"
+                            )));
+                            return errors;
                         }
                         seen_root = true;
                         if name != "robot" {

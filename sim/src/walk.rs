@@ -25,6 +25,7 @@
 use pdac_runtime::ReducedModel;
 use pdac_runtime::controller::{
     ControllerError, ControllerOptions, GaitCommand, MAX_RAMP_STEPS, SagittalController, ServoLaw,
+    StepPlan,
 };
 use pdac_runtime::sagittal::{
     self, Clamp, SagittalError, constant_for_period, separatrix, stabilising_step_mapped,
@@ -33,7 +34,7 @@ use pdac_runtime::servo::ComputedTorqueGains;
 
 use crate::plant::full::{FullPlant, FullSettings, Servo};
 use crate::plant::reduced::{ImpactGain, ReducedPlant};
-use crate::plant::{FallReason, Plant, Sample};
+use crate::plant::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, step_angle};
 
 /// Which plant to walk.
@@ -213,6 +214,59 @@ pub struct Design {
     pub gain: f64,
     /// Eq. (45)'s residual C⁺ − C at C^d with `gamma` (zero for an exactly periodic gait).
     pub periodicity_residual: f64,
+}
+
+/// How well the designed gait fits what the method assumes at its contact (issue 14, class 5):
+/// reported, not refused, since even the paper's interlock is not impact invariant on a slope.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactFit {
+    /// The swing contact's height above the stance contact at θ̂ (m): 0 when the swing foot
+    /// reaches level ground exactly at the step's end; > 0 it lands in the air, < 0 below.
+    pub swing_height: f64,
+    /// The relabelled configuration after the full rigid impact at θ̂, off the interlock at its
+    /// own θ⁺: the largest |q⁺ᵢ − fᵢ(θ⁺)| (rad, or m for a prismatic joint). 0 when the
+    /// relabelling maps the interlock onto itself (impact invariance, positions).
+    pub position_offset: f64,
+    /// The relabelled velocities after the rigid impact, off the interlock's direction f′(θ⁺)
+    /// (their component across it), relative to their size: 0 when the impact leaves the robot
+    /// on the interlock (impact invariance, velocities).
+    pub velocity_offset: f64,
+}
+
+/// The [`ContactFit`] of the gait `design` of `robot` (the designed robot): the rigid impact
+/// of the state at θ̂ with θ̇ = F(θ̂) at C^d, relabelled. `None` if that state or its impact is
+/// undefined.
+pub fn contact_fit<R: Walker<N>, const N: usize>(robot: &R, design: &Design) -> Option<ContactFit> {
+    let phase = robot.phase();
+    let th = design.theta_hat;
+    let q = phase.q(th);
+    let td = phase.f(th, design.c_desired)?;
+    let dq = phase.dq_dtheta(th);
+    let qd: [f64; N] = core::array::from_fn(|i| dq[i] * td);
+    let imp = robot.rigid_impact(&q, &qd)?;
+    let tp = robot.theta_of_q(&imp.q_relabelled);
+    let on = phase.q(tp);
+    let position_offset = (0..N)
+        .map(|i| (imp.q_relabelled[i] - on[i]).abs())
+        .fold(0.0, f64::max);
+    let f = phase.dq_dtheta(tp);
+    let v = imp.qd_relabelled;
+    let ff: f64 = f.iter().map(|x| x * x).sum();
+    let along = f.iter().zip(&v).map(|(a, b)| a * b).sum::<f64>() / ff;
+    let across = (0..N)
+        .map(|i| (v[i] - along * f[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let size = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let fit = ContactFit {
+        swing_height: robot.swing_height(&q),
+        position_offset,
+        velocity_offset: if size > 0.0 { across / size } else { 0.0 },
+    };
+    [fit.swing_height, fit.position_offset, fit.velocity_offset]
+        .iter()
+        .all(|x| x.is_finite())
+        .then_some(fit)
 }
 
 /// Why no value of the free parameter makes a command periodic, with what is feasible.
@@ -652,7 +706,7 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     kind: PlantKind,
     cmd: &Command,
     opts: &WalkOptions,
-    mut progress: impl FnMut(usize),
+    progress: impl FnMut(usize),
 ) -> Result<Walk<N>, WalkError> {
     let (robot, design) = design_with(robot, cmd, opts.design_gamma, opts.free, opts.gain)?;
     // On the gait from the start, there is nothing to ramp up.
@@ -685,32 +739,17 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     let mut plant = make_plant(&robot, &plant_robot, kind, theta0, theta_dot0, opts);
     let mut ctl = controller(&robot, cmd, &design, opts)?;
     let mut trace = vec![plant.sample(1)];
-    let mut steps = Vec::with_capacity(cmd.steps);
-    let mut fell = None;
-    let mut c = plant.measured_constant();
-    let mut t_prev = 0.0;
-    for i in 1..=cmd.steps {
-        // The controller's update at the contact that begins step i (Fig. 9), then the plant
-        // to the step angle it chose.
-        let Some(plan) = ctl.on_contact(c) else {
-            fell = Some(FallReason::StabiliserUnreachable);
-            break;
-        };
-        let (c_target, clamped) = (plan.c_target, plan.clamped);
-        let contact = match plant.step(i, plan.theta_minus, c, &mut trace) {
-            Ok(k) => k,
-            Err(e) => {
-                fell = Some(e);
-                break;
-            }
-        };
-        steps.push(StepRecord::of_contact(
-            i, &contact, t_prev, c_target, clamped,
-        ));
-        t_prev = contact.t;
-        progress(i);
-        c = contact.c_after;
-    }
+    let first = ctl.on_contact(plant.measured_constant());
+    let (records, fell) = step_loop(
+        plant.as_mut(),
+        &mut ctl,
+        first,
+        cmd.steps,
+        &mut trace,
+        |_, _, _, _| Ok(()),
+        progress,
+    );
+    let steps = records.into_iter().map(|(r, ())| r).collect();
     let stability = stability(&robot, &design, opts);
     Ok(Walk {
         plant: kind,
@@ -722,6 +761,49 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
         stability,
         joints: robot.joint_names().map(String::from),
     })
+}
+
+/// The one step loop of every walk (the sagittal one and the 3-D one): the plant to the step
+/// angle of the step's plan (`first`, for step 1), then at the contact the controller's update
+/// for the next step (Fig. 9: the impact's constant, the stabiliser's step angle), then
+/// `at_contact(i, contact, t_start, next)` for what else happens there (the 3-D walk's lateral
+/// plane; `t_start` is when step i began), whose result is kept with the step's record. Ends
+/// after `steps` steps or at the first fall (the stabiliser finding no step angle is one).
+pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
+    plant: &mut dyn Plant<N>,
+    ctl: &mut SagittalController<R, N>,
+    first: Option<StepPlan>,
+    steps: usize,
+    trace: &mut Vec<Sample<N>>,
+    mut at_contact: impl FnMut(usize, &Contact, f64, Option<&StepPlan>) -> Result<T, FallReason>,
+    mut progress: impl FnMut(usize),
+) -> (Vec<(StepRecord, T)>, Option<FallReason>) {
+    let mut records = Vec::with_capacity(steps);
+    let mut plan = first;
+    let mut c = plant.measured_constant();
+    let mut t_prev = 0.0;
+    for i in 1..=steps {
+        let Some(p) = plan else {
+            return (records, Some(FallReason::StabiliserUnreachable));
+        };
+        let contact = match plant.step(i, p.theta_minus, c, trace) {
+            Ok(k) => k,
+            Err(e) => return (records, Some(e)),
+        };
+        c = contact.c_after;
+        plan = ctl.on_contact(c);
+        let extra = match at_contact(i, &contact, t_prev, plan.as_ref()) {
+            Ok(x) => x,
+            Err(e) => return (records, Some(e)),
+        };
+        records.push((
+            StepRecord::of_contact(i, &contact, t_prev, p.c_target, p.clamped),
+            extra,
+        ));
+        t_prev = contact.t;
+        progress(i);
+    }
+    (records, None)
 }
 
 /// The trace's sampling interval on the reduced plant (s): every step at the default 1 ms.

@@ -815,3 +815,83 @@ fn unbounded_inputs_are_refused() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 14, class 5: a walk started with an absurd speed is a typed fall (flight: the ground
+/// would have to pull the stance foot down), not "walked without falling" with steps of no
+/// time.
+#[test]
+fn a_walk_that_would_fly_is_a_typed_fall() {
+    for plant in ["reduced", "full"] {
+        let out = pdac(&[
+            "walk",
+            "--robot",
+            &path("robots/gorilla2/sagittal.toml"),
+            "--plant",
+            plant,
+            "--steps",
+            "5",
+            "--start-speed",
+            "1000",
+            "--json",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{plant}");
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        assert_eq!(v["fell"], true, "{plant}");
+        let reason = v["fall_reason"].as_str().unwrap_or_default();
+        assert!(reason.starts_with("flight"), "{plant}: {reason}");
+    }
+}
+
+/// Issue 14, class 6: the small ones.
+#[test]
+fn small_defects_of_the_command_line() {
+    let compass = path("robots/compass/compass.toml");
+    // A negative number as a flag's value is read as the number, and judged.
+    refused(
+        &["walk", "--robot", &compass, "--step-length", "-0.1"],
+        &["--step-length: must be positive, got -0.1"],
+    );
+    // A repeated --set is refused, not the last one taken.
+    refused(
+        &[
+            "walk",
+            "--robot",
+            &compass,
+            "--set",
+            "beta=-0.01",
+            "--set",
+            "beta=-0.02",
+        ],
+        &["--set beta", "more than once"],
+    );
+    // A document with a second root element.
+    let dir = scratch("small");
+    let two = dir.join("two.urdf");
+    std::fs::write(
+        &two,
+        "<robot name=\"a\"><link name=\"l\"/></robot>\n<robot name=\"b\"/>",
+    )
+    .unwrap();
+    refused(
+        &["eval", "--urdf", &two.to_string_lossy()],
+        &["second document element", "line 2"],
+    );
+    // Control characters of a name are not echoed raw to the terminal.
+    let spec = std::fs::read_to_string(root().join("robots/compass/compass.toml")).unwrap();
+    let evil = dir.join("evil.toml");
+    std::fs::write(
+        &evil,
+        // TOML's own escape: the value holds ESC.
+        spec.replace("passive = \"ankle\"", "passive = \"an\\u001b[2Jkle\""),
+    )
+    .unwrap();
+    let err = refused(&["walk", "--robot", &evil.to_string_lossy()], &["\\u{1b}"]);
+    assert!(!err.contains('\u{1b}'), "raw escape in {err:?}");
+    // --trials 0 prints no NaN.
+    let out = pdac(&[
+        "study", "sensing", "--robot", &compass, "--trials", "0", "--map-n", "0",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!text.contains("NaN"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

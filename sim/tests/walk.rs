@@ -503,3 +503,35 @@ fn shipped_walkers_reach_the_command_on_both_plants() {
     let a = assess(&w, &opts);
     assert!(a.reached && !a.saturated, "{a:?}");
 }
+
+/// The contact diagnostics of a designed gait (issue 14, class 5), against the geometry: the
+/// reference robot's mirrored legs put the swing foot on level ground at every θ, and its
+/// relabelling maps the interlock onto itself (θ₁⁺ = θ₁ − θ₂, θ₂⁺ = −θ₂: q⁺ = f(−θ)); the
+/// rigid impact's velocities are not on the interlock (the servos correct them), and the part
+/// across it is the velocity of the old stance leg the impact leaves.
+#[test]
+fn contact_fit_of_the_reference_gait() {
+    let (robot, d) = design(&Gorilla2::default(), &Command::default(), true).expect("design");
+    let fit = pdac_sim::walk::contact_fit(&robot, &d).expect("defined");
+    assert!(fit.swing_height.abs() < 1e-12, "{fit:?}");
+    assert!(fit.position_offset < 1e-12, "{fit:?}");
+    assert!(
+        fit.velocity_offset > 0.1 && fit.velocity_offset < 1.0,
+        "{fit:?}"
+    );
+    // The same across, by hand: the relabelled velocities minus their projection on f′(θ⁺).
+    let phase = robot.phase();
+    let q = phase.q(d.theta_hat);
+    let td = phase.f(d.theta_hat, d.c_desired).unwrap();
+    let qd = phase.dq_dtheta(d.theta_hat).map(|x| x * td);
+    let imp = robot.rigid_impact(&q, &qd).unwrap();
+    let f = phase.dq_dtheta(robot.theta_of_q(&imp.q_relabelled));
+    let v = imp.qd_relabelled;
+    let k = (f[0] * v[0] + f[1] * v[1] + f[2] * v[2]) / (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    let across: f64 = (0..3)
+        .map(|i| (v[i] - k * f[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let size: f64 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!((fit.velocity_offset - across / size).abs() < 1e-12);
+}

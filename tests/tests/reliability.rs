@@ -441,10 +441,11 @@ fn urdf_from_a_folder_names_the_path() {
 
 #[test]
 fn spec_passive_joint_held_constant_is_singular() {
-    // f₁′ = 0: the passive joint does not follow θ, M(θ) = M₁ f′ ≡ 0.
+    // f₁′ = 0: the passive joint does not follow θ (and M(θ) = M₁ f′ would vanish with it):
+    // the cause is named.
     spec_refused(
         |t| t.replace("ankle = \"theta - beta\"", "ankle = \"0.1\""),
-        &["M(θ)"],
+        &["passive joint 'ankle' does not depend on θ"],
     );
 }
 

@@ -82,6 +82,16 @@ fn non_invertible_passive_interlock_names_theta() {
 }
 
 #[test]
+fn a_passive_joint_that_does_not_turn_with_theta_is_refused() {
+    // Issue 14, class 5: θ could not be recovered from the passive joint.
+    let msg = refused(|t| t.replace("ankle = \"theta - beta\"", "ankle = \"0.1 - beta\""));
+    assert!(
+        msg.contains("'ankle'") && msg.contains("does not depend on θ"),
+        "{msg}"
+    );
+}
+
+#[test]
 fn an_active_joint_may_turn_around_on_the_range() {
     // A joint that is not monotone (a swing knee that bends and straightens) compiles, marked
     // so that its velocity servo reads the measured θ instead of fᵢ⁻¹ (Eq. 13).

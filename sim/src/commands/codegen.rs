@@ -10,6 +10,7 @@ use crate::CliError;
 
 /// Arguments of `pdac codegen`.
 #[derive(Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CodegenArgs {
     /// The robot's spec.
     #[arg(long)]

@@ -19,6 +19,7 @@ use crate::CliError;
 
 /// Arguments of `pdac design`.
 #[derive(Args)]
+#[command(allow_negative_numbers = true)]
 pub struct DesignArgs {
     /// The robot: any spec file, or a compiled-in robot's name.
     #[arg(long)]
@@ -89,6 +90,7 @@ fn design_robot<R: Walker<N>, const N: usize>(
     let taylor =
         sagittal::taylor_constant_for_period(&phase, d.theta_plus, d.theta_hat, a.period).ok();
     let name = free.name(&robot);
+    let fit = pdac_sim::walk::contact_fit(&designed, &d);
     if a.json {
         let out = serde_json::json!({
             "gamma": d.gamma,
@@ -103,6 +105,11 @@ fn design_robot<R: Walker<N>, const N: usize>(
             "free": name,
             "theta_plus": d.theta_plus,
             "robot": robot.name(),
+            "contact_fit": fit.map(|f| serde_json::json!({
+                "swing_height": f.swing_height,
+                "position_offset": f.position_offset,
+                "velocity_offset": f.velocity_offset,
+            })),
         });
         println!("{out}");
     } else {
@@ -133,6 +140,17 @@ fn design_robot<R: Walker<N>, const N: usize>(
             "the robot's own {name} = {:.9}: C^d = {:.9}, Eq. 45 residual {:.3e}",
             own.gamma, own.c_desired, own.periodicity_residual
         );
+        match fit {
+            Some(f) => println!(
+                "at the contact: swing foot {:.3e} m above the stance foot; after the rigid impact \
+                 the relabelled state is {:.3e} off the interlock in position and {:.2} % across it \
+                 in velocity (0 and 0: impact invariant)",
+                f.swing_height,
+                f.position_offset,
+                100.0 * f.velocity_offset
+            ),
+            None => println!("at the contact: the rigid impact of the designed state is undefined"),
+        }
     }
     Ok(())
 }

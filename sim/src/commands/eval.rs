@@ -21,7 +21,7 @@ use pdac_codegen::dynamics::{Dynamics, MimicMode, Options, ParamMode};
 use pdac_codegen::spec::{MAIN_PHASE, load_spec};
 
 use crate::CliError;
-use crate::args::{parse_gravity, parse_joint_vector, parse_set, parse_vector};
+use crate::args::{parse_gravity, parse_joint_vector, parse_vector};
 
 /// What `--mimic` does with mimic joints.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -183,11 +183,7 @@ fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
         Some(t) => parse_vector("--theta", t)?,
         None => return Err(CliError("--theta is required with --robot".into())),
     };
-    let overrides = a
-        .set
-        .iter()
-        .map(|s| parse_set(s))
-        .collect::<Result<Vec<_>, _>>()?;
+    let overrides = super::walk::sets(&a.set)?;
     let spec = load_spec(path)?;
     let phase = match &a.phase {
         Some(p) => p.clone(),

@@ -40,6 +40,15 @@ const MAX_MAP_N: usize = 101;
 /// The most walks per map cell.
 const MAX_MAP_REPS: usize = 1000;
 
+/// A fraction as a percentage, or `none` where there is nothing to take it of.
+fn percent(v: f64, none: &str) -> String {
+    if v.is_finite() {
+        format!("{:.1} %", 100.0 * v)
+    } else {
+        none.to_string()
+    }
+}
+
 /// Run the study on one robot (any walker).
 fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
     robot: &R,
@@ -61,6 +70,7 @@ fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
 
 /// Arguments of `pdac study`.
 #[derive(Args)]
+#[command(allow_negative_numbers = true)]
 pub struct StudyArgs {
     /// The study (or `merge`).
     #[arg(value_enum)]
@@ -391,27 +401,20 @@ fn summary(r: &StudyResult) -> String {
     );
     let _ = writeln!(
         out,
-        "survival: paper {}/{} ({:.1} %), exact {}/{} ({:.1} %)",
+        "survival: paper {}/{} ({}), exact {}/{} ({})",
         p.survived,
         p.n,
-        100.0 * p.rate(),
+        percent(p.rate(), "no trials"),
         e.survived,
         e.n,
-        100.0 * e.rate()
+        percent(e.rate(), "no trials")
     );
     let (lp, le) = study::step_length_error(r);
-    let percent = |v: f64| {
-        if v.is_finite() {
-            format!("{:.1} %", 100.0 * v)
-        } else {
-            "none survived".to_string()
-        }
-    };
     let _ = writeln!(
         out,
         "survivors' last step off lambda^d = 0.15 m by (median): paper {}, exact {}",
-        percent(lp),
-        percent(le)
+        percent(lp, "none survived"),
+        percent(le, "none survived")
     );
     for (code, a, b) in study::fall_counts(r) {
         let _ = writeln!(out, "  fell: {code}: paper {a}, exact {b}");

@@ -63,6 +63,7 @@ pub enum StartArg {
 
 /// Arguments of `pdac walk`.
 #[derive(Args)]
+#[command(allow_negative_numbers = true)]
 pub struct WalkArgs {
     /// The robot: any spec file (compiled now unless it is one compiled into pdac), the folder
     /// robots/gorilla2 (the reference robot's 3-D walk), or a compiled-in robot's name.
@@ -176,7 +177,15 @@ pub(crate) fn impact_gain(g: GainArg) -> ImpactGain {
 
 /// The `--set` settings.
 pub(crate) fn sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
-    set.iter().map(|s| parse_set(s)).collect()
+    let sets: Vec<(String, f64)> = set.iter().map(|s| parse_set(s)).collect::<Result<_, _>>()?;
+    for (i, (name, _)) in sets.iter().enumerate() {
+        if sets[..i].iter().any(|(n, _)| n == name) {
+            return Err(CliError(format!(
+                "--set {name}: given more than once; set each parameter once"
+            )));
+        }
+    }
+    Ok(sets)
 }
 
 /// `--free-range LO,HI`.

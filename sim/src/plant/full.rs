@@ -424,6 +424,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let mut history: std::collections::VecDeque<(f64, [[f64; N]; 2])> =
             std::collections::VecDeque::with_capacity(keep + 1);
         draw(&mut rng);
+        let mut flight = super::FlightWatch::new(robot.parameter("g").unwrap_or(9.81));
         if th_sensed(&x) < theta_minus {
             loop {
                 if keep > 0 {
@@ -460,6 +461,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                     for i in 0..N {
                         x[1][i] += jt[i];
                     }
+                    flight.reset();
                 }
                 self.q = x[0];
                 self.qd = x[1];
@@ -478,6 +480,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 if height < s.min_hip_fraction * com_reference {
                     return Err(FallReason::HipTooLow { height });
                 }
+                flight.push(height, s.dt, theta)?;
                 if self.t - t0 > s.max_step_time {
                     return Err(FallReason::Stalled { time: self.t - t0 });
                 }

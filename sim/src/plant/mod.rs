@@ -51,6 +51,84 @@ pub enum FallReason {
     },
     /// The lateral controller found no Δl or no foot-width opening (a short code says why).
     LateralController(&'static str),
+    /// The ground would have to pull the stance foot down (its normal force m(z̈ + g) of the
+    /// centre of mass is negative): the robot would fly, which a model pinned at its stance foot
+    /// cannot represent.
+    Flight {
+        /// θ where it happened.
+        theta: f64,
+    },
+}
+
+/// The stance foot's normal force, watched for flight: F_z = m (z̈ + g) with z the centre of
+/// mass's height, z̈ its second difference over three states a constant step apart (the
+/// integrator's fixed steps; `reset` after anything that is not one, an impact or a push).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FlightWatch {
+    g: f64,
+    heights: [f64; 2],
+    count: usize,
+}
+
+impl FlightWatch {
+    /// A watch for gravity `g` (m/s²).
+    pub(crate) fn new(g: f64) -> Self {
+        FlightWatch {
+            g,
+            heights: [0.0; 2],
+            count: 0,
+        }
+    }
+
+    /// Forget the previous states.
+    pub(crate) fn reset(&mut self) {
+        self.count = 0;
+    }
+
+    /// The normal force of a state (θ, θ̇) on the interlock of `phase`, checked at once (a
+    /// step too short for three integration steps is checked too): z = h(θ) the centre of
+    /// mass's height above the stance contact, z̈ = h″θ̇² + h′θ̈ with θ̈ = (G − M′θ̇²)/M from
+    /// d(Mθ̇)/dt = G (Eqs. 7-8), the derivatives by central differences.
+    pub(crate) fn check_state<R: crate::robot::Walker<N>, const N: usize>(
+        &self,
+        robot: &R,
+        phase: &R::Phase,
+        theta: f64,
+        theta_dot: f64,
+    ) -> Result<(), FallReason> {
+        use pdac_runtime::ReducedModel;
+        let h = |t: f64| {
+            let q = phase.q(t);
+            robot.center_of_mass(&q)[2] - robot.stance_contact(&q)[2]
+        };
+        let d = 1e-5;
+        let (hp, h0, hm) = (h(theta + d), h(theta), h(theta - d));
+        let dh = (hp - hm) / (2.0 * d);
+        let ddh = (hp - 2.0 * h0 + hm) / (d * d);
+        let dm = (phase.m(theta + d) - phase.m(theta - d)) / (2.0 * d);
+        let m = phase.m(theta);
+        let theta_ddot = (phase.g(theta) - dm * theta_dot * theta_dot) / m;
+        let acc = ddh * theta_dot * theta_dot + dh * theta_ddot;
+        if acc.is_finite() && acc + self.g < -1e-3 * self.g {
+            return Err(FallReason::Flight { theta });
+        }
+        Ok(())
+    }
+
+    /// The centre of mass's height `z` one step `dt` after the previous one, at θ; `Flight` if
+    /// the normal force is negative (by more than 0.1 % of the weight, far above the second
+    /// difference's rounding).
+    pub(crate) fn push(&mut self, z: f64, dt: f64, theta: f64) -> Result<(), FallReason> {
+        if self.count >= 2 {
+            let acc = (z - 2.0 * self.heights[1] + self.heights[0]) / (dt * dt);
+            if acc + self.g < -1e-3 * self.g {
+                return Err(FallReason::Flight { theta });
+            }
+        }
+        self.heights = [self.heights[1], z];
+        self.count += 1;
+        Ok(())
+    }
 }
 
 impl FallReason {
@@ -67,6 +145,7 @@ impl FallReason {
             FallReason::NumericalFailure => "numerical_failure",
             FallReason::LateralFell { .. } => "lateral_fell",
             FallReason::LateralController(_) => "lateral_controller",
+            FallReason::Flight { .. } => "flight",
         }
     }
 }
@@ -82,6 +161,10 @@ impl fmt::Display for FallReason {
             FallReason::Stalled { time } => write!(f, " (after {time:.3} s in the step)"),
             FallReason::LateralFell { phi } => write!(f, " (phi = {phi:.6} rad)"),
             FallReason::LateralController(why) => write!(f, " ({why})"),
+            FallReason::Flight { theta } => write!(
+                f,
+                " (theta = {theta:.6} rad: the normal force on the stance foot turned negative)"
+            ),
             _ => Ok(()),
         }
     }

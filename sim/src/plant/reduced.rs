@@ -110,6 +110,8 @@ impl<R: Walker<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
         let mut n = 0usize;
         let phase = self.phase.clone();
         let mut f = Self::rhs(&phase);
+        let mut flight = super::FlightWatch::new(self.robot.parameter("g").unwrap_or(9.81));
+        flight.check_state(&self.robot, &phase, x[0], x[1] / phase.m(x[0]))?;
         loop {
             if x[0] >= theta_minus {
                 break;
@@ -136,6 +138,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
             if x[0] < lo || x[0] > hi {
                 return Err(FallReason::ThetaOutOfRange { theta: x[0] });
             }
+            let q = phase.q(x[0]);
+            let height = self.robot.center_of_mass(&q)[2] - self.robot.stance_contact(&q)[2];
+            flight.push(height, self.dt, x[0])?;
             if self.t - t0 > self.max_step_time {
                 return Err(FallReason::Stalled { time: self.t - t0 });
             }

@@ -126,6 +126,22 @@ pub struct Step3d {
     pub coupling_failed: Option<&'static str>,
 }
 
+/// The lateral plane's part of a [`Step3d`], made at the contact.
+struct Lateral3d {
+    foot_width: f64,
+    eps: f64,
+    lateral_period: f64,
+    next_sagittal_period: f64,
+    next_lateral_period: f64,
+    c_l: f64,
+    phi0: f64,
+    dl: f64,
+    phi1_planned: f64,
+    phi_contact: f64,
+    phi3_planned: f64,
+    coupling_failed: Option<&'static str>,
+}
+
 /// A finished (or fallen) 3-D walk of a sagittal robot with `N` joints.
 #[derive(Debug, Clone)]
 pub struct Walk3d<const N: usize> {
@@ -307,11 +323,11 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
         .start_theta
         .unwrap_or_else(|| separatrix(&phase, -th, th).0);
     let mut plant = make_plant(&robot, &robot, kind, theta0, so.start_theta_dot, so);
-    let ctl = controller(&robot, cmd, &design, so)?;
-    let mut c = plant.measured_constant();
-    let mut choice = ctl.choose_step(1, c);
-    let first_period = choice
-        .and_then(|(_, t)| sagittal::period(&planner, c, theta0, t).ok())
+    let mut ctl = controller(&robot, cmd, &design, so)?;
+    let c0 = plant.measured_constant();
+    let first = ctl.on_contact(c0);
+    let first_period = first
+        .and_then(|p| sagittal::period(&planner, c0, theta0, p.theta_minus).ok())
         .unwrap_or(cmd.period);
 
     let ld = lateral_design(lateral, cmd.period, first_period, opts)?;
@@ -337,33 +353,20 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
 
     let mut trace = vec![plant.sample(1)];
     let mut lat_trace = vec![lat.sample(1)];
-    let mut steps = Vec::with_capacity(cmd.steps);
-    let mut fell = None;
-    let mut t_prev = 0.0;
-    for i in 1..=cmd.steps {
-        let Some((clamped, theta_minus)) = choice else {
-            fell = Some(FallReason::StabiliserUnreachable);
-            break;
-        };
-        let c_target = ctl.target_of(i + 1);
-        let contact = match plant.step(i, theta_minus, c, &mut trace) {
-            Ok(k) => k,
-            Err(e) => {
-                fell = Some(e);
-                break;
-            }
-        };
-        // Fig. 9: the sagittal controller first (the next step and its period, Eq. 49) …
-        c = contact.c_after;
-        choice = ctl.choose_step(i + 1, c);
-        let t_s = choice
-            .and_then(|(_, t)| sagittal::period(&planner, c, contact.theta_plus, t).ok())
+    // At each contact, after the sagittal controller's update (Fig. 9: the next step and its
+    // period, Eq. 49), the lateral plane.
+    let at_contact = |i: usize,
+                      contact: &crate::plant::Contact,
+                      t_start: f64,
+                      next: Option<&pdac_runtime::controller::StepPlan>|
+     -> Result<Lateral3d, FallReason> {
+        let t_s = next
+            .and_then(|p| {
+                sagittal::period(&planner, contact.c_after, contact.theta_plus, p.theta_minus).ok()
+            })
             .unwrap_or(cmd.period);
-        // … then the lateral plane, brought to the contact and measured …
-        if let Err(e) = lat.advance_to(contact.t, i, &mut lat_trace) {
-            fell = Some(e);
-            break;
-        }
+        // The lateral plane, brought to the contact and measured …
+        lat.advance_to(contact.t, i, &mut lat_trace)?;
         let pre = lat.pre_contact();
         let a = lat.step_a();
         let lateral_period = lat.crossed().unwrap_or_else(|| {
@@ -372,7 +375,7 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
             } else {
                 f64::NAN
             }
-        }) - t_prev;
+        }) - t_start;
         // … and the opening of the landing leg (Eq. 77).
         let adjusted = if opts.coupling {
             foot_width_adjustment(&make, &pre, t_s, &copts, opts.exact_coupling)
@@ -382,32 +385,19 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
         };
         let (plan, eps, next_period, failed) = match adjusted {
             Ok(adj) => (adj.phase_b, adj.eps, adj.period, None),
-            Err(why) => match phase_b_after(&make, &pre, 0.0, &copts) {
-                Ok(b) => {
-                    let next = pdac_runtime::coupling::next_phase_a(&make, b.step.phi3, &copts)
-                        .map(|(_, t)| t + b.t_b)
-                        .unwrap_or(f64::NAN);
-                    (b, 0.0, next, (why != "coupling off").then_some(why))
-                }
-                Err(e) => {
-                    fell = Some(FallReason::LateralController(coupling_code(e)));
-                    break;
-                }
-            },
-        };
-        let old_foot = lat.foot_y();
-        match lat.contact(opts.foot_width, &plan) {
-            Ok(_) => {}
-            Err(e) => {
-                fell = Some(e);
-                break;
+            Err(why) => {
+                let b = phase_b_after(&make, &pre, 0.0, &copts)
+                    .map_err(|e| FallReason::LateralController(coupling_code(e)))?;
+                let next = pdac_runtime::coupling::next_phase_a(&make, b.step.phi3, &copts)
+                    .map(|(_, t)| t + b.t_b)
+                    .unwrap_or(f64::NAN);
+                (b, 0.0, next, (why != "coupling off").then_some(why))
             }
         };
+        let old_foot = lat.foot_y();
+        lat.contact(opts.foot_width, &plan)?;
         lat_trace.push(lat.sample(i + 1));
-        let t_start = t_prev;
-        t_prev = contact.t;
-        steps.push(Step3d {
-            sagittal: StepRecord::of_contact(i, &contact, t_start, c_target, clamped),
+        Ok(Lateral3d {
             foot_width: (lat.foot_y() - old_foot).abs(),
             eps,
             lateral_period,
@@ -420,9 +410,35 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
             phi_contact: pre.phi1,
             phi3_planned: plan.step.phi3,
             coupling_failed: failed,
-        });
-        progress(i);
-    }
+        })
+    };
+    let (records, fell) = walk::step_loop(
+        plant.as_mut(),
+        &mut ctl,
+        first,
+        cmd.steps,
+        &mut trace,
+        at_contact,
+        &mut progress,
+    );
+    let steps: Vec<Step3d> = records
+        .into_iter()
+        .map(|(sagittal, l)| Step3d {
+            sagittal,
+            foot_width: l.foot_width,
+            eps: l.eps,
+            lateral_period: l.lateral_period,
+            next_sagittal_period: l.next_sagittal_period,
+            next_lateral_period: l.next_lateral_period,
+            c_l: l.c_l,
+            phi0: l.phi0,
+            dl: l.dl,
+            phi1_planned: l.phi1_planned,
+            phi_contact: l.phi_contact,
+            phi3_planned: l.phi3_planned,
+            coupling_failed: l.coupling_failed,
+        })
+        .collect();
     let frames = frames(&robot, &trace, &lat_trace, &steps, 25.0);
     Ok(Walk3d {
         frames,

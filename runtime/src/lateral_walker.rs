@@ -18,7 +18,7 @@ pub trait Precompute<const N: usize> {
 }
 
 /// A lateral robot in the CIPM form (see the module doc). q = (φ, l).
-pub trait LateralWalker: Copy {
+pub trait LateralWalker: Clone {
     /// The full 2-DOF model in (φ, l).
     type Full: FullModel<2>;
     /// Phase A's reduced model.

@@ -4,7 +4,8 @@
 //! `pdac-generated` (the binary does, through the default feature `builtin-robots`).
 //!
 //! - [`robot`]: what it needs of a robot beyond the contract, computed from it;
-//! - [`tape`]: the contract on the compiler's tapes, for specs compiled at run time;
+//! - [`tape`], [`tape_lateral`]: the contracts on the compiler's tapes, for specs compiled at
+//!   run time;
 //! - [`plant`]: the reduced and full plants, sagittal and lateral;
 //! - [`walk`]: the sagittal walk; [`walk3d`]: the 3-D walk that couples both planes;
 //! - [`study`]: the robustness studies.
@@ -13,5 +14,6 @@ pub mod plant;
 pub mod robot;
 pub mod study;
 pub mod tape;
+pub mod tape_lateral;
 pub mod walk;
 pub mod walk3d;

@@ -70,6 +70,9 @@ pub enum Robot {
     Builtin(Builtin),
     /// A spec compiled now, to run on tapes.
     Compiled(Box<Compiled>),
+    /// A folder of two plane models compiled now, for the 3-D walk on tapes: the sagittal robot
+    /// and the lateral one (in the CIPM form), with the folder's name.
+    Pair(Box<Compiled>, Box<Compiled>, String),
 }
 
 /// Read a file the spec refers to, with a message that names it.
@@ -97,12 +100,18 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
             if s == shipped.spec && su == shipped.urdf && l == LATERAL_SPEC && lu == LATERAL_URDF {
                 return Ok(Robot::Gorilla2ThreeD);
             }
-            return Err(CliError(format!(
-                "{arg}: the 3-D walk runs the reference robot's two plane models only, and \
-                 these are not the shipped robots/gorilla2 files; walk a sagittal spec with \
-                 --robot {}",
-                sag.display()
-            )));
+            let compile_one = |p: &Path| -> Result<Compiled, CliError> {
+                let spec = load_spec(p).map_err(|e| CliError(e.to_string()))?;
+                compile(spec, overrides).map_err(|e| CliError(e.to_string()))
+            };
+            let name = path
+                .file_name()
+                .map_or_else(|| arg.to_string(), |n| n.to_string_lossy().into_owned());
+            return Ok(Robot::Pair(
+                Box::new(compile_one(&sag)?),
+                Box::new(compile_one(&lat)?),
+                name,
+            ));
         }
         return Err(CliError(format!(
             "{arg} is a folder without sagittal.toml and lateral.toml: give a spec file"
@@ -178,7 +187,7 @@ macro_rules! with_walker {
     ($robot:expr, |$r:ident| $body:expr, $gorilla3d:expr) => {{
         use $crate::registry::{Builtin, Robot};
         match $robot {
-            Robot::Gorilla2ThreeD => $gorilla3d,
+            Robot::Gorilla2ThreeD | Robot::Pair(..) => $gorilla3d,
             Robot::Builtin(Builtin::Gorilla2Sagittal) => {
                 let $r = pdac_generated::gorilla2_sagittal::Robot::default();
                 $body

@@ -341,7 +341,7 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
         eps_max: opts.eps_max,
     };
     let make = |s: &Step| lateral_planners(lateral, s);
-    let mut lat = LateralPlant::new(kind, *lateral, ld.start, lo, ld.phi0_d);
+    let mut lat = LateralPlant::new(kind, lateral.clone(), ld.start, lo, ld.phi0_d);
     lat.settings = opts.lateral;
     lat.exact_dl = opts.exact_dl;
     if so.record_every > 0 {

@@ -407,3 +407,46 @@ fn eval_of_an_object_prints_an_empty_model() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `pdac walk --robot FOLDER` walks any folder of two plane models in 3-D: a copy of the
+/// reference robot's that is not byte for byte the shipped one runs on tapes, with the same
+/// JSON as the emitted pair.
+#[test]
+fn a_folder_of_two_plane_models_walks_in_3d_on_tapes() {
+    let dir = std::env::temp_dir().join(format!("pdac-cli-pair-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let g = root().join("robots/gorilla2");
+    for f in ["sagittal.urdf", "lateral.urdf", "lateral.toml"] {
+        std::fs::copy(g.join(f), dir.join(f)).unwrap();
+    }
+    let sag = std::fs::read_to_string(g.join("sagittal.toml")).unwrap();
+    std::fs::write(dir.join("sagittal.toml"), format!("# a copy\n{sag}")).unwrap();
+    let run = |robot: &str| {
+        let out = pdac(&[
+            "walk", "--robot", robot, "--plant", "reduced", "--steps", "8", "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let tapes = run(&dir.to_string_lossy());
+    let emitted = run(&g.to_string_lossy());
+    assert_eq!(tapes["lateral_robot"], "gorilla2_lateral");
+    assert_eq!(tapes["fell"], false);
+    let (a, b) = (
+        tapes["steps"].as_array().unwrap(),
+        emitted["steps"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), 8);
+    for (x, y) in a.iter().zip(b) {
+        for key in ["step_length", "period", "foot_width"] {
+            let (u, v) = (x[key].as_f64().unwrap(), y[key].as_f64().unwrap());
+            assert!((u - v).abs() <= 1e-5 * (1.0 + v.abs()), "{key}: {u} vs {v}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

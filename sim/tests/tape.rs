@@ -312,3 +312,85 @@ fn tabulated_d_is_fitted_again_when_a_parameter_changes() {
         Err(pdac_runtime::ParameterError::Tabulated)
     );
 }
+
+/// The lateral robot contract on tapes (`TapeLateral`, what `pdac walk --robot FOLDER` runs for
+/// a folder of two plane models that are not compiled in) against the emitted lateral model:
+/// the phases of random steps agree function by function, and the reference robot's 3-D walk
+/// on tapes agrees step by step with the emitted one, on the reduced plants.
+#[test]
+fn the_3d_walk_runs_the_same_on_tapes_and_emitted_code() {
+    use pdac_runtime::LateralWalker;
+    use pdac_runtime::lateral::Step;
+    use pdac_sim::tape_lateral::TapeLateral;
+    use pdac_sim::walk3d::{Walk3dOptions, walk3d};
+    let emitted = pdac_generated::gorilla2_lateral::Robot::default();
+    let tapes =
+        TapeLateral::new(&compile_file(&spec("robots/gorilla2/lateral.toml")).unwrap()).unwrap();
+    assert_eq!(emitted.step(), tapes.step());
+    assert!(close(
+        emitted.nominal_length(),
+        tapes.nominal_length(),
+        1e-15
+    ));
+    let s = Step {
+        phi0: 0.03,
+        phi1: 0.14,
+        phi2: -0.11,
+        phi3: -0.025,
+        dl: 0.0015,
+    };
+    let ((ea, eb), (ta, tb)) = (emitted.phases(&s), tapes.phases(&s));
+    for k in 0..=20 {
+        let u = k as f64 / 20.0;
+        let (pa, pb) = (0.03 + u * 0.11, -0.11 + u * 0.085);
+        assert!(close(ea.m(pa), ta.m(pa), 1e-12) && close(eb.m(pb), tb.m(pb), 1e-12));
+        assert!(close(ea.g(pa), ta.g(pa), 1e-12) && close(eb.g(pb), tb.g(pb), 1e-12));
+        assert!(close(ea.d(pa), ta.d(pa), 1e-12) && close(eb.d(pb), tb.d(pb), 1e-12));
+        assert!(close(ea.q(pa)[1], ta.q(pa)[1], 1e-12) && close(eb.q(pb)[1], tb.q(pb)[1], 1e-12));
+        let q = [pa, 0.6 + 0.01 * u];
+        let (me, ge, ce) = emitted.full().dynamics(&q, &[0.3, -0.01]);
+        let (mt, gt, ct) = tapes.full().dynamics(&q, &[0.3, -0.01]);
+        for i in 0..2 {
+            assert!(close(ge[i], gt[i], 1e-12) && close(ce[i], ct[i], 1e-12));
+            for j in 0..2 {
+                assert!(close(me[i][j], mt[i][j], 1e-12));
+            }
+        }
+    }
+    let sagittal = pdac_generated::gorilla2_sagittal::Robot::default();
+    let cmd = Command::default();
+    let opts = Walk3dOptions::default();
+    let we = walk3d(&sagittal, &emitted, PlantKind::Reduced, &cmd, &opts, |_| {}).unwrap();
+    let wt = walk3d(
+        &gorilla_tapes(),
+        &tapes,
+        PlantKind::Reduced,
+        &cmd,
+        &opts,
+        |_| {},
+    )
+    .unwrap();
+    assert!(
+        we.fell.is_none() && wt.fell.is_none(),
+        "{:?} {:?}",
+        we.fell,
+        wt.fell
+    );
+    assert_eq!(we.steps.len(), wt.steps.len());
+    for (x, y) in we.steps.iter().zip(&wt.steps) {
+        let i = x.sagittal.step;
+        for (what, u, v) in [
+            (
+                "step length",
+                x.sagittal.step_length,
+                y.sagittal.step_length,
+            ),
+            ("period", x.sagittal.period, y.sagittal.period),
+            ("foot width", x.foot_width, y.foot_width),
+            ("C_l", x.c_l, y.c_l),
+            ("dl", x.dl, y.dl),
+        ] {
+            assert!(close(u, v, 1e-5), "step {i}: {what} {u} vs {v}");
+        }
+    }
+}

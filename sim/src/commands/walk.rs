@@ -65,8 +65,9 @@ pub enum StartArg {
 #[derive(Args)]
 #[command(allow_negative_numbers = true)]
 pub struct WalkArgs {
-    /// The robot: any spec file (compiled now unless it is one compiled into pdac), the folder
-    /// robots/gorilla2 (the reference robot's 3-D walk), or a compiled-in robot's name.
+    /// The robot: any spec file (compiled now unless it is one compiled into pdac), a folder
+    /// with `sagittal.toml` and `lateral.toml` (the 3-D walk: robots/gorilla2 is the reference
+    /// robot's), or a compiled-in robot's name.
     #[arg(long)]
     pub robot: String,
     /// Set a parameter of the robot (a URDF number or a spec parameter), `NAME=VALUE`;
@@ -229,6 +230,14 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         &sets(&a.set)?,
         a.design || a.design_gamma || a.free.is_some(),
     )?;
+    if let crate::registry::Robot::Pair(sagittal, lateral, name) = robot {
+        if !sets.is_empty() || a.free.is_some() {
+            return Err(CliError(
+                "--set and --free are not available for the 3-D walk yet".into(),
+            ));
+        }
+        return super::walk3d::run_pair(a, sagittal, &lateral, &name);
+    }
     crate::with_walker!(robot, |r| walk_robot(r, a, &sets), {
         if !sets.is_empty() || a.free.is_some() {
             return Err(CliError(

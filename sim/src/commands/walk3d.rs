@@ -19,8 +19,35 @@ use pdac_sim::walk3d::{Walk3d, Walk3dOptions, walk3d};
 use super::walk::{WalkArgs, clamp_name, plant_name, print, settings, step_json};
 use crate::CliError;
 
-/// Run the 3-D walk.
+/// Run the 3-D walk of the compiled-in reference robot (the registry recognised its two specs).
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
+    let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+    let lateral = pdac_generated::gorilla2_lateral::Robot::default();
+    run_with(a, &robot, &lateral, "gorilla2")
+}
+
+/// Run the 3-D walk of a folder's two plane models compiled now, on tapes.
+pub fn run_pair(
+    a: &WalkArgs,
+    sagittal: Box<pdac_codegen::compile::Compiled>,
+    lateral: &pdac_codegen::compile::Compiled,
+    name: &str,
+) -> Result<(), CliError> {
+    let lateral = pdac_sim::tape_lateral::TapeLateral::new(lateral)?;
+    crate::with_walker!(
+        crate::registry::Robot::Compiled(sagittal),
+        |r| run_with(a, &r, &lateral, name),
+        Err(CliError("a folder inside a folder".into()))
+    )
+}
+
+/// Run the 3-D walk of a sagittal robot and a lateral one; `name` is the JSON's `robot`.
+fn run_with<R: Walker<N>, L: LateralWalker, const N: usize>(
+    a: &WalkArgs,
+    robot: &R,
+    lateral: &L,
+    name: &str,
+) -> Result<(), CliError> {
     let (cmd, sagittal, kind) = settings(a)?;
     if !(a.foot_width.is_finite() && a.foot_width > 0.0) {
         return Err(CliError(format!(
@@ -52,10 +79,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         }
         b
     });
-    // The compiled-in 3-D robot (the registry recognised its two specs).
-    let robot = pdac_generated::gorilla2_sagittal::Robot::default();
-    let lateral = pdac_generated::gorilla2_lateral::Robot::default();
-    let w = walk3d(&robot, &lateral, kind, &cmd, &opts, |i| {
+    let w = walk3d(robot, lateral, kind, &cmd, &opts, |i| {
         if let Some(b) = &bar {
             b.set_position(i as u64);
         }
@@ -68,7 +92,7 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
         written = write_outputs(dir, &w)?;
     }
     let text = if a.json {
-        format!("{}\n", to_json(&w, &opts, &robot, &lateral))
+        format!("{}\n", to_json(&w, &opts, robot, lateral, name))
     } else {
         let mut t = table(&w);
         if let Some(dir) = &a.out {
@@ -176,6 +200,7 @@ fn to_json<R: Walker<N>, L: LateralWalker, const N: usize>(
     opts: &Walk3dOptions,
     robot: &R,
     lateral: &L,
+    name: &str,
 ) -> serde_json::Value {
     let steps: Vec<_> = w
         .steps
@@ -211,7 +236,7 @@ fn to_json<R: Walker<N>, L: LateralWalker, const N: usize>(
         "steps": steps,
         "fell": w.fell.is_some(),
         "fall_reason": w.fell.map(|f| f.to_string()),
-        "robot": "gorilla2",
+        "robot": name,
         "sagittal_robot": robot.name(),
         "lateral_robot": lateral.name(),
         "plant": plant_name(w.plant),

@@ -470,7 +470,7 @@ impl<L: LateralWalker> LateralPlant<L> {
                 phi: self.side * self.q[0],
             });
         }
-        let robot = self.robot;
+        let robot = self.robot.clone();
         let make = |s: &Step| lateral_planners(&robot, s);
         let template = Step {
             phi0,

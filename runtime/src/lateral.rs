@@ -15,8 +15,8 @@
 //!
 //! # Conventions
 //!
-//! As in `robots/gorilla2/lateral.toml` and [`crate::cipm`]: φ is measured in the same sense
-//! from both feet, φ > 0 toward the new stance foot. Phase A runs from φ₀ > 0 (at rest, l = l₀)
+//! As in the lateral robot contract ([`crate::lateral_walker`]) and [`crate::cipm`]: φ is
+//! measured in the same sense from both feet, φ > 0 toward the new stance foot. Phase A runs from φ₀ > 0 (at rest, l = l₀)
 //! to the foot contact at φ₁ (l = l₀ + Δl) about the old foot; phase B from φ₂ < 0 (l = l₀ − Δl)
 //! to φ₃ < 0 (at rest, l = l₀) about the new foot. The next step is the mirror image: its φ₀ is
 //! −φ₃. G = m g l sin φ (Eq. 59) and D′ = M·G (Eqs. 9, 60), so D increases on phase A

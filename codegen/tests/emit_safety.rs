@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use pdac_codegen::build::emit_compiled;
 use pdac_codegen::compile::compile;
+use pdac_codegen::emit::sanitize_identifier;
 use pdac_codegen::spec::parse_spec;
 use proptest::prelude::*;
 
@@ -75,7 +76,10 @@ fn emit_with(name: &str, link: &str, command: &str) -> Result<String, String> {
             "child link=\"hip\"",
             &format!("child link=\"{}\"", xml(link)),
         );
-    let urdf = dir.join(format!("c{}.urdf", link.len()));
+    // One file a call: the tests run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let urdf = dir.join(format!("c{call}.urdf"));
     std::fs::write(&urdf, urdf_text).unwrap();
     let spec = parse_spec(&spec_text(name, &urdf), None).map_err(|e| e.to_string())?;
     let c = compile(spec, &[]).map_err(|e| e.to_string())?;
@@ -158,4 +162,292 @@ fn a_hostile_name_and_link_are_emitted_as_text() {
     assert!(src.contains("c\\n#![cfg(any())]\\npub fn evil() {}\\r\\n*/`\""));
     assert!(src.contains("x\\n}\\npub fn evil2() {}\\r\\n//\\t"));
     assert!(!src.lines().any(|l| l.starts_with("pub fn evil")));
+}
+
+/// Names a spec may hold: plain ones, ones that differ only in case or separators once made
+/// Rust identifiers, non-ASCII letters (which sanitise to `_`), Rust keywords.
+fn spec_name() -> impl Strategy<Value = String> {
+    prop_oneof![
+        4 => "[a-z][a-z0-9_]{0,4}",
+        2 => prop::sample::select(vec!["a_b", "aB", "A_b", "ab_", "x", "x_jacobian"])
+            .prop_map(str::to_string),
+        2 => "[A-Z][a-zA-Z0-9_]{0,3}",
+        1 => prop::sample::select(vec![
+            "α", "β", "é", "ñx", "fn", "type", "self", "Self", "crate", "match", "r", "_", "_1",
+            "a_b", "aB", "A_b", "x_jacobian", "main", "Main", "theta", "g", "m_hip",
+        ])
+        .prop_map(str::to_string),
+    ]
+}
+
+/// An expression of the spec language in θ and the parameters `params`.
+fn expression(params: Vec<String>) -> impl Strategy<Value = String> {
+    let mut leaves: Vec<BoxedStrategy<String>> = vec![
+        Just("theta".to_string()).boxed(),
+        (-3.0f64..3.0).prop_map(|x| format!("{x:.3}")).boxed(),
+    ];
+    if !params.is_empty() {
+        leaves.push(prop::sample::select(params).boxed());
+    }
+    let leaf = prop::strategy::Union::new(leaves);
+    leaf.prop_recursive(3, 12, 2, |inner| {
+        prop_oneof![
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a}) + ({b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a}) - ({b})")),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| format!("({a})*({b})")),
+            inner.clone().prop_map(|a| format!("sin({a})")),
+            inner.clone().prop_map(|a| format!("cos({a})")),
+            inner.prop_map(|a| format!("({a})^2")),
+        ]
+    })
+}
+
+/// A random compass spec: its name, parameters, phases (each with a range and the hip's
+/// interlock, a random expression) and contacts, all with names from [`spec_name`].
+#[derive(Debug, Clone)]
+struct RandomSpec {
+    robot: String,
+    params: Vec<(String, f64)>,
+    phases: Vec<(String, (f64, f64), String)>,
+    contacts: Vec<String>,
+}
+
+fn random_spec() -> impl Strategy<Value = RandomSpec> {
+    (
+        spec_name(),
+        prop::collection::vec((spec_name(), -1.0f64..1.0), 0..4),
+        prop::collection::vec(spec_name(), 1..4),
+        prop::collection::vec(spec_name(), 1..3),
+        prop::bool::weighted(0.25),
+    )
+        .prop_flat_map(|(robot, params, mut phase_names, contacts, twin)| {
+            // A phase whose name differs from the first only by a trailing separator: the two
+            // become one Rust type, which must be refused.
+            if twin {
+                phase_names.push(format!("{}_", phase_names[0]));
+            }
+            let names: Vec<String> = params.iter().map(|p| p.0.clone()).collect();
+            let phases = phase_names
+                .into_iter()
+                .map(|n| {
+                    (
+                        Just(n),
+                        (-0.3f64..0.0, 0.05f64..0.3),
+                        expression(names.clone()),
+                    )
+                })
+                .collect::<Vec<_>>();
+            (Just(robot), Just(params), phases, Just(contacts))
+        })
+        .prop_map(|(robot, params, phases, contacts)| RandomSpec {
+            robot,
+            params,
+            phases,
+            contacts,
+        })
+}
+
+fn key(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+impl RandomSpec {
+    fn toml(&self, urdf: &Path) -> String {
+        let mut t = format!(
+            "[robot]\nname = {}\nurdf = {}\n\n[theta]\nsymbol = \"theta\"\npassive = \"ankle\"\n\n",
+            key(&self.robot),
+            key(&urdf.display().to_string())
+        );
+        if !self.params.is_empty() {
+            t.push_str("[parameters]\n");
+            for (n, v) in &self.params {
+                t.push_str(&format!("{} = {v}\n", key(n)));
+            }
+        }
+        for (n, (lo, hi), hip) in &self.phases {
+            t.push_str(&format!(
+                "\n[phases.{}]\nrange = [{lo}, {hi}]\ninterlock = {{ ankle = \"theta\", hip = {} }}\n",
+                key(n),
+                key(hip)
+            ));
+        }
+        t.push_str("\n[contacts]\n");
+        for (i, n) in self.contacts.iter().enumerate() {
+            let link = if i == 0 { "stance_leg" } else { "swing_foot" };
+            t.push_str(&format!(
+                "{} = {{ link = \"{link}\", point = [0.0, 0.0, 0.0] }}\n",
+                key(n)
+            ));
+        }
+        t
+    }
+}
+
+/// The text of an identifier as the file spells it (a keyword as a raw identifier).
+fn rust_ident(s: &str) -> String {
+    sanitize_identifier(s).to_string()
+}
+
+fn upper_camel(name: &str) -> String {
+    let mut out = String::new();
+    for part in name.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let mut cs = part.chars();
+        if let Some(c) = cs.next() {
+            out.extend(c.to_uppercase());
+            out.extend(cs);
+        }
+    }
+    out
+}
+
+/// The named fields of the struct `name` of a parsed file.
+fn struct_fields(file: &syn::File, name: &str) -> Vec<String> {
+    file.items
+        .iter()
+        .find_map(|i| match i {
+            syn::Item::Struct(s) if s.ident == name => Some(
+                s.fields
+                    .iter()
+                    .map(|f| f.ident.as_ref().unwrap().to_string())
+                    .collect(),
+            ),
+            _ => None,
+        })
+        .unwrap_or_default()
+}
+
+/// The methods of every inherent `impl Robot` block.
+fn robot_methods(file: &syn::File) -> Vec<String> {
+    let mut out = Vec::new();
+    for i in &file.items {
+        if let syn::Item::Impl(im) = i
+            && im.trait_.is_none()
+            && quote::quote!(#im.self_ty).to_string().contains("Robot")
+        {
+            let ty = &im.self_ty;
+            if quote::quote!(#ty).to_string() != "Robot" {
+                continue;
+            }
+            for it in &im.items {
+                if let syn::ImplItem::Fn(f) = it {
+                    out.push(f.sig.ident.to_string());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Specs with random names and interlocks are either refused with a message or emitted as a
+/// file that parses into exactly the items its names call for: a `Params` field per parameter,
+/// two structs per phase, a function and a Jacobian per contact, and nothing else at the top
+/// level. Names that become one identifier are refused (never renamed), naming both.
+#[test]
+fn random_specs_emit_exactly_their_items_or_are_refused() {
+    use proptest::test_runner::{Config, TestRunner};
+    let dir = std::env::temp_dir().join(format!("pdac-emit-random-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("compass.urdf");
+    std::fs::copy(root().join("robots/compass/compass.urdf"), &urdf).unwrap();
+    let plain = syn::parse_file(&emit_with("compass", "hip", "pdac codegen").unwrap()).unwrap();
+    let urdf_fields: Vec<String> = struct_fields(&plain, "Params")
+        .into_iter()
+        .filter(|f| f != "beta")
+        .collect();
+
+    let emitted = std::cell::Cell::new(0usize);
+    let collisions = std::cell::Cell::new(0usize);
+    let cases = 160;
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&random_spec(), |s| {
+            let text = s.toml(&urdf);
+            let result = parse_spec(&text, None)
+                .map_err(|e| e.to_string())
+                .and_then(|spec| compile(spec, &[]).map_err(|e| e.to_string()))
+                .and_then(|c| emit_compiled(&c, "pdac codegen").map_err(|e| e.to_string()));
+            let src = match result {
+                Err(e) => {
+                    prop_assert!(!e.trim().is_empty());
+                    if e.contains("both become") {
+                        collisions.set(collisions.get() + 1);
+                    }
+                    return Ok(());
+                }
+                Ok(src) => src,
+            };
+            emitted.set(emitted.get() + 1);
+            let file = syn::parse_file(&src)
+                .map_err(|e| proptest::test_runner::TestCaseError::fail(format!("{e}\n{text}")))?;
+            prop_assert!(file.attrs.iter().all(|a| a.path().is_ident("doc")));
+            // Only structs, impls and constants at the top level.
+            for i in &file.items {
+                prop_assert!(
+                    matches!(
+                        i,
+                        syn::Item::Struct(_) | syn::Item::Impl(_) | syn::Item::Const(_)
+                    ),
+                    "unexpected item in\n{text}"
+                );
+            }
+            let mut structs: Vec<String> = file
+                .items
+                .iter()
+                .filter_map(|i| match i {
+                    syn::Item::Struct(s) => Some(s.ident.to_string()),
+                    _ => None,
+                })
+                .collect();
+            structs.sort();
+            let mut want = vec!["Params".to_string(), "Robot".to_string()];
+            for (n, _, _) in &s.phases {
+                let c = upper_camel(n);
+                let c = if c.is_empty() || c.starts_with(|c: char| c.is_ascii_digit()) {
+                    format!("P{c}")
+                } else {
+                    c
+                };
+                want.push(format!("Phase{c}"));
+                want.push(format!("Phase{c}Precomputed"));
+            }
+            want.sort();
+            prop_assert_eq!(&structs, &want, "{}", text);
+            let mut fields = struct_fields(&file, "Params");
+            fields.sort();
+            let mut want: Vec<String> = urdf_fields
+                .iter()
+                .cloned()
+                .chain(s.params.iter().map(|p| rust_ident(&p.0)))
+                .collect();
+            want.sort();
+            prop_assert_eq!(&fields, &want, "{}", text);
+            let methods = robot_methods(&file);
+            for c in &s.contacts {
+                let id = rust_ident(c);
+                let id = id.trim_start_matches("r#");
+                prop_assert!(methods.contains(&format!("contact_{id}")), "{text}");
+                prop_assert!(
+                    methods.contains(&format!("contact_{id}_jacobian")),
+                    "{text}"
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+    // The strategy must exercise both outcomes, not refuse everything, and make collisions.
+    assert!(collisions.get() > 0, "no collision in {cases} random specs");
+    assert!(
+        emitted.get() * 4 >= cases as usize,
+        "only {} of {cases} random specs were emitted",
+        emitted.get()
+    );
+    eprintln!(
+        "{} of {cases} emitted, {} refused as collisions",
+        emitted.get(),
+        collisions.get()
+    );
 }

@@ -200,6 +200,30 @@ fn too_little_energy_is_a_typed_fall() {
 }
 
 #[test]
+fn a_step_of_no_length_is_a_typed_fall() {
+    use pdac_sim::plant::full::FullPlant;
+    // Moving forward at θ = 0.1, asked to step at θ⁻ = 0.05 (behind it) or at 0.1001 (one
+    // integration step away): a step of no length is a fall, not a step of 0 s.
+    for theta_minus in [0.05, 0.1001] {
+        let mut trace = Vec::new();
+        let r =
+            ReducedPlant::new(Gorilla2::default(), 0.1, 1.0).step(1, theta_minus, 0.0, &mut trace);
+        assert!(matches!(r, Err(FallReason::StepTooShort { .. })), "{r:?}");
+        assert!(
+            r.unwrap_err()
+                .to_string()
+                .starts_with("step_too_short (the step reached")
+        );
+        let r = FullPlant::new(Gorilla2::default(), 0.1, 1.0).step(1, theta_minus, 0.0, &mut trace);
+        assert!(matches!(r, Err(FallReason::StepTooShort { .. })), "{r:?}");
+    }
+    // Twenty integration steps away is a (short) step.
+    let mut trace = Vec::new();
+    let r = ReducedPlant::new(Gorilla2::default(), 0.1, 1.0).step(1, 0.12, 0.0, &mut trace);
+    assert!(r.is_ok(), "{r:?}");
+}
+
+#[test]
 fn full_plant_falls_with_a_reason() {
     use pdac_sim::plant::full::FullPlant;
     // At rest behind the top of the pendulum: it falls back, typed, no NaN.

@@ -487,6 +487,17 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 draw(&mut rng);
             }
         }
+        if self.t - t0 < super::MIN_STEP_INTEGRATION_STEPS * s.dt {
+            // Too short for the flight watch's differences: a flight is checked on the
+            // interlock at this (θ, θ̇), and reported as the cause if it is one.
+            self.q = x[0];
+            self.qd = x[1];
+            let theta = self.theta();
+            let slope = self.phase.dq_dtheta(theta)[passive];
+            let theta_dot = self.theta_dot() / slope;
+            flight.check_state(&self.robot, &self.phase, theta, theta_dot)?;
+            return Err(FallReason::StepTooShort { time: self.t - t0 });
+        }
         if sens.contact_delay > 0.0 {
             // The contact signal comes late: the step goes on for the delay.
             let t_end = self.t + sens.contact_delay;

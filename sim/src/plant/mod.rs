@@ -58,7 +58,18 @@ pub enum FallReason {
         /// θ where it happened.
         theta: f64,
     },
+    /// The step reached its contact angle θ⁻ in fewer than [`MIN_STEP_INTEGRATION_STEPS`]
+    /// integration steps (or began at or past it): shorter than any step a robot takes, and than
+    /// any the integrator resolves. Reported as a fall, not as a step of no length.
+    StepTooShort {
+        /// How long the step lasted (s).
+        time: f64,
+    },
 }
+
+/// The fewest integration steps a step may take before its contact: a step shorter than this is
+/// [`FallReason::StepTooShort`].
+pub const MIN_STEP_INTEGRATION_STEPS: f64 = 3.0;
 
 /// The stance foot's normal force, watched for flight: F_z = m (z̈ + g) with z the centre of
 /// mass's height, z̈ its second difference over three states a constant step apart (the
@@ -146,6 +157,7 @@ impl FallReason {
             FallReason::LateralFell { .. } => "lateral_fell",
             FallReason::LateralController(_) => "lateral_controller",
             FallReason::Flight { .. } => "flight",
+            FallReason::StepTooShort { .. } => "step_too_short",
         }
     }
 }
@@ -164,6 +176,11 @@ impl fmt::Display for FallReason {
             FallReason::Flight { theta } => write!(
                 f,
                 " (theta = {theta:.6} rad: the normal force on the stance foot turned negative)"
+            ),
+            FallReason::StepTooShort { time } => write!(
+                f,
+                " (the step reached its contact angle after {time:.2e} s, fewer than {} integration steps)",
+                MIN_STEP_INTEGRATION_STEPS
             ),
             _ => Ok(()),
         }

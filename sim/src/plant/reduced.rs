@@ -147,6 +147,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
         }
         self.theta = x[0];
         self.p = x[1];
+        if self.t - t0 < super::MIN_STEP_INTEGRATION_STEPS * self.dt {
+            return Err(FallReason::StepTooShort { time: self.t - t0 });
+        }
         trace.push(self.sample(step));
         let c_before = self.measured_constant();
         let td_minus = self.theta_dot();

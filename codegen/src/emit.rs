@@ -163,7 +163,7 @@ pub struct EmitInput<'a> {
 /// character (newline, carriage return, tab, …) and every Unicode line or paragraph separator is
 /// written as its escape (`\n`, `\u{2028}`), so that the text stays on its line and cannot add
 /// lines of Rust to the module or end it. Every string that reaches a comment of emitted code
-/// goes through here: the header's by name, the doc comments by [`DocText`]; strings in code are
+/// goes through here: the header's by name, the doc comments by `DocText`; strings in code are
 /// literals, which `quote` escapes.
 pub fn comment_text(s: &str) -> String {
     s.chars()

@@ -76,7 +76,11 @@ pub enum ImpactError {
         got: usize,
     },
     /// The robot and the derived dynamics are not the same robot.
-    #[error("the robot's joints {robot:?} are not the dynamics' joints {dynamics:?}")]
+    #[error(
+        "the robot's joints ({}) are not the dynamics' joints ({})",
+        robot.join(", "),
+        dynamics.join(", ")
+    )]
     RobotMismatch {
         /// The robot's DOF joints.
         robot: Vec<String>,

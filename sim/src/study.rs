@@ -785,7 +785,20 @@ pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, String> {
     }
     shards.sort_unstable();
     if shards != (0..n).collect::<Vec<_>>() {
-        return Err(format!("shards {shards:?} of {n}: some are missing"));
+        let missing: Vec<String> = (0..n)
+            .filter(|i| !shards.contains(i))
+            .map(|i| i.to_string())
+            .collect();
+        let have: Vec<String> = shards.iter().map(|i| i.to_string()).collect();
+        return Err(if missing.is_empty() {
+            format!("shards {} of {n}: a shard is given twice", have.join(", "))
+        } else {
+            format!(
+                "shards {} of {n}: shard {} is missing",
+                have.join(", "),
+                missing.join(", ")
+            )
+        });
     }
     jobs.sort_by_key(|r| r.index);
     Ok(StudyResult {

@@ -122,8 +122,11 @@ fn design_robot<R: Walker<N>, const N: usize>(
             d.theta_plus
         );
         println!(
-            "periodic gait (Eqs. 44-45, {:?} impact gain H = {:.6}):",
-            a.gain, d.gain
+            "periodic gait (Eqs. 44-45, {} impact gain H = {:.6}):",
+            clap::ValueEnum::to_possible_value(&a.gain)
+                .map(|v| v.get_name().to_string())
+                .unwrap_or_default(),
+            d.gain
         );
         println!("  {name} = {:.9}", d.gamma);
         println!(

@@ -389,11 +389,15 @@ fn summary(r: &StudyResult) -> String {
     let (p, e) = study::trial_survival(r);
     let _ = writeln!(
         out,
-        "{} study: {} trials (seed {}, shards {:?} of {}), {} steps, dt {}, scale {}",
+        "{} study: {} trials (seed {}, shards {} of {}), {} steps, dt {}, scale {}",
         c.kind.name(),
         p.n,
         c.seed,
-        r.shards,
+        r.shards
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
         c.shard.1,
         c.steps,
         c.dt,

@@ -3,10 +3,13 @@
 //!
 //! ```no_run
 //! // build.rs of a user's crate:
-//! pdac_codegen::build::Builder::new()
+//! if let Err(e) = pdac_codegen::build::Builder::new()
 //!     .spec("robots/walker/sagittal.toml")
 //!     .compile()
-//!     .expect("robot compiles");
+//! {
+//!     eprintln!("{e}"); // `path:line:col: message`, a line a problem
+//!     std::process::exit(1);
+//! }
 //! // then, in the crate: include!(concat!(env!("OUT_DIR"), "/walker_sagittal.rs"));
 //! ```
 //!
@@ -16,9 +19,11 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::compile::{Compiled, compile_file};
+use crate::compile::{Compiled, compile};
 use crate::emit::{EmitInput, PhaseInput, RigidInput, emit};
 use crate::spec::SpecErrors;
+use crate::spec::load_spec;
+use crate::urdf::InertiaPolicy;
 
 /// Why generation failed.
 #[derive(Debug, thiserror::Error)]
@@ -85,8 +90,42 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
 
 /// Compile a spec file and emit its module; `command` goes in the header.
 pub fn generate(spec: &Path, command: &str) -> Result<String, BuildError> {
-    let c = compile_file(spec)?;
-    emit_compiled(&c, command)
+    Ok(generate_with(spec, command, None)?.source)
+}
+
+/// An emitted module and the warnings about its URDF (what was ignored or repaired).
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The module's source.
+    pub source: String,
+    /// The URDF's warnings, one line each.
+    pub warnings: Vec<String>,
+}
+
+/// [`generate`], with the inertia policy set (over the spec's `[robot].inertia`) and the
+/// URDF's warnings returned.
+pub fn generate_with(
+    spec: &Path,
+    command: &str,
+    inertia: Option<InertiaPolicy>,
+) -> Result<Generated, BuildError> {
+    let c = compile_with_policy(spec, inertia)?;
+    Ok(Generated {
+        source: emit_compiled(&c, command)?,
+        warnings: c.robot.warnings.clone(),
+    })
+}
+
+/// Loads and compiles a spec, the inertia policy set over the spec's if given.
+fn compile_with_policy(
+    spec: &Path,
+    inertia: Option<InertiaPolicy>,
+) -> Result<Compiled, SpecErrors> {
+    let mut spec = load_spec(spec)?;
+    if let Some(p) = inertia {
+        spec.inertia = p;
+    }
+    compile(spec, &[])
 }
 
 /// Generates robot modules from build.rs: each spec becomes `OUT_DIR/<robot name>.rs`, and cargo
@@ -96,6 +135,7 @@ pub struct Builder {
     specs: Vec<PathBuf>,
     out_dir: Option<PathBuf>,
     inner_docs: bool,
+    inertia: Option<InertiaPolicy>,
 }
 
 impl Builder {
@@ -124,7 +164,15 @@ impl Builder {
         self
     }
 
-    /// Compile every spec and write its module; returns the files written.
+    /// What to do with inertia tensors no rigid body has, over each spec's `[robot].inertia`
+    /// (`strict` by default; see [`InertiaPolicy`]).
+    pub fn inertia(mut self, policy: InertiaPolicy) -> Builder {
+        self.inertia = Some(policy);
+        self
+    }
+
+    /// Compile every spec and write its module; returns the files written. The URDF's warnings
+    /// are passed to cargo (`cargo:warning=`).
     pub fn compile(self) -> Result<Vec<PathBuf>, BuildError> {
         let out = match self
             .out_dir
@@ -137,8 +185,15 @@ impl Builder {
         let mut written = Vec::new();
         for spec in &self.specs {
             println!("cargo:rerun-if-changed={}", spec.display());
-            let c = compile_file(spec)?;
+            let c = compile_with_policy(spec, self.inertia)?;
             println!("cargo:rerun-if-changed={}", c.spec.urdf.display());
+            for w in &c.robot.warnings {
+                println!(
+                    "cargo:warning={}: {}",
+                    c.spec.urdf.display(),
+                    crate::emit::comment_text(w)
+                );
+            }
             let mut source = emit_compiled(&c, "pdac_codegen::build::Builder")?;
             if !self.inner_docs {
                 source = outer_header(&source);
@@ -149,17 +204,56 @@ impl Builder {
                     .to_string()
                     .trim_start_matches("r#")
             ));
-            let tmp = path.with_extension("rs.tmp");
-            std::fs::write(&tmp, source)
-                .and_then(|_| std::fs::rename(&tmp, &path))
-                .map_err(|error| BuildError::Io {
-                    path: path.clone(),
-                    error,
-                })?;
+            write_atomically(&path, source.as_bytes()).map_err(|error| BuildError::Io {
+                path: path.clone(),
+                error,
+            })?;
             written.push(path);
         }
         Ok(written)
     }
+}
+
+/// Writes `bytes` to `path` through a temporary file of an unpredictable name in the same
+/// folder, created exclusively (never through a link planted there), then renamed over it.
+fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let file = path
+        .file_name()
+        .map_or_else(|| "module".into(), |n| n.to_string_lossy().into_owned());
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.subsec_nanos());
+    for attempt in 0..16u32 {
+        let tmp = dir.join(format!(
+            ".{file}.{}.{:08x}.tmp",
+            std::process::id(),
+            nanos.wrapping_mul(2_654_435_761).wrapping_add(attempt)
+        ));
+        let mut f = match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        };
+        let written = f.write_all(bytes).and_then(|_| f.sync_all());
+        drop(f);
+        return match written.and_then(|_| std::fs::rename(&tmp, path)) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        };
+    }
+    Err(std::io::Error::new(
+        std::io::ErrorKind::AlreadyExists,
+        "no free temporary file name",
+    ))
 }
 
 /// `source` with its leading inner doc comments (`//!` lines) turned into plain `//` comments,

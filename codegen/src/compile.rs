@@ -64,7 +64,10 @@ pub fn compile_file(path: &Path) -> Result<Compiled, SpecErrors> {
 /// Chebyshev D, both evaluated at the parameters' values.
 pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, SpecErrors> {
     let fail = |spec: &Spec, e: Vec<SpecError>| Err(spec.errors(e));
-    let robot = match crate::urdf::load_urdf(&spec.urdf).and_then(|r| {
+    let options = crate::urdf::UrdfOptions {
+        inertia: spec.inertia,
+    };
+    let robot = match crate::urdf::load_urdf_with(&spec.urdf, &options).and_then(|r| {
         crate::urdf::check_for_dynamics(&r).map_err(|error| crate::urdf::UrdfError::InFile {
             path: spec.urdf.clone(),
             error: Box::new(error),

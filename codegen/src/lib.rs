@@ -25,4 +25,6 @@ pub mod walker;
 
 pub use dynamics::{Dynamics, ParamMode};
 pub use model::Robot;
-pub use urdf::{UrdfError, load_urdf, parse_urdf};
+pub use urdf::{
+    InertiaPolicy, UrdfError, UrdfOptions, load_urdf, load_urdf_with, parse_urdf, parse_urdf_with,
+};

@@ -45,7 +45,8 @@ pub struct Inertial {
     /// Mass (kg), finite and non-negative.
     pub mass: f64,
     /// Inertia about the centre of mass in the COM frame: ixx, ixy, ixz, iyy, iyz, izz (kg m²),
-    /// positive semi-definite and satisfying the triangle inequality.
+    /// positive semi-definite and satisfying the triangle inequality (unless read with
+    /// [`crate::urdf::InertiaPolicy::AsGiven`], which keeps them as the file gives them).
     pub inertia: [f64; 6],
 }
 

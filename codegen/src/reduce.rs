@@ -109,6 +109,20 @@ pub enum ReduceError {
         /// Upper limit.
         upper: f64,
     },
+    /// A joint whose URDF limits are inverted (lower above upper): harmless to M, G and C, but
+    /// the interlock's range check needs them.
+    #[error(
+        "joint '{joint}' has lower limit {lower} above its upper limit {upper} in the URDF: the \
+         spec's interlock is checked against the joint's limits, so fix them"
+    )]
+    InvertedLimits {
+        /// The joint.
+        joint: String,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
     /// An expression of the interlock has no finite value on the range.
     #[error("{what} is not finite at θ = {theta:.6}")]
     NotFinite {
@@ -255,6 +269,13 @@ fn check(
                 joint.kind
                 && !(lower..=upper).contains(&v[k])
             {
+                if lower > upper {
+                    return Err(ReduceError::InvertedLimits {
+                        joint: joint.name.clone(),
+                        lower,
+                        upper,
+                    });
+                }
                 return Err(ReduceError::JointLimit {
                     joint: joint.name.clone(),
                     theta,

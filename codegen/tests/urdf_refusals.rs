@@ -505,7 +505,7 @@ fn non_finite_origin() {
 }
 
 #[test]
-fn limits_lower_above_upper() {
+fn limits_lower_above_upper_are_a_warning() {
     let xml = r#"
         <robot name="r">
           <link name="a"/><link name="b"/>
@@ -514,9 +514,17 @@ fn limits_lower_above_upper() {
             <limit lower="1.0" upper="-1.0" effort="10" velocity="1"/>
           </joint>
         </robot>"#;
-    assert_refused(
-        xml,
-        &["joint 'hip'", "lower limit 1 above its upper limit -1"],
+    // Irrelevant to M, G and C: a warning here, refused where limits are used (the spec's
+    // range check; `tests/tests/urdf_tolerance.rs`).
+    let robot = pdac_codegen::parse_urdf(xml).expect("loads");
+    assert!(
+        robot
+            .warnings
+            .iter()
+            .any(|w| w.contains("joint 'hip'")
+                && w.contains("lower limit 1 above its upper limit -1")),
+        "{:?}",
+        robot.warnings
     );
 }
 

@@ -25,3 +25,4 @@ mod servo;
 mod shipped;
 mod snapshots;
 mod spec_checks;
+mod urdf_tolerance;

@@ -1121,10 +1121,12 @@ fn spec_negative_power_of_a_vanishing_base() {
 }
 
 /// cargo-fuzz found RustyXML (beneath urdf-rs) panicking on namespaces it cannot format: a
-/// default namespace on an element, a name with an empty prefix, an unbound prefix. All are
-/// refused by the pre-scan with the place; a declared prefix (as xacro leaves) is accepted.
+/// default namespace on an element, a name with an empty prefix, an unbound prefix. The
+/// pre-scan first refused them; now urdf-rs reads a document rebuilt from the dynamics' tags
+/// only, so namespaces (valid XML, which urdfdom ignores) never reach it: they load, the
+/// namespaced parts left out, and nothing panics.
 #[test]
-fn urdf_namespaces_the_xml_reader_cannot_take_are_refused() {
+fn urdf_namespaces_never_reach_the_xml_reader() {
     let robot = |inner: &str| {
         format!(
             r#"<?xml version="1.0"?><robot name="r" xmlns:xacro="http://ros.org/wiki/xacro">
@@ -1133,23 +1135,33 @@ fn urdf_namespaces_the_xml_reader_cannot_take_are_refused() {
 </robot>"#
         )
     };
-    for (inner, needle) in [
-        (r#"<link name="b" xmlns="-1.57"/>"#, "default XML namespace"),
-        (r#"<link name="b" :upper="1"/>"#, "not a valid XML name"),
-        (r#"<foo:link name="b"/>"#, "no xmlns:foo declares"),
-        (r#"<link name="b" bar:x="1"/>"#, "no xmlns:bar declares"),
+    let weld = r#"<joint name="w" type="fixed"><parent link="a"/><child link="b"/></joint>"#;
+    let (b1, b2, b4) = (
+        format!(r#"<link name="b" xmlns="-1.57"/>{weld}"#),
+        format!(r#"<link name="b" :upper="1"/>{weld}"#),
+        format!(r#"<link name="b" bar:x="1"/>{weld}"#),
+    );
+    for (inner, links) in [
+        (b1.as_str(), 2),
+        (b2.as_str(), 2),
+        (r#"<foo:link name="b"/>"#, 1),
+        (b4.as_str(), 2),
+        (
+            r#"<material name="grey" xmlns="http://www.w3.org/2000/xmlns/"><color rgba="0.5 0.5 0.5 1"/></material>"#,
+            1,
+        ),
     ] {
-        let err = pdac_codegen::parse_urdf(&robot(inner))
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains(needle), "{inner}: {err}");
-        assert!(err.contains("line 3"), "{inner}: {err}");
+        let parsed = pdac_codegen::parse_urdf(&robot(inner));
+        let r = parsed.unwrap_or_else(|e| panic!("{inner}: {e}"));
+        let names: usize = r.bodies.iter().map(|b| b.parts.len()).sum();
+        assert_eq!(names, links, "{inner}");
     }
-    assert!(pdac_codegen::parse_urdf(&robot("")).is_ok());
-    // The input cargo-fuzz saved.
+    // The input cargo-fuzz saved: refused or read, never a panic, never parser internals.
     let crash =
         std::fs::read(crate::common::root().join("tests/data/bad/fuzz_urdf_namespace.urdf"))
             .unwrap();
     let text = String::from_utf8_lossy(&crash);
-    assert!(pdac_codegen::parse_urdf(&text).is_err());
+    if let Err(e) = pdac_codegen::parse_urdf(&text) {
+        assert!(!e.to_string().contains("xmlns/"), "{e}");
+    }
 }

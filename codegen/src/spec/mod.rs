@@ -5,7 +5,7 @@
 //!
 //! | section | what | paper |
 //! |---|---|---|
-//! | `[robot]` | `name`, `urdf` (relative to the spec file), optional `gravity = [x, y, z]` | |
+//! | `[robot]` | `name`, `urdf` (relative to the spec file), optional `gravity = [x, y, z]` and `inertia = "strict" \| "as-given" \| "balance"` ([`crate::urdf::InertiaPolicy`]) | |
 //! | `[theta]` | `symbol` (θ's name in expressions), `passive` (the joint with τ = 0), `range = [lo, hi]` | Eqs. 1-2 |
 //! | `[parameters]` | runtime parameters of the interlock with their defaults (`beta = 0.0`) | Eq. 22 |
 //! | `[derived]` | optional named expressions of parameters, in order, each may use earlier ones | Eqs. 52-56 |
@@ -109,6 +109,9 @@ pub struct Spec {
     pub source: String,
     /// The URDF, resolved relative to the spec file's folder (as written if there is no file).
     pub urdf: PathBuf,
+    /// What to do with the URDF's inertia tensors that no rigid body has (`[robot].inertia`,
+    /// default strict; the command line and the builder may set it).
+    pub inertia: crate::urdf::InertiaPolicy,
     /// Gravity in the root frame (m/s²), if the spec sets it.
     pub gravity: Option<[f64; 3]>,
     /// The name of θ, the angle around the contact point (paper Eq. 2), in expressions.

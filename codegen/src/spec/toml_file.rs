@@ -415,10 +415,17 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
     let mut name = None;
     let mut urdf = None;
     let mut gravity = None;
+    let mut inertia = crate::urdf::InertiaPolicy::default();
     if let Some(sec) = take("robot") {
-        w.check_keys(&sec, &["name", "urdf", "gravity"]);
+        w.check_keys(&sec, &["name", "urdf", "gravity", "inertia"]);
         name = w.string(&sec, "name", true);
         urdf = w.string(&sec, "urdf", true);
+        if let Some(policy) = w.string(&sec, "inertia", false) {
+            match policy.value.parse() {
+                Ok(p) => inertia = p,
+                Err(e) => w.err(policy.loc, e),
+            }
+        }
         if let Some((_, v)) = sec.get("gravity") {
             gravity = w
                 .numbers(&sec.key_path("gravity"), v, 3, "[x, y, z]")
@@ -668,6 +675,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
         path: path.map(Path::to_path_buf),
         source: text.to_string(),
         urdf: urdf_path,
+        inertia,
         gravity,
         theta,
         passive,

@@ -1,20 +1,25 @@
 //! The URDF front end: takes the text of a URDF robot description and yields a validated
 //! [`Robot`] tree, or refuses it with a [`UrdfError`] naming the offending link or joint.
 //!
-//! Parsing is done by `urdf-rs`; this module adds what that crate leaves unchecked. Before
-//! parsing, a small scan of the raw XML refuses `xyz`/`rpy` values that are not exactly three
-//! numbers (urdf-rs silently drops unparsable tokens), revolute and prismatic joints without a
-//! `<limit>` (urdf-rs silently gives them the limits 0, 0) and `quat_xyzw` orientations in
-//! documents older than URDF 1.1 (which urdf-rs silently ignores). After parsing it refuses
-//! unsupported joint types, dangling or duplicate names, anything but a single tree, non-finite
-//! numbers, physically impossible masses and inertia tensors, and mimic tags that cannot be
-//! resolved (naming an unknown or fixed joint, or in a cycle), collecting every problem it finds
-//! rather than stopping at the first. The pre-scan also refuses what would make
-//! urdf-rs fail without a place (unclosed elements, mismatched end tags, numbers that are not
-//! numbers, unknown joint types) or overflow its stack (nesting deeper than 100 elements), and
-//! the fold refuses chains of more than [`MAX_FIXED_CHAIN`] fixed joints. [`check_for_dynamics`]
-//! is the further check of the commands that derive M(q): at most [`MAX_DOF`] degrees of freedom,
-//! and no joint that moves no mass.
+//! Reading is in stages. [`prescan`] reads the raw XML first: strict about what the dynamics
+//! reads (a number that is not a number, an `xyz`/`rpy` that is not three numbers, a
+//! revolute or prismatic joint without `<limit>`, which urdf-rs would silently read as 0, 0, a
+//! `quat_xyzw` before URDF 1.1, an unknown joint type, unclosed or mismatched elements, nesting
+//! deeper than 100), and tolerant about everything else: malformed `<visual>` and
+//! `<collision>` content, materials, namespaces, a second `<axis>`, attributes URDF does not
+//! have and unknown elements are left out with a warning in [`Robot::warnings`] naming the
+//! element and its line (urdfdom's reading: the first of each element). urdf-rs then reads a
+//! document rebuilt from the kept tags only. The [`InertiaPolicy`] of [`UrdfOptions`] decides
+//! what happens to inertia tensors no rigid body has ([`inertia`]: refused, kept or balanced).
+//! After parsing this module refuses unsupported joint types, dangling or duplicate names,
+//! anything but a single tree, non-finite numbers, negative masses and mimic tags that cannot
+//! be resolved (naming an unknown or fixed joint, or in a cycle), collecting every problem it
+//! finds rather than stopping at the first; limits that mean nothing (lower above upper,
+//! negative effort or velocity) are warnings, refused only where the spec's range check uses
+//! them. The fold refuses chains of more than [`MAX_FIXED_CHAIN`] fixed joints.
+//! [`check_for_dynamics`] is the further check of the commands that derive M(q): at most
+//! [`MAX_DOF`] degrees of freedom, and no joint that moves no mass. A file that only xacro can
+//! read is refused first, at its first xacro construct.
 //!
 //! Mimic joints (`<mimic joint="leader" multiplier="k" offset="c"/>` on a revolute, continuous or
 //! prismatic joint) are bodies of the tree like other DOF joints; their couplings
@@ -32,9 +37,18 @@
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-use nalgebra::{Matrix3, SymmetricEigen};
-
 use crate::model::{Body, Inertial, Joint, JointKind, LinkPart, NamedPose, Pose, Robot};
+
+pub mod inertia;
+pub mod prescan;
+mod xml_tags;
+
+use inertia::Defect;
+pub use inertia::{InertiaPolicy, UrdfOptions};
+
+/// What a refusal of an inertia tensor says about loading it anyway.
+const INERTIA_HINT: &str = "; to load it anyway, choose the inertia policy as-given (evaluated \
+                            as Pinocchio does) or balance (repaired as MuJoCo's balanceinertia)";
 
 /// Why a URDF was refused. Every message names the offending link or joint.
 #[derive(Debug, thiserror::Error)]
@@ -253,7 +267,7 @@ pub enum UrdfError {
     /// An inertia tensor that is not positive semi-definite.
     #[error(
         "link '{link}' has an inertia tensor that is not positive semi-definite (principal \
-         moments {})",
+         moments {}){INERTIA_HINT}",
         list(moments)
     )]
     NotPositiveSemiDefinite {
@@ -265,7 +279,7 @@ pub enum UrdfError {
     /// Principal moments of inertia that break the triangle inequality.
     #[error(
         "link '{link}' has principal moments of inertia {} that break the triangle inequality \
-         (no moment may exceed the sum of the other two)",
+         (no moment may exceed the sum of the other two){INERTIA_HINT}",
         list(moments)
     )]
     TriangleInequality {
@@ -485,26 +499,46 @@ fn gather(mut errors: Vec<UrdfError>) -> Result<(), UrdfError> {
     }
 }
 
-/// Reads and validates a URDF file; errors name the path.
+/// Reads and validates a URDF file with the default [`UrdfOptions`]; errors name the path.
 pub fn load_urdf(path: &Path) -> Result<Robot, UrdfError> {
+    load_urdf_with(path, &UrdfOptions::default())
+}
+
+/// Reads and validates a URDF file; errors name the path.
+pub fn load_urdf_with(path: &Path, options: &UrdfOptions) -> Result<Robot, UrdfError> {
     let xml = crate::input::read_input(path).map_err(|error| UrdfError::Io {
         path: path.to_owned(),
         error,
     })?;
-    parse_urdf(&xml).map_err(|error| UrdfError::InFile {
+    parse_urdf_with(&xml, options).map_err(|error| UrdfError::InFile {
         path: path.to_owned(),
         error: Box::new(error),
     })
 }
 
-/// Parses and validates the text of a URDF.
+/// Parses and validates the text of a URDF with the default [`UrdfOptions`].
 pub fn parse_urdf(xml: &str) -> Result<Robot, UrdfError> {
+    parse_urdf_with(xml, &UrdfOptions::default())
+}
+
+/// Parses and validates the text of a URDF: the pre-scan (strict about what the dynamics reads,
+/// warnings for the rest), urdf-rs on the dynamics' part of the document, the inertia policy,
+/// then the checks and the fold into a tree.
+pub fn parse_urdf_with(xml: &str, options: &UrdfOptions) -> Result<Robot, UrdfError> {
     if let Some(e) = xacro_place(xml) {
         return Err(e);
     }
-    gather(prescan::check(xml))?;
-    let urdf = urdf_rs::read_from_string(xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
-    build(&urdf)
+    let scanned = prescan::scan(xml).map_err(|errors| match gather(errors) {
+        Err(e) => e,
+        Ok(()) => UrdfError::NoLinks,
+    })?;
+    let mut urdf =
+        urdf_rs::read_from_string(&scanned.xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
+    let mut warnings = scanned.warnings;
+    apply_inertia_policy(&mut urdf, options.inertia, &mut warnings);
+    let mut robot = build(&urdf, options.inertia)?;
+    robot.warnings.splice(0..0, warnings);
+    Ok(robot)
 }
 
 /// The first xacro construct outside comments (`${`, `$(`, or an element or attribute in the
@@ -564,8 +598,16 @@ fn check_origin(owner: impl FnOnce() -> String, p: &urdf_rs::Pose, errors: &mut 
     }
 }
 
-/// Checks a link's inertial data (mass, inertia tensor, origin).
-fn check_inertial(link: &urdf_rs::Link, errors: &mut Vec<UrdfError>) {
+/// Checks a link's inertial data (mass, inertia tensor, origin). A tensor no rigid body has
+/// is an error under [`InertiaPolicy::Strict`] and a warning otherwise (under
+/// [`InertiaPolicy::Balance`] it was repaired before, by [`apply_inertia_policy`], where it
+/// could be).
+fn check_inertial(
+    link: &urdf_rs::Link,
+    policy: InertiaPolicy,
+    errors: &mut Vec<UrdfError>,
+    warnings: &mut Vec<String>,
+) {
     let name = &link.name;
     let inertial = &link.inertial;
     check_origin(
@@ -589,49 +631,88 @@ fn check_inertial(link: &urdf_rs::Link, errors: &mut Vec<UrdfError>) {
         });
         return;
     }
-    let scale = inertia.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    if scale == 0.0 {
+    let (moments, tol) = inertia::principal_moments(inertia).unwrap_or(([f64::NAN; 3], 0.0));
+    let error = match inertia::defect(moments, tol) {
+        None => return,
+        Some(Defect::NotPositiveSemiDefinite) => UrdfError::NotPositiveSemiDefinite {
+            link: name.clone(),
+            moments,
+        },
+        Some(Defect::Triangle) => UrdfError::TriangleInequality {
+            link: name.clone(),
+            moments,
+        },
+    };
+    if policy == InertiaPolicy::AsGiven && moments.iter().all(|m| m.is_finite()) {
+        let text = error.to_string();
+        let text = text.strip_suffix(INERTIA_HINT).unwrap_or(&text);
+        warnings.push(format!(
+            "{text}; evaluated as given (inertia policy as-given)"
+        ));
+    } else {
+        errors.push(error);
+    }
+}
+
+/// Under [`InertiaPolicy::Balance`], replaces every inertia tensor that no rigid body has by
+/// MuJoCo's balance of it (the mean of its principal moments on the diagonal), with a warning
+/// naming the link, the tensor before and after. Other policies change nothing.
+fn apply_inertia_policy(
+    urdf: &mut urdf_rs::Robot,
+    policy: InertiaPolicy,
+    warnings: &mut Vec<String>,
+) {
+    if policy != InertiaPolicy::Balance {
         return;
     }
-    let [ixx, ixy, ixz, iyy, iyz, izz] = inertia.map(|v| v / scale);
-    let m = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
-    let moments = match SymmetricEigen::try_new(m, f64::EPSILON, 10_000) {
-        Some(eigen) => {
-            let mut e = [
-                eigen.eigenvalues[0],
-                eigen.eigenvalues[1],
-                eigen.eigenvalues[2],
-            ];
-            e.sort_by(f64::total_cmp);
-            e
+    for link in &mut urdf.links {
+        let i = &mut link.inertial.inertia;
+        let inertia = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+        if inertia.iter().any(|v| !v.is_finite()) {
+            continue;
         }
-        None => [f64::NAN; 3],
-    };
-    let tol = 1e-12 * moments.iter().map(|v| v.abs()).sum::<f64>();
-    let unscaled = moments.map(|v| v * scale);
-    let [a, b, c] = moments;
-    // Written so that NaN moments (no convergence) fail the first test.
-    let semi_definite = a >= -tol;
-    // Ascending order: a + b >= c is the only one of the three inequalities that can fail.
-    let triangle = a + b >= c - tol;
-    if !semi_definite {
-        errors.push(UrdfError::NotPositiveSemiDefinite {
-            link: name.clone(),
-            moments: unscaled,
-        });
-    } else if !triangle {
-        errors.push(UrdfError::TriangleInequality {
-            link: name.clone(),
-            moments: unscaled,
-        });
+        let Some((moments, tol)) = inertia::principal_moments(inertia) else {
+            continue;
+        };
+        if inertia::defect(moments, tol).is_none() {
+            continue;
+        }
+        if let Some(b) = inertia::balanced(inertia) {
+            warnings.push(format!(
+                "link '{}' has principal moments of inertia {} that no rigid body has; balanced \
+                 to {} on the diagonal (inertia policy balance, as MuJoCo's balanceinertia): \
+                 ixx, ixy, ixz, iyy, iyz, izz were {}",
+                link.name,
+                list(&moments),
+                b[0],
+                list(&inertia)
+            ));
+            [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz] = b;
+        }
     }
 }
 
 /// Checks one joint by itself; `Some` if it can be part of the tree.
-fn check_joint(joint: &urdf_rs::Joint, errors: &mut Vec<UrdfError>) -> Option<Connection> {
+fn check_joint(
+    joint: &urdf_rs::Joint,
+    errors: &mut Vec<UrdfError>,
+    warnings: &mut Vec<String>,
+) -> Option<Connection> {
     use urdf_rs::JointType as T;
     let name = &joint.name;
     let before = errors.len();
+    for (what, v) in [
+        ("effort", joint.limit.effort),
+        ("velocity", joint.limit.velocity),
+    ] {
+        if v < 0.0 || !v.is_finite() {
+            // urdfdom reads them; nothing in pdac uses them.
+            warnings.push(format!(
+                "joint '{name}' has {what} limit {v}: a limit on the magnitude of the {what} is \
+                 not negative; ignored (pdac does not use it)"
+            ));
+        }
+    }
     check_origin(|| format!("joint '{name}'"), &joint.origin, errors);
     let kind = match joint.joint_type {
         T::Fixed => None,
@@ -645,11 +726,16 @@ fn check_joint(joint: &urdf_rs::Joint, errors: &mut Vec<UrdfError>) -> Option<Co
                     upper,
                 });
             } else if lower > upper {
-                errors.push(UrdfError::InvertedLimits {
-                    joint: name.clone(),
-                    lower,
-                    upper,
-                });
+                // Irrelevant to M, G and C; refused where limits are used (the spec's range
+                // check, `ReduceError::InvertedLimits`).
+                warnings.push(
+                    UrdfError::InvertedLimits {
+                        joint: name.clone(),
+                        lower,
+                        upper,
+                    }
+                    .to_string(),
+                );
             }
             Some(if joint.joint_type == T::Revolute {
                 JointKind::Revolute { lower, upper }
@@ -722,11 +808,12 @@ fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// Validates the parsed URDF and folds it into the body tree.
-fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
+fn build(urdf: &urdf_rs::Robot, policy: InertiaPolicy) -> Result<Robot, UrdfError> {
     if urdf.links.is_empty() {
         return Err(UrdfError::NoLinks);
     }
     let mut errors = Vec::new();
+    let mut warnings = Vec::new();
     // Structural errors make the tree meaningless; value errors do not.
     let mut broken_references = false;
 
@@ -742,21 +829,7 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
         } else {
             link_index.insert(name, k);
         }
-        check_inertial(link, &mut errors);
-        for visual in &link.visual {
-            check_origin(
-                || format!("link '{name}' visual"),
-                &visual.origin,
-                &mut errors,
-            );
-        }
-        for collision in &link.collision {
-            check_origin(
-                || format!("link '{name}' collision"),
-                &collision.origin,
-                &mut errors,
-            );
-        }
+        check_inertial(link, policy, &mut errors, &mut warnings);
     }
 
     let mut joint_names: HashSet<&str> = HashSet::new();
@@ -772,7 +845,7 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
                 errors.push(UrdfError::DuplicateJoint(name.to_owned()));
             }
         }
-        connections.push(check_joint(joint, &mut errors));
+        connections.push(check_joint(joint, &mut errors, &mut warnings));
         let mut lookup = |role: &'static str, link: &str| {
             let found = link_index.get(link).copied();
             if found.is_none() {
@@ -805,7 +878,8 @@ fn build(urdf: &urdf_rs::Robot) -> Result<Robot, UrdfError> {
         // Always an error: every broken reference pushed one.
         return gather(errors).and(Err(UrdfError::NoLinks));
     }
-    let (mut mimics, warnings) = resolve_mimics(urdf, &mut errors);
+    let (mut mimics, mimic_warnings) = resolve_mimics(urdf, &mut errors);
+    warnings.extend(mimic_warnings);
 
     // Every joint now has both ends; find each link's parent joints and child joints.
     let n = urdf.links.len();
@@ -1150,420 +1224,4 @@ fn fold(
         mimics: Vec::new(),
         warnings: Vec::new(),
     })
-}
-
-/// A small scan of the raw XML for what urdf-rs accepts silently. It tolerates anything: on
-/// malformed XML it stops and leaves the complaint to urdf-rs.
-mod prescan {
-    use super::UrdfError;
-
-    /// A start tag (`<name a="v" ...>` or `<name .../>`) or an end tag (`</name>`).
-    enum Token<'a> {
-        Start {
-            name: &'a str,
-            attrs: Vec<(&'a str, &'a str)>,
-            empty: bool,
-        },
-        End(&'a str),
-    }
-
-    /// Yields the tags of a document, skipping comments, CDATA, processing instructions and
-    /// declarations; ends at the first thing it does not understand.
-    struct Tags<'a> {
-        src: &'a str,
-        pos: usize,
-        /// Where the last token started.
-        start: usize,
-        /// Where the scan stopped on markup it does not understand (not at the end).
-        stuck: Option<usize>,
-    }
-
-    impl<'a> Tags<'a> {
-        fn new(src: &'a str) -> Self {
-            Tags {
-                src,
-                pos: 0,
-                start: 0,
-                stuck: None,
-            }
-        }
-    }
-
-    /// Line and column (1-based, columns in characters) of byte `at` of `src`.
-    fn line_col(src: &str, at: usize) -> (usize, usize) {
-        let before = src.get(..at).unwrap_or(src);
-        let line = before.matches('\n').count() + 1;
-        let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (line, col)
-    }
-
-    /// Elements nested deeper than this are refused before urdf-rs, whose recursive descent
-    /// would overflow the stack on deep enough nesting. URDF needs about 6 levels.
-    pub(super) const MAX_NESTING: usize = 100;
-
-    fn is_space(b: u8) -> bool {
-        matches!(b, b' ' | b'\t' | b'\r' | b'\n')
-    }
-
-    impl<'a> Iterator for Tags<'a> {
-        type Item = Token<'a>;
-
-        fn next(&mut self) -> Option<Token<'a>> {
-            let token = self.scan();
-            if token.is_none()
-                && self.stuck.is_none()
-                && let Some(k) = self.src.get(self.pos..).and_then(|rest| rest.find('<'))
-            {
-                self.stuck = Some(self.pos + k);
-            }
-            token
-        }
-    }
-
-    impl<'a> Tags<'a> {
-        fn scan(&mut self) -> Option<Token<'a>> {
-            'outer: loop {
-                let start = self.pos + self.src.get(self.pos..)?.find('<')?;
-                self.start = start;
-                let rest = self.src.get(start..)?;
-                for (open, close) in [
-                    ("<!--", "-->"),
-                    ("<![CDATA[", "]]>"),
-                    ("<?", "?>"),
-                    ("<!", ">"),
-                ] {
-                    if let Some(body) = rest.strip_prefix(open) {
-                        self.pos = start + open.len() + body.find(close)? + close.len();
-                        continue 'outer;
-                    }
-                }
-                if let Some(body) = rest.strip_prefix("</") {
-                    let end = body.find('>')?;
-                    self.pos = start + 2 + end + 1;
-                    return Some(Token::End(body.get(..end)?.trim()));
-                }
-                let b = rest.as_bytes();
-                let at = |i: usize| b.get(i).copied();
-                let mut i = 1;
-                while at(i).is_some_and(|c| !is_space(c) && c != b'/' && c != b'>') {
-                    i += 1;
-                }
-                let name = rest.get(1..i)?;
-                if name.is_empty() {
-                    return None;
-                }
-                let mut attrs = Vec::new();
-                loop {
-                    while at(i).is_some_and(is_space) {
-                        i += 1;
-                    }
-                    match at(i)? {
-                        b'>' => {
-                            self.pos = start + i + 1;
-                            return Some(Token::Start {
-                                name,
-                                attrs,
-                                empty: false,
-                            });
-                        }
-                        b'/' if at(i + 1) == Some(b'>') => {
-                            self.pos = start + i + 2;
-                            return Some(Token::Start {
-                                name,
-                                attrs,
-                                empty: true,
-                            });
-                        }
-                        _ => {}
-                    }
-                    let a = i;
-                    while at(i).is_some_and(|c| !is_space(c) && !matches!(c, b'=' | b'/' | b'>')) {
-                        i += 1;
-                    }
-                    let attr = rest.get(a..i)?;
-                    while at(i).is_some_and(is_space) {
-                        i += 1;
-                    }
-                    if attr.is_empty() || at(i)? != b'=' {
-                        return None;
-                    }
-                    i += 1;
-                    while at(i).is_some_and(is_space) {
-                        i += 1;
-                    }
-                    let quote = at(i)?;
-                    if quote != b'"' && quote != b'\'' {
-                        return None;
-                    }
-                    let v = i + 1;
-                    let len = rest.get(v..)?.find(char::from(quote))?;
-                    attrs.push((attr, rest.get(v..v + len)?));
-                    i = v + len + 1;
-                }
-            }
-        }
-    }
-
-    /// An open element: its name and, for a top-level link or joint, what the scan tracks.
-    struct Open<'a> {
-        name: &'a str,
-        /// Where its start tag is.
-        at: usize,
-        ident: &'a str,
-        joint_type: &'a str,
-        has_limit: bool,
-        has_parent: bool,
-        has_child: bool,
-    }
-
-    fn attr<'a>(attrs: &[(&'a str, &'a str)], name: &str) -> Option<&'a str> {
-        attrs.iter().find(|(a, _)| *a == name).map(|(_, v)| *v)
-    }
-
-    /// `(major, minor)` of the `version` attribute, 1.0 if absent or malformed (as urdf-rs).
-    fn version(v: Option<&str>) -> (u32, u32) {
-        v.and_then(|v| {
-            let (major, minor) = v.trim().split_once('.')?;
-            Some((major.parse().ok()?, minor.parse().ok()?))
-        })
-        .unwrap_or((1, 0))
-    }
-
-    /// Checks a top-level joint once all of it has been seen.
-    fn close(open: &Open<'_>, depth: usize, errors: &mut Vec<UrdfError>) {
-        if depth != 1 || open.name != "joint" {
-            return;
-        }
-        let joint = open.ident;
-        for (present, role) in [(open.has_parent, "parent"), (open.has_child, "child")] {
-            if !present {
-                errors.push(UrdfError::Xml(format!(
-                    "joint '{joint}' has no <{role}> element"
-                )));
-            }
-        }
-        match open.joint_type {
-            "revolute" | "continuous" | "prismatic" | "fixed" | "floating" | "planar"
-            | "spherical" => {}
-            "" => errors.push(UrdfError::Xml(format!(
-                "joint '{joint}' has no type attribute"
-            ))),
-            kind => errors.push(UrdfError::UnsupportedJoint {
-                joint: joint.to_owned(),
-                kind: kind.to_owned(),
-            }),
-        }
-        if matches!(open.joint_type, "revolute" | "prismatic") && !open.has_limit {
-            errors.push(UrdfError::MissingLimit {
-                joint: joint.to_owned(),
-                kind: open.joint_type.to_owned(),
-            });
-        }
-    }
-
-    /// What the XML reader beneath urdf-rs cannot take about namespaces (it panics formatting
-    /// them, found by cargo-fuzz): a default namespace (`xmlns="…"`; URDF is not namespaced), a
-    /// name with an empty prefix or local part (`:upper`), or a prefix no `xmlns:p` declared
-    /// before (`xml` and `xmlns` excepted). Declarations `xmlns:p="…"` are allowed (xacro leaves
-    /// them) and remembered in `prefixes`.
-    fn namespace_problem<'a>(
-        name: &'a str,
-        attrs: &[(&'a str, &'a str)],
-        prefixes: &mut Vec<&'a str>,
-    ) -> Option<String> {
-        for (a, _) in attrs {
-            if *a == "xmlns" {
-                return Some(
-                    "a default XML namespace (xmlns=\"…\"): URDF is not namespaced".into(),
-                );
-            }
-            if let Some(p) = a.strip_prefix("xmlns:") {
-                prefixes.push(p);
-            }
-        }
-        let check = |n: &str, what: &str| -> Option<String> {
-            let (p, local) = n.split_once(':')?;
-            if p.is_empty() || local.is_empty() || local.contains(':') {
-                return Some(format!("{what} '{n}' is not a valid XML name"));
-            }
-            if p != "xml" && p != "xmlns" && !prefixes.contains(&p) {
-                return Some(format!(
-                    "{what} '{n}' uses the namespace prefix '{p}', which no xmlns:{p} declares"
-                ));
-            }
-            None
-        };
-        check(name, "element").or_else(|| attrs.iter().find_map(|(a, _)| check(a, "attribute")))
-    }
-
-    /// The problems the scan finds, in document order.
-    pub(super) fn check(xml: &str) -> Vec<UrdfError> {
-        let mut errors = Vec::new();
-        let mut stack: Vec<Open<'_>> = Vec::new();
-        let mut urdf_version = (1, 0);
-        let mut seen_root = false;
-        let mut prefixes: Vec<&str> = Vec::new();
-        let mut tags = Tags::new(xml);
-        while let Some(token) = tags.next() {
-            match token {
-                Token::Start { name, attrs, empty } => {
-                    if let Some(problem) = namespace_problem(name, &attrs, &mut prefixes) {
-                        let (line, col) = line_col(xml, tags.start);
-                        errors.push(UrdfError::Xml(format!(
-                            "line {line}, column {col}: <{name}>: {problem}"
-                        )));
-                        return errors;
-                    }
-                    let depth = stack.len();
-                    if depth >= MAX_NESTING {
-                        let (line, col) = line_col(xml, tags.start);
-                        errors.push(UrdfError::Xml(format!(
-                            "line {line}, column {col}: <{name}> is nested more than \
-                             {MAX_NESTING} elements deep"
-                        )));
-                        return errors;
-                    }
-                    if depth == 0 {
-                        if seen_root {
-                            let (line, col) = line_col(xml, tags.start);
-                            errors.push(UrdfError::Xml(format!(
-                                "line {line}, column {col}: a second document element <{name}> \
-                                 after </robot>: a URDF has one"
-                            )));
-                            return errors;
-                        }
-                        seen_root = true;
-                        if name != "robot" {
-                            errors.push(UrdfError::Xml(format!(
-                                "the document element is <{name}>, not <robot>"
-                            )));
-                            return errors;
-                        }
-                        urdf_version = version(attr(&attrs, "version"));
-                    }
-                    if depth >= 2 && matches!(stack[1].name, "link" | "joint") {
-                        if depth == 2 {
-                            let joint = &mut stack[1];
-                            match name {
-                                "limit" => joint.has_limit = true,
-                                "parent" => joint.has_parent = true,
-                                "child" => joint.has_child = true,
-                                _ => {}
-                            }
-                        }
-                        let owner = format!("{} '{}'", stack[1].name, stack[1].ident);
-                        let element = || {
-                            let mut path: Vec<&str> = stack[2..].iter().map(|o| o.name).collect();
-                            path.push(name);
-                            path.join("/")
-                        };
-                        for &(a, value) in &attrs {
-                            if matches!(a, "xyz" | "rpy") && !three_numbers(value) {
-                                errors.push(UrdfError::BadNumbers {
-                                    owner: owner.clone(),
-                                    element: element(),
-                                    attr: a.to_owned(),
-                                    value: value.to_owned(),
-                                });
-                            }
-                            if is_numeric(name, a) && value.trim().parse::<f64>().is_err() {
-                                errors.push(UrdfError::NotANumber {
-                                    owner: owner.clone(),
-                                    element: element(),
-                                    attr: a.to_owned(),
-                                    value: value.to_owned(),
-                                });
-                            }
-                            if a == "quat_xyzw" && urdf_version < (1, 1) {
-                                errors.push(UrdfError::IgnoredQuaternion {
-                                    owner: owner.clone(),
-                                    element: element(),
-                                });
-                            }
-                        }
-                    }
-                    let open = Open {
-                        name,
-                        at: tags.start,
-                        ident: attr(&attrs, "name").unwrap_or(""),
-                        joint_type: attr(&attrs, "type").unwrap_or(""),
-                        has_limit: false,
-                        has_parent: false,
-                        has_child: false,
-                    };
-                    if empty {
-                        close(&open, depth, &mut errors);
-                    } else {
-                        stack.push(open);
-                    }
-                }
-                Token::End(name) => {
-                    if let Some(open) = stack.last()
-                        && open.name != name
-                    {
-                        let (line, col) = line_col(xml, tags.start);
-                        let (l, c) = line_col(xml, open.at);
-                        errors.push(UrdfError::Xml(format!(
-                            "line {line}, column {col}: </{name}> does not close <{}> (opened at \
-                             line {l}, column {c})",
-                            open.name
-                        )));
-                        return errors;
-                    }
-                    if let Some(k) = stack.iter().rposition(|o| o.name == name) {
-                        while stack.len() > k {
-                            let depth = stack.len() - 1;
-                            if let Some(open) = stack.pop() {
-                                close(&open, depth, &mut errors);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        if tags.stuck.is_none()
-            && let Some(open) = stack.last()
-        {
-            let (line, col) = line_col(xml, open.at);
-            errors.push(UrdfError::Xml(format!(
-                "line {line}, column {col}: <{}> is never closed",
-                open.name
-            )));
-            return errors;
-        }
-        if let Some(at) = tags.stuck {
-            // Markup the scan cannot read is not well-formed XML; saying so here also keeps
-            // whatever follows it (e.g. deep nesting) from urdf-rs.
-            let (line, col) = line_col(xml, at);
-            let excerpt: String = xml[at..].chars().take(24).collect();
-            errors.push(UrdfError::Xml(format!(
-                "line {line}, column {col}: not well-formed XML at '{}'",
-                excerpt.escape_debug()
-            )));
-        }
-        errors
-    }
-
-    /// Whether attribute `attr` of element `element` (inside a link or joint) holds one number.
-    fn is_numeric(element: &str, attr: &str) -> bool {
-        match element {
-            "mass" => attr == "value",
-            "inertia" => matches!(attr, "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz"),
-            "limit" => matches!(attr, "lower" | "upper" | "effort" | "velocity"),
-            "dynamics" => matches!(attr, "damping" | "friction"),
-            "mimic" => matches!(attr, "multiplier" | "offset"),
-            _ => false,
-        }
-    }
-
-    fn three_numbers(value: &str) -> bool {
-        let mut count = 0;
-        for token in value.split_whitespace() {
-            if token.parse::<f64>().is_err() {
-                return false;
-            }
-            count += 1;
-        }
-        count == 3
-    }
 }

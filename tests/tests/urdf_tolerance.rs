@@ -1,0 +1,294 @@
+//! Real URDFs as they come: strict about what the dynamics reads, tolerant about the rest.
+//! Malformed visual and collision content, namespaced materials, a second `<axis>`, attributes
+//! URDF does not have and unknown elements load with a warning naming the element and its line,
+//! and the dynamics is exactly that of the clean file (urdfdom's reading: the first of each
+//! element). Inertias no rigid body has are refused by default, evaluated as given or balanced
+//! (MuJoCo's `balanceinertia`) on request. Inverted limits warn, and are refused where the
+//! spec's range check uses them.
+
+use pdac_codegen::dynamics::ParamMode;
+use pdac_codegen::{InertiaPolicy, Robot, UrdfOptions, parse_urdf, parse_urdf_with};
+
+use crate::common::derive;
+
+/// A two-link arm; `link_extra` goes inside link `upper` (after its inertial), `joint_extra`
+/// inside joint `elbow`, `top` at the top level, and `inertia` is the lower link's tensor.
+fn arm(link_extra: &str, joint_extra: &str, top: &str, inertia: &str) -> String {
+    format!(
+        r#"<?xml version="1.0"?>
+<robot name="arm">
+  {top}
+  <link name="base"/>
+  <link name="upper">
+    <inertial>
+      <origin xyz="0 0 0.2" rpy="0 0 0"/>
+      <mass value="2"/>
+      <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.004"/>
+    </inertial>
+    {link_extra}
+  </link>
+  <link name="lower">
+    <inertial>
+      <origin xyz="0.01 0 0.15" rpy="0.1 0 0"/>
+      <mass value="1.5"/>
+      <inertia {inertia}/>
+    </inertial>
+  </link>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="upper"/>
+    <axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="5"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="upper"/><child link="lower"/>
+    <origin xyz="0 0 0.4" rpy="0 0 0"/>
+    <axis xyz="1 0 0"/>
+    {joint_extra}
+    <limit lower="-2" upper="2" effort="10" velocity="5"/>
+  </joint>
+</robot>
+"#
+    )
+}
+
+const BOX: &str = r#"ixx="0.02" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.003""#;
+
+fn clean() -> String {
+    arm("", "", "", BOX)
+}
+
+/// M, G and C of a robot at a few states.
+fn dynamics_at(robot: &Robot) -> Vec<f64> {
+    let d = derive(robot, ParamMode::Numeric);
+    let mut e = d.evaluator();
+    let mut out = Vec::new();
+    for (q, qd) in [
+        ([0.3, -0.7], [0.5, 1.1]),
+        ([-1.2, 0.4], [-0.3, 0.2]),
+        ([0.0, 1.5], [2.0, -1.0]),
+    ] {
+        let s = e.eval(&q, &qd).unwrap();
+        out.extend(s.mass_matrix.into_iter().flatten());
+        out.extend(s.gravity);
+        out.extend(s.coriolis);
+    }
+    out
+}
+
+fn warned(robot: &Robot, needles: &[&str]) {
+    assert!(
+        robot
+            .warnings
+            .iter()
+            .any(|w| needles.iter().all(|n| w.contains(n))),
+        "no warning with {needles:?} in {:#?}",
+        robot.warnings
+    );
+}
+
+#[test]
+fn what_dynamics_never_reads_warns_and_loads_the_same_model() {
+    let plain = dynamics_at(&parse_urdf(&clean()).unwrap());
+    assert!(parse_urdf(&clean()).unwrap().warnings.is_empty());
+    let visual = r#"<visual>
+      <origin xyz="0 0 0.2" rpy="0 0"/>
+      <geometry><mesh filename="package://arm/upper.stl" scale="1 1 1 1"/></geometry>
+      <material name="grey" xmlns="http://www.w3.org/2000/xmlns/"><color rgba="0.5 0.5 0.5 1"/></material>
+    </visual>
+    <collision><geometry><cone radius="0.1" length="0.2"/></geometry></collision>
+    <collision><geometry><box size="0.1 0.1"/></geometry></collision>
+    <visual><geometry><cylinder radius="x" length="0.4"/></geometry></visual>"#;
+    let top = r#"<material name="grey" xmlns:foo="urn:x"><color rgba="0.5 0.5 0.5 1"/></material>
+  <gazebo reference="upper"><mu1>0.2</mu1></gazebo>
+  <jiont name="typo"/>"#;
+    // A second <axis> (urdfdom reads the first), an attribute URDF does not have, an element
+    // that means nothing in a joint.
+    let joint = r#"<axis xyz="0 0 1"/><dynamics damping="0.1" stiffness="3"/><hardware id="7"/>"#;
+    let text = arm(visual, joint, top, BOX);
+    let robot = parse_urdf(&text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(dynamics_at(&robot), plain, "the dynamics of the clean file");
+    let line = |needle: &str| {
+        text.lines()
+            .position(|l| l.contains(needle))
+            .map(|k| format!("line {},", k + 1))
+            .unwrap()
+    };
+    warned(
+        &robot,
+        &[
+            &line("scale=\"1 1 1 1\""),
+            "link 'upper'",
+            "visual/geometry/mesh scale=\"1 1 1 1\" is not three numbers",
+        ],
+    );
+    warned(
+        &robot,
+        &[
+            &line("origin xyz=\"0 0 0.2\" rpy=\"0 0\""),
+            "visual/origin rpy",
+        ],
+    );
+    warned(
+        &robot,
+        &[&line("<cone"), "collision/geometry/cone", "not a geometry"],
+    );
+    warned(&robot, &[&line("box size"), "size=\"0.1 0.1\""]);
+    warned(
+        &robot,
+        &[&line("radius=\"x\""), "radius=\"x\" is not a number"],
+    );
+    warned(
+        &robot,
+        &[&line("<jiont"), "<jiont> is not part of a URDF robot model"],
+    );
+    warned(
+        &robot,
+        &[
+            &line("<axis xyz=\"0 0 1\"/>"),
+            "joint 'elbow'",
+            "a second <axis>",
+        ],
+    );
+    warned(
+        &robot,
+        &[&line("stiffness"), "attribute 'stiffness' is not URDF's"],
+    );
+    warned(
+        &robot,
+        &[
+            &line("<hardware"),
+            "<hardware> is not part of URDF's <joint>",
+        ],
+    );
+    // The namespaced materials, the gazebo block: no warning (valid URDF extensions).
+    assert!(
+        !robot
+            .warnings
+            .iter()
+            .any(|w| w.contains("material") || w.contains("gazebo") || w.contains("xmlns")),
+        "{:#?}",
+        robot.warnings
+    );
+}
+
+#[test]
+fn what_dynamics_reads_stays_strict() {
+    // The same defects in the inertial or the joint are errors, at their place.
+    for (link_extra, joint_extra, needle) in [
+        (
+            "",
+            r#"<origin xyz="0 0" rpy="0 0 0"/>"#,
+            "xyz=\"0 0\" is not three numbers",
+        ),
+        (
+            "",
+            r#"<mimic joint="shoulder" multiplier="two"/>"#,
+            "multiplier=\"two\" is not a number",
+        ),
+    ] {
+        // A first <origin> in the joint is replaced by the test's (the fixture's comes first
+        // otherwise): build the joint without it.
+        let text = arm(link_extra, joint_extra, "", BOX)
+            .replace("    <origin xyz=\"0 0 0.4\" rpy=\"0 0 0\"/>\n", "");
+        let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+        assert!(
+            err.contains(needle) && err.contains("joint 'elbow'"),
+            "{err}"
+        );
+    }
+    let text = clean().replace("<mass value=\"2\"/>", "<mass value=\"2 kg\"/>");
+    let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+    assert!(
+        err.contains("link 'upper'") && err.contains("inertial/mass value=\"2 kg\""),
+        "{err}"
+    );
+}
+
+/// 1 + 1 < 3 (×0.01): the triangle inequality fails, as in CAD exports.
+const CAD: &str = r#"ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.03""#;
+
+#[test]
+fn inertias_no_body_has_are_refused_kept_or_balanced_on_request() {
+    let text = arm("", "", "", CAD);
+    let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+    assert!(
+        err.contains("link 'lower'")
+            && err.contains("triangle inequality")
+            && err.contains("as-given"),
+        "{err}"
+    );
+
+    let lower = |r: &Robot| {
+        r.bodies
+            .iter()
+            .flat_map(|b| &b.parts)
+            .find(|p| p.link == "lower")
+            .unwrap()
+            .inertial
+            .inertia
+    };
+    let given = parse_urdf_with(
+        &text,
+        &UrdfOptions {
+            inertia: InertiaPolicy::AsGiven,
+        },
+    )
+    .unwrap();
+    assert_eq!(lower(&given), [0.01, 0.0, 0.0, 0.01, 0.0, 0.03]);
+    warned(
+        &given,
+        &["link 'lower'", "triangle inequality", "evaluated as given"],
+    );
+
+    let balanced = parse_urdf_with(
+        &text,
+        &UrdfOptions {
+            inertia: InertiaPolicy::Balance,
+        },
+    )
+    .unwrap();
+    let mean = (0.01 + 0.01 + 0.03) / 3.0;
+    assert_eq!(lower(&balanced), [mean, 0.0, 0.0, mean, 0.0, mean]);
+    warned(&balanced, &["link 'lower'", "balanced", "balanceinertia"]);
+
+    // The balanced model is the clean model with the balanced tensor, term by term.
+    let by_hand = arm(
+        "",
+        "",
+        "",
+        &format!(r#"ixx="{mean}" ixy="0" ixz="0" iyy="{mean}" iyz="0" izz="{mean}""#),
+    );
+    assert_eq!(
+        dynamics_at(&balanced),
+        dynamics_at(&parse_urdf(&by_hand).unwrap())
+    );
+    // A tensor that is fine is never changed by the balance.
+    let fine = parse_urdf_with(
+        &clean(),
+        &UrdfOptions {
+            inertia: InertiaPolicy::Balance,
+        },
+    )
+    .unwrap();
+    assert_eq!(lower(&fine), [0.02, 0.001, 0.0, 0.02, 0.0, 0.003]);
+    assert!(fine.warnings.is_empty());
+}
+
+#[test]
+fn limits_that_mean_nothing_warn() {
+    let text = clean().replace(
+        r#"<limit lower="-2" upper="2" effort="10" velocity="5"/>
+  </joint>
+</robot>"#,
+        r#"<limit lower="2" upper="-2" effort="-10" velocity="-5"/>
+  </joint>
+</robot>"#,
+    );
+    let robot = parse_urdf(&text).unwrap_or_else(|e| panic!("{e}"));
+    warned(
+        &robot,
+        &["joint 'elbow'", "lower limit 2 above its upper limit -2"],
+    );
+    warned(&robot, &["joint 'elbow'", "effort limit -10"]);
+    warned(&robot, &["joint 'elbow'", "velocity limit -5"]);
+}

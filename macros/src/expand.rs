@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use pdac_codegen::InertiaPolicy;
 use pdac_codegen::build::BuildError;
 use pdac_codegen::compile::compile;
 use pdac_codegen::spec::{SpecErrors, parse_spec};
@@ -15,7 +16,7 @@ use syn::punctuated::Punctuated;
 use syn::{Ident, LitStr, Token};
 
 /// The keys `robot!` takes.
-const KEYS: [&str; 2] = ["path", "spec"];
+const KEYS: [&str; 3] = ["path", "spec", "inertia"];
 
 /// What the macro knows of its caller.
 #[derive(Debug, Clone, Default)]
@@ -131,7 +132,7 @@ pub(crate) fn robot(input: TokenStream, cx: &Context) -> TokenStream {
 }
 
 fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
-    let source = arguments(input)?;
+    let (source, inertia) = arguments(input)?;
     if cx.manifest_dir.is_none() && cx.call_file.is_none() {
         return Err(syn::Error::new_spanned(
             source.literal(),
@@ -166,6 +167,10 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
             (spec, None, "<spec>".to_string())
         }
     };
+    let mut spec = spec;
+    if let Some(policy) = inertia {
+        spec.inertia = policy;
+    }
     let urdf_file = spec.urdf.clone();
     let compiled = compile(spec, &[]).map_err(|e| spec_error(lit, &name, &e, cx))?;
     let text = match pdac_codegen::build::emit_compiled(&compiled, "pdac_macros::robot!") {
@@ -203,8 +208,9 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
     })
 }
 
-/// The spec's source from the arguments, or every problem of them.
-fn arguments(input: TokenStream) -> syn::Result<Source> {
+/// The spec's source and the inertia policy (`inertia = "strict" | "as-given" | "balance"`,
+/// over the spec's `[robot].inertia`) from the arguments, or every problem of them.
+fn arguments(input: TokenStream) -> syn::Result<(Source, Option<InertiaPolicy>)> {
     let args = Punctuated::<Arg, Token![,]>::parse_terminated.parse2(input)?;
     let mut errors: Option<syn::Error> = None;
     let mut push = |e: syn::Error| match &mut errors {
@@ -212,8 +218,17 @@ fn arguments(input: TokenStream) -> syn::Result<Source> {
         None => errors = Some(e),
     };
     let mut source: Option<(Ident, Source)> = None;
+    let mut inertia: Option<(Ident, InertiaPolicy)> = None;
     for Arg { key, value } in args {
         let name = key.to_string();
+        if name == "inertia" {
+            match (&inertia, value.value().parse::<InertiaPolicy>()) {
+                (Some(_), _) => push(syn::Error::new_spanned(&key, "`inertia` is given twice")),
+                (None, Ok(p)) => inertia = Some((key, p)),
+                (None, Err(e)) => push(syn::Error::new_spanned(&value, e)),
+            }
+            continue;
+        }
         let this = match name.as_str() {
             "path" => Source::Path(value),
             "spec" => Source::Inline(value),
@@ -226,7 +241,7 @@ fn arguments(input: TokenStream) -> syn::Result<Source> {
                     &key,
                     format!(
                         "unknown argument `{name}`{hint}: robot! takes `path = \"<spec file>\"` \
-                         or `spec = \"<spec text>\"`"
+                         or `spec = \"<spec text>\"`, and optionally `inertia = \"…\"`"
                     ),
                 ));
                 continue;
@@ -247,12 +262,13 @@ fn arguments(input: TokenStream) -> syn::Result<Source> {
     if let Some(e) = errors {
         return Err(e);
     }
-    source.map(|(_, s)| s).ok_or_else(|| {
+    let source = source.map(|(_, s)| s).ok_or_else(|| {
         syn::Error::new(
             Span::call_site(),
             "robot! needs `path = \"<spec file>\"` or `spec = \"<spec text>\"`",
         )
-    })
+    })?;
+    Ok((source, inertia.map(|(_, p)| p)))
 }
 
 /// The known key within two edits of `name`, if any.
@@ -389,14 +405,15 @@ mod tests {
             errors(&expand(quote!(pth = "robots/gorilla2/sagittal.toml"))),
             [
                 "unknown argument `pth` (did you mean `path`?): robot! takes \
-              `path = \"<spec file>\"` or `spec = \"<spec text>\"`"
+              `path = \"<spec file>\"` or `spec = \"<spec text>\"`, and optionally \
+              `inertia = \"…\"`"
             ]
         );
         assert_eq!(
             errors(&expand(quote!(colour = "red"))),
             [
                 "unknown argument `colour`: robot! takes `path = \"<spec file>\"` or \
-              `spec = \"<spec text>\"`"
+              `spec = \"<spec text>\"`, and optionally `inertia = \"…\"`"
             ]
         );
         assert_eq!(
@@ -406,6 +423,13 @@ mod tests {
         assert_eq!(
             errors(&expand(quote!(path = "a.toml", path = "b.toml"))),
             ["`path` is given twice"]
+        );
+        assert_eq!(
+            errors(&expand(quote!(
+                path = "robots/gorilla2/sagittal.toml",
+                inertia = "loose"
+            ))),
+            ["unknown inertia policy 'loose' (expected strict, as-given or balance)"]
         );
         assert_eq!(
             errors(&expand(TokenStream::new())),

@@ -25,7 +25,12 @@
 //! }
 //! ```
 //!
-//! The arguments are `key = "string literal"` pairs: exactly one of `path` or `spec`. A relative
+//! The arguments are `key = "string literal"` pairs: exactly one of `path` or `spec`, and
+//! optionally `inertia = "strict" | "as-given" | "balance"`, what to do with the URDF's inertia
+//! tensors that no rigid body has (over the spec's `[robot].inertia`; see
+//! `pdac_codegen::InertiaPolicy`). The URDF's warnings (content the dynamics does not read,
+//! tensors kept or balanced) cannot be printed by a macro on stable Rust: `pdac derive --robot`
+//! shows them. A relative
 //! path (`path`, or the `urdf` of an inline spec) is looked up in the calling crate's
 //! `CARGO_MANIFEST_DIR` first and then in the folder of the source file that calls `robot!`
 //! (the way `include_str!` resolves paths); the first that exists is used.
@@ -50,6 +55,7 @@
 //! |---|---|---|
 //! | unknown key | the key | ``unknown argument `pth` (did you mean `path`?): robot! takes …`` |
 //! | key given twice, or both `path` and `spec` | the second key | ``` `path` is given twice ``` |
+//! | an unknown `inertia` policy | the value | `unknown inertia policy 'loose' (expected strict, as-given or balance)` |
 //! | a value that is not a string literal | the value | `expected string literal` |
 //! | no argument | the call | ``robot! needs `path = "<spec file>"` or `spec = "<spec text>"` `` |
 //! | spec file not found | the path | ``cannot find the robot spec `x.toml`: neither `$CARGO_MANIFEST_DIR/x.toml` nor `src/x.toml` exists`` |

@@ -54,21 +54,6 @@ enum Command {
     Study(commands::study::StudyArgs),
 }
 
-/// A message made safe for a terminal: control characters (other than the line breaks of a
-/// message of several lines) from names in the input are written as escapes, so that a file
-/// cannot move the cursor, clear the screen or retitle the window of whoever reads the error.
-fn terminal_text(msg: &str) -> String {
-    msg.chars()
-        .map(|c| {
-            if (c.is_control() && c != '\n') || matches!(c, '\u{2028}' | '\u{2029}') {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -82,7 +67,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError(msg)) => {
-            eprintln!("error: {}", terminal_text(&msg));
+            eprintln!("error: {}", commands::terminal_text(&msg));
             ExitCode::from(2)
         }
     }

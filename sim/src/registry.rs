@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use pdac_codegen::compile::{Compiled, compile};
-use pdac_codegen::spec::load_spec;
+use pdac_codegen::spec::{Spec, load_spec};
 
 use crate::CliError;
 
@@ -81,6 +81,13 @@ fn read(path: &Path) -> Result<String, CliError> {
         .map_err(|e| CliError(format!("cannot read {}: {e}", path.display())))
 }
 
+/// Compiles a spec and prints its URDF's warnings.
+fn compile_reporting(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, CliError> {
+    let compiled = compile(spec, overrides).map_err(|e| CliError(e.to_string()))?;
+    crate::commands::print_warnings(&compiled.spec.urdf, &compiled.robot.warnings);
+    Ok(compiled)
+}
+
 /// The spec text and its URDF's text, when `path` is a spec file.
 fn texts(path: &Path) -> Result<(String, String), CliError> {
     let spec = load_spec(path).map_err(|e| CliError(e.to_string()))?;
@@ -102,7 +109,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
             }
             let compile_one = |p: &Path| -> Result<Compiled, CliError> {
                 let spec = load_spec(p).map_err(|e| CliError(e.to_string()))?;
-                compile(spec, overrides).map_err(|e| CliError(e.to_string()))
+                compile_reporting(spec, overrides)
             };
             let name = path
                 .file_name()
@@ -142,7 +149,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
     {
         return Ok(Robot::Builtin(s.robot));
     }
-    let compiled = compile(spec, overrides).map_err(|e| CliError(e.to_string()))?;
+    let compiled = compile_reporting(spec, overrides)?;
     Ok(Robot::Compiled(Box::new(compiled)))
 }
 
@@ -170,7 +177,7 @@ pub fn resolve_with_sets(
                 s.name
             )));
         };
-        let compiled = compile(spec, sets).map_err(|e| CliError(e.to_string()))?;
+        let compiled = compile_reporting(spec, sets)?;
         robot = Robot::Compiled(Box::new(compiled));
     }
     let remaining = match robot {

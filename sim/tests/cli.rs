@@ -450,3 +450,115 @@ fn a_folder_of_two_plane_models_walks_in_3d_on_tapes() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--inertia strict|as-given|balance` on `eval` and `derive`, over a URDF whose link breaks the
+/// triangle inequality (as CAD exports do), and warnings on stderr, never on stdout; a spec
+/// whose URDF has inverted limits is refused where the limits are used (the range check),
+/// while `eval --urdf` of the same URDF only warns.
+#[test]
+fn inertia_policies_and_warnings_of_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("pdac-cli-inertia-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/compass/compass.urdf"),
+    )
+    .unwrap();
+    // The hip mass gets a tensor with 1 + 1 < 3; a visual with a bad mesh scale.
+    let cad = text.replacen(
+        r#"<inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <link name="swing_leg">"#,
+        r#"<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.03"/>
+    </inertial>
+    <visual><geometry><mesh filename="hip.stl" scale="1 1 1 1"/></geometry></visual>
+  </link>
+  <link name="swing_leg">"#,
+        1,
+    );
+    assert_ne!(cad, text);
+    let urdf = dir.join("cad.urdf");
+    std::fs::write(&urdf, &cad).unwrap();
+    let path = urdf.display().to_string();
+    let eval = |policy: Option<&str>| {
+        let mut args = vec!["eval", "--urdf", &path, "--q", "0.1,0.3", "--json"];
+        if let Some(p) = policy {
+            args.extend(["--inertia", p]);
+        }
+        pdac(&args)
+    };
+    let strict = eval(None);
+    let err = String::from_utf8_lossy(&strict.stderr);
+    assert_eq!(strict.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("triangle inequality") && err.contains("as-given"),
+        "{err}"
+    );
+    let m = |out: &std::process::Output| {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+        v["M"][0][0].as_f64().unwrap()
+    };
+    let given = eval(Some("as-given"));
+    let balanced = eval(Some("balance"));
+    let warn = String::from_utf8_lossy(&given.stderr);
+    assert!(
+        warn.contains("cad.urdf: warning:") && warn.contains("evaluated as given"),
+        "{warn}"
+    );
+    assert!(warn.contains("mesh scale=\"1 1 1 1\""), "{warn}");
+    assert!(
+        String::from_utf8_lossy(&balanced.stderr).contains("balanceinertia"),
+        "{}",
+        String::from_utf8_lossy(&balanced.stderr)
+    );
+    // The hip mass rides on the stance leg, turned by the ankle about y: M₁₁ changes by iyy.
+    let (mg, mb) = (m(&given), m(&balanced));
+    let plain = {
+        let p = dir.join("plain.urdf");
+        std::fs::write(&p, &text).unwrap();
+        let ps = p.display().to_string();
+        m(&pdac(&["eval", "--urdf", &ps, "--q", "0.1,0.3", "--json"]))
+    };
+    assert!(((mg - plain) - 0.01).abs() < 1e-12, "{mg} {plain}");
+    assert!(((mb - plain) - 0.05 / 3.0).abs() < 1e-12, "{mb} {plain}");
+    let derive = pdac(&["derive", "--urdf", &path, "--inertia", "balance"]);
+    assert!(
+        derive.status.success(),
+        "{}",
+        String::from_utf8_lossy(&derive.stderr)
+    );
+    assert!(String::from_utf8_lossy(&derive.stderr).contains("warning:"));
+
+    // Inverted limits: eval warns, the spec's range check refuses.
+    let inverted = text.replacen(
+        r#"<limit lower="-1.5707963267948966" upper="1.5707963267948966""#,
+        r#"<limit lower="1.5707963267948966" upper="-1.5707963267948966""#,
+        1,
+    );
+    assert_ne!(inverted, text);
+    std::fs::write(dir.join("compass.urdf"), &inverted).unwrap();
+    let ip = dir.join("compass.urdf").display().to_string();
+    let out = pdac(&["eval", "--urdf", &ip, "--q", "0.1,0.3", "--json"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("lower limit 1.5707963267948966 above"));
+    std::fs::copy(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/compass/compass.toml"),
+        dir.join("compass.toml"),
+    )
+    .unwrap();
+    let spec = dir.join("compass.toml").display().to_string();
+    let out = pdac(&["eval", "--robot", &spec, "--theta", "0.1", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("joint 'ankle' has lower limit")
+            && err.contains("interlock is checked against"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -18,6 +18,9 @@ pub struct CodegenArgs {
     /// Where to write the module.
     #[arg(short = 'o', long = "out")]
     pub out: PathBuf,
+    /// What to do with inertia tensors no rigid body has, over the spec's `[robot].inertia`.
+    #[arg(long, value_enum)]
+    pub inertia: Option<super::InertiaArg>,
 }
 
 /// Run `pdac codegen`.
@@ -27,8 +30,12 @@ pub fn run(a: &CodegenArgs) -> Result<(), CliError> {
         a.robot.display(),
         a.out.display()
     );
-    let source = pdac_codegen::build::generate(&a.robot, &command)?;
-    crate::atomic::write(&a.out, source.as_bytes())?;
+    let g = pdac_codegen::build::generate_with(&a.robot, &command, a.inertia.map(Into::into))?;
+    let urdf = pdac_codegen::spec::load_spec(&a.robot)
+        .map(|s| s.urdf)
+        .unwrap_or_else(|_| a.robot.clone());
+    super::print_warnings(&urdf, &g.warnings);
+    crate::atomic::write(&a.out, g.source.as_bytes())?;
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }

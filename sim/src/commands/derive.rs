@@ -32,6 +32,10 @@ pub struct DeriveArgs {
     /// Print only the sizes, not the equations (with --urdf).
     #[arg(long, requires = "urdf")]
     pub stats: bool,
+    /// What to do with inertia tensors no rigid body has; with --robot, over the spec's
+    /// `[robot].inertia`.
+    #[arg(long, value_enum)]
+    pub inertia: Option<super::InertiaArg>,
 }
 
 fn fmt_ops(c: &OpCount) -> String {
@@ -62,14 +66,23 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
                 if urdf_only.len() == 1 { "es" } else { "" }
             )));
         }
-        let compiled = pdac_codegen::compile::compile_file(spec)?;
+        let mut spec_file = pdac_codegen::spec::load_spec(spec)?;
+        if let Some(p) = a.inertia {
+            spec_file.inertia = p.into();
+        }
+        let compiled = pdac_codegen::compile::compile(spec_file, &[])?;
+        super::print_warnings(&compiled.spec.urdf, &compiled.robot.warnings);
         print!("{}", pdac_codegen::report::report(&compiled));
         return Ok(());
     }
     let Some(urdf) = &a.urdf else {
         return Err(CliError("give --urdf or --robot".into()));
     };
-    let robot = pdac_codegen::load_urdf(urdf)?;
+    let options = pdac_codegen::UrdfOptions {
+        inertia: a.inertia.map(Into::into).unwrap_or_default(),
+    };
+    let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
+    super::print_warnings(urdf, &robot.warnings);
     pdac_codegen::urdf::check_for_dynamics(&robot)
         .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
     let params = if a.numeric {

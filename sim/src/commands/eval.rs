@@ -54,6 +54,10 @@ pub struct EvalArgs {
     /// Mimic joints: follow their leaders (couple, the default) or independent (with --urdf).
     #[arg(long, value_enum, requires = "urdf")]
     pub mimic: Option<MimicArg>,
+    /// What to do with inertia tensors no rigid body has (principal moments not positive or
+    /// breaking the triangle inequality); with --robot, over the spec's `[robot].inertia`.
+    #[arg(long, value_enum)]
+    pub inertia: Option<super::InertiaArg>,
     /// Values of θ, comma-separated (with --robot).
     #[arg(long, allow_hyphen_values = true, requires = "robot")]
     pub theta: Option<String>,
@@ -114,10 +118,11 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
 }
 
 fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
-    let robot = pdac_codegen::load_urdf(urdf)?;
-    for w in &robot.warnings {
-        eprintln!("{}: warning: {w}", urdf.display());
-    }
+    let options = pdac_codegen::UrdfOptions {
+        inertia: a.inertia.map(Into::into).unwrap_or_default(),
+    };
+    let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
+    super::print_warnings(urdf, &robot.warnings);
     pdac_codegen::urdf::check_for_dynamics(&robot)
         .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
     let mimic = match a.mimic {
@@ -184,7 +189,10 @@ fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
         None => return Err(CliError("--theta is required with --robot".into())),
     };
     let overrides = super::walk::sets(&a.set)?;
-    let spec = load_spec(path)?;
+    let mut spec = load_spec(path)?;
+    if let Some(p) = a.inertia {
+        spec.inertia = p.into();
+    }
     let phase = match &a.phase {
         Some(p) => p.clone(),
         None if !spec.is_phased() => MAIN_PHASE.to_string(),
@@ -197,6 +205,7 @@ fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
         }
     };
     let compiled = compile(spec, &overrides)?;
+    super::print_warnings(&compiled.spec.urdf, &compiled.robot.warnings);
     let points = compiled.eval_phase(&phase, &thetas)?;
     if a.json {
         let out = serde_json::json!({

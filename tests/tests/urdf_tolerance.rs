@@ -196,6 +196,35 @@ fn what_dynamics_reads_stays_strict() {
             "{err}"
         );
     }
+    // Attributes urdfdom requires, which urdf-rs would report as "missing field" without a
+    // place.
+    for (from, to, needle) in [
+        (
+            "<parent link=\"base\"/>",
+            "<parent/>",
+            "joint 'shoulder': <parent> has no link attribute",
+        ),
+        (
+            "effort=\"10\" velocity=\"5\"/>\n  </joint>\n</robot>",
+            "/>\n  </joint>\n</robot>",
+            "joint 'elbow': <limit> has no effort, velocity attributes",
+        ),
+        (
+            r#"ixy="0" ixz="0" iyy="0.03""#,
+            r#"iyy="0.03""#,
+            "<inertial/inertia> has no ixy, ixz",
+        ),
+        (
+            "<link name=\"base\"/>",
+            "<link/>",
+            "a <link> has no name attribute",
+        ),
+    ] {
+        let text = clean().replacen(from, to, 1);
+        assert_ne!(text, clean(), "{from}");
+        let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+        assert!(err.contains(needle) && err.contains("line "), "{err}");
+    }
     let text = clean().replace("<mass value=\"2\"/>", "<mass value=\"2 kg\"/>");
     let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
     assert!(

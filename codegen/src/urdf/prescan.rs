@@ -99,6 +99,20 @@ fn known_attributes(role: Role, name: &str, parent: Role) -> &'static [&'static 
     }
 }
 
+/// The attributes an element the dynamics reads must have (urdfdom refuses it without them;
+/// urdf-rs would say only "missing field").
+fn required_attributes(role: Role, name: &str) -> &'static [&'static str] {
+    match (role, name) {
+        (Role::Link | Role::Joint, _) => &["name"],
+        (Role::Leaf, "mass") => &["value"],
+        (Role::Leaf, "inertia") => &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+        (Role::Leaf, "parent" | "child") => &["link"],
+        (Role::Leaf, "limit") => &["effort", "velocity"],
+        (Role::Leaf, "mimic") => &["joint"],
+        _ => &[],
+    }
+}
+
 /// Whether attribute `attr` of element `element` holds one number.
 fn is_numeric(element: &str, attr: &str) -> bool {
     match element {
@@ -346,6 +360,23 @@ impl<'a> Scan<'a> {
                 owner: owner.clone(),
                 element: self.path(name),
             });
+        }
+        let missing: Vec<&str> = required_attributes(role, name)
+            .iter()
+            .copied()
+            .filter(|r| attr(attrs, r).is_none())
+            .collect();
+        if !missing.is_empty() {
+            let place = self.place(at);
+            let element = match role {
+                Role::Link | Role::Joint => format!("a <{name}>"),
+                _ => format!("{owner}: <{}>", self.path(name)),
+            };
+            self.errors.push(UrdfError::Xml(format!(
+                "{place}: {element} has no {} attribute{}",
+                missing.join(", "),
+                if missing.len() > 1 { "s" } else { "" }
+            )));
         }
         let parent = self.stack.last().map_or(Role::Robot, |o| o.role);
         let known = known_attributes(role, name, parent);

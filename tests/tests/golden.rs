@@ -43,7 +43,12 @@ fn check_model(name: &str, params: ParamMode) {
     );
 }
 
-fn check_files(name: &str, urdf: &std::path::Path, json: &std::path::Path, params: ParamMode) {
+pub(crate) fn check_files(
+    name: &str,
+    urdf: &std::path::Path,
+    json: &std::path::Path,
+    params: ParamMode,
+) {
     let robot = load(urdf);
     let text = std::fs::read_to_string(json).expect("golden json");
     let data: Value = serde_json::from_str(&text).expect("golden json parses");

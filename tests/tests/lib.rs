@@ -24,5 +24,6 @@ mod sagittal_controller;
 mod servo;
 mod shipped;
 mod snapshots;
+mod spatial;
 mod spec_checks;
 mod urdf_tolerance;

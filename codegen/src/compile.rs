@@ -66,6 +66,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
     let fail = |spec: &Spec, e: Vec<SpecError>| Err(spec.errors(e));
     let options = crate::urdf::UrdfOptions {
         inertia: spec.inertia,
+        ..Default::default()
     };
     let robot = match crate::urdf::load_urdf_with(&spec.urdf, &options).and_then(|r| {
         crate::urdf::check_for_dynamics(&r).map_err(|error| crate::urdf::UrdfError::InFile {

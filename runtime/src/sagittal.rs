@@ -232,9 +232,9 @@ fn interior(t: f64, a: f64, b: f64) -> bool {
 /// The foot-contact period, Eqs. (43) and (49): T = ∫ₐᵇ dθ/F(θ) = ∫ₐᵇ M/√(2(D + C)) dθ from
 /// θ⁺ = a to θ⁻ = b. Split at θ* = argmin D when it is inside, and each piece integrated by
 /// [`integrate_endpoint_singular`] (turning points at the ends, the near-separatrix peak at θ*).
-/// When D + C is bounded away from 0 on the whole step (C − C_min at least [`DIRECT`] of the
+/// When D + C is bounded away from 0 on the whole step (C − C_min at least `DIRECT` of the
 /// scale of D: a walk's steps), first the 40-point Gauss–Legendre rule over [a, b], accepted
-/// when the 20-point rule agrees with it ([`fixed_period`]): 60 evaluations of M and D.
+/// when the 20-point rule agrees with it (`fixed_period`): 60 evaluations of M and D.
 /// Errors: [`SagittalError::Unreachable`] when D + C < 0 somewhere in [a, b],
 /// [`SagittalError::Separatrix`] when C = C_min with θ* inside (the period is infinite).
 pub fn period<R: ReducedModel<N>, const N: usize>(

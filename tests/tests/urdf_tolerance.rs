@@ -260,6 +260,7 @@ fn inertias_no_body_has_are_refused_kept_or_balanced_on_request() {
         &text,
         &UrdfOptions {
             inertia: InertiaPolicy::AsGiven,
+            ..UrdfOptions::default()
         },
     )
     .unwrap();
@@ -273,6 +274,7 @@ fn inertias_no_body_has_are_refused_kept_or_balanced_on_request() {
         &text,
         &UrdfOptions {
             inertia: InertiaPolicy::Balance,
+            ..UrdfOptions::default()
         },
     )
     .unwrap();
@@ -296,6 +298,7 @@ fn inertias_no_body_has_are_refused_kept_or_balanced_on_request() {
         &clean(),
         &UrdfOptions {
             inertia: InertiaPolicy::Balance,
+            ..UrdfOptions::default()
         },
     )
     .unwrap();
@@ -320,4 +323,55 @@ fn limits_that_mean_nothing_warn() {
     );
     warned(&robot, &["joint 'elbow'", "effort limit -10"]);
     warned(&robot, &["joint 'elbow'", "velocity limit -5"]);
+}
+
+/// Links that never move (the root, and what fixed joints weld to it: a camera on the base) enter
+/// no entry of a fixed-base M, G or C: a tensor no body has there is a warning, not a refusal.
+/// Real quadrupeds' files give their root 1e-6 in every entry (moments 0, 0, 3e-6).
+#[test]
+fn inertias_of_links_that_never_move_only_warn() {
+    let junk = r#"ixx="1e-6" ixy="1e-6" ixz="1e-6" iyy="1e-6" iyz="1e-6" izz="1e-6""#;
+    let text = clean().replace(
+        r#"<link name="base"/>"#,
+        &format!(
+            r#"<link name="base"><inertial><mass value="1e-6"/><inertia {junk}/></inertial></link>
+  <link name="camera"><inertial><mass value="0.1"/><inertia {CAD}/></inertial></link>
+  <joint name="camera_fixed" type="fixed"><parent link="base"/><child link="camera"/></joint>"#
+        ),
+    );
+    let robot = parse_urdf(&text).unwrap_or_else(|e| panic!("{e}"));
+    warned(&robot, &["link 'base'", "never moves"]);
+    warned(&robot, &["link 'camera'", "never moves"]);
+    assert!(
+        robot.warnings.iter().all(|w| !w.contains("0.0000000")),
+        "tiny numbers in scientific notation: {:#?}",
+        robot.warnings
+    );
+    assert_eq!(
+        dynamics_at(&robot),
+        dynamics_at(&parse_urdf(&clean()).unwrap())
+    );
+    // The same tensor on a link that moves is refused.
+    let moving = arm("", "", "", junk);
+    let err = parse_urdf(&moving).map(|_| ()).unwrap_err().to_string();
+    assert!(err.contains("link 'lower'") && err.contains("e-6"), "{err}");
+}
+
+/// A mimic tag naming a joint that does not exist is refused when mimics couple, and ignored
+/// (with a warning) when mimic joints are independent.
+#[test]
+fn mimic_tags_are_ignored_when_mimic_joints_are_independent() {
+    let text = arm("", r#"<mimic joint="nowhere" multiplier="2"/>"#, "", BOX);
+    let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+    assert!(err.contains("mimics 'nowhere'"), "{err}");
+    let robot = parse_urdf_with(
+        &text,
+        &UrdfOptions {
+            ignore_mimics: true,
+            ..UrdfOptions::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(robot.mimics.is_empty());
+    warned(&robot, &["1 <mimic> tag ignored"]);
 }

@@ -68,6 +68,10 @@ impl std::str::FromStr for InertiaPolicy {
 pub struct UrdfOptions {
     /// What to do with inertia tensors no rigid body has.
     pub inertia: InertiaPolicy,
+    /// Leave `<mimic>` tags out (with a warning that counts them) instead of resolving them:
+    /// for a model whose mimic joints are independent, where a tag naming an unknown joint
+    /// means nothing.
+    pub ignore_mimics: bool,
 }
 
 /// The principal moments (ascending) of the tensor `[ixx, ixy, ixz, iyy, iyz, izz]`, and a

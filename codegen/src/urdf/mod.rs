@@ -485,9 +485,19 @@ fn quoted(names: &[String]) -> String {
 fn list(values: &[f64]) -> String {
     values
         .iter()
-        .map(ToString::to_string)
+        .map(|&v| number(v))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// A number as it reads best: in full between 10⁻⁴ and 10⁶ (as the file gives it), in
+/// scientific notation otherwise (0.0000000000000000000002220446049250313 is 2.220446049250313e-22).
+fn number(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e6).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
 }
 
 /// `Ok` if there are no errors, the error itself if there is one, [`UrdfError::Many`] otherwise.
@@ -536,7 +546,7 @@ pub fn parse_urdf_with(xml: &str, options: &UrdfOptions) -> Result<Robot, UrdfEr
         urdf_rs::read_from_string(&scanned.xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
     let mut warnings = scanned.warnings;
     apply_inertia_policy(&mut urdf, options.inertia, &mut warnings);
-    let mut robot = build(&urdf, options.inertia)?;
+    let mut robot = build(&urdf, options)?;
     robot.warnings.splice(0..0, warnings);
     Ok(robot)
 }
@@ -605,6 +615,7 @@ fn check_origin(owner: impl FnOnce() -> String, p: &urdf_rs::Pose, errors: &mut 
 fn check_inertial(
     link: &urdf_rs::Link,
     policy: InertiaPolicy,
+    never_moves: bool,
     errors: &mut Vec<UrdfError>,
     warnings: &mut Vec<String>,
 ) {
@@ -643,9 +654,14 @@ fn check_inertial(
             moments,
         },
     };
-    if policy == InertiaPolicy::AsGiven && moments.iter().all(|m| m.is_finite()) {
-        let text = error.to_string();
-        let text = text.strip_suffix(INERTIA_HINT).unwrap_or(&text);
+    let text = error.to_string();
+    let text = text.strip_suffix(INERTIA_HINT).unwrap_or(&text);
+    if never_moves {
+        warnings.push(format!(
+            "{text}; ignored: the link never moves (it is the root or welded to it), so its \
+             inertia enters no entry of M, G or C"
+        ));
+    } else if policy == InertiaPolicy::AsGiven && moments.iter().all(|m| m.is_finite()) {
         warnings.push(format!(
             "{text}; evaluated as given (inertia policy as-given)"
         ));
@@ -690,6 +706,36 @@ fn apply_inertia_policy(
             [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz] = b;
         }
     }
+}
+
+/// The links that never move in the fixed-base model: the root (the one link that is no joint's
+/// child, if there is exactly one) and every link joined to it by fixed joints only.
+fn welded_to_root(urdf: &urdf_rs::Robot) -> HashSet<&str> {
+    let children: HashSet<&str> = urdf.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let roots: Vec<&str> = urdf
+        .links
+        .iter()
+        .map(|l| l.name.as_str())
+        .filter(|n| !children.contains(n))
+        .collect();
+    let mut welded = HashSet::new();
+    let [root] = roots[..] else {
+        return welded;
+    };
+    welded.insert(root);
+    let mut grew = true;
+    while grew {
+        grew = false;
+        for j in &urdf.joints {
+            if j.joint_type == urdf_rs::JointType::Fixed
+                && welded.contains(j.parent.link.as_str())
+                && welded.insert(j.child.link.as_str())
+            {
+                grew = true;
+            }
+        }
+    }
+    welded
 }
 
 /// Checks one joint by itself; `Some` if it can be part of the tree.
@@ -808,7 +854,8 @@ fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
 }
 
 /// Validates the parsed URDF and folds it into the body tree.
-fn build(urdf: &urdf_rs::Robot, policy: InertiaPolicy) -> Result<Robot, UrdfError> {
+fn build(urdf: &urdf_rs::Robot, options: &UrdfOptions) -> Result<Robot, UrdfError> {
+    let (policy, ignore_mimics) = (options.inertia, options.ignore_mimics);
     if urdf.links.is_empty() {
         return Err(UrdfError::NoLinks);
     }
@@ -817,6 +864,7 @@ fn build(urdf: &urdf_rs::Robot, policy: InertiaPolicy) -> Result<Robot, UrdfErro
     // Structural errors make the tree meaningless; value errors do not.
     let mut broken_references = false;
 
+    let welded_to_root = welded_to_root(urdf);
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     let mut reported: HashSet<&str> = HashSet::new();
     for (k, link) in urdf.links.iter().enumerate() {
@@ -829,7 +877,10 @@ fn build(urdf: &urdf_rs::Robot, policy: InertiaPolicy) -> Result<Robot, UrdfErro
         } else {
             link_index.insert(name, k);
         }
-        check_inertial(link, policy, &mut errors, &mut warnings);
+        // The root link and what is welded to it never move: their inertia enters no entry of
+        // M, G or C of the fixed-base model, so a tensor no body has is only a warning there.
+        let still = welded_to_root.contains(name);
+        check_inertial(link, policy, still, &mut errors, &mut warnings);
     }
 
     let mut joint_names: HashSet<&str> = HashSet::new();
@@ -878,7 +929,18 @@ fn build(urdf: &urdf_rs::Robot, policy: InertiaPolicy) -> Result<Robot, UrdfErro
         // Always an error: every broken reference pushed one.
         return gather(errors).and(Err(UrdfError::NoLinks));
     }
-    let (mut mimics, mimic_warnings) = resolve_mimics(urdf, &mut errors);
+    let (mut mimics, mimic_warnings) = if ignore_mimics {
+        let tags = urdf.joints.iter().filter(|j| j.mimic.is_some()).count();
+        if tags > 0 {
+            warnings.push(format!(
+                "{tags} <mimic> tag{} ignored: the mimic joints are independent",
+                if tags == 1 { "" } else { "s" }
+            ));
+        }
+        (HashMap::new(), Vec::new())
+    } else {
+        resolve_mimics(urdf, &mut errors)
+    };
     warnings.extend(mimic_warnings);
 
     // Every joint now has both ends; find each link's parent joints and child joints.

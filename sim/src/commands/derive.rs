@@ -80,6 +80,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     };
     let options = pdac_codegen::UrdfOptions {
         inertia: a.inertia.map(Into::into).unwrap_or_default(),
+        ..Default::default()
     };
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);

@@ -120,6 +120,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
 fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
     let options = pdac_codegen::UrdfOptions {
         inertia: a.inertia.map(Into::into).unwrap_or_default(),
+        ignore_mimics: matches!(a.mimic, Some(MimicArg::Independent)),
     };
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);

@@ -224,6 +224,8 @@ fn inertia_not_positive_semi_definite() {
     // Positive diagonal, but the off-diagonal term makes an eigenvalue negative (1 - 2 = -1).
     let xml = r#"
         <robot name="r">
+          <link name="base"/>
+          <joint name="j" type="continuous"><parent link="base"/><child link="warped"/></joint>
           <link name="warped">
             <inertial>
               <mass value="1"/>
@@ -240,9 +242,12 @@ fn inertia_not_positive_semi_definite() {
 
 #[test]
 fn inertia_breaking_the_triangle_inequality() {
-    // Positive definite, but izz > ixx + iyy: no mass distribution has these moments.
+    // Positive definite, but izz > ixx + iyy: no mass distribution has these moments. (On a
+    // link that moves: the root's inertia enters no dynamics, and only warns.)
     let xml = r#"
         <robot name="r">
+          <link name="base"/>
+          <joint name="j" type="continuous"><parent link="base"/><child link="impossible"/></joint>
           <link name="impossible">
             <inertial>
               <mass value="1"/>

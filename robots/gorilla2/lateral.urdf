@@ -2,7 +2,7 @@
 <!--
   The reference robot's lateral model: the Collision Inverted Pendulum Model of the PDAC paper
   (Sec. 3.2.2, Figs. 6-7), an inverted pendulum of variable length in the frontal plane, with the
-  lateral values of shared/robots/reference-params.json (m = 22 kg, J = 0.6 kg m^2, l0 = 0.6 m).
+  lateral values of robots/gorilla2/reference-params.json (m = 22 kg, J = 0.6 kg m^2, l0 = 0.6 m).
 
   The frontal plane is y-z (y to the side, z up); the stance foot is the world origin. Joint
   coordinates are the paper's (Fig. 7(a)):

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   The reference robot's sagittal 3-link model: the PDAC paper's Fig. 3 with the values of
-  shared/robots/reference-params.json (a Gorilla-Robot-II-like biped, 22 kg, about 1.0 m).
+  robots/gorilla2/reference-params.json (a Gorilla-Robot-II-like biped, 22 kg, about 1.0 m).
 
   The sagittal plane is x-z (x forward, z up); every joint turns about the y axis, so that the
   joint coordinates are exactly the paper's:

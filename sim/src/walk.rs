@@ -16,11 +16,14 @@
 //!   is the target; the plant runs to θ⁻, the impact gives the next constant.
 //!
 //! On the reduced plant the walk settles dead-beat on the command (λ = 0.15 m, T = 0.7 s from
-//! step 8). On the full plant with the default servos (K_v = 300 s⁻¹, k = 10 s⁻¹) it settles
-//! on λ ≈ 0.165 m, T ≈ 0.719 s: the servos' tracking error keeps the state a little off the
-//! interlock, the measured constant is not conserved within a step (≈ 2.007 after the impact,
-//! ≈ 1.874 at the next contact) and the stabiliser's reduced prediction misses by that much;
-//! stiffer servos (K_v = 1000 s⁻¹, k = 100 s⁻¹) give λ ≈ 0.1522 m, T ≈ 0.703 s.
+//! step 8). On the full plant with this library's defaults, the paper's controller
+//! ([`FullSettings::default`](crate::plant::full::FullSettings): velocity servos, K_v = 600 s⁻¹,
+//! connection gains k = 30 s⁻¹; [`WalkOptions::default`]: the paper's impact gain H_s), it
+//! settles on λ ≈ 0.1550 m, T ≈ 0.7069 s: the servos' tracking error keeps the state a little
+//! off the interlock, so the measured constant is not conserved within a step and the
+//! stabiliser's reduced prediction misses by that much. The computed-torque servo with the exact
+//! gain gives λ ≈ 0.1495 m, T ≈ 0.7025 s. `pdac walk`'s defaults are those last two (they walk
+//! every shipped and example robot); `docs/CONTROLLER.md` tabulates both.
 
 use pdac_runtime::ReducedModel;
 use pdac_runtime::controller::{

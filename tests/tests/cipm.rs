@@ -1,7 +1,7 @@
 //! The lateral pendulum's foot-contact map (Eqs. 63-67, `pdac_runtime::cipm`) against a direct
 //! geometric computation on the shipped lateral model: the centre of mass's position and
 //! velocity at the end of phase A from the compiled interlock, the new pendulum from the other
-//! foot (`foot_width` = 0.16 m away, shared/robots/reference-params.json), and the angular rate
+//! foot (`foot_width` = 0.16 m away, robots/gorilla2/reference-params.json), and the angular rate
 //! of that pendulum, (r × v)/|r|², which is what a perfectly inelastic point contact keeps.
 
 use pdac_codegen::compile::compile_file;

@@ -2,7 +2,7 @@
 //! lateral model (`pdac_generated::gorilla2_lateral`): the emitted models follow the run-time
 //! parameters (φ₀…φ₃, Δl), Δl solves Eq. (68) (as derived in the module docs) exactly, against
 //! the paper's linear approximation (Eq. 69), and the amplitude φ₀ᵈ of Eq. (70) gives a periodic
-//! rocking with the desired foot-contact period (Tᵈ = 0.7 s, shared/robots/reference-params.json).
+//! rocking with the desired foot-contact period (Tᵈ = 0.7 s, robots/gorilla2/reference-params.json).
 
 use pdac_generated::gorilla2_lateral::Params;
 use pdac_runtime::ReducedModel;

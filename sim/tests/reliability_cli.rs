@@ -358,14 +358,41 @@ fn eval_urdf_with_a_massless_moving_link() {
              <axis xyz="0 1 0"/></joint></robot>"#,
     )
     .unwrap();
-    refused(
-        &["eval", "--urdf", urdf.to_str().unwrap(), "--q", "0.3"],
-        &["massless.urdf", "joint 'shoulder'", "no mass"],
-    );
-    refused(
-        &["derive", "--urdf", urdf.to_str().unwrap()],
-        &["massless.urdf", "joint 'shoulder'", "no mass"],
-    );
+    // Evaluating is not inverting: M is singular (its row is zero), as Pinocchio gives it, and
+    // said so on stderr; a spec compile, which needs M⁻¹, refuses it (tests/reliability.rs).
+    for args in [
+        vec![
+            "eval",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--q",
+            "0.3",
+            "--json",
+        ],
+        vec!["derive", "--urdf", urdf.to_str().unwrap()],
+    ] {
+        let out = pdac(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {err}");
+        for needle in [
+            "massless.urdf: warning:",
+            "joint 'shoulder'",
+            "no mass",
+            "row and column of M are zero",
+        ] {
+            assert!(err.contains(needle), "{args:?}: {err}");
+        }
+    }
+    let out = pdac(&[
+        "eval",
+        "--urdf",
+        urdf.to_str().unwrap(),
+        "--q",
+        "0.3",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["M"], serde_json::json!([[0.0]]));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -158,7 +158,10 @@ pub enum UrdfError {
         kind: String,
     },
     /// A mimic joint whose leader is not a joint of the URDF.
-    #[error("joint '{joint}' mimics '{leader}', which is not a joint of the URDF")]
+    #[error(
+        "joint '{joint}' mimics '{leader}', which is not a joint of the URDF (with independent \
+         mimic joints, the tag is ignored)"
+    )]
     MimicOfUnknownJoint {
         /// The mimicking joint.
         joint: String,
@@ -389,6 +392,21 @@ pub const MAX_FIXED_CHAIN: usize = 1000;
 
 /// The most degrees of freedom [`check_for_dynamics`] lets through to the symbolic derivation.
 pub const MAX_DOF: usize = 64;
+
+/// The check of the commands that only evaluate M(q), G(q) and C (`eval`, `derive --urdf`): at
+/// most [`MAX_DOF`] degrees of freedom, as [`check_for_dynamics`], but a joint that moves no mass
+/// is a warning, not a refusal: M(q) is then singular (that joint's row and column are zero), as
+/// Pinocchio gives it, which is a fact about the robot to report. What needs M⁻¹ (a spec's
+/// compile, a walk) refuses it.
+pub fn check_for_evaluation(robot: &Robot) -> Result<Vec<String>, UrdfError> {
+    let warn = |e: &UrdfError| format!("{e}; evaluated anyway: its row and column of M are zero");
+    match check_for_dynamics(robot) {
+        Ok(()) => Ok(Vec::new()),
+        Err(e @ UrdfError::TooManyDof { .. }) => Err(e),
+        Err(UrdfError::Many(errors)) => Ok(errors.iter().map(warn).collect()),
+        Err(e) => Ok(vec![warn(&e)]),
+    }
+}
 
 /// Checks that the dynamics of a validated tree can be derived: at most [`MAX_DOF`] degrees of
 /// freedom, and every degree-of-freedom joint moves some mass (a revolute or continuous joint

@@ -84,8 +84,9 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     };
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);
-    pdac_codegen::urdf::check_for_dynamics(&robot)
+    let singular = pdac_codegen::urdf::check_for_evaluation(&robot)
         .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
+    super::print_warnings(urdf, &singular);
     let params = if a.numeric {
         ParamMode::Numeric
     } else {

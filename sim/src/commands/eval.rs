@@ -124,8 +124,9 @@ fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
     };
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);
-    pdac_codegen::urdf::check_for_dynamics(&robot)
+    let singular = pdac_codegen::urdf::check_for_evaluation(&robot)
         .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
+    super::print_warnings(urdf, &singular);
     let mimic = match a.mimic {
         None | Some(MimicArg::Couple) => MimicMode::Couple,
         Some(MimicArg::Independent) => MimicMode::Independent,

@@ -338,7 +338,8 @@ fn mimic_of_an_unknown_joint() {
     let m = assert_refused(&xml, &[]);
     assert_eq!(
         m,
-        "joint 'j2' mimics 'ghost', which is not a joint of the URDF"
+        "joint 'j2' mimics 'ghost', which is not a joint of the URDF (with independent mimic \
+         joints, the tag is ignored)"
     );
     assert!(matches!(
         parse_urdf(&xml),

@@ -228,6 +228,11 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             ))),
         }
     }
+    errors.extend(
+        crate::urdf::inertia::physical_overrides(&robot, overrides, spec.inertia)
+            .into_iter()
+            .map(SpecError::whole),
+    );
     if !errors.is_empty() {
         return fail(&spec, errors);
     }

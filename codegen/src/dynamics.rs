@@ -627,7 +627,18 @@ impl Dynamics {
 
         // Gravity: a spatial acceleration a_g = [0; −g] applied to every body; the generalised
         // force it needs is S_kᵀ (I_c,k a_g) = +∂V/∂q_k, and G = −∂V/∂q.
-        let gmag = (opts.gravity.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        // |g| scaled by its largest entry, so that neither 1e155 nor 1e-300 over- or underflows.
+        let gmax = opts.gravity.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let gmag = if gmax > 0.0 {
+            gmax * (opts
+                .gravity
+                .iter()
+                .map(|x| (x / gmax) * (x / gmax))
+                .sum::<f64>())
+            .sqrt()
+        } else {
+            0.0
+        };
         let gsym = cx.value("g", gmag);
         let gdir = if gmag > 0.0 {
             opts.gravity.map(|x| x / gmag)

@@ -57,6 +57,24 @@ pub fn read_input(path: &Path) -> std::io::Result<String> {
     String::from_utf8(bytes).map_err(|_| Error::new(ErrorKind::InvalidData, "not UTF-8 text"))
 }
 
+/// Whether a terminal or an editor would not show `c` as itself: a control character (C0 or C1),
+/// a bidirectional-formatting character (which reorders the text around it), an invisible
+/// joiner or separator, or a line or paragraph separator. Names with one are refused; messages
+/// escape them.
+pub fn is_hidden(c: char) -> bool {
+    c.is_control()
+        || matches!(
+            c,
+            '\u{200b}'..='\u{200f}'
+                | '\u{202a}'..='\u{202e}'
+                | '\u{2060}'..='\u{2069}'
+                | '\u{2028}'
+                | '\u{2029}'
+                | '\u{061c}'
+                | '\u{feff}'
+        )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

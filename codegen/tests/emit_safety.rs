@@ -114,8 +114,16 @@ proptest! {
     #[test]
     fn input_text_never_becomes_code(name in hostile(), link in hostile(), cmd in hostile()) {
         let plain = items(&emit_with("compass", "hip", "pdac codegen").unwrap());
-        // Every case is emitted (the link's name is only a name), as the same items.
+        // A name with a character a terminal does not show (a line break, a control or
+        // text-direction character) is refused; every other case is emitted (a name is only a
+        // name), as the same items; the command line is anything and always escaped.
         let src = emit_with(&format!("r{name}"), &format!("x{link}"), &cmd);
+        let hidden = |s: &str| s.chars().any(pdac_codegen::input::is_hidden);
+        if hidden(&name) || hidden(&link) {
+            let e = src.unwrap_err();
+            prop_assert!(e.contains("names must be printable"), "{}", e);
+            return Ok(());
+        }
         prop_assert!(src.is_ok(), "{:?}", src);
         let src = src.unwrap();
         prop_assert_eq!(items(&src), plain);
@@ -153,15 +161,23 @@ fn colliding_parameter_names_are_refused_naming_both() {
 fn a_hostile_name_and_link_are_emitted_as_text() {
     let plain = items(&emit_with("compass", "hip", "pdac codegen").unwrap());
     let src = emit_with(
-        "c\n#![cfg(any())]\npub fn evil() {}\r\n*/`\"",
-        "x\n}\npub fn evil2() {}\r\n//\t",
-        "pdac codegen -o \"a\nb.rs\"\u{2028}",
+        "c */ #![cfg(any())] pub fn evil() {} `\"",
+        "x } pub fn evil2() {} //",
+        "pdac codegen -o \"a\nb.rs\"\u{2028}\npub fn evil3() {}",
     )
     .expect("emitted");
     assert_eq!(items(&src), plain);
-    assert!(src.contains("c\\n#![cfg(any())]\\npub fn evil() {}\\r\\n*/`\""));
-    assert!(src.contains("x\\n}\\npub fn evil2() {}\\r\\n//\\t"));
+    assert!(src.contains("c */ #![cfg(any())] pub fn evil() {} `\""));
+    assert!(src.contains("a\\nb.rs"));
     assert!(!src.lines().any(|l| l.starts_with("pub fn evil")));
+    // Names with line breaks are refused at their place.
+    let e = emit_with("c\n#![cfg(any())]\npub fn evil() {}", "hip", "pdac").unwrap_err();
+    assert!(
+        e.contains("U+000A") && e.contains("names must be printable"),
+        "{e}"
+    );
+    let e = emit_with("compass", "x\n}\npub fn evil2() {}", "pdac").unwrap_err();
+    assert!(e.contains("U+000A") && e.contains("line "), "{e}");
 }
 
 /// Names a spec may hold: plain ones, ones that differ only in case or separators once made

@@ -53,6 +53,36 @@ pub fn check_target(path: &Path) -> Result<Option<std::fs::Permissions>, CliErro
     Ok(Some(meta.permissions()))
 }
 
+/// Makes `dir` ready for the files `names`, before any is written, so that a run never leaves
+/// the folder half old, half new: `dir` is created if missing and must be a folder (not a
+/// symbolic link to one, not a file or a FIFO), and every file must pass [`check_target`].
+pub fn prepare_dir(dir: &Path, names: &[&str]) -> Result<(), CliError> {
+    let not_folder = |why: &str| CliError(format!("cannot write into {}: {why}", dir.display()));
+    match std::fs::symlink_metadata(dir) {
+        Ok(m) if m.file_type().is_symlink() => {
+            return Err(not_folder(
+                "it is a symbolic link (pdac writes into real folders only; give the folder it \
+                 points to)",
+            ));
+        }
+        Ok(m) if !m.is_dir() => {
+            return Err(not_folder(
+                "it is not a folder (a file, a FIFO or a device is there)",
+            ));
+        }
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| not_folder(&format!("it cannot be created: {e}")))?;
+        }
+        Err(e) => return Err(not_folder(&e.to_string())),
+    }
+    for name in names {
+        check_target(&dir.join(name))?;
+    }
+    Ok(())
+}
+
 /// A fresh temporary file beside `path`, created exclusively, with its path.
 fn create_temporary(path: &Path) -> Result<(File, PathBuf), CliError> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -168,6 +198,38 @@ mod tests {
             1,
             "no temporary file left"
         );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_output_folder_is_checked_whole_before_anything_is_written() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = scratch("folder");
+        // A folder that is a link to another, a file where the folder should be.
+        let real = dir.join("real");
+        std::fs::create_dir_all(&real).unwrap();
+        std::os::unix::fs::symlink(&real, dir.join("link")).unwrap();
+        let e = prepare_dir(&dir.join("link"), &["a.csv"]).unwrap_err().0;
+        assert!(e.contains("symbolic link"), "{e}");
+        std::fs::write(dir.join("file"), b"x").unwrap();
+        let e = prepare_dir(&dir.join("file"), &["a.csv"]).unwrap_err().0;
+        assert!(e.contains("not a folder"), "{e}");
+        // A read-only file among those to write: refused before the others are touched.
+        let out = dir.join("out");
+        prepare_dir(&out, &["a.csv", "b.png"]).unwrap();
+        std::fs::write(out.join("a.csv"), b"old").unwrap();
+        std::fs::write(out.join("b.png"), b"old").unwrap();
+        std::fs::set_permissions(out.join("b.png"), std::fs::Permissions::from_mode(0o444))
+            .unwrap();
+        let e = prepare_dir(&out, &["a.csv", "b.png"]).unwrap_err().0;
+        assert!(e.contains("b.png") && e.contains("read-only"), "{e}");
+        assert_eq!(std::fs::read(out.join("a.csv")).unwrap(), b"old");
+        // A missing folder is created.
+        prepare_dir(&dir.join("new/deeper"), &["x"]).unwrap();
+        assert!(dir.join("new/deeper").is_dir());
+        std::fs::set_permissions(out.join("b.png"), std::fs::Permissions::from_mode(0o644))
+            .unwrap();
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -344,6 +344,17 @@ pub fn animation_svg<const N: usize>(w: &Walk3d<N>) -> String {
     out
 }
 
+/// The files [`write_plots`] writes.
+pub const PLOT_FILES: [&str; 7] = [
+    "fig13.svg",
+    "fig13.png",
+    "fig14.svg",
+    "fig14.png",
+    "fig7c.svg",
+    "fig7c.png",
+    "walk.svg",
+];
+
 /// Write `fig13.{svg,png}`, `fig14.{svg,png}`, `fig7c.{svg,png}` and `walk.svg` into `dir`.
 pub fn write_plots<const N: usize>(dir: &Path, w: &Walk3d<N>) -> Result<Vec<String>, CliError> {
     let size = (1000, 900);

@@ -184,6 +184,31 @@ pub fn resolve_with_sets(
         Robot::Compiled(_) => Vec::new(),
         _ => sets.to_vec(),
     };
+    // Run-time settings of a compiled-in robot are checked against its URDF's links as a
+    // compile checks its overrides: no negative mass, no tensor a rigid body cannot have.
+    let urdfs: Vec<&str> = match robot {
+        Robot::Builtin(b) => SHIPPED
+            .iter()
+            .filter(|s| s.robot == b)
+            .map(|s| s.urdf)
+            .collect(),
+        Robot::Gorilla2ThreeD => vec![SHIPPED[0].urdf, LATERAL_URDF],
+        _ => Vec::new(),
+    };
+    if !remaining.is_empty() {
+        let mut problems = Vec::new();
+        for text in urdfs {
+            let urdf = pdac_codegen::parse_urdf(text).map_err(|e| CliError(e.to_string()))?;
+            problems.extend(pdac_codegen::urdf::inertia::physical_overrides(
+                &urdf,
+                &remaining,
+                pdac_codegen::InertiaPolicy::Strict,
+            ));
+        }
+        if !problems.is_empty() {
+            return Err(CliError(problems.join("\n")));
+        }
+    }
     Ok((robot, remaining))
 }
 

@@ -562,3 +562,112 @@ fn inertia_policies_and_warnings_of_the_command_line() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A third round of hostile inputs, the parts of the model: a `--set` that gives a link a
+/// negative mass or a tensor no rigid body has is refused, for a compiled-in robot (checked
+/// against its URDF's links) as for a spec compiled now; gravity of any magnitude gives a
+/// finite G (|g| was computed as √Σgᵢ², which overflowed at 1e155); a robot's name with a
+/// terminal escape is refused at its place; `codegen` prints the output path escaped.
+#[test]
+fn physical_overrides_gravity_and_printable_names() {
+    let dir = std::env::temp_dir().join(format!("pdac-cli-third-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    // A copy of the sagittal spec is compiled now; the shipped one is compiled in.
+    let copy = dir.join("sagittal.toml");
+    std::fs::write(
+        &copy,
+        std::fs::read_to_string(root.join("robots/gorilla2/sagittal.toml")).unwrap()
+            + "\n# a copy\n",
+    )
+    .unwrap();
+    std::fs::copy(
+        root.join("robots/gorilla2/sagittal.urdf"),
+        dir.join("sagittal.urdf"),
+    )
+    .unwrap();
+    let copy = copy.display().to_string();
+    for spec in ["robots/gorilla2/sagittal.toml", copy.as_str()] {
+        for (set, needle) in [
+            (
+                "m_trunk=-1",
+                "the mass of link 'trunk' must be non-negative",
+            ),
+            ("Iyy_trunk=-1", "link 'trunk' would have principal moments"),
+            ("Ixx_trunk=2", "break the triangle inequality"),
+        ] {
+            let out = pdac(&["walk", "--robot", spec, "--steps", "3", "--set", set]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{spec} {set}: {err}");
+            assert!(err.contains(needle), "{spec} {set}: {err}");
+        }
+        let out = pdac(&[
+            "eval",
+            "--robot",
+            spec,
+            "--theta",
+            "0.1",
+            "--set",
+            "m_trunk=-1",
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{spec}");
+    }
+    let compass = root
+        .join("robots/compass/compass.urdf")
+        .display()
+        .to_string();
+    for g in ["0,0,-1e155", "0,0,-1e-300"] {
+        let v: serde_json::Value = serde_json::from_slice(
+            &pdac(&[
+                "eval",
+                "--urdf",
+                &compass,
+                "--q",
+                "0.1,0.2",
+                "--gravity",
+                g,
+                "--json",
+            ])
+            .stdout,
+        )
+        .unwrap();
+        let g0 = v["G"][0].as_f64().unwrap();
+        let scale: f64 = g.rsplit(',').next().unwrap().parse::<f64>().unwrap().abs();
+        assert!(
+            g0 != 0.0 && (g0 / scale).is_finite() && (g0 / scale).abs() > 1.0,
+            "{g}: {v}"
+        );
+    }
+    let named = dir.join("named.toml");
+    std::fs::write(
+        &named,
+        std::fs::read_to_string(root.join("robots/compass/compass.toml"))
+            .unwrap()
+            .replace("name = \"compass\"", "name = \"com\\u001b[2Jpass\"")
+            .replace("urdf = \"compass.urdf\"", &format!("urdf = \"{compass}\"")),
+    )
+    .unwrap();
+    let out = pdac(&["derive", "--robot", named.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("U+001B") && err.contains("names must be printable"),
+        "{err}"
+    );
+    assert!(!err.contains('\u{1b}') && out.stdout.is_empty());
+    let odd = dir.join("a\nb\u{1b}[2J.rs");
+    let out = pdac(&[
+        "codegen",
+        "--robot",
+        &root
+            .join("robots/compass/compass.toml")
+            .display()
+            .to_string(),
+        "-o",
+        odd.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("\\u{1b}") && !err.contains('\u{1b}'), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -375,3 +375,81 @@ fn mimic_tags_are_ignored_when_mimic_joints_are_independent() {
     assert!(robot.mimics.is_empty());
     warned(&robot, &["1 <mimic> tag ignored"]);
 }
+
+/// What the XML reader beneath urdf-rs would misread or report without a place, caught by the
+/// pre-scan at the place in the file: a hidden character in a name (a terminal escape, a
+/// text-direction override), an attribute given twice, a quaternion that is not one; a scaled
+/// quaternion is read normalised (as the rotation it stands for), and character references in
+/// numbers are read as the XML reader reads them.
+#[test]
+fn the_xml_reader_sees_only_what_the_prescan_passed() {
+    for (from, to, needle) in [
+        ("name=\"elbow\"", "name=\"el&#x9b;2Jbow\"", "U+009B"),
+        ("name=\"elbow\"", "name=\"el&#x202e;bow\"", "U+202E"),
+        (
+            "<robot name=\"arm\">",
+            "<robot name=\"arm&#27;[2J\">",
+            "U+001B",
+        ),
+        (
+            "<mass value=\"2\"/>",
+            "<mass value=\"2\" value=\"-1\"/>",
+            "<mass> has the attribute 'value' twice",
+        ),
+    ] {
+        let text = clean().replacen(from, to, 1);
+        assert_ne!(text, clean());
+        let err = parse_urdf(&text).map(|_| ()).unwrap_err().to_string();
+        assert!(err.contains(needle) && err.contains("line "), "{err}");
+        assert!(
+            !err.contains("Line: "),
+            "no position in a rebuilt document: {err}"
+        );
+    }
+    // quat_xyzw (URDF 1.1): a scaled quaternion is the rotation it stands for.
+    let rotated = |orientation: &str| {
+        clean()
+            .replace(
+                "<robot name=\"arm\">",
+                "<robot name=\"arm\" version=\"1.1\">",
+            )
+            .replace(
+                "<origin xyz=\"0 0 0.4\" rpy=\"0 0 0\"/>",
+                &format!("<origin xyz=\"0 0 0.4\" {orientation}/>"),
+            )
+    };
+    let by_rpy = dynamics_at(&parse_urdf(&rotated("rpy=\"0.5 0 0\"")).unwrap());
+    let unit = format!("quat_xyzw=\"{} 0 0 {}\"", 0.25f64.sin(), 0.25f64.cos());
+    let scaled = format!(
+        "quat_xyzw=\"{} 0 0 {}\"",
+        1e200 * 0.25f64.sin(),
+        1e200 * 0.25f64.cos()
+    );
+    for q in [unit, scaled] {
+        let got = dynamics_at(&parse_urdf(&rotated(&q)).unwrap_or_else(|e| panic!("{q}: {e}")));
+        for (a, b) in got.iter().zip(&by_rpy) {
+            assert!((a - b).abs() < 1e-12, "{q}: {a} vs {b}");
+        }
+    }
+    for (q, needle) in [
+        ("quat_xyzw=\"0 0 0 0\"", "not four finite numbers"),
+        ("quat_xyzw=\"nan 0 0 1\"", "not four finite numbers"),
+        ("quat_xyzw=\"1 0 0\"", "not four finite numbers"),
+        (
+            "rpy=\"0 0 0\" quat_xyzw=\"0 0 0 1\"",
+            "both rpy and quat_xyzw",
+        ),
+    ] {
+        let err = parse_urdf(&rotated(q)).map(|_| ()).unwrap_err().to_string();
+        assert!(
+            err.contains(needle) && err.contains("joint 'elbow'"),
+            "{q}: {err}"
+        );
+    }
+    // &#50; is "2": the same model.
+    let refs = clean().replace("<mass value=\"2\"/>", "<mass value=\"&#50;\"/>");
+    assert_eq!(
+        dynamics_at(&parse_urdf(&refs).unwrap()),
+        dynamics_at(&parse_urdf(&clean()).unwrap())
+    );
+}

@@ -419,6 +419,18 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
     if let Some(sec) = take("robot") {
         w.check_keys(&sec, &["name", "urdf", "gravity", "inertia"]);
         name = w.string(&sec, "name", true);
+        if let Some(n) = &name
+            && let Some(c) = n.value.chars().find(|&c| crate::input::is_hidden(c))
+        {
+            w.err(
+                n.loc,
+                format!(
+                    "the robot's name has the character U+{:04X}, which a terminal does not show \
+                     as itself (a control or text-direction character): names must be printable",
+                    u32::from(c)
+                ),
+            );
+        }
         urdf = w.string(&sec, "urdf", true);
         if let Some(policy) = w.string(&sec, "inertia", false) {
             match policy.value.parse() {

@@ -125,6 +125,93 @@ pub(super) fn balanced(inertia: [f64; 6]) -> Option<[f64; 6]> {
     (mean > 0.0 && mean.is_finite()).then_some([mean, 0.0, 0.0, mean, 0.0, mean])
 }
 
+/// The links' physics under parameter overrides (`--set m_trunk=…`, `--set Iyy_trunk=…`, the
+/// names [`crate::dynamics`] gives a link's mass and its inertia in the link frame): every mass
+/// non-negative, and, unless `policy` is [`InertiaPolicy::AsGiven`], every tensor one that a
+/// rigid body has. One message a broken link; links no override touches are as the URDF was
+/// checked.
+pub fn physical_overrides(
+    robot: &crate::model::Robot,
+    overrides: &[(String, f64)],
+    policy: InertiaPolicy,
+) -> Vec<String> {
+    let get = |name: &str| {
+        overrides
+            .iter()
+            .rev()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    };
+    let mut problems = Vec::new();
+    for part in robot.bodies.iter().flat_map(|b| &b.parts) {
+        let link = &part.link;
+        let mass_name = format!("m_{link}");
+        if let Some(m) = get(&mass_name)
+            && (m.is_nan() || m < 0.0)
+        {
+            problems.push(format!(
+                "--set {mass_name}={m}: the mass of link '{link}' must be non-negative"
+            ));
+        }
+        if policy == InertiaPolicy::AsGiven {
+            continue;
+        }
+        let names = ["Ixx", "Ixy", "Ixz", "Iyy", "Iyz", "Izz"].map(|k| format!("{k}_{link}"));
+        if names.iter().all(|n| get(n).is_none()) {
+            continue;
+        }
+        // The URDF's tensor in the link frame (as the dynamics names it), then the overrides.
+        let i = &part.inertial;
+        let [ixx, ixy, ixz, iyy, iyz, izz] = i.inertia;
+        let rc = nalgebra::Rotation3::from_euler_angles(
+            i.origin.rpy[0],
+            i.origin.rpy[1],
+            i.origin.rpy[2],
+        );
+        let t = rc.matrix()
+            * Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz)
+            * rc.matrix().transpose();
+        let given = [
+            t[(0, 0)],
+            t[(0, 1)],
+            t[(0, 2)],
+            t[(1, 1)],
+            t[(1, 2)],
+            t[(2, 2)],
+        ];
+        let mut tensor = given;
+        for (k, n) in names.iter().enumerate() {
+            if let Some(v) = get(n) {
+                tensor[k] = v;
+            }
+        }
+        let set: Vec<String> = names
+            .iter()
+            .filter_map(|n| get(n).map(|v| format!("{n}={v}")))
+            .collect();
+        match principal_moments(tensor).map(|(m, tol)| (m, defect(m, tol))) {
+            Some((_, None)) => {}
+            Some((moments, Some(d))) => problems.push(format!(
+                "--set {}: link '{link}' would have principal moments of inertia {}, {}, {}, \
+                 which {}",
+                set.join(" "),
+                moments[0],
+                moments[1],
+                moments[2],
+                match d {
+                    Defect::NotPositiveSemiDefinite => "are not all non-negative",
+                    Defect::Triangle => "break the triangle inequality",
+                }
+            )),
+            None => problems.push(format!(
+                "--set {}: link '{link}' would have an inertia tensor with no principal moments",
+                set.join(" ")
+            )),
+        }
+    }
+    problems
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -560,13 +560,25 @@ pub fn parse_urdf_with(xml: &str, options: &UrdfOptions) -> Result<Robot, UrdfEr
         Err(e) => e,
         Ok(()) => UrdfError::NoLinks,
     })?;
-    let mut urdf =
-        urdf_rs::read_from_string(&scanned.xml).map_err(|e| UrdfError::Xml(e.to_string()))?;
+    let mut urdf = urdf_rs::read_from_string(&scanned.xml)
+        .map_err(|e| UrdfError::Xml(without_position(&e.to_string())))?;
     let mut warnings = scanned.warnings;
     apply_inertia_policy(&mut urdf, options.inertia, &mut warnings);
     let mut robot = build(&urdf, options)?;
     robot.warnings.splice(0..0, warnings);
     Ok(robot)
+}
+
+/// A message of the XML reader beneath urdf-rs without its "Line: 1, Column: 154" (a place in
+/// the document the pre-scan rebuilt, not in the user's file; the pre-scan reports places).
+fn without_position(message: &str) -> String {
+    let mut out = message.to_string();
+    if let Some(k) = out.find("Line: ")
+        && let Some(e) = out[k..].find("Reason: ")
+    {
+        out.replace_range(k..k + e + "Reason: ".len(), "");
+    }
+    out
 }
 
 /// The first xacro construct outside comments (`${`, `$(`, or an element or attribute in the

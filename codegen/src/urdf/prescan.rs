@@ -136,12 +136,53 @@ fn is_triple(element: &str, attr: &str) -> bool {
 }
 
 fn numbers(value: &str) -> Option<usize> {
+    let value = decoded(value)?;
     let mut count = 0;
     for token in value.split_whitespace() {
         token.parse::<f64>().ok()?;
         count += 1;
     }
     Some(count)
+}
+
+/// An attribute value with XML's character and entity references replaced (`&#53;` is `5`,
+/// `&amp;` is `&`), as the XML reader will read it; `None` if a reference is malformed.
+fn decoded(raw: &str) -> Option<String> {
+    let mut out = String::with_capacity(raw.len());
+    let mut rest = raw;
+    while let Some(k) = rest.find('&') {
+        out.push_str(&rest[..k]);
+        let after = &rest[k + 1..];
+        let end = after.find(';')?;
+        let entity = &after[..end];
+        let c = match entity {
+            "lt" => '<',
+            "gt" => '>',
+            "amp" => '&',
+            "quot" => '"',
+            "apos" => '\'',
+            _ => {
+                let code = if let Some(hex) = entity.strip_prefix("#x") {
+                    u32::from_str_radix(hex, 16).ok()?
+                } else {
+                    entity.strip_prefix('#')?.parse().ok()?
+                };
+                char::from_u32(code)?
+            }
+        };
+        out.push(c);
+        rest = &after[end + 1..];
+    }
+    out.push_str(rest);
+    Some(out)
+}
+
+/// The attributes that hold names (of the robot, a link, a joint), which are printed.
+fn is_name_attribute(element: &str, attr: &str) -> bool {
+    matches!(
+        (element, attr),
+        ("robot" | "link" | "joint", "name") | ("parent" | "child", "link") | ("mimic", "joint")
+    )
 }
 
 /// A namespace declaration or a prefixed name: XML's business, not URDF's.
@@ -378,12 +419,71 @@ impl<'a> Scan<'a> {
                 if missing.len() > 1 { "s" } else { "" }
             )));
         }
+        for &(a, value) in attrs {
+            if !is_name_attribute(name, a) {
+                continue;
+            }
+            let text = decoded(value).unwrap_or_else(|| value.to_string());
+            if let Some(c) = text.chars().find(|&c| crate::input::is_hidden(c)) {
+                let place = self.place(at);
+                self.errors.push(UrdfError::Xml(format!(
+                    "{place}: <{name}> {a}=\"{}\" has the character U+{:04X}, which a terminal \
+                     does not show as itself (a control or text-direction character): names \
+                     must be printable",
+                    text.escape_debug(),
+                    u32::from(c)
+                )));
+            }
+        }
+        // A quaternion (URDF 1.1): four numbers, not all zero, and not beside an rpy; written
+        // normalised into the document urdf-rs reads (which would take it as given).
+        let mut quaternion = None;
+        if role == Role::Leaf
+            && name == "origin"
+            && let Some(raw) = attr(attrs, "quat_xyzw")
+        {
+            let place = self.place(at);
+            let values: Option<Vec<f64>> = decoded(raw).and_then(|v| {
+                v.split_whitespace()
+                    .map(|t| t.parse::<f64>().ok())
+                    .collect()
+            });
+            let norm = values
+                .as_ref()
+                .map(|v| v.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+                .filter(|m| m.is_finite() && *m > 0.0);
+            match (values, norm) {
+                _ if attr(attrs, "rpy").is_some() => self.errors.push(UrdfError::Xml(format!(
+                    "{place}: {owner}: <{}> has both rpy and quat_xyzw: give one orientation",
+                    self.path(name)
+                ))),
+                (Some(v), Some(scale)) if v.len() == 4 && v.iter().all(|x| x.is_finite()) => {
+                    let u: Vec<f64> = v.iter().map(|x| x / scale).collect();
+                    let n = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    quaternion = Some(
+                        u.iter()
+                            .map(|x| format!("{:?}", x / n))
+                            .collect::<Vec<_>>()
+                            .join(" "),
+                    );
+                }
+                _ => self.errors.push(UrdfError::Xml(format!(
+                    "{place}: {owner}: <{}> quat_xyzw=\"{raw}\" is not four finite numbers \
+                     x y z w, not all zero",
+                    self.path(name)
+                ))),
+            }
+        }
         let parent = self.stack.last().map_or(Role::Robot, |o| o.role);
         let known = known_attributes(role, name, parent);
         self.out.push('<');
         self.out.push_str(name);
         for &(a, value) in attrs {
-            if known.contains(&a) {
+            if a == "quat_xyzw"
+                && let Some(q) = &quaternion
+            {
+                push_attribute(&mut self.out, a, q);
+            } else if known.contains(&a) {
                 push_attribute(&mut self.out, a, value);
             } else if !is_namespaced(a) {
                 let element = if matches!(role, Role::Leaf | Role::Inertial) {
@@ -466,6 +566,12 @@ pub(super) fn scan(xml: &str) -> Result<Scanned, Vec<UrdfError>> {
         match token {
             Token::Start { name, attrs, empty } => {
                 let at = tags.start;
+                let twice = (0..attrs.len())
+                    .find(|&k| attrs[..k].iter().any(|(b, _)| *b == attrs[k].0))
+                    .map(|k| attrs[k].0);
+                if let Some(a) = twice {
+                    return fail(s, at, format!("<{name}> has the attribute '{a}' twice"));
+                }
                 let depth = s.stack.len();
                 if depth >= MAX_NESTING {
                     return fail(

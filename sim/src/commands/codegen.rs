@@ -36,6 +36,9 @@ pub fn run(a: &CodegenArgs) -> Result<(), CliError> {
         .unwrap_or_else(|_| a.robot.clone());
     super::print_warnings(&urdf, &g.warnings);
     crate::atomic::write(&a.out, g.source.as_bytes())?;
-    eprintln!("wrote {}", a.out.display());
+    eprintln!(
+        "{}",
+        super::terminal_text(&format!("wrote {}", a.out.display()))
+    );
     Ok(())
 }

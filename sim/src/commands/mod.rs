@@ -35,7 +35,7 @@ impl From<InertiaArg> for pdac_codegen::InertiaPolicy {
 pub fn terminal_text(msg: &str) -> String {
     msg.chars()
         .map(|c| {
-            if (c.is_control() && c != '\n') || matches!(c, '\u{2028}' | '\u{2029}') {
+            if c != '\n' && pdac_codegen::input::is_hidden(c) {
                 c.escape_default().to_string()
             } else {
                 c.to_string()

@@ -96,11 +96,11 @@ fn run_with<R: Walker<N>, L: LateralWalker, const N: usize>(
     } else {
         let mut t = table(&w);
         if let Some(dir) = &a.out {
-            t.push_str(&format!(
+            t.push_str(&super::terminal_text(&format!(
                 "wrote to {}: {}\n",
                 dir.display(),
                 written.join(", ")
-            ));
+            )));
         }
         t
     };
@@ -282,8 +282,9 @@ fn write_outputs<const N: usize>(
     dir: &std::path::Path,
     w: &Walk3d<N>,
 ) -> Result<Vec<String>, CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError(format!("cannot create {}: {e}", dir.display())))?;
+    let mut files = vec!["steps.csv", "sagittal.csv", "lateral.csv"];
+    files.extend(crate::plot3d::PLOT_FILES);
+    crate::atomic::prepare_dir(dir, &files)?;
     let mut steps = String::from(
         "step,time,step_length,foot_width,sagittal_period,lateral_period,c_s,c_l,eps,velocity,phi0,dl\n",
     );

@@ -671,3 +671,49 @@ fn physical_overrides_gravity_and_printable_names() {
     assert!(err.contains("\\u{1b}") && !err.contains('\u{1b}'), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `derive --urdf` of a 16-joint chain printed equations of millions of operations (minutes);
+/// an entry too long to read is shown by its operation counts.
+#[test]
+fn derive_of_a_long_chain_is_bounded() {
+    let mut s = String::from("<robot name=\"chain16\"><link name=\"l0\"/>\n");
+    for k in 1..=16 {
+        let axis = ["1 0 0", "0 1 0", "0 0 1"][k % 3];
+        s.push_str(&format!(
+            "<link name=\"l{k}\"><inertial><origin xyz=\"0 0 0.1\"/><mass value=\"1\"/>\
+             <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\
+             </inertial></link>\n<joint name=\"j{k}\" type=\"revolute\"><parent link=\"l{}\"/>\
+             <child link=\"l{k}\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"{axis}\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"1\"/></joint>\n",
+            k - 1
+        ));
+    }
+    s.push_str("</robot>\n");
+    let dir = std::env::temp_dir().join(format!("pdac-cli-chain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("chain16.urdf");
+    std::fs::write(&urdf, s).unwrap();
+    let out = pdac(&["derive", "--urdf", urdf.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("M[j1,j1] = <") && text.contains("too long to read"),
+        "{text}"
+    );
+    // A short robot's entries are still equations.
+    let compass = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/compass/compass.urdf"
+    );
+    let out = pdac(&["derive", "--urdf", compass]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("M[ankle,ankle] = ") && !text.contains("= <"),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -142,3 +142,19 @@ fn missing_urdf_names_the_file() {
     let msg = refused(|t| t.replace("urdf = \"sagittal.urdf\"", "urdf = \"nowhere.urdf\""));
     assert!(msg.contains("nowhere.urdf"), "{msg}");
 }
+
+/// θ is an angle about the contact point: a range beyond [−π, π] is refused where it is written
+/// (a range of ±1e308 made every check of the interlock NaN).
+#[test]
+fn theta_ranges_are_angles() {
+    let path = root().join("robots/gorilla2/sagittal.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("range = [-0.35, 0.35]", "range = [-1e308, 1e308]");
+    let e = parse_spec(&text, Some(&path)).unwrap_err().to_string();
+    assert!(
+        e.contains(&format!(":{}:", line_of("range = [-0.35, 0.35]")))
+            && e.contains("is not within [-π, π]"),
+        "{e}"
+    );
+}

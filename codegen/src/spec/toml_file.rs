@@ -203,6 +203,24 @@ impl<'s> Walker<'s> {
         Some((xs[0], xs[1]))
     }
 
+    /// A range of θ: a [`Self::range`] within [−π, π], since θ is an angle about the contact
+    /// point (a range of 1e308 made every check of the interlock NaN).
+    fn theta_range(&mut self, what: &str, val: &Val) -> Option<(f64, f64)> {
+        let (lo, hi) = self.range(what, val)?;
+        let pi = std::f64::consts::PI;
+        if lo < -pi || hi > pi {
+            self.err(
+                loc(val),
+                format!(
+                    "{what}: [{lo}, {hi}] is not within [-π, π]: θ is an angle about the contact \
+                     point"
+                ),
+            );
+            return None;
+        }
+        Some((lo, hi))
+    }
+
     /// An expression in a string: parsed, its errors located inside the string.
     fn expr(&mut self, what: &str, val: &Val) -> Option<Located<Expr>> {
         let DeValue::String(text) = val.get_ref() else {
@@ -462,7 +480,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
                 loc(k),
                 "[theta].range is not allowed with [phases]: each phase has its own range",
             ),
-            (Some((_, v)), false) => main_range = w.range("[theta].range", v),
+            (Some((_, v)), false) => main_range = w.theta_range("[theta].range", v),
             (None, false) => w.missing(&sec, "range"),
             (None, true) => {}
         }
@@ -576,7 +594,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
             };
             w.check_keys(&ph, &["range", "interlock"]);
             let range = match ph.get("range") {
-                Some((_, r)) => w.range(&ph.key_path("range"), r),
+                Some((_, r)) => w.theta_range(&ph.key_path("range"), r),
                 None => {
                     w.missing(&ph, "range");
                     None

@@ -123,10 +123,22 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     let names = d.joint_names.clone();
     let (m, g, c) = (d.mass_matrix.clone(), d.gravity.clone(), d.coriolis.clone());
     let opts = TrigOptions::default();
+    // An equation is printed when it reads as one: a tree of at most PRINTABLE operations (a
+    // 16-joint chain's entries are millions as trees, and printing them took minutes).
+    const PRINTABLE: f64 = 4000.0;
     let mut show = |label: String, e| {
-        let text = match d.arena.simplify_trig(e, &opts) {
-            Ok(s) => d.arena.to_text(s),
-            Err(_) => format!("<{} ops after CSE>", dag_ops(&d.arena, &[e]).total()),
+        let tree = tree_ops(&d.arena, &[e]).total();
+        let text = if tree > PRINTABLE {
+            format!(
+                "<{} ops after CSE, {tree} as a tree: too long to read as an equation (the \
+                 emitted code shares the common subexpressions)>",
+                dag_ops(&d.arena, &[e]).total()
+            )
+        } else {
+            match d.arena.simplify_trig(e, &opts) {
+                Ok(s) => d.arena.to_text(s),
+                Err(_) => format!("<{} ops after CSE>", dag_ops(&d.arena, &[e]).total()),
+            }
         };
         println!("{label} = {text}");
     };

@@ -209,6 +209,20 @@ fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
     let compiled = compile(spec, &overrides)?;
     super::print_warnings(&compiled.spec.urdf, &compiled.robot.warnings);
     let points = compiled.eval_phase(&phase, &thetas)?;
+    // Outside the phase's range the compiler's checks (limits, M > 0) say nothing.
+    if let Some(p) = compiled.spec.phase(&phase) {
+        let (lo, hi) = p.range;
+        for t in thetas.iter().filter(|t| !(lo..=hi).contains(*t)) {
+            eprintln!(
+                "{}",
+                super::terminal_text(&format!(
+                    "{}: warning: θ = {t} is outside the range [{lo}, {hi}] of phase '{phase}', where \
+                     the interlock was checked (joint limits, M > 0)",
+                    path.display()
+                ))
+            );
+        }
+    }
     if a.json {
         let out = serde_json::json!({
             "theta": thetas,

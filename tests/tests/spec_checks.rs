@@ -158,3 +158,14 @@ fn theta_ranges_are_angles() {
         "{e}"
     );
 }
+
+/// An integer beyond TOML's 64 bits is named as such, not as "not finite".
+#[test]
+fn integers_beyond_toml_are_named() {
+    let path = root().join("robots/gorilla2/sagittal.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("beta = 0.0 ", "beta = 9223372036854775808 ");
+    let e = parse_spec(&text, Some(&path)).unwrap_err().to_string();
+    assert!(e.contains("beyond TOML's integers"), "{e}");
+}

@@ -148,9 +148,20 @@ impl<'s> Walker<'s> {
     /// A finite number (integer or float).
     fn number(&mut self, what: &str, val: &Val) -> Option<f64> {
         let x = match val.get_ref() {
-            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
-                .map(|i| i as f64)
-                .unwrap_or(f64::NAN),
+            DeValue::Integer(i) => match i64::from_str_radix(i.as_str(), i.radix()) {
+                Ok(i) => i as f64,
+                Err(_) => {
+                    let raw = self.src.get(val.span()).unwrap_or("?");
+                    self.err(
+                        loc(val),
+                        format!(
+                            "{what}: the integer {raw} is beyond TOML's integers (64 bits); \
+                             write it as a float ({raw}.0)"
+                        ),
+                    );
+                    return None;
+                }
+            },
             DeValue::Float(f) => f.as_str().parse().unwrap_or(f64::NAN),
             other => {
                 self.err(

@@ -1,9 +1,43 @@
-//! The pdac compiler: from a URDF (and, later, an interlocking spec) to a robot's dynamics,
-//! derived symbolically.
+//! The pdac compiler: from a URDF and an interlocking spec to the robot's dynamics, derived
+//! symbolically, reduced to PDAC's one degree of freedom and emitted as allocation-free Rust.
 //!
-//! The stages, each a module: [`urdf`] (front end and validation) → [`model`] (the validated
-//! tree) → [`sym`] (the computer-algebra core) → [`dynamics`] (full M(q), G(q), C(q,q̇)q̇ and
-//! link-point Jacobians).
+//! The stages, each a module:
+//!
+//! - [`input`] reads files (regular files only, bounded); [`urdf`] is the front end (the
+//!   pre-scan, strict about what the dynamics reads and tolerant about the rest, then the
+//!   validated tree of [`model`]); [`spec`] parses the interlocking spec;
+//! - [`dynamics`] derives M(q), G(q), C(q,q̇)q̇, link points and their Jacobians on [`sym`], the
+//!   computer-algebra core;
+//! - [`compile`] checks the spec against the robot and runs [`reduce`] (M(θ), G(θ), Eqs. 7-8)
+//!   and [`integrate`] (D(θ), Eqs. 9-11) on each phase;
+//! - [`impact`] and [`reduced_impact`] derive the foot-contact maps, [`walker`] the robot
+//!   contract's parts;
+//! - [`emit`] prints Rust; [`build`] is the one-call entry point (`generate`) and the build.rs
+//!   [`build::Builder`]; [`report`] prints what was derived, for review.
+//!
+//! [`synthetic`] makes benchmark and test robots.
+//!
+//! # Example
+//!
+//! A URDF to its dynamics, and the dynamics evaluated: a point mass of 2 kg on a massless rod of
+//! 1 m, where M = m l² and G = −m g l sin q.
+//!
+//! ```
+//! use pdac_codegen::dynamics::{Dynamics, Options};
+//!
+//! let urdf = r#"<robot name="pendulum"><link name="world"/>
+//!   <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/>
+//!     <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+//!   <joint name="swing" type="continuous"><parent link="world"/><child link="bob"/>
+//!     <axis xyz="0 1 0"/></joint></robot>"#;
+//! let robot = pdac_codegen::parse_urdf(urdf)?;
+//! let dynamics = Dynamics::derive(&robot, &Options::default());
+//! let state = dynamics.evaluator().eval(&[0.3], &[0.0])?;
+//! assert!((state.mass_matrix[0][0] - 2.0).abs() < 1e-12);
+//! assert!((state.gravity[0] + 2.0 * 9.81 * 0.3f64.sin()).abs() < 1e-12);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 #![deny(missing_docs)]
 
 pub mod build;

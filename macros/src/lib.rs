@@ -71,6 +71,8 @@
 //! cannot point inside a string literal, hence the line and column. Paths in messages are shown
 //! relative to `CARGO_MANIFEST_DIR` (or to the calling file's folder), never absolute.
 
+#![deny(missing_docs)]
+
 use std::path::PathBuf;
 
 mod expand;

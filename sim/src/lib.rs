@@ -10,6 +10,24 @@
 //! - [`walk`]: the sagittal walk; [`walk3d`]: the 3-D walk that couples both planes;
 //! - [`study`]: the robustness studies.
 
+//! # Example
+//!
+//! The reference robot's sagittal walk on its reduced plant, with the paper's command
+//! (Tᵈ = 0.7 s, λᵈ = 0.15 m): it settles on the command.
+//!
+//! ```
+//! use pdac_sim::walk::{Command, PlantKind, WalkOptions, walk};
+//!
+//! let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+//! let cmd = Command { steps: 12, ..Command::default() };
+//! let w = walk(&robot, PlantKind::Reduced, &cmd, &WalkOptions::default())?;
+//! let last = w.steps.last().expect("steps");
+//! assert!((last.step_length - 0.15).abs() < 1e-6 && (last.period - 0.7).abs() < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![deny(missing_docs)]
+
 pub mod plant;
 pub mod robot;
 pub mod study;

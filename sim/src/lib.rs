@@ -12,17 +12,24 @@
 
 //! # Example
 //!
-//! The reference robot's sagittal walk on its reduced plant, with the paper's command
-//! (Tᵈ = 0.7 s, λᵈ = 0.15 m): it settles on the command.
+//! Any robot from its spec: the kneeless walker of `examples/build-rs-walker`, compiled now and
+//! walked on the compiler's tapes. Its gait is designed for the paper's command
+//! (Tᵈ = 0.7 s, λᵈ = 0.15 m), and its reduced plant settles on it.
 //!
 //! ```
-//! use pdac_sim::walk::{Command, PlantKind, WalkOptions, walk};
+//! use pdac_sim::tape::TapeWalker;
+//! use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, walk};
 //!
-//! let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+//! let compiled = pdac_codegen::compile::compile_file(std::path::Path::new(
+//!     "../examples/build-rs-walker/robot/walker.toml",
+//! ))?;
+//! let robot = TapeWalker::<2>::new(&compiled)?;
 //! let cmd = Command { steps: 12, ..Command::default() };
-//! let w = walk(&robot, PlantKind::Reduced, &cmd, &WalkOptions::default())?;
+//! let (designed, _) = design(&robot, &cmd, true)?;
+//! let w = walk(&designed, PlantKind::Reduced, &cmd, &WalkOptions::default())?;
 //! let last = w.steps.last().expect("steps");
-//! assert!((last.step_length - 0.15).abs() < 1e-6 && (last.period - 0.7).abs() < 1e-6);
+//! assert!(w.fell.is_none() && w.steps.len() == 12);
+//! assert!((last.step_length - 0.15).abs() < 1e-3 && (last.period - 0.7).abs() < 1e-3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 

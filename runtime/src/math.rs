@@ -38,9 +38,60 @@ pub fn chebyshev(c: &[f64], x: f64) -> f64 {
     x * b1 - b2 + if c.is_empty() { 0.0 } else { c[0] }
 }
 
+/// A number as messages print it: six decimals between 10⁻⁴ and 10⁶ in magnitude (and 0),
+/// scientific notation outside (`1e300` is `1.000000e300`, not 301 digits; `1e-150` is not
+/// `0.000000`); NaN and infinities as Rust prints them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Readable(pub f64);
+
+impl core::fmt::Display for Readable {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || x == 0.0 || (1e-4..1e6).contains(&a) {
+            write!(f, "{x:.6}")
+        } else {
+            write!(f, "{x:.6e}")
+        }
+    }
+}
+
+/// A number given by a user, as messages echo it: as written when it is between 10⁻⁴ and 10⁶
+/// in magnitude (`0.15`, `-9.81`, shortest round-trip form), in scientific notation outside
+/// (`1e300`, `1e-300`: Rust's `{}` writes every digit of those).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Echo(pub f64);
+
+impl core::fmt::Display for Echo {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let x = self.0;
+        let a = x.abs();
+        if !x.is_finite() || x == 0.0 || (1e-4..1e6).contains(&a) {
+            write!(f, "{x}")
+        } else {
+            write!(f, "{x:e}")
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        extern crate std;
+        use std::format;
+        assert_eq!(format!("{}", Readable(8.157297117)), "8.157297");
+        assert_eq!(format!("{}", Readable(1e300)), "1.000000e300");
+        assert_eq!(format!("{}", Readable(1.5e-150)), "1.500000e-150");
+        assert_eq!(format!("{}", Readable(0.0)), "0.000000");
+        assert_eq!(format!("{}", Readable(f64::NAN)), "NaN");
+        assert_eq!(format!("{}", Echo(0.15)), "0.15");
+        assert_eq!(format!("{}", Echo(-1e308)), "-1e308");
+        assert_eq!(format!("{}", Echo(1e-300)), "1e-300");
+        assert_eq!(format!("{}", Echo(1e6)), "1e6");
+    }
 
     #[test]
     fn chebyshev_matches_the_polynomials() {

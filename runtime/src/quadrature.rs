@@ -222,14 +222,49 @@ pub fn integrate_endpoint_singular<F: FnMut(f64) -> Option<f64>>(
     b: f64,
     rel_tol: f64,
 ) -> Result<f64, QuadError> {
-    let half = 0.5 * (b - a);
+    integrate_endpoint_singular_from(|theta, _| f(theta), a, b, a, rel_tol)
+}
+
+/// [`integrate_endpoint_singular`] with `f(θ, θ − origin)`, the offset from `origin` computed
+/// without rounding θ first when `origin` is an end: θ = a + (b − a) sin²(u/2) near a and
+/// b − (b − a) cos²(u/2) near b (the same substitution; 1 − cos u and 1 + cos u would lose every
+/// digit to cancellation near the ends: 1 − cos 10⁻⁶ has 4 correct ones), and the offset from an
+/// end is that product itself, exact to its last bit however small. An integrand with a turning
+/// point at an end (D + C vanishing there, the period's) must read how far from it a node is
+/// from the offset: from θ, the distance is rounding noise within 10⁻¹³ of the end, the
+/// integrand too, and no panel test there is ever met (a period 10⁻¹² above a turning point
+/// at an end took the whole panel budget and failed, [`crate::sagittal::period`]).
+pub fn integrate_endpoint_singular_from<F: FnMut(f64, f64) -> Option<f64>>(
+    mut f: F,
+    a: f64,
+    b: f64,
+    origin: f64,
+    rel_tol: f64,
+) -> Result<f64, QuadError> {
+    let w = b - a;
     let mut bad = f64::NAN;
     let r = adaptive_gauss_legendre(
         |u| {
-            let (s, c) = crate::math::sin_cos(u);
-            let theta = a + half * (1.0 - c);
-            match f(theta) {
-                Some(v) if v.is_finite() => Some(v * half * s),
+            let (sn, cs) = crate::math::sin_cos(0.5 * u);
+            let (from_a, to_b) = (w * sn * sn, w * cs * cs);
+            let (theta, offset) = if from_a <= to_b {
+                let off = if origin == a {
+                    from_a
+                } else {
+                    (a - origin) + from_a
+                };
+                (a + from_a, off)
+            } else {
+                let off = if origin == b {
+                    -to_b
+                } else {
+                    (b - origin) - to_b
+                };
+                (b - to_b, off)
+            };
+            match f(theta, offset) {
+                // dθ/du = (b − a) sin(u/2) cos(u/2).
+                Some(v) if v.is_finite() => Some(v * w * sn * cs),
                 _ => {
                     bad = theta;
                     None
@@ -258,3 +293,54 @@ impl core::fmt::Display for QuadError {
 }
 
 impl core::error::Error for QuadError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A near-singularity 10⁻¹⁴ from an end that is not a round number: read from the offset,
+    /// the integrand is smooth in u; read from a rounded θ, it is noise that no panel resolves.
+    #[test]
+    fn the_offset_from_an_end_is_exact_however_close() {
+        let (a, b) = (-0.076_600_301_463_618_94, 0.076_600_301_463_618_94);
+        // (At 10⁻¹⁴ the panel test no longer sees the dip of width 10⁻⁷ at u = 0: the result
+        // is 3·10⁻⁷ off, 2√ε, the adaptive rule's blind spot; not noise, and not a hang.)
+        for eps in [1e-8, 1e-10, 1e-12] {
+            let want = 2.0 * (crate::math::sqrt(eps + (b - a)) - crate::math::sqrt(eps));
+            let got = integrate_endpoint_singular_from(
+                |_, from_a| Some(1.0 / crate::math::sqrt(eps + from_a)),
+                a,
+                b,
+                a,
+                1e-11,
+            )
+            .unwrap();
+            assert!((got - want).abs() <= 1e-10 * want, "{eps}: {got} vs {want}");
+            // The offset from the other end, and from an interior origin, are offsets too.
+            let got_b = integrate_endpoint_singular_from(
+                |_, from_b| Some(1.0 / crate::math::sqrt(eps - from_b)),
+                a,
+                b,
+                b,
+                1e-11,
+            )
+            .unwrap();
+            assert!(
+                (got_b - want).abs() <= 1e-10 * want,
+                "{eps}: {got_b} vs {want}"
+            );
+        }
+        let mut worst: f64 = 0.0;
+        let _ = integrate_endpoint_singular_from(
+            |t, from| {
+                worst = worst.max((t - 0.01 - from).abs());
+                Some(1.0)
+            },
+            a,
+            b,
+            0.01,
+            1e-11,
+        );
+        assert!(worst <= 1e-16, "{worst}");
+    }
+}

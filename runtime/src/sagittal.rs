@@ -51,10 +51,11 @@
 //!   constant Cᵈ. More energy (ᵢC > Cᵈ) asks for a longer step: the impact
 //!   loses more, and the next step starts lower on the far side of the pendulum.
 
+use crate::math::Readable;
 use crate::model::ReducedModel;
 use crate::quadrature::{
-    GL20_NODES, GL20_WEIGHTS, GL40_NODES, GL40_WEIGHTS, QuadError, gauss_legendre10,
-    integrate_endpoint_singular,
+    GL10_NODES, GL10_WEIGHTS, GL20_NODES, GL20_WEIGHTS, GL40_NODES, GL40_WEIGHTS, QuadError,
+    integrate_endpoint_singular_from,
 };
 use crate::roots::{RootError, brent, brent_with, minimise};
 
@@ -104,6 +105,13 @@ pub enum SagittalError {
     Root(RootError),
     /// Eq. (45) alone has no solution (α = 1: a lossless impact).
     Lossless,
+    /// The computation spent its budget of model evaluations (M, G and D together) before it
+    /// finished ([`PERIOD_EVALUATIONS`], [`CONSTANT_FOR_PERIOD_EVALUATIONS`], or the caller's,
+    /// [`constant_for_period_within`]): a bound on the time, whatever the model's numbers.
+    Budget {
+        /// The budget that ran out.
+        evaluations: usize,
+    },
 }
 
 impl core::fmt::Display for SagittalError {
@@ -114,15 +122,19 @@ impl core::fmt::Display for SagittalError {
             }
             SagittalError::Unreachable { theta, c_min } => write!(
                 f,
-                "the robot cannot get over theta = {theta:.6} rad with this PDAC constant (it needs at least {c_min:.6})"
+                "the robot cannot get over theta = {} rad with this PDAC constant (it needs at least {})",
+                Readable(*theta),
+                Readable(*c_min)
             ),
             SagittalError::Separatrix { theta } => write!(
                 f,
-                "the constant is on the separatrix (the robot comes to rest at theta = {theta:.6} rad): the period is infinite"
+                "the constant is on the separatrix (the robot comes to rest at theta = {} rad): the period is infinite",
+                Readable(*theta)
             ),
             SagittalError::PeriodTooLong { t_max } => write!(
                 f,
-                "the period is longer than any gait of this step has (at most {t_max:.6} s)"
+                "the period is longer than any gait of this step has (at most {} s)",
+                Readable(*t_max)
             ),
             SagittalError::PeriodTooShort => {
                 f.write_str("the period is shorter than any gait of this step has")
@@ -133,6 +145,11 @@ impl core::fmt::Display for SagittalError {
             SagittalError::Lossless => {
                 f.write_str("the impact loses no energy, so Eq. 45 has no solution")
             }
+            SagittalError::Budget { evaluations } => write!(
+                f,
+                "the period's computation did not finish within its budget of {evaluations} \
+                 evaluations of the model (its numbers are far from any walking robot's?)"
+            ),
         }
     }
 }
@@ -231,13 +248,132 @@ fn interior(t: f64, a: f64, b: f64) -> bool {
 
 /// The foot-contact period, Eqs. (43) and (49): T = ∫ₐᵇ dθ/F(θ) = ∫ₐᵇ M/√(2(D + C)) dθ from
 /// θ⁺ = a to θ⁻ = b. Split at θ* = argmin D when it is inside, and each piece integrated by
-/// [`integrate_endpoint_singular`] (turning points at the ends, the near-separatrix peak at θ*).
+/// [`integrate_endpoint_singular_from`] (turning points at the ends, the near-separatrix peak at θ*).
 /// When D + C is bounded away from 0 on the whole step (C − C_min at least `DIRECT` of the
 /// scale of D: a walk's steps), first the 40-point Gauss–Legendre rule over [a, b], accepted
 /// when the 20-point rule agrees with it (`fixed_period`): 60 evaluations of M and D.
 /// Errors: [`SagittalError::Unreachable`] when D + C < 0 somewhere in [a, b],
 /// [`SagittalError::Separatrix`] when C = C_min with θ* inside (the period is infinite).
+/// Within 10⁻¹² (relative) above a turning point at an end, the adaptive rule no longer sees the
+/// end's dip of √(2(C − C_min))/(M·G): T is then that much long (2·10⁻⁷ of it at 10⁻¹³).
+/// At most [`PERIOD_EVALUATIONS`] evaluations of the model: [`SagittalError::Budget`] beyond.
 pub fn period<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    c: f64,
+    a: f64,
+    b: f64,
+) -> Result<f64, SagittalError> {
+    period_within(model, c, a, b, &mut PERIOD_EVALUATIONS.clone())
+}
+
+/// The most evaluations of M, G and D that one [`period`] makes. A walk's period takes 60 (the
+/// fixed rule); near a separatrix or a turning point the adaptive quadrature takes up to some
+/// 10⁴ (the shipped robots, 10⁻¹⁵ above the separatrix). The quadrature's own panel limit
+/// would allow 10⁷, minutes on a robot interpreted from its tapes.
+pub const PERIOD_EVALUATIONS: usize = 1_000_000;
+
+/// The most evaluations of M, G and D that one [`constant_for_period`] makes (its periods
+/// together). The shipped robots need up to 2·10⁵ (a period out of reach, every constant down
+/// to 10⁻¹⁵ above the separatrix tried).
+pub const CONSTANT_FOR_PERIOD_EVALUATIONS: usize = 4_000_000;
+
+/// [`period`] within a budget of model evaluations shared with the caller's other work:
+/// `budget` is what is left, and is decreased by what this call evaluates; when it runs out,
+/// [`SagittalError::Budget`].
+pub fn period_within<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    c: f64,
+    a: f64,
+    b: f64,
+    budget: &mut usize,
+) -> Result<f64, SagittalError> {
+    metered(model, budget, |m| period_of(m, c, a, b))
+}
+
+/// A model that counts its evaluations of M, G and D against a budget and answers NaN once it
+/// is spent (every computation here fails on a NaN, at once: none loops on one).
+struct Metered<'a, R> {
+    model: &'a R,
+    left: core::cell::Cell<usize>,
+    ran_out: core::cell::Cell<bool>,
+}
+
+impl<R> Metered<'_, R> {
+    fn take(&self) -> bool {
+        match self.left.get() {
+            0 => {
+                self.ran_out.set(true);
+                false
+            }
+            n => {
+                self.left.set(n - 1);
+                true
+            }
+        }
+    }
+}
+
+impl<R: ReducedModel<N>, const N: usize> ReducedModel<N> for Metered<'_, R> {
+    fn range(&self) -> (f64, f64) {
+        self.model.range()
+    }
+    fn m(&self, theta: f64) -> f64 {
+        if self.take() {
+            self.model.m(theta)
+        } else {
+            f64::NAN
+        }
+    }
+    fn g(&self, theta: f64) -> f64 {
+        if self.take() {
+            self.model.g(theta)
+        } else {
+            f64::NAN
+        }
+    }
+    fn d(&self, theta: f64) -> f64 {
+        if self.take() {
+            self.model.d(theta)
+        } else {
+            f64::NAN
+        }
+    }
+    fn q(&self, theta: f64) -> [f64; N] {
+        self.model.q(theta)
+    }
+    fn dq_dtheta(&self, theta: f64) -> [f64; N] {
+        self.model.dq_dtheta(theta)
+    }
+    fn d2q_dtheta2(&self, theta: f64) -> [f64; N] {
+        self.model.d2q_dtheta2(theta)
+    }
+    fn monotone(&self, j: usize) -> bool {
+        self.model.monotone(j)
+    }
+}
+
+/// Runs `f` on `model` metered by `budget` (decreased by what `f` evaluates).
+fn metered<R: ReducedModel<N>, const N: usize, T>(
+    model: &R,
+    budget: &mut usize,
+    f: impl FnOnce(&Metered<'_, R>) -> Result<T, SagittalError>,
+) -> Result<T, SagittalError> {
+    let start = *budget;
+    let m = Metered {
+        model,
+        left: core::cell::Cell::new(start),
+        ran_out: core::cell::Cell::new(false),
+    };
+    let r = f(&m);
+    *budget = m.left.get();
+    if m.ran_out.get() {
+        return Err(SagittalError::Budget { evaluations: start });
+    }
+    r
+}
+
+/// [`period`] without a budget of its own (the caller's model is metered).
+fn period_of<R: ReducedModel<N>, const N: usize>(
     model: &R,
     c: f64,
     a: f64,
@@ -273,11 +409,14 @@ pub fn period<R: ReducedModel<N>, const N: usize>(
     if direct && let Some(t) = fixed_period(model, gap, d_star, a, b) {
         return Ok(t);
     }
-    let integrand = |t: f64| {
+    // `from` is θ − θ* (exact when θ* is an end of the piece: the offset of the substitution,
+    // not the difference of a rounded θ and θ*, whose noise near a turning point at an end would
+    // be the whole of D + C there).
+    let integrand = |t: f64, from: f64| {
         let dd = if direct {
             model.d(t) - d_star
         } else {
-            gauss_legendre10(&mut |s| Some(model.m(s) * model.g(s)), ts, t).ok()?
+            mg_integral(model, ts, from)
         };
         let e = 2.0 * (gap + dd);
         let m = model.m(t);
@@ -293,13 +432,28 @@ pub fn period<R: ReducedModel<N>, const N: usize>(
             None
         }
     };
-    let q = |lo: f64, hi: f64| integrate_endpoint_singular(integrand, lo, hi, PERIOD_REL_TOL);
+    let q =
+        |lo: f64, hi: f64| integrate_endpoint_singular_from(integrand, lo, hi, ts, PERIOD_REL_TOL);
     let t = if inside {
         q(a, ts)? + q(ts, b)?
     } else {
         q(a, b)?
     };
     Ok(t)
+}
+
+/// ∫ M·G over [x, x + width] by the 10-point Gauss–Legendre rule, with the width exact (not
+/// recovered from rounded end points): D(x + width) − D(x), accurate where the difference of D
+/// is rounding noise.
+fn mg_integral<R: ReducedModel<N>, const N: usize>(model: &R, x: f64, width: f64) -> f64 {
+    let h = 0.5 * width;
+    let c = x + h;
+    let mut s = 0.0;
+    for k in 0..5 {
+        let d = h * GL10_NODES[k];
+        s += GL10_WEIGHTS[k] * (model.m(c - d) * model.g(c - d) + model.m(c + d) * model.g(c + d));
+    }
+    s * h
 }
 
 /// [`separatrix`] with θ* refined as the root of G (D′ = M·G = 0) when it is inside: the
@@ -371,50 +525,59 @@ fn fixed_period<R: ReducedModel<N>, const N: usize>(
 }
 
 /// Solves T(C) = t_d for C > c_min, T decreasing, by Brent's method in x = ln(C − c_min).
+/// `t_at_c_min`: T(c_min) when it is finite (θ* at an end of the step: a turning point), the
+/// supremum of T; a longer t_d is [`SagittalError::PeriodTooLong`] with it, at once.
 fn solve_for_period<T: FnMut(f64) -> Result<f64, SagittalError>>(
     mut period_of: T,
     c_min: f64,
     t_d: f64,
+    t_at_c_min: Option<f64>,
 ) -> Result<f64, SagittalError> {
-    if !(t_d > 0.0 && t_d.is_finite()) {
+    if !(t_d > 0.0 && t_d.is_finite() && c_min.is_finite()) {
         return Err(SagittalError::BadArgument);
     }
+    if let Some(t_max) = t_at_c_min
+        && t_d >= t_max
+    {
+        return Err(SagittalError::PeriodTooLong { t_max });
+    }
     let scale = c_min.abs().max(1.0);
-    let mut g = |x: f64| period_of(c_min + libm::exp(x)).map(|t| t - t_d);
+    // The period itself, not T − t_d, is kept for the errors: t_d + (T − t_d) is 0 when t_d is
+    // 10³⁰⁰.
+    let mut t_of = |x: f64| period_of(c_min + libm::exp(x));
     // Upper end: T < t_d.
     let mut hi = libm::log(scale);
-    let mut ghi = g(hi)?;
-    while ghi > 0.0 {
+    let mut t_hi = t_of(hi)?;
+    while t_hi > t_d {
         hi += 2.0;
         if hi > 700.0 {
             return Err(SagittalError::PeriodTooShort);
         }
-        ghi = g(hi)?;
+        t_hi = t_of(hi)?;
     }
     // Lower end: T > t_d (the separatrix's divergence, or the turning point's limit).
     let floor = libm::log(1e-15 * scale);
     let mut lo = hi - 2.0;
-    let mut glo = match g(lo) {
+    let mut t_lo = match t_of(lo) {
         Ok(v) => v,
-        Err(_) => return Err(SagittalError::PeriodTooLong { t_max: t_d + ghi }),
+        Err(_) => return Err(SagittalError::PeriodTooLong { t_max: t_hi }),
     };
-    let mut t_max = t_d + glo;
-    while glo < 0.0 {
+    while t_lo < t_d {
+        let t_max = t_lo;
         lo -= 2.0;
         if lo < floor {
             return Err(SagittalError::PeriodTooLong { t_max });
         }
-        glo = match g(lo) {
+        t_lo = match t_of(lo) {
             Ok(v) => v,
             // On the separatrix to rounding: no longer period is resolved.
             Err(_) => return Err(SagittalError::PeriodTooLong { t_max }),
         };
-        t_max = t_d + glo;
     }
     let mut err = None;
     let x = brent(
-        |x| match g(x) {
-            Ok(v) => Some(v),
+        |x| match t_of(x) {
+            Ok(v) => Some(v - t_d),
             Err(e) => {
                 err = Some(e);
                 None
@@ -433,17 +596,53 @@ fn solve_for_period<T: FnMut(f64) -> Result<f64, SagittalError>>(
 
 /// Eq. (44) solved exactly: the PDAC constant C with T(C) = ∫ₐᵇ dθ/F(θ; C) = t_d (Eq. 43),
 /// a = θ⁺, b = θ⁻ (level ground: a = −θ̂, b = θ̂). Unique on (C_min, ∞), see the module doc.
+/// When θ* is an end of the step (a turning point, not a separatrix), T(C_min) is finite and
+/// the longest period there is: a longer t_d is [`SagittalError::PeriodTooLong`] with it.
+/// At most [`CONSTANT_FOR_PERIOD_EVALUATIONS`] evaluations of the model:
+/// [`SagittalError::Budget`] beyond.
 pub fn constant_for_period<R: ReducedModel<N>, const N: usize>(
     model: &R,
     a: f64,
     b: f64,
     t_d: f64,
 ) -> Result<f64, SagittalError> {
+    constant_for_period_within(
+        model,
+        a,
+        b,
+        t_d,
+        &mut CONSTANT_FOR_PERIOD_EVALUATIONS.clone(),
+    )
+}
+
+/// [`constant_for_period`] within a budget of model evaluations shared with the caller's other
+/// work (a gait design solves Eq. 44 at a hundred values of its parameter): `budget` is what is
+/// left, decreased by what this call evaluates; when it runs out, [`SagittalError::Budget`].
+pub fn constant_for_period_within<R: ReducedModel<N>, const N: usize>(
+    model: &R,
+    a: f64,
+    b: f64,
+    t_d: f64,
+    budget: &mut usize,
+) -> Result<f64, SagittalError> {
     if a.is_nan() || b.is_nan() || a >= b {
         return Err(SagittalError::BadArgument);
     }
-    let (_, c_min) = separatrix_refined(model, a, b);
-    solve_for_period(|c| period(model, c, a, b), c_min, t_d)
+    metered(model, budget, |model| {
+        let (ts, c_min) = separatrix_refined(model, a, b);
+        // θ* at an end: T(C_min) is finite when D′ = M·G is not 0 there (a simple zero of
+        // D + C, which the substitution integrates in some 10³ evaluations); when it is (or θ*
+        // is within 10⁻⁹ of the step from an end), T(C_min) diverges and the quadrature would
+        // spend its panels on it: a tenth of a period's budget, then the scan.
+        let t_at_c_min = if interior(ts, a, b) {
+            None
+        } else {
+            period_within(model, c_min, a, b, &mut (PERIOD_EVALUATIONS / 10))
+                .ok()
+                .filter(|t| t.is_finite())
+        };
+        solve_for_period(|c| period_of(model, c, a, b), c_min, t_d, t_at_c_min)
+    })
 }
 
 /// The second-order expansion of the target dynamics about θ = 0 used by the paper's "two
@@ -510,6 +709,7 @@ pub fn taylor_constant_for_period<R: ReducedModel<N>, const N: usize>(
         |c| taylor_period(&t, c, a, b).ok_or(SagittalError::BadArgument),
         t.c_min(),
         t_d,
+        None,
     )
 }
 
@@ -970,4 +1170,105 @@ fn root_near<R: FnMut(f64) -> Option<f64>>(
         return Some(refine(r, (ts, vs), (tq, vq)));
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// M = 1, G = k: D = kθ, least at the start of every step (a turning point there, not a
+    /// separatrix), T(C) = (√(2(kb + C)) − √(2(ka + C)))/k.
+    struct Ramp(f64);
+
+    impl ReducedModel<1> for Ramp {
+        fn range(&self) -> (f64, f64) {
+            (-0.3, 0.3)
+        }
+        fn m(&self, _: f64) -> f64 {
+            1.0
+        }
+        fn g(&self, _: f64) -> f64 {
+            self.0
+        }
+        fn d(&self, theta: f64) -> f64 {
+            self.0 * theta
+        }
+        fn q(&self, theta: f64) -> [f64; 1] {
+            [theta]
+        }
+        fn dq_dtheta(&self, _: f64) -> [f64; 1] {
+            [1.0]
+        }
+        fn d2q_dtheta2(&self, _: f64) -> [f64; 1] {
+            [0.0]
+        }
+    }
+
+    const A: f64 = -0.076_600_301_463_618_94;
+    const B: f64 = 0.076_600_301_463_618_94;
+
+    fn exact(k: f64, c: f64) -> f64 {
+        (crate::math::sqrt(2.0 * (k * B + c)) - crate::math::sqrt(2.0 * (k * A + c))) / k
+    }
+
+    /// Just above a turning point at an end, the period converges in a few thousand
+    /// evaluations (it took the whole panel budget, 4.4·10⁶ evaluations, and failed, before
+    /// the quadrature read the offset from the end exactly). Below 10⁻¹² of C the panel test
+    /// no longer sees the dip √(2(C − C_min))/k at the end (10⁻¹³: T is 2·10⁻⁷ short).
+    #[test]
+    fn period_just_above_a_turning_point_at_an_end_converges() {
+        let m = Ramp(300.0);
+        let c_min = -m.d(A);
+        for rel in [1e-6, 1e-9, 1e-11, 1e-12] {
+            let c = c_min + rel * c_min;
+            let mut budget = PERIOD_EVALUATIONS;
+            let t = period_within(&m, c, A, B, &mut budget).unwrap();
+            let used = PERIOD_EVALUATIONS - budget;
+            let want = exact(300.0, c);
+            assert!((t - want).abs() <= 1e-9 * want, "{rel}: {t} vs {want}");
+            assert!(used <= 50_000, "{rel}: {used} evaluations");
+        }
+    }
+
+    /// A period longer than the turning point's T(C_min) is refused at once with T(C_min)
+    /// itself, whatever the period asked for (10³⁰⁰ said "at most 0.000000 s": t_d + (T − t_d)).
+    #[test]
+    fn too_long_a_period_names_the_longest_there_is() {
+        let m = Ramp(300.0);
+        let t_max = exact(300.0, -m.d(A));
+        for t_d in [10.0, 1e300] {
+            let mut budget = CONSTANT_FOR_PERIOD_EVALUATIONS;
+            match constant_for_period_within(&m, A, B, t_d, &mut budget) {
+                Err(SagittalError::PeriodTooLong { t_max: got }) => {
+                    assert!((got - t_max).abs() <= 1e-9 * t_max, "{got} vs {t_max}")
+                }
+                other => panic!("{other:?}"),
+            }
+            assert!(CONSTANT_FOR_PERIOD_EVALUATIONS - budget <= 20_000);
+        }
+        // Within reach, the constant is found.
+        let c = constant_for_period(&m, A, B, 0.5 * t_max).unwrap();
+        assert!((exact(300.0, c) - 0.5 * t_max).abs() <= 1e-10);
+    }
+
+    /// However the model's numbers make the quadrature work, a computation stops at its budget
+    /// with the typed error; the budget is shared by the calls that are given it.
+    #[test]
+    fn an_evaluation_budget_bounds_the_work() {
+        let m = Ramp(300.0);
+        let mut budget = 100;
+        assert_eq!(
+            constant_for_period_within(&m, A, B, 0.05, &mut budget),
+            Err(SagittalError::Budget { evaluations: 100 })
+        );
+        assert_eq!(budget, 0);
+        assert_eq!(
+            period_within(&m, 50.0, A, B, &mut budget),
+            Err(SagittalError::Budget { evaluations: 0 })
+        );
+        // Absurd numbers (g = 10³⁰⁰ makes D about 10³⁰⁰) end, within the default budget.
+        for k in [1e300, -1e300, 1e-300] {
+            let _ = constant_for_period(&Ramp(k), A, B, 0.7);
+        }
+    }
 }

@@ -68,6 +68,14 @@ struct Programs {
     full: Tape,
     /// m, g, q (N), f′ (N), f″ (N), and D when exact, on θ.
     phase: Tape,
+    /// M, G and D (when exact) alone, each on θ: the period's quadrature evaluates them by the
+    /// thousand (M·G ten times a node near a turning point), and the whole phase tape (the
+    /// interlock and its two derivatives besides) costs several times one of them.
+    m: Tape,
+    /// G on θ.
+    g: Tape,
+    /// D on θ, when exact.
+    d: Option<Tape>,
     /// M·G on θ, when D has no closed form (for refitting its Chebyshev expansion).
     mg: Option<Tape>,
     /// θ⁺, H_s, exact gain on θ.
@@ -146,9 +154,11 @@ impl<const N: usize> TapeWalker<N> {
         phase_out.extend(&r.q);
         phase_out.extend(&r.dq);
         phase_out.extend(&r.ddq);
+        let mut d_alone = None;
         let chebyshev = match (&r.d, ph.d_normalized) {
             (Antiderivative::Exact(_), Some(dn)) => {
                 phase_out.push(dn);
+                d_alone = Some(dn);
                 None
             }
             (Antiderivative::Chebyshev(ch), _) => Some(Arc::new(ch.clone())),
@@ -217,6 +227,9 @@ impl<const N: usize> TapeWalker<N> {
             theta: r.theta.index(),
             full: Tape::new(arena, &d.outputs()),
             phase: Tape::new(arena, &phase_out),
+            m: Tape::new(arena, &[r.m]),
+            g: Tape::new(arena, &[r.g]),
+            d: d_alone.map(|dn| Tape::new(arena, &[dn])),
             mg: chebyshev.as_ref().map(|_| Tape::new(arena, &[r.mg])),
             impact: Tape::new(arena, &[im.theta_plus, im.paper_gain, im.exact_gain]),
             points: Tape::new(arena, &points),
@@ -327,18 +340,19 @@ impl<const N: usize> ReducedModel<N> for TapePhase<N> {
         self.0.programs.range
     }
     fn m(&self, theta: f64) -> f64 {
-        self.at(theta)[0]
+        self.0.eval(&self.0.programs.m, None, None, Some(theta))[0]
     }
     fn g(&self, theta: f64) -> f64 {
-        self.at(theta)[1]
+        self.0.eval(&self.0.programs.g, None, None, Some(theta))[0]
     }
     fn d(&self, theta: f64) -> f64 {
-        match &self.0.chebyshev {
-            Some(ch) => {
+        match (&self.0.chebyshev, &self.0.programs.d) {
+            (Some(ch), _) => {
                 let x = (2.0 * theta - ch.range.0 - ch.range.1) / (ch.range.1 - ch.range.0);
                 pdac_runtime::math::chebyshev(&ch.coeffs, x)
             }
-            None => self.at(theta)[2 + 3 * N],
+            (None, Some(d)) => self.0.eval(d, None, None, Some(theta))[0],
+            (None, None) => self.at(theta)[2 + 3 * N],
         }
     }
     fn q(&self, theta: f64) -> [f64; N] {

@@ -31,7 +31,8 @@ use pdac_runtime::controller::{
     StepPlan,
 };
 use pdac_runtime::sagittal::{
-    self, Clamp, SagittalError, constant_for_period, separatrix, stabilising_step_mapped,
+    self, Clamp, SagittalError, constant_for_period, constant_for_period_within, separatrix,
+    stabilising_step_mapped,
 };
 use pdac_runtime::servo::ComputedTorqueGains;
 
@@ -472,19 +473,32 @@ fn with_value<R: Walker<N>, const N: usize>(
     Ok(r)
 }
 
-/// Eq. (45)'s residual for the command with the free parameter at `value`, and what it needs.
+/// The most evaluations of M, G and D that one gait design ([`design_parameter`]: Eq. 44 at the
+/// 65 grid values and Brent's iterations, and the feasibility scan) makes together. The shipped
+/// robots need up to 1.1·10⁷ (a period no gait of the step has, every value scanned to the
+/// separatrix); a walk's design some 10⁶. About 10 s on a robot interpreted from its tapes, a
+/// second on emitted code; beyond it the design is [`SagittalError::Budget`].
+pub const DESIGN_EVALUATIONS: usize = 30_000_000;
+
+/// Eq. (45)'s residual for the command with the free parameter at `value`, and what it needs;
+/// Eq. (44) within what is left of the design's `budget`.
 fn eq45<R: Walker<N>, const N: usize>(
     robot: &R,
     free: &FreeParameter,
     value: f64,
     cmd: &Command,
     gain: ImpactGain,
-) -> Option<f64> {
-    let r = with_value(robot, free, value).ok()?;
-    let (tm, tp, h) = command_step(&r, cmd.step_length, gain).ok()?;
+    budget: &mut usize,
+) -> Result<f64, Option<SagittalError>> {
+    let r = with_value(robot, free, value).map_err(|_| None)?;
+    let (tm, tp, h) = command_step(&r, cmd.step_length, gain).map_err(|_| None)?;
     let phase = r.planner();
-    let c = constant_for_period(&phase, tp, tm, cmd.period).ok()?;
-    sagittal::periodicity_residual_at(&phase, tm, tp, h, c)
+    let c = match constant_for_period_within(&phase, tp, tm, cmd.period, budget) {
+        Ok(c) => c,
+        Err(e @ SagittalError::Budget { .. }) => return Err(Some(e)),
+        Err(_) => return Err(None),
+    };
+    sagittal::periodicity_residual_at(&phase, tm, tp, h, c).ok_or(None)
 }
 
 /// The value of the free parameter that makes the command periodic (Eqs. 44-45): Eq. (45)'s
@@ -501,9 +515,15 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
     let (lo, hi) = free.range;
     let at = |i: usize| lo + (hi - lo) * i as f64 / K as f64;
     let own = robot.parameter(free.name(robot)).unwrap_or(0.5 * (lo + hi));
-    let values: Vec<Option<f64>> = (0..=K)
-        .map(|i| eq45(robot, free, at(i), cmd, gain))
-        .collect();
+    let mut budget = DESIGN_EVALUATIONS;
+    let mut values: Vec<Option<f64>> = Vec::with_capacity(K + 1);
+    for i in 0..=K {
+        values.push(match eq45(robot, free, at(i), cmd, gain, &mut budget) {
+            Ok(v) => Some(v),
+            Err(Some(e)) => return Err(WalkError::Design(e)),
+            Err(None) => None,
+        });
+    }
     let mut best: Option<(usize, f64)> = None;
     for i in 0..K {
         if let (Some(a), Some(b)) = (values[i], values[i + 1])
@@ -520,8 +540,23 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         if values[i] == Some(0.0) {
             return Ok(a);
         }
-        return pdac_runtime::roots::brent(|v| eq45(robot, free, v, cmd, gain), a, b, 1e-13)
-            .map_err(|e| WalkError::Design(e.into()));
+        let mut out_of_budget = None;
+        let root = pdac_runtime::roots::brent(
+            |v| match eq45(robot, free, v, cmd, gain, &mut budget) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    out_of_budget = out_of_budget.or(e);
+                    None
+                }
+            },
+            a,
+            b,
+            1e-13,
+        );
+        return match (root, out_of_budget) {
+            (_, Some(e)) => Err(WalkError::Design(e)),
+            (r, None) => r.map_err(|e| WalkError::Design(e.into())),
+        };
     }
     // Infeasible: where a gait of this step length exists at all, and its periods.
     let mut feasible: Option<(f64, f64)> = None;
@@ -538,8 +573,10 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         let Ok(c) = sagittal::periodic_constant_at(&phase, tm, tp, h) else {
             continue;
         };
-        let Ok(t) = sagittal::period(&phase, c, tp, tm) else {
-            continue;
+        let t = match sagittal::period_within(&phase, c, tp, tm, &mut budget) {
+            Ok(t) => t,
+            Err(e @ SagittalError::Budget { .. }) => return Err(WalkError::Design(e)),
+            Err(_) => continue,
         };
         feasible = Some(feasible.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
         periods = Some(periods.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
@@ -1016,5 +1053,33 @@ pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
         torque_limit,
         saturated,
         hints,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pdac_runtime::Walker as _;
+
+    /// No value of a parameter makes the gait design run without end: a gravity that points up
+    /// (the pendulum hangs: θ* at an end of every step), one of 10³⁰⁰ (D about 10³⁰⁰), one of
+    /// 10⁻³⁰⁰, and none, each end in bounded time (the evaluation budgets of Eq. 44 and of the
+    /// design), with an error or finite numbers.
+    #[test]
+    fn no_gravity_makes_the_design_hang() {
+        for g in [-9.81, 1e300, -1e300, 1e-300, 0.0] {
+            let mut robot = pdac_generated::gorilla2_sagittal::Robot::default();
+            robot.set_parameter("g", g).unwrap();
+            let t0 = std::time::Instant::now();
+            let r = design_with(&robot, &Command::default(), true, None, ImpactGain::Paper);
+            let secs = t0.elapsed().as_secs_f64();
+            assert!(secs < 60.0, "g = {g}: {secs:.1} s");
+            if let Ok((_, d)) = r {
+                assert!(
+                    d.c_desired.is_finite() && d.gamma.is_finite(),
+                    "g = {g}: {d:?}"
+                );
+            }
+        }
     }
 }

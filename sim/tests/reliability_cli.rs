@@ -922,3 +922,54 @@ fn small_defects_of_the_command_line() {
     assert!(!text.contains("NaN"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+// ---------------------------------------------------------------------------------------------
+// Third round of hostile inputs: the simulator (docs/RELIABILITY.md, its last section)
+// ---------------------------------------------------------------------------------------------
+
+/// Runs `args`, which must succeed (exit 0, no panic), within `limit` seconds; returns stdout.
+#[track_caller]
+fn succeeds_within(args: &[&str], limit: f64) -> String {
+    let t0 = std::time::Instant::now();
+    let out = pdac(args);
+    let secs = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    assert!(secs <= limit, "{args:?} took {secs:.1} s (limit {limit} s)");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// A copy of the compass (a spec compiled at run time, walked on its tapes) designs and walks
+/// in a second or so, as the compiled-in one does. The gait design solved Eq. (44) at 65 slopes,
+/// and at the steep ones (the top of the pendulum at the start of the step, a turning point)
+/// the period's quadrature read the distance to the turning point from a rounded θ: rounding
+/// noise that no panel resolved, each such Eq. (44) 5 s of tape evaluations (release build:
+/// `walk` 92 s, `design` over 150 s; now 0.13 s and 0.22 s).
+#[test]
+fn a_spec_compiled_at_run_time_designs_and_walks_in_seconds() {
+    let dir = scratch("compass-copy");
+    let spec = std::fs::read_to_string(root().join("robots/compass/compass.toml")).unwrap();
+    std::fs::write(dir.join("compass.toml"), format!("{spec}\n# a copy\n")).unwrap();
+    std::fs::copy(
+        root().join("robots/compass/compass.urdf"),
+        dir.join("compass.urdf"),
+    )
+    .unwrap();
+    let copy = dir.join("compass.toml").to_string_lossy().into_owned();
+    let out = succeeds_within(
+        &[
+            "design",
+            "--robot",
+            &copy,
+            "--period",
+            "0.7",
+            "--step-length",
+            "0.15",
+        ],
+        30.0,
+    );
+    assert!(out.contains("beta = "), "{out}");
+    let out = succeeds_within(&["walk", "--robot", &copy, "--steps", "1"], 30.0);
+    assert!(out.contains("walked 1 steps"), "{out}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

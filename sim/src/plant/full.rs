@@ -95,7 +95,9 @@ pub struct Sensing {
     /// Bias added to the passive ankle's reading (rad).
     pub ankle_bias: f64,
     /// The contact signal's delay (s): > 0 the impact comes this long after the sensed θ reached
-    /// the step angle, < 0 this long before.
+    /// the step angle, < 0 this long before (at the step's start if the step was shorter). A
+    /// step made longer than `max_step_time` by a late signal is a `stalled` fall; an early
+    /// one keeps at most [`HISTORY_STATES`] states of the step, whatever the delay.
     pub contact_delay: f64,
     /// Seed of the noise generator.
     pub seed: u64,
@@ -415,11 +417,23 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let push = s.push.filter(|p| p.step == step);
         let push_theta = push.map(|p| theta_start + p.phase * (theta_minus - theta_start));
         let mut pushed = false;
-        // The recent states, for a contact signal that comes early.
-        let keep = if s.contact_delay_early() {
-            (-sens.contact_delay / s.dt).ceil() as usize + 2
+        // The recent states, for a contact signal that comes early: the last |delay| of the
+        // step (never more than the step itself, which is at most `max_step_time`), every
+        // `stride` integration steps so that at most `HISTORY_STATES` are kept whatever the
+        // delay and the step (10⁷ states for a 10 s step at dt = 1 µs; `--scale 1e7` asked for
+        // 28 GB). With the delays of the studies (10 ms at 0.2 ms) the stride is 1.
+        let (keep, stride) = if s.contact_delay_early() {
+            let span = (-sens.contact_delay).min(s.max_step_time);
+            let steps = (span / s.dt).ceil();
+            let steps = if steps.is_finite() {
+                steps.min(1e15) as usize + 2
+            } else {
+                2
+            };
+            let stride = steps.div_ceil(HISTORY_STATES).max(1);
+            (steps.div_ceil(stride) + usize::from(stride > 1), stride)
         } else {
-            0
+            (0, 1)
         };
         let mut history: std::collections::VecDeque<(f64, [[f64; N]; 2])> =
             std::collections::VecDeque::with_capacity(keep + 1);
@@ -427,7 +441,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         let mut flight = super::FlightWatch::new(robot.parameter("g").unwrap_or(9.81));
         if th_sensed(&x) < theta_minus {
             loop {
-                if keep > 0 {
+                if keep > 0 && n.is_multiple_of(stride) {
                     if history.len() > keep {
                         history.pop_front();
                     }
@@ -500,6 +514,8 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         }
         if sens.contact_delay > 0.0 {
             // The contact signal comes late: the step goes on for the delay.
+            // A delay that would make the step longer than `max_step_time` is the step's
+            // stall, as any step that long.
             let t_end = self.t + sens.contact_delay;
             while self.t < t_end {
                 let h = s.dt.min(t_end - self.t);
@@ -508,6 +524,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 let theta = th(&x);
                 if theta < lo || theta > hi {
                     return Err(FallReason::ThetaOutOfRange { theta });
+                }
+                if self.t - t0 > s.max_step_time {
+                    return Err(FallReason::Stalled { time: self.t - t0 });
                 }
                 draw(&mut rng);
             }
@@ -520,11 +539,14 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             }
             if let Some((tb, xb)) = history.back().copied() {
                 let h = t_at - tb;
-                x = if h > 0.0 {
-                    rk4_pair(&xb, h, &mut f).ok_or_else(|| fail(&undefined, th(&xb)))?
-                } else {
-                    xb
-                };
+                x = xb;
+                if h > 0.0 {
+                    // Up to `stride` steps of at most dt (one step of h with a stride of 1).
+                    let k = (h / s.dt).ceil().clamp(1.0, stride as f64 + 1.0);
+                    for _ in 0..k as usize {
+                        x = rk4_pair(&x, h / k, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                    }
+                }
                 self.t = tb + h.max(0.0);
                 while trace.last().is_some_and(|p| p.t > self.t) {
                     trace.pop();
@@ -568,6 +590,11 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         })
     }
 }
+
+/// The most states the full plant keeps for a contact signal that comes early (see
+/// [`Sensing::contact_delay`]): with a longer delay (or a finer `dt`) they are kept every few
+/// integration steps, and the state at the signal integrated from the last one before it.
+pub const HISTORY_STATES: usize = 4096;
 
 impl FullSettings {
     /// Whether the contact signal comes early.
@@ -660,4 +687,58 @@ fn locate_pair<const N: usize>(
         }
     }
     Some((hi, best))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::walk::{Command, PlantKind, WalkOptions, walk_on_plant};
+
+    fn walk_with_delay(delay: f64, dt: f64) -> (usize, Option<FallReason>) {
+        let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+        let mut opts = WalkOptions {
+            record_every: 1 << 40,
+            ..WalkOptions::default()
+        };
+        opts.full.dt = dt;
+        opts.full.sensing.contact_delay = delay;
+        let cmd = Command {
+            steps: 3,
+            ..Command::default()
+        };
+        let w = walk_on_plant(&robot, None, PlantKind::Full, &cmd, &opts, |_| {}).unwrap();
+        (w.steps.len(), w.fell)
+    }
+
+    /// A contact signal 10⁵ s early (`study sensing --scale 1e7`) asked for a history of 10⁵ s
+    /// of states (28 GB, an abort); now at most `HISTORY_STATES` of the step are kept. One 10⁵ s
+    /// late would integrate 10⁵ s; it ends at `max_step_time` at the latest (a stall).
+    #[test]
+    fn no_contact_delay_needs_unbounded_memory_or_time() {
+        let (steps, fell) = walk_with_delay(-1e5, 2e-4);
+        assert!(
+            steps == 3 || fell.is_some(),
+            "early: {steps} steps, {fell:?}"
+        );
+        // (Here the robot overruns its range first: a typed fall either way.)
+        let (_, fell) = walk_with_delay(1e5, 2e-4);
+        assert!(fell.is_some(), "late: {fell:?}");
+        // Early by more than HISTORY_STATES integration steps (10⁴ at dt = 1 µs): the states
+        // are kept every third step, and the walk is the one kept at every step (10³ at
+        // dt = 10 µs) to the integration's accuracy (at these fine steps it flies off at the
+        // same θ, the flight watch's second differences being what they are).
+        let (coarse, fine) = (walk_with_delay(-0.01, 1e-5), walk_with_delay(-0.01, 1e-6));
+        assert_eq!(coarse.0, fine.0);
+        let theta = |f: Option<FallReason>| match f {
+            Some(FallReason::Flight { theta }) => theta,
+            None => 0.0,
+            other => panic!("{other:?}"),
+        };
+        assert!(
+            (theta(coarse.1) - theta(fine.1)).abs() < 1e-4,
+            "{coarse:?} {fine:?}"
+        );
+        let infinite = walk_with_delay(f64::NEG_INFINITY, 2e-4);
+        assert!(infinite.0 == 3 || infinite.1.is_some());
+    }
 }

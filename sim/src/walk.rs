@@ -30,6 +30,7 @@ use pdac_runtime::controller::{
     ControllerError, ControllerOptions, GaitCommand, MAX_RAMP_STEPS, SagittalController, ServoLaw,
     StepPlan,
 };
+use pdac_runtime::math::{Echo, Readable};
 use pdac_runtime::sagittal::{
     self, Clamp, SagittalError, constant_for_period, constant_for_period_within, separatrix,
     stabilising_step_mapped,
@@ -40,6 +41,27 @@ use crate::plant::full::{FullPlant, FullSettings, Servo};
 use crate::plant::reduced::{ImpactGain, ReducedPlant};
 use crate::plant::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, step_angle};
+
+/// The most steps a walk may have (`pdac walk --steps`, `--ramp-steps`; `pdac study --steps`
+/// and a study's settings read back by `pdac study merge`). With `--out` the trajectory is kept
+/// in memory to be written: some 500 samples a second of walking.
+pub const MAX_STEPS: usize = 10_000;
+
+/// The smallest integration step (s) of the command line (`--dt`) and of a study's settings: below
+/// it a walk's time is spent in rounding.
+pub const MIN_DT: f64 = 1e-6;
+
+/// The most integration steps a walk of the command line may take, estimated before it starts
+/// as steps × Tᵈ / dt (`pdac walk --steps --period --dt`, the ramp's steps among the steps;
+/// `pdac study` per walk, at its Tᵈ of 0.7 s): about two minutes of the full plant on the
+/// reference robot (10⁴ steps of 0.7 s at dt = 1 µs, 7·10⁹ integration steps, would take
+/// 80 minutes).
+pub const MAX_INTEGRATION_STEPS: f64 = 2e8;
+
+/// The estimate [`MAX_INTEGRATION_STEPS`] bounds: steps × period / dt.
+pub fn integration_steps(steps: usize, period: f64, dt: f64) -> f64 {
+    steps as f64 * period / dt
+}
 
 /// Which plant to walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -128,7 +150,8 @@ impl FreeParameter {
         if !(range.0.is_finite() && range.1.is_finite() && range.0 < range.1) {
             return Err(WalkError::BadCommand(format!(
                 "the search interval of '{name}' must be finite with LO < HI, got [{}, {}]",
-                range.0, range.1
+                Echo(range.0),
+                Echo(range.1)
             )));
         }
         Ok(FreeParameter { index, range })
@@ -292,14 +315,20 @@ impl std::fmt::Display for Infeasible {
         write!(
             f,
             "no value of '{}' in [{}, {}] makes the command a periodic gait",
-            self.name, self.range.0, self.range.1
+            self.name,
+            Echo(self.range.0),
+            Echo(self.range.1)
         )?;
         match (self.feasible, self.periods) {
             (Some((a, b)), Some((t0, t1))) => write!(
                 f,
-                "; gaits of this step length exist for '{}' in [{a:.6}, {b:.6}], with periods \
-                 from {t0:.4} s to {t1:.4} s",
-                self.name
+                "; gaits of this step length exist for '{}' in [{}, {}], with periods from {} s \
+                 to {} s",
+                self.name,
+                Readable(a),
+                Readable(b),
+                Readable(t0),
+                Readable(t1)
             ),
             _ => write!(
                 f,
@@ -444,18 +473,44 @@ fn command_step<R: Walker<N>, const N: usize>(
 ) -> Result<(f64, f64, f64), WalkError> {
     let (lo, hi) = robot.phase().range();
     let theta_minus = step_angle(robot, step_length).ok_or_else(|| {
-        WalkError::BadCommand(format!(
-            "--step-length {step_length} m is not reached on the interlock's range [{lo}, {hi}] \
-             rad (the longest step there is {:.4} m)",
-            robot.step_length_at(hi)
-        ))
+        let longest = robot.step_length_at(hi);
+        WalkError::BadCommand(if longest.is_finite() {
+            format!(
+                "--step-length {} m is not reached on the interlock's range [{lo}, {hi}] rad \
+                 (the longest step there is {} m)",
+                Echo(step_length),
+                Readable(longest)
+            )
+        } else {
+            format!(
+                "--step-length {} m: the robot's feet have no finite position at the end of \
+                 the interlock's range (theta = {hi} rad): a parameter far out of any robot's \
+                 range?",
+                Echo(step_length)
+            )
+        })
     })?;
     let (theta_plus, h) = gain.at(robot, theta_minus);
     if !(lo..=hi).contains(&theta_plus) || !h.is_finite() {
-        return Err(WalkError::BadCommand(format!(
-            "after the impact at theta = {theta_minus:.6} rad the next step would start at \
-             theta = {theta_plus:.6} rad (gain {h}), outside the interlock's range [{lo}, {hi}]"
-        )));
+        return Err(WalkError::BadCommand(
+            if theta_plus.is_finite() && h.is_finite() {
+                format!(
+                    "after the impact at theta = {} rad the next step would start at theta = {} \
+                 rad (gain {}), outside the interlock's range [{lo}, {hi}]",
+                    Readable(theta_minus),
+                    Readable(theta_plus),
+                    Readable(h)
+                )
+            } else {
+                format!(
+                    "the impact at theta = {} rad is not finite (the next step's theta+ {}, the \
+                 gain {}): a parameter far out of any robot's range?",
+                    Readable(theta_minus),
+                    Readable(theta_plus),
+                    Readable(h)
+                )
+            },
+        ));
     }
     Ok((theta_minus, theta_plus, h))
 }
@@ -612,7 +667,7 @@ pub fn design_with<R: Walker<N>, const N: usize>(
     if !(cmd.period > 0.0 && cmd.period.is_finite()) {
         return Err(WalkError::BadCommand(format!(
             "--period must be positive, got {}",
-            cmd.period
+            Echo(cmd.period)
         )));
     }
     let free = match free {
@@ -765,8 +820,9 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
         let tp = design.theta_plus;
         let v = robot.planner().f(tp, design.c_desired).ok_or_else(|| {
             WalkError::BadCommand(format!(
-                "the designed gait is not defined at theta+ = {tp:.6} rad (C^d = {:.6})",
-                design.c_desired
+                "the designed gait is not defined at theta+ = {} rad (C^d = {})",
+                Readable(tp),
+                Readable(design.c_desired)
             ))
         })?;
         (tp, v)
@@ -916,7 +972,8 @@ pub fn controller<R: Walker<N>, const N: usize>(
         WalkError::BadCommand(match e {
             ControllerError::ThetaMin => format!(
                 "theta_min must be in (0, theta_hat = {}), got {}",
-                design.theta_hat, opts.theta_min
+                Readable(design.theta_hat),
+                Echo(opts.theta_min)
             ),
             ControllerError::RampTooLong => format!(
                 "--ramp-steps must be at most {MAX_RAMP_STEPS}, got {}",
@@ -1015,9 +1072,10 @@ pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
     }
     if saturated {
         hints.push(format!(
-            "the servos hit their torque limit ({peak_torque:.1} > {:.1} N·m): raise \
-             --torque-limit or lower --kv",
-            opts.full.torque_limit
+            "the servos hit their torque limit ({} > {} N·m): raise --torque-limit or lower \
+             --kv",
+            Readable(peak_torque),
+            Readable(opts.full.torque_limit)
         ));
     }
     if w.steps.first().is_some_and(|s| s.period <= 1e-9) {
@@ -1059,7 +1117,6 @@ pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pdac_runtime::Walker as _;
 
     /// No value of a parameter makes the gait design run without end: a gravity that points up
     /// (the pendulum hangs: θ* at an end of every step), one of 10³⁰⁰ (D about 10³⁰⁰), one of
@@ -1081,5 +1138,22 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A parameter whose value makes the robot's numbers overflow (a trunk of 10³⁰⁰ kg: the
+    /// centre of mass on the tapes is not finite, and with it every point the tape computes) is
+    /// refused with a sentence, not "the longest step there is NaN m".
+    #[test]
+    fn an_overflowing_parameter_is_named_not_printed_as_nan() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../robots/gorilla2/sagittal.toml");
+        let compiled = pdac_codegen::compile::compile_file(&path).unwrap();
+        let mut robot = crate::tape::TapeWalker::<3>::new(&compiled).unwrap();
+        robot.set_parameter("m_trunk", 1e300).unwrap();
+        let e = design_with(&robot, &Command::default(), false, None, ImpactGain::Paper)
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains("NaN") && !e.contains("inf"), "{e}");
+        assert!(e.contains("no finite position"), "{e}");
     }
 }

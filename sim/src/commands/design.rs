@@ -14,7 +14,7 @@ use pdac_runtime::sagittal;
 use pdac_sim::robot::Walker;
 use pdac_sim::walk::{Command, FreeParameter, design_with};
 
-use super::walk::{GainArg, apply_sets, free_range, impact_gain, sets};
+use super::walk::{GainArg, apply_sets, check_command, free_range, impact_gain, walk_sets};
 use crate::CliError;
 
 /// Arguments of `pdac design`.
@@ -24,10 +24,10 @@ pub struct DesignArgs {
     /// The robot: any spec file, or a compiled-in robot's name.
     #[arg(long)]
     pub robot: String,
-    /// Desired foot-contact period Tᵈ (s).
+    /// Desired foot-contact period Tᵈ (s), in (0, 60].
     #[arg(long)]
     pub period: f64,
-    /// Desired step length λᵈ (m).
+    /// Desired step length λᵈ (m), in (0, 5].
     #[arg(long = "step-length")]
     pub step_length: f64,
     /// The parameter to solve for (default: the spec's `[gait] design`).
@@ -50,12 +50,8 @@ pub struct DesignArgs {
 
 /// Run `pdac design`.
 pub fn run(a: &DesignArgs) -> Result<(), CliError> {
-    if !(a.period.is_finite() && a.step_length.is_finite()) {
-        return Err(CliError(
-            "--period and --step-length must be finite numbers".into(),
-        ));
-    }
-    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &sets(&a.set)?, true)?;
+    check_command(a.period, a.step_length)?;
+    let (robot, sets) = crate::registry::resolve_with_sets(&a.robot, &walk_sets(&a.set)?, true)?;
     crate::with_walker!(
         robot,
         |r| design_robot(r, a, &sets),

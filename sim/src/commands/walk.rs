@@ -22,6 +22,7 @@ use pdac_sim::walk::{self, Command, FreeParameter, PlantKind, Walk, WalkOptions}
 
 use crate::CliError;
 use crate::args::{parse_set, parse_vector};
+use pdac_runtime::math::Echo;
 
 /// The plant to walk on.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -88,13 +89,13 @@ pub struct WalkArgs {
     /// The plant.
     #[arg(long, value_enum, default_value = "reduced")]
     pub plant: PlantArg,
-    /// Number of steps.
+    /// Number of steps, in [1, 10000]; steps × --period / --dt at most 2e8 integration steps.
     #[arg(long, default_value_t = 25)]
     pub steps: usize,
-    /// Desired step length λᵈ (m).
+    /// Desired step length λᵈ (m), in (0, 5].
     #[arg(long, default_value_t = 0.15)]
     pub step_length: f64,
-    /// Desired foot-contact period Tᵈ (s).
+    /// Desired foot-contact period Tᵈ (s), in (0, 60].
     #[arg(long, default_value_t = 0.7)]
     pub period: f64,
     /// Steps over which the desired step length is ramped up to λᵈ.
@@ -129,7 +130,9 @@ pub struct WalkArgs {
     /// The shortest step angle the stabiliser may choose (rad).
     #[arg(long, default_value_t = 0.005)]
     pub theta_min: f64,
-    /// Integration step (s); default 1e-3 (reduced) or 2e-4 (full).
+    /// Integration step (s), in [1e-6, 0.01]; default 1e-3 (reduced) or 2e-4 (full). A walk
+    /// may take at most 2e8 integration steps, estimated as --steps × --period / --dt (at the
+    /// full plant's default, 10000 steps of 0.7 s take 3.5e7): a finer step needs fewer steps.
     #[arg(long)]
     pub dt: Option<f64>,
     /// Full plant: the servo law of the active joints (`velocity` is the paper's).
@@ -176,13 +179,47 @@ pub(crate) fn impact_gain(g: GainArg) -> ImpactGain {
     }
 }
 
-/// The `--set` settings.
+/// The largest magnitude a `--set` value may have: a robot's masses (kg), lengths (m),
+/// inertias (kg·m²) and angles (rad) are far below it, and above it the model's numbers
+/// overflow (10³⁰⁰ for a mass makes D and the centre of mass infinite).
+pub(crate) const MAX_SET: f64 = 1e9;
+
+/// The largest gravity `--set g` may have (m/s²): a hundred times the Earth's.
+pub(crate) const MAX_GRAVITY: f64 = 1000.0;
+
+/// The `--set` settings: each parameter once.
 pub(crate) fn sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
     let sets: Vec<(String, f64)> = set.iter().map(|s| parse_set(s)).collect::<Result<_, _>>()?;
     for (i, (name, _)) in sets.iter().enumerate() {
         if sets[..i].iter().any(|(n, _)| n == name) {
             return Err(CliError(format!(
                 "--set {name}: given more than once; set each parameter once"
+            )));
+        }
+    }
+    Ok(sets)
+}
+
+/// The `--set` settings of a command that walks (`walk`, `design`): [`sets`], no magnitude
+/// above [`MAX_SET`], and the gravity `g` (the URDF model's symbol) in (0, [`MAX_GRAVITY`]]
+/// m/s²: the method walks a pendulum that gravity pulls down to the ground; with g ≤ 0 there is
+/// no such pendulum (the robot would hang from its foot), and the gait design and the period
+/// have no meaning. (`pdac eval` evaluates the dynamics at any finite value.)
+pub(crate) fn walk_sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
+    let sets = sets(set)?;
+    for (name, value) in &sets {
+        let v = Echo(*value);
+        if name == "g" && !(*value > 0.0 && *value <= MAX_GRAVITY) {
+            return Err(CliError(format!(
+                "--set g={v}: the gravity must be in (0, {MAX_GRAVITY}] m/s^2 (it pulls the \
+                 robot's pendulum down to the ground; PDAC has no gait without it)"
+            )));
+        }
+        if value.abs() > MAX_SET {
+            return Err(CliError(format!(
+                "--set {name}={v}: at most {} in magnitude (SI units: kg, m, kg m^2, rad); \
+                 beyond it the robot's numbers overflow",
+                Echo(MAX_SET)
             )));
         }
     }
@@ -225,9 +262,13 @@ pub(crate) fn apply_sets<R: Walker<N>, const N: usize>(
 
 /// Run `pdac walk`.
 pub fn run(a: &WalkArgs) -> Result<(), CliError> {
+    // Before any work, for the sagittal and the 3-D walk alike (a walk may take minutes).
+    if let Some(dir) = &a.out {
+        check_output_folder(dir)?;
+    }
     let (robot, sets) = crate::registry::resolve_with_sets(
         &a.robot,
-        &sets(&a.set)?,
+        &walk_sets(&a.set)?,
         a.design || a.design_gamma || a.free.is_some(),
     )?;
     if let crate::registry::Robot::Pair(sagittal, lateral, name) = robot {
@@ -288,19 +329,44 @@ fn walk_robot<R: Walker<N>, const N: usize>(
     print(&text)
 }
 
-/// The most steps a walk may have (`--steps`, `--ramp-steps`; `pdac study --steps`). With
-/// `--out` the trajectory is kept in memory to be written: some 500 samples a second of walking.
-pub(crate) const MAX_STEPS: usize = 10_000;
+/// The most steps a walk may have and the smallest integration step (the library's, which
+/// `pdac study merge` checks a shard's settings against too).
+pub(crate) use pdac_sim::walk::{MAX_STEPS, MIN_DT};
 
-/// The smallest integration step (s) `--dt` may have: below it a walk's time is spent in
-/// rounding.
-pub(crate) const MIN_DT: f64 = 1e-6;
+/// The longest foot-contact period `--period` may ask for (s): a step of a minute is no walk,
+/// and a longer one is no longer resolved near the separatrix.
+pub(crate) const MAX_PERIOD: f64 = 60.0;
+
+/// The longest step `--step-length` may ask for (m): legs of more than 2.5 m.
+pub(crate) const MAX_STEP_LENGTH: f64 = 5.0;
+
+/// `--period` and `--step-length` (of `walk` and `design`): in (0, [`MAX_PERIOD`]] s and
+/// (0, [`MAX_STEP_LENGTH`]] m.
+pub(crate) fn check_command(period: f64, step_length: f64) -> Result<(), CliError> {
+    for (flag, v, max, unit) in [
+        ("--step-length", step_length, MAX_STEP_LENGTH, "m"),
+        ("--period", period, MAX_PERIOD, "s"),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(CliError(format!(
+                "{flag}: must be positive, got {}",
+                Echo(v)
+            )));
+        }
+        if v > max {
+            return Err(CliError(format!(
+                "{flag}: at most {max} {unit}, got {}",
+                Echo(v)
+            )));
+        }
+    }
+    Ok(())
+}
 
 /// The command, the options and the plant of the arguments, checked.
 pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind), CliError> {
+    check_command(a.period, a.step_length)?;
     for (flag, v) in [
-        ("--step-length", a.step_length),
-        ("--period", a.period),
         ("--kv", a.kv),
         ("--ct-bandwidth", a.ct_bandwidth),
         ("--torque-limit", a.torque_limit),
@@ -308,7 +374,10 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         ("--connection-gain", a.connection_gain),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(CliError(format!("{flag}: must be positive, got {v}")));
+            return Err(CliError(format!(
+                "{flag}: must be positive, got {}",
+                Echo(v)
+            )));
         }
     }
     if !a.start_speed.is_finite() {
@@ -331,6 +400,22 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         return Err(CliError(format!(
             "--ramp-steps: at most {MAX_STEPS}, got {}",
             a.ramp_steps
+        )));
+    }
+    let dt = a.dt.unwrap_or(match a.plant {
+        PlantArg::Reduced => WalkOptions::default().reduced_dt,
+        PlantArg::Full => pdac_sim::plant::full::FullSettings::default().dt,
+    });
+    let work = walk::integration_steps(a.steps, a.period, dt);
+    if work > walk::MAX_INTEGRATION_STEPS {
+        return Err(CliError(format!(
+            "--steps {} with --period {} s and --dt {} s: about {work:.1e} integration steps, \
+             more than the {} a walk may take (it would run for hours); walk fewer --steps or \
+             take a larger --dt",
+            a.steps,
+            Echo(a.period),
+            Echo(dt),
+            Echo(walk::MAX_INTEGRATION_STEPS)
         )));
     }
     let cmd = Command {
@@ -598,9 +683,60 @@ fn table<R: Walker<N>, const N: usize>(robot: &R, w: &Walk<N>, opts: &WalkOption
     out
 }
 
+/// What a path that exists is, when it is not a folder.
+fn not_a_folder(meta: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = meta.file_type();
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+        if t.is_block_device() || t.is_char_device() {
+            return "a device";
+        }
+    }
+    if meta.is_file() {
+        "a regular file"
+    } else {
+        "not a folder"
+    }
+}
+
+/// `--out DIR` (of `walk`, `study`): refused before any work when DIR exists and is not a
+/// folder (a regular file, a FIFO, a device, a dangling link), with what it is.
+pub(crate) fn check_output_folder(dir: &std::path::Path) -> Result<(), CliError> {
+    let refuse = |what: &str| {
+        Err(CliError(format!(
+            "--out {}: it is {what}, not a folder; give a folder, or a path that does not exist \
+             yet (it is created)",
+            dir.display()
+        )))
+    };
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(m) => refuse(not_a_folder(&m)),
+        Err(_) if std::fs::symlink_metadata(dir).is_ok() => refuse("a symbolic link to nothing"),
+        Err(_) => Ok(()),
+    }
+}
+
+/// [`check_output_folder`], then the folder created with its parents.
+pub(crate) fn output_folder(dir: &std::path::Path) -> Result<(), CliError> {
+    check_output_folder(dir)?;
+    std::fs::create_dir_all(dir).map_err(|e| {
+        CliError(format!(
+            "--out {}: cannot create the folder: {e}",
+            dir.display()
+        ))
+    })
+}
+
 fn write_outputs<const N: usize>(dir: &std::path::Path, w: &Walk<N>) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError(format!("cannot create {}: {e}", dir.display())))?;
+    output_folder(dir)?;
     let mut csv = String::from("t,step,theta,theta_dot");
     for j in &w.joints {
         csv.push_str(&format!(",q_{j}"));

@@ -30,8 +30,10 @@ use pdac_runtime::controller::{
     ControllerError, ControllerOptions, GaitCommand, MAX_RAMP_STEPS, SagittalController, ServoLaw,
     StepPlan,
 };
+use pdac_runtime::math::{Echo, Readable};
 use pdac_runtime::sagittal::{
-    self, Clamp, SagittalError, constant_for_period, separatrix, stabilising_step_mapped,
+    self, Clamp, SagittalError, constant_for_period, constant_for_period_within, separatrix,
+    stabilising_step_mapped,
 };
 use pdac_runtime::servo::ComputedTorqueGains;
 
@@ -39,6 +41,27 @@ use crate::plant::full::{FullPlant, FullSettings, Servo};
 use crate::plant::reduced::{ImpactGain, ReducedPlant};
 use crate::plant::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, step_angle};
+
+/// The most steps a walk may have (`pdac walk --steps`, `--ramp-steps`; `pdac study --steps`
+/// and a study's settings read back by `pdac study merge`). With `--out` the trajectory is kept
+/// in memory to be written: some 500 samples a second of walking.
+pub const MAX_STEPS: usize = 10_000;
+
+/// The smallest integration step (s) of the command line (`--dt`) and of a study's settings: below
+/// it a walk's time is spent in rounding.
+pub const MIN_DT: f64 = 1e-6;
+
+/// The most integration steps a walk of the command line may take, estimated before it starts
+/// as steps × Tᵈ / dt (`pdac walk --steps --period --dt`, the ramp's steps among the steps;
+/// `pdac study` per walk, at its Tᵈ of 0.7 s): about two minutes of the full plant on the
+/// reference robot (10⁴ steps of 0.7 s at dt = 1 µs, 7·10⁹ integration steps, would take
+/// 80 minutes).
+pub const MAX_INTEGRATION_STEPS: f64 = 2e8;
+
+/// The estimate [`MAX_INTEGRATION_STEPS`] bounds: steps × period / dt.
+pub fn integration_steps(steps: usize, period: f64, dt: f64) -> f64 {
+    steps as f64 * period / dt
+}
 
 /// Which plant to walk.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -127,7 +150,8 @@ impl FreeParameter {
         if !(range.0.is_finite() && range.1.is_finite() && range.0 < range.1) {
             return Err(WalkError::BadCommand(format!(
                 "the search interval of '{name}' must be finite with LO < HI, got [{}, {}]",
-                range.0, range.1
+                Echo(range.0),
+                Echo(range.1)
             )));
         }
         Ok(FreeParameter { index, range })
@@ -291,14 +315,20 @@ impl std::fmt::Display for Infeasible {
         write!(
             f,
             "no value of '{}' in [{}, {}] makes the command a periodic gait",
-            self.name, self.range.0, self.range.1
+            self.name,
+            Echo(self.range.0),
+            Echo(self.range.1)
         )?;
         match (self.feasible, self.periods) {
             (Some((a, b)), Some((t0, t1))) => write!(
                 f,
-                "; gaits of this step length exist for '{}' in [{a:.6}, {b:.6}], with periods \
-                 from {t0:.4} s to {t1:.4} s",
-                self.name
+                "; gaits of this step length exist for '{}' in [{}, {}], with periods from {} s \
+                 to {} s",
+                self.name,
+                Readable(a),
+                Readable(b),
+                Readable(t0),
+                Readable(t1)
             ),
             _ => write!(
                 f,
@@ -443,18 +473,44 @@ fn command_step<R: Walker<N>, const N: usize>(
 ) -> Result<(f64, f64, f64), WalkError> {
     let (lo, hi) = robot.phase().range();
     let theta_minus = step_angle(robot, step_length).ok_or_else(|| {
-        WalkError::BadCommand(format!(
-            "--step-length {step_length} m is not reached on the interlock's range [{lo}, {hi}] \
-             rad (the longest step there is {:.4} m)",
-            robot.step_length_at(hi)
-        ))
+        let longest = robot.step_length_at(hi);
+        WalkError::BadCommand(if longest.is_finite() {
+            format!(
+                "--step-length {} m is not reached on the interlock's range [{lo}, {hi}] rad \
+                 (the longest step there is {} m)",
+                Echo(step_length),
+                Readable(longest)
+            )
+        } else {
+            format!(
+                "--step-length {} m: the robot's feet have no finite position at the end of \
+                 the interlock's range (theta = {hi} rad): a parameter far out of any robot's \
+                 range?",
+                Echo(step_length)
+            )
+        })
     })?;
     let (theta_plus, h) = gain.at(robot, theta_minus);
     if !(lo..=hi).contains(&theta_plus) || !h.is_finite() {
-        return Err(WalkError::BadCommand(format!(
-            "after the impact at theta = {theta_minus:.6} rad the next step would start at \
-             theta = {theta_plus:.6} rad (gain {h}), outside the interlock's range [{lo}, {hi}]"
-        )));
+        return Err(WalkError::BadCommand(
+            if theta_plus.is_finite() && h.is_finite() {
+                format!(
+                    "after the impact at theta = {} rad the next step would start at theta = {} \
+                 rad (gain {}), outside the interlock's range [{lo}, {hi}]",
+                    Readable(theta_minus),
+                    Readable(theta_plus),
+                    Readable(h)
+                )
+            } else {
+                format!(
+                    "the impact at theta = {} rad is not finite (the next step's theta+ {}, the \
+                 gain {}): a parameter far out of any robot's range?",
+                    Readable(theta_minus),
+                    Readable(theta_plus),
+                    Readable(h)
+                )
+            },
+        ));
     }
     Ok((theta_minus, theta_plus, h))
 }
@@ -472,19 +528,32 @@ fn with_value<R: Walker<N>, const N: usize>(
     Ok(r)
 }
 
-/// Eq. (45)'s residual for the command with the free parameter at `value`, and what it needs.
+/// The most evaluations of M, G and D that one gait design ([`design_parameter`]: Eq. 44 at the
+/// 65 grid values and Brent's iterations, and the feasibility scan) makes together. The shipped
+/// robots need up to 1.1·10⁷ (a period no gait of the step has, every value scanned to the
+/// separatrix); a walk's design some 10⁶. About 10 s on a robot interpreted from its tapes, a
+/// second on emitted code; beyond it the design is [`SagittalError::Budget`].
+pub const DESIGN_EVALUATIONS: usize = 30_000_000;
+
+/// Eq. (45)'s residual for the command with the free parameter at `value`, and what it needs;
+/// Eq. (44) within what is left of the design's `budget`.
 fn eq45<R: Walker<N>, const N: usize>(
     robot: &R,
     free: &FreeParameter,
     value: f64,
     cmd: &Command,
     gain: ImpactGain,
-) -> Option<f64> {
-    let r = with_value(robot, free, value).ok()?;
-    let (tm, tp, h) = command_step(&r, cmd.step_length, gain).ok()?;
+    budget: &mut usize,
+) -> Result<f64, Option<SagittalError>> {
+    let r = with_value(robot, free, value).map_err(|_| None)?;
+    let (tm, tp, h) = command_step(&r, cmd.step_length, gain).map_err(|_| None)?;
     let phase = r.planner();
-    let c = constant_for_period(&phase, tp, tm, cmd.period).ok()?;
-    sagittal::periodicity_residual_at(&phase, tm, tp, h, c)
+    let c = match constant_for_period_within(&phase, tp, tm, cmd.period, budget) {
+        Ok(c) => c,
+        Err(e @ SagittalError::Budget { .. }) => return Err(Some(e)),
+        Err(_) => return Err(None),
+    };
+    sagittal::periodicity_residual_at(&phase, tm, tp, h, c).ok_or(None)
 }
 
 /// The value of the free parameter that makes the command periodic (Eqs. 44-45): Eq. (45)'s
@@ -501,9 +570,15 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
     let (lo, hi) = free.range;
     let at = |i: usize| lo + (hi - lo) * i as f64 / K as f64;
     let own = robot.parameter(free.name(robot)).unwrap_or(0.5 * (lo + hi));
-    let values: Vec<Option<f64>> = (0..=K)
-        .map(|i| eq45(robot, free, at(i), cmd, gain))
-        .collect();
+    let mut budget = DESIGN_EVALUATIONS;
+    let mut values: Vec<Option<f64>> = Vec::with_capacity(K + 1);
+    for i in 0..=K {
+        values.push(match eq45(robot, free, at(i), cmd, gain, &mut budget) {
+            Ok(v) => Some(v),
+            Err(Some(e)) => return Err(WalkError::Design(e)),
+            Err(None) => None,
+        });
+    }
     let mut best: Option<(usize, f64)> = None;
     for i in 0..K {
         if let (Some(a), Some(b)) = (values[i], values[i + 1])
@@ -520,8 +595,23 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         if values[i] == Some(0.0) {
             return Ok(a);
         }
-        return pdac_runtime::roots::brent(|v| eq45(robot, free, v, cmd, gain), a, b, 1e-13)
-            .map_err(|e| WalkError::Design(e.into()));
+        let mut out_of_budget = None;
+        let root = pdac_runtime::roots::brent(
+            |v| match eq45(robot, free, v, cmd, gain, &mut budget) {
+                Ok(r) => Some(r),
+                Err(e) => {
+                    out_of_budget = out_of_budget.or(e);
+                    None
+                }
+            },
+            a,
+            b,
+            1e-13,
+        );
+        return match (root, out_of_budget) {
+            (_, Some(e)) => Err(WalkError::Design(e)),
+            (r, None) => r.map_err(|e| WalkError::Design(e.into())),
+        };
     }
     // Infeasible: where a gait of this step length exists at all, and its periods.
     let mut feasible: Option<(f64, f64)> = None;
@@ -538,8 +628,10 @@ pub fn design_parameter<R: Walker<N>, const N: usize>(
         let Ok(c) = sagittal::periodic_constant_at(&phase, tm, tp, h) else {
             continue;
         };
-        let Ok(t) = sagittal::period(&phase, c, tp, tm) else {
-            continue;
+        let t = match sagittal::period_within(&phase, c, tp, tm, &mut budget) {
+            Ok(t) => t,
+            Err(e @ SagittalError::Budget { .. }) => return Err(WalkError::Design(e)),
+            Err(_) => continue,
         };
         feasible = Some(feasible.map_or((v, v), |(a, b)| (a.min(v), b.max(v))));
         periods = Some(periods.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
@@ -575,7 +667,7 @@ pub fn design_with<R: Walker<N>, const N: usize>(
     if !(cmd.period > 0.0 && cmd.period.is_finite()) {
         return Err(WalkError::BadCommand(format!(
             "--period must be positive, got {}",
-            cmd.period
+            Echo(cmd.period)
         )));
     }
     let free = match free {
@@ -728,8 +820,9 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
         let tp = design.theta_plus;
         let v = robot.planner().f(tp, design.c_desired).ok_or_else(|| {
             WalkError::BadCommand(format!(
-                "the designed gait is not defined at theta+ = {tp:.6} rad (C^d = {:.6})",
-                design.c_desired
+                "the designed gait is not defined at theta+ = {} rad (C^d = {})",
+                Readable(tp),
+                Readable(design.c_desired)
             ))
         })?;
         (tp, v)
@@ -879,7 +972,8 @@ pub fn controller<R: Walker<N>, const N: usize>(
         WalkError::BadCommand(match e {
             ControllerError::ThetaMin => format!(
                 "theta_min must be in (0, theta_hat = {}), got {}",
-                design.theta_hat, opts.theta_min
+                Readable(design.theta_hat),
+                Echo(opts.theta_min)
             ),
             ControllerError::RampTooLong => format!(
                 "--ramp-steps must be at most {MAX_RAMP_STEPS}, got {}",
@@ -978,9 +1072,10 @@ pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
     }
     if saturated {
         hints.push(format!(
-            "the servos hit their torque limit ({peak_torque:.1} > {:.1} N·m): raise \
-             --torque-limit or lower --kv",
-            opts.full.torque_limit
+            "the servos hit their torque limit ({} > {} N·m): raise --torque-limit or lower \
+             --kv",
+            Readable(peak_torque),
+            Readable(opts.full.torque_limit)
         ));
     }
     if w.steps.first().is_some_and(|s| s.period <= 1e-9) {
@@ -1016,5 +1111,49 @@ pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
         torque_limit,
         saturated,
         hints,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// No value of a parameter makes the gait design run without end: a gravity that points up
+    /// (the pendulum hangs: θ* at an end of every step), one of 10³⁰⁰ (D about 10³⁰⁰), one of
+    /// 10⁻³⁰⁰, and none, each end in bounded time (the evaluation budgets of Eq. 44 and of the
+    /// design), with an error or finite numbers.
+    #[test]
+    fn no_gravity_makes_the_design_hang() {
+        for g in [-9.81, 1e300, -1e300, 1e-300, 0.0] {
+            let mut robot = pdac_generated::gorilla2_sagittal::Robot::default();
+            robot.set_parameter("g", g).unwrap();
+            let t0 = std::time::Instant::now();
+            let r = design_with(&robot, &Command::default(), true, None, ImpactGain::Paper);
+            let secs = t0.elapsed().as_secs_f64();
+            assert!(secs < 60.0, "g = {g}: {secs:.1} s");
+            if let Ok((_, d)) = r {
+                assert!(
+                    d.c_desired.is_finite() && d.gamma.is_finite(),
+                    "g = {g}: {d:?}"
+                );
+            }
+        }
+    }
+
+    /// A parameter whose value makes the robot's numbers overflow (a trunk of 10³⁰⁰ kg: the
+    /// centre of mass on the tapes is not finite, and with it every point the tape computes) is
+    /// refused with a sentence, not "the longest step there is NaN m".
+    #[test]
+    fn an_overflowing_parameter_is_named_not_printed_as_nan() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../robots/gorilla2/sagittal.toml");
+        let compiled = pdac_codegen::compile::compile_file(&path).unwrap();
+        let mut robot = crate::tape::TapeWalker::<3>::new(&compiled).unwrap();
+        robot.set_parameter("m_trunk", 1e300).unwrap();
+        let e = design_with(&robot, &Command::default(), false, None, ImpactGain::Paper)
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains("NaN") && !e.contains("inf"), "{e}");
+        assert!(e.contains("no finite position"), "{e}");
     }
 }

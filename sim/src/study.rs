@@ -37,6 +37,9 @@ use pdac_runtime::ReducedModel;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
+use pdac_runtime::math::Echo;
+
+use crate::plant::FallReason;
 use crate::plant::full::{KICK_JOINTS, Kick, Push, Sensing};
 use crate::plant::reduced::ImpactGain;
 use crate::robot::Walker;
@@ -95,6 +98,23 @@ impl StudyKind {
         }
     }
 }
+
+/// The most random trials a study may have (each is two walks).
+pub const MAX_TRIALS: usize = 1_000_000;
+/// The most grid points per axis of a study's map.
+pub const MAX_MAP_N: usize = 101;
+/// The most walks per map cell.
+pub const MAX_MAP_REPS: usize = 1000;
+/// The most halvings of the stability study's bisection.
+pub const MAX_BISECT_ITERS: usize = 60;
+/// The largest disturbance scale: the disturbances' sizes times 100 are far past any walk's
+/// survival, and bounded (a contact signal at most 1 s off, an ankle bias of ±2 rad).
+pub const MAX_SCALE: f64 = 100.0;
+/// The fewest steps per walk of a study (the stability analysis perturbs after a step and
+/// watches the next).
+pub const MIN_STEPS: usize = 2;
+/// The largest full-plant integration step of a study (s).
+pub const MAX_DT: f64 = 0.002;
 
 /// A study's settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,6 +197,90 @@ impl StudyConfig {
     /// Number of jobs (trials, then map cells × repetitions).
     pub fn jobs(&self) -> usize {
         self.trials + self.map_n * self.map_n * self.map_reps
+    }
+
+    /// Whether the settings are within the limits the command line has (`pdac study`'s flags),
+    /// the first that is not named by its JSON field: `map_n: at most 101, got 1000000000`.
+    /// `pdac study merge` checks every shard's with it before trusting its numbers (a shard of
+    /// 10⁹ map points per axis asked `map_rates` for 10¹⁸ cells). The shard is not checked here
+    /// (see [`StudyResult::from_json`]).
+    pub fn check(&self) -> Result<(), String> {
+        let at_most = |field: &str, v: usize, max: usize| {
+            if v > max {
+                Err(format!("{field}: at most {max}, got {v}"))
+            } else {
+                Ok(())
+            }
+        };
+        at_most("trials", self.trials, MAX_TRIALS)?;
+        at_most("map_n", self.map_n, MAX_MAP_N)?;
+        at_most("map_reps", self.map_reps, MAX_MAP_REPS)?;
+        at_most("bisect_iters", self.bisect_iters, MAX_BISECT_ITERS)?;
+        if self.map_reps == 0 {
+            return Err("map_reps: at least 1, got 0".into());
+        }
+        if !(MIN_STEPS..=walk::MAX_STEPS).contains(&self.steps) {
+            return Err(format!(
+                "steps: must be in [{MIN_STEPS}, {}], got {}",
+                walk::MAX_STEPS,
+                self.steps
+            ));
+        }
+        if !(self.dt.is_finite() && (walk::MIN_DT..=MAX_DT).contains(&self.dt)) {
+            return Err(format!(
+                "dt: must be in [{:e}, {MAX_DT}] s, got {}",
+                walk::MIN_DT,
+                Echo(self.dt)
+            ));
+        }
+        if !(self.scale.is_finite() && (0.0..=MAX_SCALE).contains(&self.scale)) {
+            return Err(format!(
+                "scale: must be in [0, {MAX_SCALE}], got {}",
+                Echo(self.scale)
+            ));
+        }
+        let period = Command::default().period;
+        let work = walk::integration_steps(self.steps, period, self.dt);
+        if work > walk::MAX_INTEGRATION_STEPS {
+            return Err(format!(
+                "steps: {} steps of {period} s at dt {} s are about {work:.1e} integration steps \
+                 a walk, more than the {} a walk may take",
+                self.steps,
+                Echo(self.dt),
+                pdac_runtime::math::Echo(walk::MAX_INTEGRATION_STEPS)
+            ));
+        }
+        if self.kind == StudyKind::Stability && self.map_n != 0 {
+            return Err(format!(
+                "map_n: the stability study has no map, got {}",
+                self.map_n
+            ));
+        }
+        if self.analysis && self.kind != StudyKind::Stability {
+            return Err("analysis: only the stability study has one".into());
+        }
+        Ok(())
+    }
+
+    /// The first field (by its JSON name) in which two studies' settings differ.
+    fn differing_field(&self, other: &StudyConfig) -> Option<&'static str> {
+        let (a, b) = (self, other);
+        [
+            ("kind", a.kind == b.kind),
+            ("trials", a.trials == b.trials),
+            ("seed", a.seed == b.seed),
+            ("steps", a.steps == b.steps),
+            ("dt", a.dt.to_bits() == b.dt.to_bits()),
+            ("scale", a.scale.to_bits() == b.scale.to_bits()),
+            ("map_n", a.map_n == b.map_n),
+            ("map_reps", a.map_reps == b.map_reps),
+            ("analysis", a.analysis == b.analysis),
+            ("bisect_iters", a.bisect_iters == b.bisect_iters),
+            ("design", a.design == b.design),
+        ]
+        .into_iter()
+        .find(|(_, same)| !same)
+        .map(|(f, _)| f)
     }
 
     fn command(&self) -> Command {
@@ -490,7 +594,7 @@ fn walk_once<R: Walker<N>, const N: usize>(
         Err(e) => Outcome {
             survived: false,
             steps: 0,
-            fall: Some(format!("walk_error: {e}")),
+            fall: Some(format!("{WALK_ERROR}: {e}")),
             last_step_length: 0.0,
         },
     }
@@ -756,25 +860,46 @@ pub fn run<R: Walker<N> + Sync, const N: usize>(
 
 /// Merge shards of one study. Errors if their settings differ, a shard is repeated or missing.
 pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, String> {
-    let first = parts.first().ok_or("nothing to merge")?;
+    let named: Vec<(String, StudyResult)> = parts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (format!("part {}", k + 1), p.clone()))
+        .collect();
+    merge_named(&named)
+}
+
+/// [`merge`] of shards read from files, each with its file's name for the errors: every part
+/// must pass [`StudyResult::check`] (what [`StudyResult::from_json`] checks), and the parts
+/// must agree on the settings (the first field that differs is named, with both files).
+pub fn merge_named(parts: &[(String, StudyResult)]) -> Result<StudyResult, String> {
+    let (first_name, first) = parts.first().ok_or("nothing to merge")?;
+    for (name, p) in parts {
+        p.check().map_err(|e| format!("{name}: {e}"))?;
+    }
     let n = first.config.shard.1;
     let mut base = first.config;
     base.shard = (0, 1);
     let mut shards = vec![];
     let mut jobs = vec![];
     let mut analysis = None;
-    for p in parts {
+    for (name, p) in parts {
         let mut c = p.config;
         if c.shard.1 != n {
-            return Err(format!("shards of {} and of {} parts", n, c.shard.1));
+            return Err(format!(
+                "{name}: shard: of {} shards, {first_name}'s of {n}",
+                c.shard.1
+            ));
         }
         c.shard = (0, 1);
-        if c != base {
-            return Err("the shards' settings differ".into());
+        if let Some(field) = base.differing_field(&c) {
+            return Err(format!(
+                "{name}: config.{field}: differs from {first_name}'s (the shards of one study \
+                 have the same settings)"
+            ));
         }
         for s in &p.shards {
             if shards.contains(s) {
-                return Err(format!("shard {s} given twice"));
+                return Err(format!("{name}: shard {s} given twice"));
             }
             shards.push(*s);
         }
@@ -924,8 +1049,71 @@ fn outcome_from(v: &Value) -> Option<Outcome> {
     Some(Outcome {
         survived: v.get("survived")?.as_bool()?,
         steps: v.get("steps")?.as_u64()? as usize,
-        fall: v.get("fall")?.as_str().map(str::to_string),
+        fall: match v.get("fall")? {
+            Value::Null => None,
+            f => Some(f.as_str()?.to_string()),
+        },
         last_step_length: v.get("last_step_length")?.as_f64()?,
+    })
+}
+
+/// The prefix of an [`Outcome::fall`] for a walk that could not start (the walk's error
+/// follows it).
+pub const WALK_ERROR: &str = "walk_error";
+
+/// Every [`FallReason`] code. The match is exhaustive: a new fall reason must be added here, or
+/// `pdac study merge` would refuse the shards that record it.
+pub fn fall_codes() -> impl Iterator<Item = &'static str> {
+    [
+        FallReason::FellBackward { theta: 0.0 },
+        FallReason::ThetaOutOfRange { theta: 0.0 },
+        FallReason::HipTooLow { height: 0.0 },
+        FallReason::ControllerUndefined { theta: 0.0 },
+        FallReason::Stalled { time: 0.0 },
+        FallReason::StabiliserUnreachable,
+        FallReason::SingularImpact,
+        FallReason::NumericalFailure,
+        FallReason::LateralFell { phi: 0.0 },
+        FallReason::LateralController(""),
+        FallReason::Flight { theta: 0.0 },
+        FallReason::StepTooShort { time: 0.0 },
+    ]
+    .into_iter()
+    .map(|f| {
+        match f {
+            FallReason::FellBackward { .. }
+            | FallReason::ThetaOutOfRange { .. }
+            | FallReason::HipTooLow { .. }
+            | FallReason::ControllerUndefined { .. }
+            | FallReason::Stalled { .. }
+            | FallReason::StabiliserUnreachable
+            | FallReason::SingularImpact
+            | FallReason::NumericalFailure
+            | FallReason::LateralFell { .. }
+            | FallReason::LateralController(_)
+            | FallReason::Flight { .. }
+            | FallReason::StepTooShort { .. } => {}
+        }
+        f.code()
+    })
+}
+
+/// Whether a fall read back from a study's JSON is one the simulator writes: a [`FallReason`]
+/// code, alone or followed by its details as `Display` writes them (` (…)`), or
+/// `walk_error: ` and the walk's error. Anything else (text that would reach the terminal in
+/// the summary) is refused.
+pub fn is_fall_code(fall: &str) -> bool {
+    if let Some(why) = fall
+        .strip_prefix(WALK_ERROR)
+        .and_then(|r| r.strip_prefix(": "))
+    {
+        return !why.is_empty();
+    }
+    fall_codes().any(|c| {
+        fall == c
+            || fall
+                .strip_prefix(c)
+                .is_some_and(|r| r.len() > 3 && r.starts_with(" (") && r.ends_with(')'))
     })
 }
 
@@ -1032,12 +1220,144 @@ impl StudyResult {
             Some(a) if !a.is_null() => Some(analysis_from(a).ok_or(bad("analysis"))?),
             _ => None,
         };
-        Ok(StudyResult {
+        let r = StudyResult {
             config,
             shards,
             jobs,
             analysis,
-        })
+        };
+        r.check()?;
+        Ok(r)
+    }
+
+    /// Whether a study result read from a file is one this simulator could have written: its
+    /// settings within the command line's limits ([`StudyConfig::check`]), its shard `i/n` with
+    /// i < n ≤ the number of jobs (at least 1), every job of the shard exactly once with the
+    /// disturbance its seed draws and its map cell, every outcome's steps within the walk's and
+    /// its fall one the simulator writes ([`is_fall_code`]), the analysis on shard 0 of a
+    /// stability study only, with a square Jacobian of at most 2·[`KICK_JOINTS`] rows. The
+    /// first problem is named by its JSON field.
+    pub fn check(&self) -> Result<(), String> {
+        let c = &self.config;
+        c.check().map_err(|e| format!("config.{e}"))?;
+        let (i, n) = c.shard;
+        let jobs = c.jobs();
+        if n == 0 || i >= n {
+            return Err(format!("shard: expected [i, n] with i < n, got [{i}, {n}]"));
+        }
+        if n > jobs.max(1) {
+            return Err(format!(
+                "shard: {n} shards of a study of {jobs} jobs (at most one shard a job)"
+            ));
+        }
+        if self.shards != [i] {
+            return Err(format!(
+                "shards: expected [{i}] (the shard's own index), got [{}]",
+                self.shards
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        let expected = (0..jobs).filter(|j| j % n == i);
+        let count = expected.clone().count();
+        if self.jobs.len() != count {
+            return Err(format!(
+                "jobs: shard {i} of {n} has {count} jobs, the file {}",
+                self.jobs.len()
+            ));
+        }
+        for (k, (job, j)) in self.jobs.iter().zip(expected).enumerate() {
+            if job.index != j {
+                return Err(format!(
+                    "jobs[{k}].index: expected {j} (shard {i} of {n}, in order, each once), got {}",
+                    job.index
+                ));
+            }
+            let (cell, params) = job_disturbance(c, j);
+            if job.cell != cell {
+                return Err(format!(
+                    "jobs[{k}].cell: job {j} is {}, the file says {}",
+                    cell.map_or("a random trial".to_string(), |(x, y)| format!(
+                        "cell [{x}, {y}]"
+                    )),
+                    job.cell
+                        .map_or("a random trial".to_string(), |(x, y)| format!(
+                            "cell [{x}, {y}]"
+                        ))
+                ));
+            }
+            let same = params.len() == job.params.len()
+                && params
+                    .iter()
+                    .zip(&job.params)
+                    .all(|((a, x), (b, y))| a == b && x.to_bits() == y.to_bits());
+            if !same {
+                return Err(format!(
+                    "jobs[{k}].params: not the disturbance that seed {} draws for job {j}",
+                    c.seed
+                ));
+            }
+            for (which, o) in [("paper", &job.paper), ("exact", &job.exact)] {
+                let at = format!("jobs[{k}].{which}");
+                if o.steps > c.steps {
+                    return Err(format!(
+                        "{at}.steps: at most the {} steps of a walk, got {}",
+                        c.steps, o.steps
+                    ));
+                }
+                match &o.fall {
+                    None if !(o.survived && o.steps == c.steps) => {
+                        return Err(format!(
+                            "{at}: no fall, but {} of {} steps and survived {}",
+                            o.steps, c.steps, o.survived
+                        ));
+                    }
+                    Some(_) if o.survived => {
+                        return Err(format!("{at}: survived, but with a fall"));
+                    }
+                    Some(f) if !is_fall_code(f) => {
+                        return Err(format!(
+                            "{at}.fall: not a fall the simulator records (one of {}, or \
+                             '{WALK_ERROR}: …')",
+                            fall_codes().collect::<Vec<_>>().join(", ")
+                        ));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        if let Some(a) = &self.analysis {
+            if !(c.analysis && i == 0) {
+                return Err(
+                    "analysis: only shard 0 of a stability study with its analysis has one".into(),
+                );
+            }
+            if a.after_step >= c.steps || a.gains.len() > 2 {
+                return Err(format!(
+                    "analysis: after step {} of {} with {} gains",
+                    a.after_step,
+                    c.steps,
+                    a.gains.len()
+                ));
+            }
+            for (k, g) in a.gains.iter().enumerate() {
+                let n2 = g.jacobian.len();
+                if n2 > 2 * KICK_JOINTS
+                    || g.jacobian.iter().any(|r| r.len() != n2)
+                    || g.eigenvalues.len() != n2
+                    || a.gains[..k].iter().any(|h| h.gain == g.gain)
+                {
+                    return Err(format!(
+                        "analysis.gains[{k}]: not the analysis of one gain (a square Jacobian \
+                         of at most {} rows, its eigenvalues, each gain once)",
+                        2 * KICK_JOINTS
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 }
 

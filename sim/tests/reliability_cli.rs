@@ -973,3 +973,429 @@ fn a_spec_compiled_at_run_time_designs_and_walks_in_seconds() {
     assert!(out.contains("walked 1 steps"), "{out}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A gravity that does not pull the robot down (or one of 10³⁰⁰) is refused by `walk` and
+/// `design` (it made the gait design's period quadrature run without end).
+#[test]
+fn gravity_must_be_positive_and_bounded() {
+    for g in ["-9.81", "0", "1e300", "1001"] {
+        let set = format!("g={g}");
+        refused(
+            &["walk", "--robot", SAGITTAL, "--steps", "1", "--set", &set],
+            &["--set g=", "(0, 1000] m/s^2"],
+        );
+        refused(
+            &[
+                "design",
+                "--robot",
+                SAGITTAL,
+                "--period",
+                "0.7",
+                "--step-length",
+                "0.15",
+                "--set",
+                &set,
+            ],
+            &["--set g=", "(0, 1000] m/s^2"],
+        );
+    }
+    // A gravity within the bounds walks.
+    succeeds_within(
+        &[
+            "walk", "--robot", SAGITTAL, "--steps", "1", "--set", "g=9.7",
+        ],
+        60.0,
+    );
+}
+
+/// An override whose magnitude no robot has is refused with its name, not walked into "the
+/// longest step there is NaN m".
+#[test]
+fn absurd_overrides_are_refused() {
+    let err = refused(
+        &[
+            "walk",
+            "--robot",
+            SAGITTAL,
+            "--steps",
+            "1",
+            "--set",
+            "m_trunk=1e300",
+        ],
+        &["--set m_trunk=1e300", "at most 1e9"],
+    );
+    assert!(!err.contains("NaN"), "{err}");
+}
+
+/// No run of 20 digits in a message (Rust's `{}` writes 10³⁰⁰ with 301).
+#[track_caller]
+fn readable(err: &str) {
+    let mut run = 0;
+    for c in err.chars() {
+        run = if c.is_ascii_digit() { run + 1 } else { 0 };
+        assert!(run < 20, "an unreadable number in {err:?}");
+    }
+}
+
+/// --period and --step-length have limits; the longest period there is is right (it said
+/// "at most 0.000000 s" for --period 1e300); numbers in messages are short.
+#[test]
+fn command_limits_and_readable_numbers() {
+    let compass = path("robots/compass/compass.toml");
+    let c = compass.as_str();
+    for (args, needles) in [
+        (
+            vec!["walk", "--robot", c, "--period", "1e300"],
+            vec!["--period: at most 60 s, got 1e300"],
+        ),
+        (
+            vec!["walk", "--robot", c, "--step-length", "1e300"],
+            vec!["--step-length: at most 5 m, got 1e300"],
+        ),
+        (
+            vec!["walk", "--robot", c, "--period", "10"],
+            vec![
+                "longer than any gait of this step has (at most 8.157",
+                " s)",
+            ],
+        ),
+        (
+            vec!["walk", "--robot", c, "--period", "60"],
+            vec!["(at most 8.157"],
+        ),
+        (
+            vec![
+                "design",
+                "--robot",
+                c,
+                "--period",
+                "0.7",
+                "--step-length",
+                "1e300",
+            ],
+            vec!["--step-length: at most 5 m, got 1e300"],
+        ),
+        (
+            vec![
+                "design",
+                "--robot",
+                c,
+                "--period",
+                "0.7",
+                "--step-length",
+                "0.15",
+                "--free-range",
+                "-1e308,1e308",
+            ],
+            vec!["[-1e308, 1e308]"],
+        ),
+        (
+            vec!["walk", "--robot", c, "--theta-min", "1e300"],
+            vec!["got 1e300"],
+        ),
+        (
+            vec!["study", "sensing", "--robot", c, "--dt", "1e-300"],
+            vec!["--dt", "got 1e-300"],
+        ),
+        (
+            vec!["study", "sensing", "--robot", c, "--scale", "1e300"],
+            vec!["--scale", "got 1e300"],
+        ),
+    ] {
+        let err = refused(&args, &needles);
+        readable(&err);
+    }
+}
+
+/// `walk --out` onto a FIFO or a regular file: "it is a FIFO, not a folder", before the walk
+/// (it said "cannot create w/fifo: File exists (os error 17)").
+#[cfg(unix)]
+#[test]
+fn walk_out_onto_what_is_not_a_folder() {
+    let dir = scratch("out-not-folder");
+    let fifo = dir.join("fifo");
+    let made_fifo = Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    let file = dir.join("file");
+    std::fs::write(&file, "x").unwrap();
+    let compass = path("robots/compass/compass.toml");
+    let mut cases = vec![(file, "it is a regular file, not a folder")];
+    if made_fifo {
+        cases.push((fifo, "it is a FIFO, not a folder"));
+    }
+    for (out, needle) in cases {
+        let o = out.to_string_lossy().into_owned();
+        for robot in [compass.as_str(), "robots/gorilla2"] {
+            refused(
+                &["walk", "--robot", robot, "--steps", "2", "--out", &o],
+                &["--out", needle],
+            );
+        }
+        refused(
+            &[
+                "study", "sensing", "--trials", "1", "--steps", "2", "--out", &o,
+            ],
+            &["--out", needle],
+        );
+    }
+    assert_eq!(std::fs::read_to_string(dir.join("file")).unwrap(), "x");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A real shard of a small study (2 sensing trials of 2 steps, no map), as JSON.
+fn small_shard(shard: &str) -> serde_json::Value {
+    let out = pdac(&[
+        "study", "sensing", "--trials", "2", "--steps", "2", "--map-n", "0", "--shard", shard,
+        "--json",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("JSON")
+}
+
+/// `study merge` checks every shard against the command line's limits before it uses a number
+/// of it, and refuses with the file and the field: a shard count of 10¹⁷ (an allocation of
+/// 8·10¹⁷ bytes, an abort), 2⁶³ ("capacity overflow"), 10⁹ map points per axis (an abort in
+/// `map_rates`), a negative dt, job 0 copied 10⁵ times (summarised as 10⁵ trials).
+#[test]
+fn study_merge_trusts_no_shard() {
+    let dir = scratch("merge-hostile");
+    let good = small_shard("0/1");
+    let write = |name: &str, v: &serde_json::Value| {
+        let p = dir.join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let ok = write("good.json", &good);
+    let merged = succeeds_within(&["study", "merge", &ok], 30.0);
+    assert!(merged.contains("sensing study: 2 trials"), "{merged}");
+    let tampered = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = good.clone();
+        edit(&mut v);
+        v
+    };
+    let job0 = good["jobs"][0].clone();
+    let cases: Vec<(&str, serde_json::Value, Vec<&str>)> = vec![
+        (
+            "count.json",
+            tampered(&|v| v["shard"] = serde_json::json!([0, 100_000_000_000_000_000u64])),
+            vec!["count.json", "shard:"],
+        ),
+        (
+            "count63.json",
+            tampered(&|v| v["shard"] = serde_json::json!([0, 1u64 << 63])),
+            vec!["count63.json", "shard:"],
+        ),
+        (
+            "index.json",
+            tampered(&|v| v["shard"] = serde_json::json!([3, 2])),
+            vec!["index.json", "shard: expected [i, n] with i < n"],
+        ),
+        (
+            "map.json",
+            tampered(&|v| v["config"]["map_n"] = 1_000_000_000.into()),
+            vec!["map.json", "config.map_n: at most 101"],
+        ),
+        (
+            "dt.json",
+            tampered(&|v| v["config"]["dt"] = (-1.0).into()),
+            vec!["dt.json", "config.dt: must be in [1e-6, 0.002]", "got -1"],
+        ),
+        (
+            "trials.json",
+            tampered(&|v| v["config"]["trials"] = 2_000_000.into()),
+            vec!["trials.json", "config.trials: at most 1000000"],
+        ),
+        (
+            "reps.json",
+            tampered(&|v| v["config"]["map_reps"] = 5000.into()),
+            vec!["reps.json", "config.map_reps: at most 1000"],
+        ),
+        (
+            "steps.json",
+            tampered(&|v| v["config"]["steps"] = 20000.into()),
+            vec!["steps.json", "config.steps"],
+        ),
+        (
+            "scale.json",
+            tampered(&|v| v["config"]["scale"] = 1e300.into()),
+            vec!["scale.json", "config.scale", "got 1e300"],
+        ),
+        (
+            "copies.json",
+            tampered(&|v| {
+                // (10⁵ copies: 2·10⁵ of this job are more than an input file's 64 MiB.)
+                v["config"]["trials"] = 100_000.into();
+                v["jobs"] = serde_json::Value::Array(vec![job0.clone(); 100_000]);
+            }),
+            vec!["copies.json", "jobs[1].index: expected 1"],
+        ),
+        (
+            "missing.json",
+            tampered(&|v| v["jobs"].as_array_mut().unwrap().truncate(1)),
+            vec!["missing.json", "jobs: shard 0 of 1 has 2 jobs, the file 1"],
+        ),
+        (
+            "params.json",
+            tampered(&|v| v["jobs"][1]["params"][3][1] = 0.5.into()),
+            vec!["params.json", "jobs[1].params"],
+        ),
+        (
+            "steps-walked.json",
+            tampered(&|v| v["jobs"][0]["paper"]["steps"] = 99.into()),
+            vec![
+                "steps-walked.json",
+                "jobs[0].paper.steps: at most the 2 steps",
+            ],
+        ),
+    ];
+    for (name, v, needles) in &cases {
+        let f = write(name, v);
+        let err = refused(&["study", "merge", &f], needles);
+        readable(&err);
+    }
+    // Shards that disagree on their settings: the field and both files.
+    let a = small_shard("0/2");
+    let mut b = small_shard("1/2");
+    let fa = write("a.json", &a);
+    let both = succeeds_within(&["study", "merge", &fa, &write("b.json", &b)], 30.0);
+    assert_eq!(both, merged, "the merged shards are the whole study");
+    b["config"]["seed"] = 2.into();
+    b["jobs"] = small_shard_with_seed_2("1/2");
+    let fb = write("b2.json", &b);
+    refused(
+        &["study", "merge", &fa, &fb],
+        &["b2.json: config.seed: differs from", "a.json"],
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The jobs of shard `shard` of the small study with seed 2.
+fn small_shard_with_seed_2(shard: &str) -> serde_json::Value {
+    let out = pdac(&[
+        "study", "sensing", "--trials", "2", "--steps", "2", "--map-n", "0", "--shard", shard,
+        "--seed", "2", "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    v["jobs"].clone()
+}
+
+/// A fall read back from a shard must be one the simulator records; nothing from a file reaches
+/// the terminal raw (`"fall":"over\u001b[2J\u009bthe\ntop"` cleared the screen).
+#[test]
+fn study_merge_prints_no_escape_sequence() {
+    let dir = scratch("merge-escape");
+    let good = small_shard("0/1");
+    let write = |name: &str, v: &serde_json::Value| {
+        let p = dir.join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    // Job 1 fell (fell_backward, both gains) in this small study.
+    assert_eq!(good["jobs"][1]["paper"]["survived"], false);
+    let with_fall = |fall: &str| {
+        let mut v = good.clone();
+        v["jobs"][1]["paper"]["fall"] = fall.into();
+        v
+    };
+    let evil = write("evil.json", &with_fall("over\u{1b}[2J\u{9b}the\ntop"));
+    let err = refused(
+        &["study", "merge", &evil],
+        &[
+            "evil.json",
+            "jobs[1].paper.fall: not a fall the simulator records",
+        ],
+    );
+    assert!(
+        !err.contains('\u{1b}') && !err.contains('\u{9b}'),
+        "{err:?}"
+    );
+    // The codes with their details are what the simulator writes; a walk's error carries text
+    // of the robot's (its name), printed escaped, in the summary and in the JSON.
+    let details = write(
+        "details.json",
+        &with_fall("fell_backward (theta = 0.100000 rad)"),
+    );
+    let out = succeeds_within(&["study", "merge", &details], 30.0);
+    assert!(
+        out.contains("fell: fell_backward (theta = 0.100000 rad): paper 1"),
+        "{out}"
+    );
+    let walk_error = write(
+        "walk-error.json",
+        &with_fall("walk_error: robot 'a\u{1b}[2J\u{9b}b' cannot walk"),
+    );
+    let out = succeeds_within(&["study", "merge", &walk_error], 30.0);
+    assert!(
+        !out.contains('\u{1b}') && !out.contains('\u{9b}'),
+        "{out:?}"
+    );
+    assert!(out.contains("a\\u{1b}[2J\\u{9b}b"), "{out}");
+    let out = succeeds_within(&["study", "merge", &walk_error, "--json"], 30.0);
+    assert!(
+        !out.contains('\u{1b}') && !out.contains('\u{9b}'),
+        "{out:?}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&out).expect("still JSON");
+    assert_eq!(
+        v["jobs"][1]["paper"]["fall"],
+        "walk_error: robot 'a\u{1b}[2J\u{9b}b' cannot walk"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--scale` is bounded (`--scale 1e7` aborted: a contact signal 10⁵ s early asked the full
+/// plant for 28 GB of history; the history is bounded too, `plant::full` unit test).
+#[test]
+fn study_scale_is_bounded() {
+    refused(
+        &[
+            "study", "sensing", "--trials", "1", "--steps", "3", "--scale", "1e7",
+        ],
+        &["--scale: must be in [0, 100], got 1e7"],
+    );
+    succeeds_within(
+        &[
+            "study", "sensing", "--trials", "1", "--steps", "3", "--scale", "100", "--map-n", "0",
+        ],
+        60.0,
+    );
+}
+
+/// A walk whose integration would take hours is refused up front, naming the flags
+/// (`--plant full --dt 1e-6 --steps 10000`, each within its limit: 7e9 integration steps,
+/// some 80 minutes).
+#[test]
+fn walks_of_hours_are_refused_up_front() {
+    let t0 = std::time::Instant::now();
+    refused(
+        &[
+            "walk", "--robot", SAGITTAL, "--plant", "full", "--dt", "1e-6", "--steps", "10000",
+        ],
+        &[
+            "--steps 10000",
+            "--period 0.7 s",
+            "--dt 1e-6 s",
+            "7.0e9",
+            "2e8",
+        ],
+    );
+    refused(
+        &["study", "push", "--dt", "1e-6", "--steps", "10000"],
+        &["--steps 10000", "--dt 1e-6 s", "2e8"],
+    );
+    assert!(t0.elapsed().as_secs() < 30);
+    // At the full plant's default dt the longest walk is within the budget.
+    refused(
+        &[
+            "walk", "--robot", SAGITTAL, "--plant", "full", "--steps", "10000", "--period", "61",
+        ],
+        &["--period: at most 60 s"],
+    );
+}

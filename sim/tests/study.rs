@@ -106,3 +106,63 @@ fn stability_analysis_against_the_reduced_model() {
         assert!(g.recovered_up > 0.25 && g.recovered_down > 0.25, "{g:?}");
     }
 }
+
+/// The falls a shard may record: the simulator's codes, alone or with the details `Display`
+/// writes, or a walk's error; nothing else (the summary prints them).
+#[test]
+fn falls_read_back_are_the_simulators() {
+    use pdac_sim::plant::FallReason;
+    for c in study::fall_codes() {
+        assert!(study::is_fall_code(c), "{c}");
+    }
+    for f in [
+        FallReason::FellBackward { theta: -0.1 },
+        FallReason::Stalled { time: 10.5 },
+        FallReason::Flight { theta: 0.2 },
+        FallReason::StepTooShort { time: 1e-4 },
+        FallReason::LateralController("over_the_top"),
+        FallReason::NumericalFailure,
+    ] {
+        assert!(study::is_fall_code(&f.to_string()), "{f}");
+    }
+    assert!(study::is_fall_code("walk_error: gait design failed"));
+    for bad in [
+        "over\u{1b}[2J\u{9b}the\ntop",
+        "",
+        "fell_backwards",
+        "flight!",
+        "walk_error: ",
+        "walk_error",
+        "flight ()",
+    ] {
+        assert!(!study::is_fall_code(bad), "{bad:?}");
+    }
+}
+
+/// A shard read back is checked (`StudyResult::check`): what `run` writes passes, for every
+/// kind, with a map and sharded (the merge test above), and a tampered one names its field.
+#[test]
+fn shards_read_back_are_checked() {
+    let cfg = small(StudyKind::Push, 3, 1.0);
+    let r = study::run(
+        &Gorilla2::default(),
+        &StudyConfig {
+            shard: (1, 2),
+            ..cfg
+        },
+        || {},
+    );
+    r.check().expect("what run writes passes");
+    let mut v = r.to_json();
+    v["jobs"][0]["cell"] = serde_json::json!([5, 0]);
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(e.contains("jobs[0].cell"), "{e}");
+    let mut v = r.to_json();
+    v["config"]["map_n"] = 1_000_000_000u64.into();
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(e.contains("config.map_n: at most 101"), "{e}");
+    let mut v = r.to_json();
+    v["shard"] = serde_json::json!([1, 1u64 << 63]);
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(e.starts_with("shard:"), "{e}");
+}

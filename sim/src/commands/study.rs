@@ -17,6 +17,7 @@ use plotters::prelude::*;
 
 use crate::CliError;
 use crate::plot::{PlotResult, atomically, fonts};
+use pdac_runtime::math::Echo;
 
 /// What to run.
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -33,12 +34,13 @@ pub enum KindArg {
     Merge,
 }
 
-/// The most trials a study may have (each is two walks; the progress bar shows them).
-const MAX_TRIALS: usize = 1_000_000;
-/// The most grid points per axis of a study's map.
-const MAX_MAP_N: usize = 101;
-/// The most walks per map cell.
-const MAX_MAP_REPS: usize = 1000;
+// The limits of the flags (each trial is two walks; the progress bar shows them), the
+// library's, which `merge` checks every shard's settings against too. `--scale` is bounded
+// since `--scale 1e7` asked the full plant for a history of 10⁵ s of states (28 GB).
+use pdac_sim::study::{
+    MAX_BISECT_ITERS as MAX_BISECT, MAX_DT, MAX_MAP_N, MAX_MAP_REPS, MAX_SCALE, MAX_TRIALS,
+    MIN_STEPS,
+};
 
 /// A fraction as a percentage, or `none` where there is nothing to take it of.
 fn percent(v: f64, none: &str) -> String {
@@ -91,13 +93,15 @@ pub struct StudyArgs {
     /// Run the jobs with index ≡ i (mod n): `i/n`.
     #[arg(long, default_value = "0/1")]
     pub shard: String,
-    /// Steps per walk (the first 5 ramp the step length up).
+    /// Steps per walk (the first 5 ramp the step length up), in [2, 10000].
     #[arg(long, default_value_t = 15)]
     pub steps: usize,
-    /// The full plant's integration step (s).
+    /// The full plant's integration step (s), in [1e-6, 0.002]; a walk may take at most 2e8
+    /// integration steps, estimated as --steps × 0.7 s / --dt.
     #[arg(long, default_value_t = 2e-4)]
     pub dt: f64,
-    /// Multiply every disturbance's size by this (0: none).
+    /// Multiply every disturbance's size by this, in [0, 100] (0: none; 100 makes the contact
+    /// signal up to 1 s late or early, the ankle bias ±2 rad).
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,
     /// Grid points per axis of the map (0: no map).
@@ -140,6 +144,9 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
 
 /// Run `pdac study`.
 pub fn run(a: &StudyArgs) -> Result<(), CliError> {
+    if let Some(dir) = &a.out {
+        super::walk::check_output_folder(dir)?;
+    }
     let result = match a.kind {
         KindArg::Merge => {
             if a.files.is_empty() {
@@ -151,12 +158,13 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                     .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
                 let v: serde_json::Value = serde_json::from_str(&text)
                     .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
-                parts.push(
-                    StudyResult::from_json(&v)
-                        .map_err(|e| CliError(format!("{}: {e}", f.display())))?,
-                );
+                // Every shard is checked against the command line's limits (and the rest of
+                // `StudyResult::check`) before its numbers are used.
+                let r = StudyResult::from_json(&v)
+                    .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
+                parts.push((f.display().to_string(), r));
             }
-            study::merge(&parts).map_err(CliError)?
+            study::merge_named(&parts).map_err(CliError)?
         }
         k => {
             if !a.files.is_empty() {
@@ -169,26 +177,41 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 _ => StudyKind::Stability,
             };
             use super::walk::{MAX_STEPS, MIN_DT};
-            if !(a.dt.is_finite() && (MIN_DT..=0.002).contains(&a.dt)) {
+            if !(a.dt.is_finite() && (MIN_DT..=MAX_DT).contains(&a.dt)) {
                 return Err(CliError(format!(
-                    "--dt: must be in [{MIN_DT:e}, 0.002] s, got {}",
-                    a.dt
+                    "--dt: must be in [{MIN_DT:e}, {MAX_DT}] s, got {}",
+                    Echo(a.dt)
                 )));
             }
-            if !(a.scale.is_finite() && a.scale >= 0.0) {
-                return Err(CliError(format!("--scale: must be >= 0, got {}", a.scale)));
-            }
-            if !(2..=MAX_STEPS).contains(&a.steps) {
+            if !(a.scale.is_finite() && (0.0..=MAX_SCALE).contains(&a.scale)) {
                 return Err(CliError(format!(
-                    "--steps: must be in [2, {MAX_STEPS}], got {}",
+                    "--scale: must be in [0, {MAX_SCALE}], got {}",
+                    Echo(a.scale)
+                )));
+            }
+            if !(MIN_STEPS..=MAX_STEPS).contains(&a.steps) {
+                return Err(CliError(format!(
+                    "--steps: must be in [{MIN_STEPS}, {MAX_STEPS}], got {}",
                     a.steps
+                )));
+            }
+            let period = pdac_sim::walk::Command::default().period;
+            let work = pdac_sim::walk::integration_steps(a.steps, period, a.dt);
+            if work > pdac_sim::walk::MAX_INTEGRATION_STEPS {
+                return Err(CliError(format!(
+                    "--steps {} with --dt {} s: about {work:.1e} integration steps a walk (of \
+                     {period} s steps), more than the {} a walk may take; walk fewer --steps or \
+                     take a larger --dt",
+                    a.steps,
+                    Echo(a.dt),
+                    Echo(pdac_sim::walk::MAX_INTEGRATION_STEPS)
                 )));
             }
             for (flag, v, max) in [
                 ("--trials", a.trials, MAX_TRIALS),
                 ("--map-n", a.map_n.unwrap_or(0), MAX_MAP_N),
                 ("--map-reps", a.map_reps, MAX_MAP_REPS),
-                ("--bisect-iters", a.bisect_iters, 60),
+                ("--bisect-iters", a.bisect_iters, MAX_BISECT),
             ] {
                 if v > max {
                     return Err(CliError(format!("{flag}: at most {max}, got {v}")));
@@ -209,6 +232,12 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             cfg.bisect_iters = a.bisect_iters;
             cfg.design = a.design;
             let (i, n) = cfg.shard;
+            if n > cfg.jobs().max(1) {
+                return Err(CliError(format!(
+                    "--shard {i}/{n}: {n} shards of a study of {} jobs (at most one shard a job)",
+                    cfg.jobs()
+                )));
+            }
             let count = (0..cfg.jobs()).filter(|j| j % n == i).count();
             let bar = indicatif::ProgressBar::new(count as u64);
             if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
@@ -231,10 +260,12 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.out {
         write_outputs(dir, &result)?;
     }
+    // Nothing read from a shard reaches the terminal raw: the summary's text through
+    // `terminal_text`, the JSON with every control character escaped.
     let text = if a.json {
-        format!("{}\n", result.to_json())
+        format!("{}\n", json_text(&result.to_json().to_string()))
     } else {
-        summary(&result)
+        super::terminal_text(&summary(&result))
     };
     let mut stdout = std::io::stdout().lock();
     match stdout
@@ -248,6 +279,23 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     }
 }
 
+/// JSON text with the control characters serde_json leaves raw (DEL, the C1 controls such as
+/// U+009B, a terminal's CSI) and the line separators U+2028 and U+2029 written as `\uXXXX`
+/// escapes: the same JSON value, safe to print.
+fn json_text(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        // Below U+0020 serde_json escapes them in strings; outside strings they are the
+        // pretty printer's line breaks.
+        if (c.is_control() && c >= '\u{7f}') || matches!(c, '\u{2028}' | '\u{2029}') {
+            out.push_str(&format!("\\u{:04x}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 fn file_stem(r: &StudyResult) -> String {
     let (i, n) = r.config.shard;
     if n > 1 {
@@ -258,10 +306,9 @@ fn file_stem(r: &StudyResult) -> String {
 }
 
 fn write_outputs(dir: &Path, r: &StudyResult) -> Result<(), CliError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError(format!("cannot create {}: {e}", dir.display())))?;
+    super::walk::output_folder(dir)?;
     let stem = file_stem(r);
-    let json = serde_json::to_string_pretty(&r.to_json())?;
+    let json = json_text(&serde_json::to_string_pretty(&r.to_json())?);
     crate::atomic::write(&dir.join(format!("{stem}.json")), json.as_bytes())?;
     if r.config.shard.1 == 1
         && let (Some(axes), Some((paper, exact))) = (r.config.kind.map_axes(), study::map_rates(r))
@@ -400,8 +447,8 @@ fn summary(r: &StudyResult) -> String {
             .join(", "),
         c.shard.1,
         c.steps,
-        c.dt,
-        c.scale
+        Echo(c.dt),
+        Echo(c.scale)
     );
     let _ = writeln!(
         out,

@@ -9,7 +9,7 @@
 //!   deterministic, `map_reps` repetitions each with seeds after the trials'). Every job walks
 //!   the same disturbance twice, once per gain. `--shard i/n` runs the jobs whose index is
 //!   ≡ i (mod n); the JSON of the shards [`merge`]s into exactly the unsharded result.
-//! - **Survival.** A walk survives when it completes `steps` steps without a [`FallReason`](crate::plant::FallReason).
+//! - **Survival.** A walk survives when it completes `steps` steps without a [`FallReason`].
 //! - **Model error** ([`StudyKind::ModelError`]): the plant's parameters differ from the
 //!   controller's model. The two legs are the same hardware (they swap roles at every impact,
 //!   and the emitted model keeps one parameter set), so a leg's error is shared by both:

@@ -187,6 +187,9 @@ pub(crate) fn atomically(
     crate::atomic::write_with(path, draw)
 }
 
+/// The files [`write_plots`] writes.
+pub const PLOT_FILES: [&str; 4] = ["joints.svg", "joints.png", "phase.svg", "phase.png"];
+
 /// Write `joints.{svg,png}` and `phase.{svg,png}` into `dir`.
 pub fn write_plots<const N: usize>(dir: &Path, w: &Walk<N>) -> Result<(), CliError> {
     let size = (1000, 700);

@@ -737,6 +737,9 @@ pub(crate) fn output_folder(dir: &std::path::Path) -> Result<(), CliError> {
 
 fn write_outputs<const N: usize>(dir: &std::path::Path, w: &Walk<N>) -> Result<(), CliError> {
     output_folder(dir)?;
+    let mut files = vec!["trajectory.csv"];
+    files.extend(crate::plot::PLOT_FILES);
+    crate::atomic::prepare_dir(dir, &files)?;
     let mut csv = String::from("t,step,theta,theta_dot");
     for j in &w.joints {
         csv.push_str(&format!(",q_{j}"));

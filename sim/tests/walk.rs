@@ -7,9 +7,10 @@ use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
 use pdac_runtime::ReducedModel;
 use pdac_sim::plant::FallReason;
 use pdac_sim::plant::Plant;
+use pdac_sim::plant::reduced::ImpactGain;
 use pdac_sim::plant::reduced::ReducedPlant;
 use pdac_sim::robot::Walker;
-use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, walk};
+use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, design_with, walk};
 
 fn root() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -558,4 +559,90 @@ fn contact_fit_of_the_reference_gait() {
         .sqrt();
     let size: f64 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
     assert!((fit.velocity_offset - across / size).abs() < 1e-12);
+}
+
+/// The full plant with a contact signal `delay` s late (negative: early), 3 steps.
+fn walk_with_delay(delay: f64, dt: f64) -> (usize, Option<FallReason>) {
+    use pdac_sim::walk::walk_on_plant;
+    let robot = pdac_generated::gorilla2_sagittal::Robot::default();
+    let mut opts = WalkOptions {
+        record_every: 1 << 40,
+        ..WalkOptions::default()
+    };
+    opts.full.dt = dt;
+    opts.full.sensing.contact_delay = delay;
+    let cmd = Command {
+        steps: 3,
+        ..Command::default()
+    };
+    let w = walk_on_plant(&robot, None, PlantKind::Full, &cmd, &opts, |_| {}).unwrap();
+    (w.steps.len(), w.fell)
+}
+
+/// A contact signal 10⁵ s early (`study sensing --scale 1e7`) asked for a history of 10⁵ s
+/// of states (28 GB, an abort); now at most `HISTORY_STATES` of the step are kept. One 10⁵ s
+/// late would integrate 10⁵ s; it ends at `max_step_time` at the latest (a stall).
+#[test]
+fn no_contact_delay_needs_unbounded_memory_or_time() {
+    let (steps, fell) = walk_with_delay(-1e5, 2e-4);
+    assert!(
+        steps == 3 || fell.is_some(),
+        "early: {steps} steps, {fell:?}"
+    );
+    // (Here the robot overruns its range first: a typed fall either way.)
+    let (_, fell) = walk_with_delay(1e5, 2e-4);
+    assert!(fell.is_some(), "late: {fell:?}");
+    // Early by more than HISTORY_STATES integration steps (10⁴ at dt = 1 µs): the states
+    // are kept every third step, and the walk is the one kept at every step (10³ at
+    // dt = 10 µs) to the integration's accuracy (at these fine steps it flies off at the
+    // same θ, the flight watch's second differences being what they are).
+    let (coarse, fine) = (walk_with_delay(-0.01, 1e-5), walk_with_delay(-0.01, 1e-6));
+    assert_eq!(coarse.0, fine.0);
+    let theta = |f: Option<FallReason>| match f {
+        Some(FallReason::Flight { theta }) => theta,
+        None => 0.0,
+        other => panic!("{other:?}"),
+    };
+    assert!(
+        (theta(coarse.1) - theta(fine.1)).abs() < 1e-4,
+        "{coarse:?} {fine:?}"
+    );
+    let infinite = walk_with_delay(f64::NEG_INFINITY, 2e-4);
+    assert!(infinite.0 == 3 || infinite.1.is_some());
+}
+
+/// No value of a parameter makes the gait design run without end: a gravity that points up
+/// (the pendulum hangs: θ* at an end of every step), one of 10³⁰⁰ (D about 10³⁰⁰), one of
+/// 10⁻³⁰⁰, and none, each end in bounded time (the evaluation budgets of Eq. 44 and of the
+/// design), with an error or finite numbers.
+#[test]
+fn no_gravity_makes_the_design_hang() {
+    for g in [-9.81, 1e300, -1e300, 1e-300, 0.0] {
+        let mut robot = pdac_generated::gorilla2_sagittal::Robot::default();
+        robot.set_parameter("g", g).unwrap();
+        let r = design_with(&robot, &Command::default(), true, None, ImpactGain::Paper);
+        if let Ok((_, d)) = r {
+            assert!(
+                d.c_desired.is_finite() && d.gamma.is_finite(),
+                "g = {g}: {d:?}"
+            );
+        }
+    }
+}
+
+/// A parameter whose value makes the robot's numbers overflow (a trunk of 10³⁰⁰ kg: the
+/// centre of mass on the tapes is not finite, and with it every point the tape computes) is
+/// refused with a sentence, not "the longest step there is NaN m".
+#[test]
+fn an_overflowing_parameter_is_named_not_printed_as_nan() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/sagittal.toml");
+    let compiled = pdac_codegen::compile::compile_file(&path).unwrap();
+    let mut robot = pdac_sim::tape::TapeWalker::<3>::new(&compiled).unwrap();
+    robot.set_parameter("m_trunk", 1e300).unwrap();
+    let e = design_with(&robot, &Command::default(), false, None, ImpactGain::Paper)
+        .unwrap_err()
+        .to_string();
+    assert!(!e.contains("NaN") && !e.contains("inf"), "{e}");
+    assert!(e.contains("no finite position"), "{e}");
 }

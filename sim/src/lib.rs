@@ -8,7 +8,8 @@
 //!   run time;
 //! - [`plant`]: the reduced and full plants, sagittal and lateral;
 //! - [`walk`]: the sagittal walk; [`walk3d`]: the 3-D walk that couples both planes;
-//! - [`study`]: the robustness studies.
+//! - [`study`]: the robustness studies;
+//! - [`separation`]: the paper's separation assumption measured on a spatial model along a gait.
 
 //! # Example
 //!
@@ -37,6 +38,7 @@
 
 pub mod plant;
 pub mod robot;
+pub mod separation;
 pub mod study;
 pub mod tape;
 pub mod tape_lateral;

@@ -16,12 +16,12 @@
     stance_ankle_pitch (axis +y)  passive: theta1 of the sagittal model, the stance leg's angle
                                   from vertical (positive moves the hip forward, +x)
     stance_knee        (axis -y)  flexion positive (the hip moves back over the shank)
-    stance_hip_pitch   (axis -y)  theta3 of the sagittal model; origin pitched by gamma, the
-                                  trunk's forward lean: the trunk's absolute pitch is
-                                  theta1 + gamma - theta3 (knee straight)
+    stance_hip_pitch   (axis -y)  theta3 of the sagittal model: the trunk's absolute pitch is
+                                  theta1 + gamma - theta3 (knee straight), gamma the trunk's
+                                  forward lean, in its inertial frame
     stance_hip_roll    (axis -x)  the trunk relative to the stance leg in the frontal plane
-    swing_hip_roll     (axis -x)  the swing leg relative to the trunk; origin pitched by -gamma,
-                                  so that the swing leg hangs vertically when all joints are 0
+    swing_hip_roll     (axis -x)  the swing leg relative to the trunk; the swing leg hangs
+                                  vertically when all joints are 0
     swing_hip_pitch    (axis -y)  theta2 - theta3 of the sagittal model: the swing leg's absolute
                                   pitch is theta1 - theta3 - q (knees straight), i.e.
                                   theta1 - theta2 as in sagittal.urdf
@@ -41,6 +41,11 @@
   foot turns with the swing ankle. The trunk (with the pelvis) is m3 = 14 kg, 0.2 m above the middle of
   the hips, iyy = J3 = 0.25 kg m^2. The roll and yaw inertias (ixx, izz), which no planar
   model has, are chosen for a slender leg and a wide trunk.
+
+  The tree is its own mirror image read from the other foot: every joint's axis is along x or y
+  of frames that all coincide when the joints are at zero (the lean is in the trunk's inertial
+  frame, not at a joint), so the robot after a step, on the other foot, is this file with y
+  mirrored, and relabelling the legs at an impact is exact.
 -->
 <robot name="gorilla2_spatial">
   <link name="world"/>
@@ -73,7 +78,10 @@
   <!-- the trunk and pelvis; its frame is at the stance hip -->
   <link name="trunk">
     <inertial>
-      <origin xyz="0 0.08 0.2" rpy="0 0 0"/>
+      <!-- 0.2 m from the hips' middle along the trunk, which leans forward by gamma = 0.013181
+           rad (reference-params.json): (0.2 sin(gamma), 0.08, 0.2 cos(gamma)), the tensor in
+           the leaning frame -->
+      <origin xyz="0.0026361236656428236 0.08 0.19998262637544151" rpy="0 0.013181 0"/>
       <mass value="14.0"/>
       <inertia ixx="0.3" ixy="0" ixz="0" iyy="0.25" iyz="0" izz="0.2"/>
     </inertial>
@@ -134,8 +142,7 @@
   <joint name="stance_hip_pitch" type="revolute">
     <parent link="stance_thigh"/>
     <child link="stance_hip"/>
-    <!-- gamma = 0.013181 rad: the forward trunk lean of reference-params.json -->
-    <origin xyz="0 0 0.25" rpy="0 0.013181 0"/>
+    <origin xyz="0 0 0.25" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
     <limit lower="-3.141592653589793" upper="3.141592653589793" effort="1000" velocity="100"/>
   </joint>
@@ -149,8 +156,8 @@
   <joint name="swing_hip_roll" type="revolute">
     <parent link="trunk"/>
     <child link="swing_hip"/>
-    <!-- w = 0.16 m, the foot width; the lean undone -->
-    <origin xyz="0 0.16 0" rpy="0 -0.013181 0"/>
+    <!-- w = 0.16 m, the foot width -->
+    <origin xyz="0 0.16 0" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="-0.7" upper="0.7" effort="1000" velocity="100"/>
   </joint>

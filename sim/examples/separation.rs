@@ -32,24 +32,21 @@ fn spatial(width: f64) -> Result<(Evaluator, LateralView), Error> {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.urdf");
     let text = std::fs::read_to_string(path)?;
-    let (hip, com) = (
-        r#"<origin xyz="0 0.16 0" rpy="0 -0.013181 0"/>"#,
-        r#"<origin xyz="0 0.08 0.2" rpy="0 0 0"/>"#,
-    );
+    let hip = r#"<origin xyz="0 0.16 0" rpy="0 0 0"/>"#;
+    let com =
+        r#"<origin xyz="0.0026361236656428236 0.08 0.19998262637544151" rpy="0 0.013181 0"/>"#;
     if !(text.contains(hip) && text.contains(com)) {
         return Err(
             "spatial.urdf no longer has the hip origin and trunk centre this example edits".into(),
         );
     }
-    let text = text
-        .replace(
-            hip,
-            &format!(r#"<origin xyz="0 {width} 0" rpy="0 -0.013181 0"/>"#),
-        )
-        .replace(
-            com,
-            &format!(r#"<origin xyz="0 {} 0.2" rpy="0 0 0"/>"#, width / 2.0),
-        );
+    let text = text.replace(hip, &format!(r#"<origin xyz="0 {width} 0" rpy="0 0 0"/>"#)).replace(
+        com,
+        &format!(
+            r#"<origin xyz="0.0026361236656428236 {} 0.19998262637544151" rpy="0 0.013181 0"/>"#,
+            width / 2.0
+        ),
+    );
     let robot = pdac_codegen::parse_urdf(&text)?;
     let mass: f64 = robot
         .bodies

@@ -88,10 +88,9 @@ proptest! {
 }
 
 /// The whole robot's mass, centre of mass and frontal inertia about it (kg, m, kg m²) with all
-/// joints at zero, by Steiner's theorem over the URDF's links: every link of this file has an
-/// unrotated inertial frame and every joint origin is a translation (the lean's pitch, about y,
-/// is undone on the swing side and moves the trunk's centre of mass by a rotation about y,
-/// which `frame` applies).
+/// joints at zero, by Steiner's theorem over the URDF's links: every joint origin of this file
+/// is a translation, and the only rotated inertial frame is the trunk's, pitched by the lean
+/// (a rotation about y, which `pitch` applies to its tensor).
 pub fn frontal_properties() -> (f64, [f64; 3], f64) {
     let robot = spatial();
     let mut mass = 0.0;
@@ -108,6 +107,7 @@ pub fn frontal_properties() -> (f64, [f64; 3], f64) {
                 first[k] += i.mass * c[k];
             }
             // ixx in the world frame: (R I Rᵀ)_xx for the rotation R about y.
+            let rot = matmul(&rot, &pitch(i.origin.rpy));
             let [ixx, _, ixz, _, _, izz] = i.inertia;
             let (r00, r02) = (rot[0][0], rot[0][2]);
             let ixx_world = r00 * r00 * ixx + 2.0 * r00 * r02 * ixz + r02 * r02 * izz;

@@ -39,6 +39,7 @@
 pub mod plant;
 pub mod robot;
 pub mod separation;
+pub mod spatial_impact;
 pub mod study;
 pub mod tape;
 pub mod tape_lateral;

@@ -46,7 +46,7 @@ pub struct Views {
     pub sagittal_passive: usize,
     /// The spatial joint whose coordinate carries the lateral angle (the stance ankle roll).
     pub lateral_joint: usize,
-    /// φᵣ: the CIPM's φ with every spatial joint at zero (rad); φ = q[lateral_joint] + φᵣ.
+    /// φᵣ: the CIPM's φ with every spatial joint at zero (rad); φ = q(lateral_joint) + φᵣ.
     pub lateral_rest: f64,
 }
 

@@ -63,20 +63,16 @@ fn spatial(width: f64) -> Result<(Evaluator, LateralView), Error> {
     Ok((model, view))
 }
 
-/// The views of `docs/ROBOT3D.md`: stance ankle pitch = θ₁, stance hip pitch = θ₃, swing hip
-/// pitch = θ₂ − θ₃; φ on the stance ankle roll, φᵣ at q = 0.
-fn views(rest: f64) -> Views {
-    let mut a = vec![vec![0.0; 3]; 10];
-    a[1][0] = 1.0;
-    a[3][2] = 1.0;
-    a[6][1] = 1.0;
-    a[6][2] = -1.0;
-    Views {
-        sagittal_map: a,
-        sagittal_passive: 1,
-        lateral_joint: 0,
+/// The views of `robots/gorilla2/spatial.toml` (docs/ROBOT3D.md), with the rest angle of a
+/// width variant.
+fn views(rest: f64) -> Result<Views, Error> {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let v = pdac_sim::walk_spatial::SpatialRobot::load(&path)?.views;
+    Ok(Views {
         lateral_rest: rest,
-    }
+        ..v
+    })
 }
 
 /// A walk's coupling terms step by step, the steps walked, the fall, and the steady φ range.
@@ -108,7 +104,7 @@ fn measure(
         |_| {},
     )?;
     let gait = gait_states(&w.sagittal_trace, &w.lateral_trace, 0.01);
-    let v = views(rest);
+    let v = views(rest)?;
     let rows = gait
         .iter()
         .map(|g| terms(model, &v, g))

@@ -45,3 +45,4 @@ pub mod tape;
 pub mod tape_lateral;
 pub mod walk;
 pub mod walk3d;
+pub mod walk_spatial;

@@ -18,7 +18,8 @@
 //! yaw before the tree's own root joints, so the old stance foot is free to lift off) and Q a
 //! basis of the velocities that the new tree can make too: the new contact point at rest, the
 //! new stance leg turning about it without yaw (the contact's friction holds yaw), and the
-//! links welded in the new stance (the foot to its shank) turning as one. Q is the null space
+//! links welded in the new stance (the foot to its shank) turning as one, and the joints whose
+//! servos hold them through the impact ([`LegMap::locked`]) at rest. Q is the null space
 //! of the equations "each matched link's velocity and angular velocity in the old tree equals
 //! the new tree's", computed numerically; the impulses that enforce it are the ground's force at
 //! the contact point, its yaw moment, and internal moments in the welded joints. Because the
@@ -75,6 +76,11 @@ pub struct LegMap {
     /// The tree's root joints that the contact leaves free (roll and pitch): their axes are the
     /// directions along which the angular momentum about the contact is conserved.
     pub contact_joints: Vec<usize>,
+    /// Joints of the old tree whose servos hold them through the impact: their rates after it
+    /// are zero (impulsive actuator torques, as the interlock's servos hold a planar robot's
+    /// joints on the interlock in the paper's impact map). Empty: every joint but the contact is
+    /// free, the rigid impact of an unactuated tree.
+    pub locked: Vec<usize>,
 }
 
 /// Why the impact model cannot be built or evaluated.
@@ -345,6 +351,15 @@ impl SpatialImpactModel {
         if map.contact_joints.is_empty() || map.contact_joints.iter().any(|&j| j >= n) {
             return bad(format!("the contact joints must be among the {n} joints"));
         }
+        if let Some(j) = map
+            .locked
+            .iter()
+            .find(|&&j| j >= n || map.contact_joints.contains(&j))
+        {
+            return bad(format!(
+                "locked joint {j} is not an actuated joint of the {n}"
+            ));
+        }
         if map.rigid.is_empty() {
             return bad("no rigid link is matched".into());
         }
@@ -507,8 +522,11 @@ impl SpatialImpactModel {
         // The matching equations: (v, ω) of each matched link, old (extended rates) against new
         // (mapped: v → turn(mirror v), ω → −turn(mirror ω), ω being axial).
         let pairs: Vec<(usize, usize)> = self.rigid.iter().chain(&self.welded).copied().collect();
-        let rows = 6 * pairs.len();
+        let rows = 6 * pairs.len() + self.map.locked.len();
         let mut a = DMatrix::zeros(rows, ne + n);
+        for (k, &j) in self.map.locked.iter().enumerate() {
+            a[(6 * pairs.len() + k, 4 + j)] = 1.0;
+        }
         for (k, &(pa, pb)) in pairs.iter().enumerate() {
             let to = old[pb].twist_rows();
             let tn = new[pa].twist_rows();

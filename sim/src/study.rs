@@ -1077,6 +1077,7 @@ pub fn fall_codes() -> impl Iterator<Item = &'static str> {
         FallReason::LateralController(""),
         FallReason::Flight { theta: 0.0 },
         FallReason::StepTooShort { time: 0.0 },
+        FallReason::Slipped { ratio: 0.0 },
     ]
     .into_iter()
     .map(|f| {
@@ -1092,7 +1093,8 @@ pub fn fall_codes() -> impl Iterator<Item = &'static str> {
             | FallReason::LateralFell { .. }
             | FallReason::LateralController(_)
             | FallReason::Flight { .. }
-            | FallReason::StepTooShort { .. } => {}
+            | FallReason::StepTooShort { .. }
+            | FallReason::Slipped { .. } => {}
         }
         f.code()
     })

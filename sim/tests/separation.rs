@@ -30,20 +30,21 @@ fn model() -> Evaluator {
     .evaluator()
 }
 
-/// The views of `docs/ROBOT3D.md`: stance ankle pitch = θ₁, stance hip pitch = θ₃, swing hip
-/// pitch = θ₂ − θ₃; φ on the stance ankle roll, 0.143277 rad at q = 0.
+/// The views of `robots/gorilla2/spatial.toml` (docs/ROBOT3D.md): stance ankle pitch = θ₁,
+/// stance hip pitch = θ₃, swing hip pitch = θ₂ − θ₃; φ on the stance ankle roll, its rest
+/// angle read off the model by the loader and equal to Steiner's.
 fn views() -> Views {
-    let mut a = vec![vec![0.0; 3]; 10];
-    a[1][0] = 1.0;
-    a[3][2] = 1.0;
-    a[6][1] = 1.0;
-    a[6][2] = -1.0;
-    Views {
-        sagittal_map: a,
-        sagittal_passive: 1,
-        lateral_joint: 0,
-        lateral_rest: PHI_REST,
-    }
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let v = pdac_sim::walk_spatial::SpatialRobot::load(&path)
+        .unwrap()
+        .views;
+    assert!(
+        (v.lateral_rest - PHI_REST).abs() < 1e-6,
+        "rest {}",
+        v.lateral_rest
+    );
+    v
 }
 
 /// The 3-D robot's CIPM (`docs/ROBOT3D.md`, Steiner's theorem over the links).

@@ -16,6 +16,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
 use pdac_codegen::sym::{Tape, default_values};
 use pdac_sim::spatial_impact::{LegMap, SpatialImpactModel, with_floating_base};
+use pdac_sim::walk_spatial::SpatialRobot;
 use proptest::prelude::*;
 
 fn robot() -> pdac_codegen::Robot {
@@ -31,25 +32,22 @@ fn options() -> Options {
     }
 }
 
+/// The leg map of `robots/gorilla2/spatial.toml`, with every joint free through the impact.
 /// Joints: 0 stance ankle roll, 1 stance ankle pitch, 2 stance knee, 3 stance hip pitch,
 /// 4 stance hip roll, 5 swing hip roll, 6 swing hip pitch, 7 swing knee, 8 swing ankle pitch,
 /// 9 swing ankle roll.
 fn leg_map() -> LegMap {
-    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let legs = SpatialRobot::load(&path).unwrap().legs;
+    assert_eq!(
+        legs.locked,
+        vec![2, 4, 5, 7],
+        "the file's servo-locked joints"
+    );
     LegMap {
-        rigid: vec![
-            pair("stance_shank", "swing_shank"),
-            pair("stance_thigh", "swing_thigh"),
-            pair("trunk", "trunk"),
-            pair("swing_thigh", "stance_thigh"),
-            pair("swing_shank", "stance_shank"),
-            pair("swing_foot", "stance_foot"),
-        ],
-        welded: vec![pair("stance_foot", "swing_foot")],
-        swing_link: "swing_foot".into(),
-        swing_point: [0.0; 3],
-        guess: vec![(2, 7, 1.0), (3, 6, -1.0), (6, 3, -1.0), (7, 2, 1.0)],
-        contact_joints: vec![0, 1],
+        locked: Vec::new(),
+        ..legs
     }
 }
 
@@ -134,14 +132,17 @@ proptest! {
 
     #[test]
     fn the_impact_relabels_exactly_conserves_the_contact_momentum_and_solves_the_constrained_problem(
-        (q, qd) in state()
+        (q, qd) in state(),
+        servo_locked in any::<bool>(),
     ) {
         let robot = robot();
-        let mut model = SpatialImpactModel::new(&robot, leg_map(), &options()).unwrap();
+        // Free joints, or the knees and hip rolls held by their servos through the impact.
+        let locked: Vec<usize> = if servo_locked { vec![2, 4, 5, 7] } else { Vec::new() };
+        let map = LegMap { locked: locked.clone(), ..leg_map() };
+        let mut model = SpatialImpactModel::new(&robot, map.clone(), &options()).unwrap();
         let r = model.impact(&q, &qd).unwrap();
 
         // Positions: every matched point of the new tree, mapped, is the old tree's.
-        let map = leg_map();
         let news: Vec<&str> = map.rigid.iter().map(|(a, _)| a.as_str()).collect();
         let olds: Vec<&str> = map.rigid.iter().map(|(_, b)| b.as_str()).collect();
         let floating = with_floating_base(&robot);
@@ -190,7 +191,11 @@ proptest! {
         }
         let o = tape.eval(&values).unwrap();
         let me = DMatrix::from_row_slice(14, 14, &o[..196]);
-        let mut cons = DMatrix::zeros(6, 14);
+        let k = 6 + locked.len();
+        let mut cons = DMatrix::zeros(k, 14);
+        for (i, &j) in locked.iter().enumerate() {
+            cons[(6 + i, 4 + j)] = 1.0;
+        }
         for r in 0..3 {
             for j in 0..14 {
                 cons[(r, j)] = o[196 + 14 * r + j];
@@ -225,13 +230,13 @@ proptest! {
         for j in 0..14 {
             cons[(5, j)] = n[0] * omega[(0, j)] + n[1] * omega[(1, j)] + n[2] * omega[(2, j)];
         }
-        let mut kkt = DMatrix::zeros(20, 20);
+        let mut kkt = DMatrix::zeros(14 + k, 14 + k);
         kkt.view_mut((0, 0), (14, 14)).copy_from(&me);
-        kkt.view_mut((0, 14), (14, 6)).copy_from(&cons.transpose());
-        kkt.view_mut((14, 0), (6, 14)).copy_from(&cons);
+        kkt.view_mut((0, 14), (14, k)).copy_from(&cons.transpose());
+        kkt.view_mut((14, 0), (k, 14)).copy_from(&cons);
         let mut qde = DVector::zeros(14);
         qde.rows_mut(4, 10).copy_from(&DVector::from_column_slice(&qd));
-        let mut rhs = DVector::zeros(20);
+        let mut rhs = DVector::zeros(14 + k);
         rhs.rows_mut(0, 14).copy_from(&(&me * &qde));
         let x = kkt.lu().solve(&rhs).unwrap();
         for j in 0..14 {
@@ -247,7 +252,7 @@ proptest! {
             prop_assert!(d.abs() < 1e-9 * (1.0 + lb.norm()), "ΔL along {a:?}: {d}");
         }
         prop_assert!(r.energy_after <= r.energy_before * (1.0 + 1e-12));
-        prop_assert!(r.common_motions == 8, "{} common motions", r.common_motions);
+        prop_assert!(r.common_motions == 8 - locked.len(), "{} common motions", r.common_motions);
         // The relabelled tree carries the same kinetic energy but for the landing foot's own
         // rotational inertia, which its ankle's angle turns (0.2 kg at the contact point).
         let mismatch = (r.energy_relabelled - r.energy_after).abs();

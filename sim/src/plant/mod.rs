@@ -6,6 +6,7 @@
 pub mod full;
 pub mod lateral;
 pub mod reduced;
+pub mod spatial;
 
 use std::fmt;
 
@@ -64,6 +65,12 @@ pub enum FallReason {
     StepTooShort {
         /// How long the step lasted (s).
         time: f64,
+    },
+    /// The stance foot would slip: the contact needs more tangential over normal force (or
+    /// impulse, at an impact) than the foot's friction coefficient gives.
+    Slipped {
+        /// The tangential over normal force it needed.
+        ratio: f64,
     },
 }
 
@@ -158,6 +165,7 @@ impl FallReason {
             FallReason::LateralController(_) => "lateral_controller",
             FallReason::Flight { .. } => "flight",
             FallReason::StepTooShort { .. } => "step_too_short",
+            FallReason::Slipped { .. } => "slipped",
         }
     }
 }
@@ -181,6 +189,10 @@ impl fmt::Display for FallReason {
                 f,
                 " (the step reached its contact angle after {time:.2e} s, fewer than {} integration steps)",
                 MIN_STEP_INTEGRATION_STEPS
+            ),
+            FallReason::Slipped { ratio } => write!(
+                f,
+                " (the stance foot needed {ratio:.4} of its normal force tangentially)"
             ),
             _ => Ok(()),
         }

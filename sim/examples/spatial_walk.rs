@@ -1,0 +1,78 @@
+//! The reference robot walked on the spatial plant (`docs/SEPARATION.md`): the sagittal PDAC
+//! gait of `robots/gorilla2` on the 3-D tree `robots/gorilla2/spatial.urdf`.
+//!
+//! ```text
+//! cargo run --release -p pdac-sim --example spatial_walk [-- STEPS ROLL0 KNEE [ROLLRATE0]]
+//! ```
+//!
+//! With a fourth number, the walk starts on the designed gait (no ramp) with the lateral joint
+//! at ROLL0 moving at ROLLRATE0; else from the first step's separatrix with the lateral joint
+//! at rest at ROLL0.
+
+use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
+use pdac_sim::plant::spatial::SpatialSettings;
+use pdac_sim::walk::{Command, WalkOptions};
+use pdac_sim::walk_spatial::{SpatialRobot, walk_spatial};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let steps = args.first().copied().unwrap_or(25.0) as usize;
+    let roll0 = args.get(1).copied().unwrap_or(-0.076);
+    let knee = args.get(2).copied().unwrap_or(0.3);
+    let rate = args.get(3).copied();
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let spatial = SpatialRobot::load(&path)?;
+    let settings = SpatialSettings {
+        clearance: spatial.clearance.map(|(j, _)| (j, knee)),
+        ..SpatialSettings::default()
+    };
+    let cmd = Command {
+        steps,
+        ..Command::default()
+    };
+    let w = walk_spatial(
+        &Sagittal::default(),
+        &spatial,
+        &cmd,
+        &WalkOptions {
+            start_on_gait: rate.is_some(),
+            ..WalkOptions::default()
+        },
+        settings,
+        (roll0, rate.unwrap_or(0.0)),
+        |_| {},
+    )?;
+    println!(
+        "| step | length (m) | period (s) | θ⁻ | C after | roll at contact | foot width (m) | min normal (N) | max friction | max yaw moment (N m) | yaw impulse (N m s) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for (i, s) in w.steps.iter().enumerate() {
+        let (c, imp) = (&w.contacts[i], &w.impacts[i]);
+        let roll = w
+            .spatial_trace
+            .iter()
+            .rev()
+            .find(|x| x.step == s.step)
+            .map_or(f64::NAN, |x| x.q[0]);
+        println!(
+            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.1} | {:.3} | {:.3} | {:.4} |",
+            s.step,
+            s.step_length,
+            s.period,
+            s.theta_minus,
+            s.c_after,
+            roll,
+            imp.contact[1].abs(),
+            c.min_normal,
+            c.max_friction,
+            c.max_yaw_moment,
+            imp.yaw_impulse
+        );
+    }
+    println!("fell: {:?}", w.fell.map(|f| f.to_string()));
+    Ok(())
+}

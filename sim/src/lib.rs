@@ -6,8 +6,11 @@
 //! - [`robot`]: what it needs of a robot beyond the contract, computed from it;
 //! - [`tape`], [`tape_lateral`]: the contracts on the compiler's tapes, for specs compiled at
 //!   run time;
-//! - [`plant`]: the reduced and full plants, sagittal and lateral;
+//! - [`plant`]: the reduced and full plants, sagittal and lateral, and the spatial plant of the
+//!   whole robot in 3-D;
 //! - [`walk`]: the sagittal walk; [`walk3d`]: the 3-D walk that couples both planes;
+//!   [`walk_spatial`]: the sagittal gait on the spatial plant;
+//! - [`spatial_impact`]: the rigid 3-D impact and the relabelling of the legs;
 //! - [`study`]: the robustness studies;
 //! - [`separation`]: the paper's separation assumption measured on a spatial model along a gait.
 

@@ -45,17 +45,15 @@ impl Names {
     }
 }
 
-use proc_macro2::{Ident, Literal, Span, TokenStream};
+use proc_macro2::{Ident, Span, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::dynamics::Dynamics;
 use crate::integrate::Antiderivative;
+use crate::lower::{Lowered, float, hoisted_nodes, lower, lower_t, ops_line};
 use crate::reduce::Reduced;
 use crate::sym::poly::separate;
-use crate::sym::{
-    Arena, ExprId, Node, OpCount, SymId, SymbolKind, dag_ops, expand_compound_angles, nodes_ops,
-    tree_ops,
-};
+use crate::sym::{Arena, ExprId, OpCount, SymId, SymbolKind, expand_compound_angles};
 
 /// Why code could not be emitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -224,187 +222,6 @@ pub fn sanitize_identifier(name: &str) -> Ident {
     }
 }
 
-fn float(function: &str, x: f64) -> Result<TokenStream, EmitError> {
-    if !x.is_finite() {
-        return Err(EmitError::NonFinite {
-            function: function.to_string(),
-            value: x,
-        });
-    }
-    let lit = Literal::f64_suffixed(x.abs());
-    Ok(if x < 0.0 {
-        quote!((-#lit))
-    } else {
-        quote!(#lit)
-    })
-}
-
-/// Straight-line code for `outputs`: `let` statements, then one expression per output.
-struct Lowered {
-    stmts: Vec<TokenStream>,
-    outputs: Vec<TokenStream>,
-    ops: OpCount,
-    tree: OpCount,
-    /// Calls of `sin`, `cos` and `sin_cos`.
-    calls: usize,
-    uses_params: bool,
-}
-
-/// Sines and cosines of compound angles are first expanded into those of their atoms
-/// ([`expand_compound_angles`], in `arena`, which gains the nodes), and a sine and a cosine of
-/// the same angle come from one `sin_cos` call.
-///
-/// Nodes of `cached` are read from the tokens given there (values computed elsewhere, see
-/// [`hoisted_nodes`]), and what is reachable only through them is not emitted.
-#[allow(clippy::too_many_arguments)]
-fn lower(
-    arena: &mut Arena,
-    function: &str,
-    prefix: &str,
-    outputs: &[ExprId],
-    inputs: &HashMap<SymId, TokenStream>,
-    params: &HashMap<SymId, Ident>,
-    cached: &HashMap<ExprId, TokenStream>,
-) -> Result<Lowered, EmitError> {
-    let outputs = expand_compound_angles(arena, outputs);
-    let outputs = &outputs[..];
-    let arena: &Arena = arena;
-    // Children before parents, in the order the derivation built the nodes (ids grow with
-    // construction): the program follows the algorithm's stages, which keeps fewer values live.
-    let mut order = arena.topo_order_until(outputs, |e| cached.contains_key(&e));
-    order.sort_unstable();
-    // The sine and the cosine nodes of each angle.
-    let mut pairs: HashMap<ExprId, (Option<ExprId>, Option<ExprId>)> = HashMap::new();
-    for &e in &order {
-        match arena.node(e) {
-            Node::Sin(x) => pairs.entry(*x).or_default().0 = Some(e),
-            Node::Cos(x) => pairs.entry(*x).or_default().1 = Some(e),
-            _ => {}
-        }
-    }
-    let mut tok: HashMap<ExprId, TokenStream> = cached.clone();
-    let mut stmts = Vec::new();
-    let mut uses_params = false;
-    let mut temp = 0usize;
-    let mut calls = 0usize;
-    for &e in &order {
-        if tok.contains_key(&e) {
-            continue;
-        }
-        if let Node::Sin(x) | Node::Cos(x) = arena.node(e) {
-            if let Some(&(Some(sn), Some(cn))) = pairs.get(x) {
-                let arg = tok[x].clone();
-                let (ns, nc) = (
-                    format_ident!("{}{}", prefix, temp),
-                    format_ident!("{}{}", prefix, temp + 1),
-                );
-                temp += 2;
-                calls += 1;
-                stmts.push(
-                    quote!(let (#ns, #nc): (f64, f64) = ::pdac_runtime::math::sin_cos(#arg);),
-                );
-                tok.insert(sn, quote!(#ns));
-                tok.insert(cn, quote!(#nc));
-                continue;
-            }
-            calls += 1;
-        }
-        let get = |x: &ExprId, tok: &HashMap<ExprId, TokenStream>| tok[x].clone();
-        let value = match arena.node(e) {
-            Node::Num(b) => {
-                tok.insert(e, float(function, f64::from_bits(*b))?);
-                continue;
-            }
-            Node::Sym(s) => {
-                let t = if let Some(t) = inputs.get(s) {
-                    t.clone()
-                } else if let Some(id) = params.get(s) {
-                    uses_params = true;
-                    quote!(p.#id)
-                } else {
-                    return Err(EmitError::UnboundSymbol {
-                        function: function.to_string(),
-                        symbol: arena.symbol(*s).name.clone(),
-                    });
-                };
-                tok.insert(e, t);
-                continue;
-            }
-            Node::Add(ts) => {
-                let parts: Vec<TokenStream> = ts.iter().map(|t| get(t, &tok)).collect();
-                quote!(#(#parts)+*)
-            }
-            Node::Mul(fs) => {
-                if arena.is_num(fs[0], -1.0) {
-                    let parts: Vec<TokenStream> = fs[1..].iter().map(|t| get(t, &tok)).collect();
-                    let prod = join_mul(&parts);
-                    quote!(-(#prod))
-                } else {
-                    let parts: Vec<TokenStream> = fs.iter().map(|t| get(t, &tok)).collect();
-                    join_mul(&parts)
-                }
-            }
-            Node::Pow(b, k) => {
-                let base = get(b, &tok);
-                let reps: Vec<TokenStream> = (0..k.unsigned_abs()).map(|_| base.clone()).collect();
-                let prod = join_mul(&reps);
-                if *k < 0 {
-                    quote!(1.0f64 / (#prod))
-                } else {
-                    prod
-                }
-            }
-            Node::Sin(a) => {
-                let a = get(a, &tok);
-                quote!(::pdac_runtime::math::sin(#a))
-            }
-            Node::Cos(a) => {
-                let a = get(a, &tok);
-                quote!(::pdac_runtime::math::cos(#a))
-            }
-            Node::Sqrt(a) => {
-                let a = get(a, &tok);
-                quote!(::pdac_runtime::math::sqrt(#a))
-            }
-        };
-        let name = format_ident!("{}{}", prefix, temp);
-        temp += 1;
-        stmts.push(quote!(let #name: f64 = #value;));
-        tok.insert(e, quote!(#name));
-    }
-    Ok(Lowered {
-        stmts,
-        outputs: outputs.iter().map(|o| tok[o].clone()).collect(),
-        ops: if cached.is_empty() {
-            dag_ops(arena, outputs)
-        } else {
-            nodes_ops(arena, &order)
-        },
-        tree: tree_ops(arena, outputs),
-        calls,
-        uses_params,
-    })
-}
-
-/// [`lower`] with the usual temporary prefix `t`.
-fn lower_t(
-    arena: &mut Arena,
-    function: &str,
-    outputs: &[ExprId],
-    inputs: &HashMap<SymId, TokenStream>,
-    params: &HashMap<SymId, Ident>,
-) -> Result<Lowered, EmitError> {
-    lower(
-        arena,
-        function,
-        "t",
-        outputs,
-        inputs,
-        params,
-        &HashMap::new(),
-    )
-}
-
 /// A precomputed full model is emitted when its `precompute` takes a `sin_cos` call or at least
 /// this share of the one-call program's operations out of every call.
 const PRECOMPUTE_MIN_SHARE: f64 = 0.05;
@@ -544,65 +361,6 @@ fn emit_precomputed_full(
             }
         }
     })
-}
-
-/// The nodes of `outputs` that depend on none of `inputs` (only on parameters and numbers)
-/// but are operands of nodes that do, or are outputs themselves: what a program of the inputs
-/// can take as precomputed values. In children-before-parents order; leaves are left out.
-fn hoisted_nodes(
-    arena: &Arena,
-    outputs: &[ExprId],
-    inputs: &HashMap<SymId, TokenStream>,
-) -> Vec<ExprId> {
-    let order = arena.topo_order(outputs);
-    let mut depends = vec![false; arena.len()];
-    let mut hoist = vec![false; arena.len()];
-    let is_leaf = |e: ExprId| matches!(arena.node(e), Node::Num(_) | Node::Sym(_));
-    for &e in &order {
-        let children = arena.children(e);
-        depends[e.index()] = match arena.node(e) {
-            Node::Sym(s) => inputs.contains_key(s),
-            _ => children.iter().any(|c| depends[c.index()]),
-        };
-        if depends[e.index()] {
-            for c in children {
-                if !depends[c.index()] && !is_leaf(c) {
-                    hoist[c.index()] = true;
-                }
-            }
-        }
-    }
-    for &o in outputs {
-        if !depends[o.index()] && !is_leaf(o) {
-            hoist[o.index()] = true;
-        }
-    }
-    order.into_iter().filter(|e| hoist[e.index()]).collect()
-}
-
-/// `a * b * c` (quote's `#(…)*` cannot take `*` as its separator).
-fn join_mul(parts: &[TokenStream]) -> TokenStream {
-    let mut it = parts.iter();
-    let mut out = it.next().cloned().unwrap_or_else(|| quote!(1.0f64));
-    for p in it {
-        out = quote!(#out * #p);
-    }
-    out
-}
-
-fn ops_line(name: &str, l: &Lowered) -> String {
-    let name = &comment_text(name);
-    format!(
-        "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
-        l.tree.total(),
-        l.ops.total(),
-        l.ops.add,
-        l.ops.mul,
-        l.ops.div,
-        l.ops.sqrt,
-        l.ops.trig,
-        l.calls
-    )
 }
 
 fn params_prelude(l: &Lowered) -> TokenStream {

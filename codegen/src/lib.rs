@@ -47,6 +47,7 @@ pub mod emit;
 pub mod impact;
 pub mod input;
 pub mod integrate;
+mod lower;
 pub mod model;
 pub mod reduce;
 pub mod reduced_impact;

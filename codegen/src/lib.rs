@@ -12,7 +12,11 @@
 //!   and [`integrate`] (D(θ), Eqs. 9-11) on each phase;
 //! - [`impact`] and [`reduced_impact`] derive the foot-contact maps, [`walker`] the robot
 //!   contract's parts;
-//! - [`emit`] prints Rust; [`build`] is the one-call entry point (`generate`) and the build.rs
+//! - `lower` (internal) turns expressions into straight-line programs: common-subexpression
+//!   elimination, scheduling and operation counts;
+//! - [`emit`] prints those programs as Rust, one module an artefact (parameters, full model,
+//!   precomputed forms, contact points, impact maps, phases, robot contracts), and formats the
+//!   file; [`build`] is the one-call entry point (`generate`) and the build.rs
 //!   [`build::Builder`]; [`report`] prints what was derived, for review.
 //!
 //! [`synthetic`] makes benchmark and test robots.
@@ -40,23 +44,30 @@
 
 #![deny(missing_docs)]
 
-pub mod build;
-pub mod compile;
-pub mod dynamics;
-pub mod emit;
-pub mod impact;
+// The stages in pipeline order, a group for each item of the list above.
 pub mod input;
-pub mod integrate;
-mod lower;
 pub mod model;
-pub mod reduce;
-pub mod reduced_impact;
-pub mod report;
 pub mod spec;
-pub mod sym;
-pub mod synthetic;
 pub mod urdf;
+
+pub mod dynamics;
+pub mod sym;
+
+pub mod compile;
+pub mod integrate;
+pub mod reduce;
+
+pub mod impact;
+pub mod reduced_impact;
 pub mod walker;
+
+mod lower;
+
+pub mod build;
+pub mod emit;
+pub mod report;
+
+pub mod synthetic;
 
 pub use dynamics::{Dynamics, ParamMode};
 pub use model::Robot;

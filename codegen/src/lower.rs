@@ -8,7 +8,8 @@
 //! nodes (ids grow with construction), which keeps fewer values live; sines and cosines of
 //! compound angles are expanded into those of their atoms, and a sine and a cosine of the same
 //! angle come from one `sin_cos` call. [`hoisted_nodes`] finds the subexpressions a program can
-//! take as precomputed values, [`Lowered`] carries the program's operation counts (as trees and
+//! take as precomputed values, [`lower_separated`] the program of expressions of θ separated
+//! into θ-free coefficients and monomials ([`Separated`]), [`Lowered`] carries the program's operation counts (as trees and
 //! as emitted) and [`ops_line`] prints them as a row of the emitted header's table.
 //!
 //! Emission ([`crate::emit`]) prints the programs into items; the errors are its
@@ -20,6 +21,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::emit::{EmitError, comment_text};
+use crate::sym::poly::{Poly, separate};
 use crate::sym::{
     Arena, ExprId, Node, OpCount, SymId, dag_ops, expand_compound_angles, nodes_ops, tree_ops,
 };
@@ -268,6 +270,150 @@ pub(crate) fn ops_line(name: &str, l: &Lowered) -> String {
     format!(
         "//! | `{name}` | {} | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
         l.tree.total(),
+        l.ops.total(),
+        l.ops.add,
+        l.ops.mul,
+        l.ops.div,
+        l.ops.sqrt,
+        l.ops.trig,
+        l.calls
+    )
+}
+
+/// Expressions of θ separated for a precomputed program: each root as Σ cⱼ · mⱼ(θ), the cⱼ free
+/// of θ and the monomials mⱼ products of θ, sin θ, cos θ, … ([`separate`]), and the coefficients
+/// that are not plain numbers, in order of first use, to be computed once.
+pub(crate) struct Separated {
+    /// Each root's terms: monomial (its atoms, repeated by power) → coefficient.
+    polys: Vec<Poly>,
+    /// The coefficients that are not plain numbers, in order of first use.
+    pub(crate) coeffs: Vec<ExprId>,
+    /// Each such coefficient's index in `coeffs`.
+    slot: HashMap<ExprId, usize>,
+}
+
+impl Separated {
+    /// `roots` (with their compound angles already expanded) as polynomials in the atoms of
+    /// `theta`; the coefficients' nodes are added to `a`.
+    pub(crate) fn new(a: &mut Arena, roots: &[ExprId], theta: SymId) -> Separated {
+        let polys = separate(a, roots, theta);
+        let mut coeffs: Vec<ExprId> = Vec::new();
+        let mut slot: HashMap<ExprId, usize> = HashMap::new();
+        for p in &polys {
+            for c in p.values() {
+                if a.as_num(*c).is_none() && !slot.contains_key(c) {
+                    slot.insert(*c, coeffs.len());
+                    coeffs.push(*c);
+                }
+            }
+        }
+        Separated {
+            polys,
+            coeffs,
+            slot,
+        }
+    }
+}
+
+/// The program of the separated roots `which` of `sep`: the atoms (θ, sin θ, cos θ, …) lowered
+/// as by [`lower`], then each monomial once (monomials share their prefixes: [a, a, b] is
+/// [a, a] times b, in temporaries `u0`, `u1`, …), then one output a root,
+/// Σ cⱼ · mⱼ(θ), the stored coefficients read from `stored` (by their index in
+/// [`Separated::coeffs`]) and the others written as numbers. The operation counts are as
+/// emitted; there is no tree count.
+pub(crate) fn lower_separated(
+    a: &mut Arena,
+    function: &str,
+    sep: &Separated,
+    which: &[usize],
+    stored: &[TokenStream],
+    inputs: &HashMap<SymId, TokenStream>,
+    params: &HashMap<SymId, Ident>,
+) -> Result<Lowered, EmitError> {
+    let polys = &sep.polys;
+    let mut atoms: Vec<ExprId> = Vec::new();
+    for &w in which {
+        for mono in polys[w].keys() {
+            for x in mono {
+                if !atoms.contains(x) {
+                    atoms.push(*x);
+                }
+            }
+        }
+    }
+    let la = lower(a, function, "t", &atoms, inputs, params, &HashMap::new())?;
+    let atom_tok: HashMap<ExprId, TokenStream> = atoms
+        .iter()
+        .copied()
+        .zip(la.outputs.iter().cloned())
+        .collect();
+    let mut stmts = la.stmts.clone();
+    let mut mono_tok: HashMap<Vec<ExprId>, TokenStream> = HashMap::new();
+    let mut count = OpCount::default();
+    count.add += la.ops.add;
+    count.mul += la.ops.mul;
+    count.trig += la.ops.trig;
+    count.sqrt += la.ops.sqrt;
+    count.div += la.ops.div;
+    let mut values = Vec::new();
+    for &w in which {
+        let mut terms = Vec::new();
+        for (mono, c) in &polys[w] {
+            // Monomials share their prefixes: [a, a, b] is [a, a] times b.
+            for len in 2..=mono.len() {
+                let key = mono[..len].to_vec();
+                if !mono_tok.contains_key(&key) {
+                    let prev = if len == 2 {
+                        atom_tok[&mono[0]].clone()
+                    } else {
+                        mono_tok[&mono[..len - 1]].clone()
+                    };
+                    let last = &atom_tok[&mono[len - 1]];
+                    let name = format_ident!("u{}", mono_tok.len());
+                    stmts.push(quote!(let #name: f64 = #prev * #last;));
+                    count.mul += 1.0;
+                    mono_tok.insert(key, quote!(#name));
+                }
+            }
+            let ctok = match a.as_num(*c) {
+                Some(x) => float(function, x)?,
+                None => stored[sep.slot[c]].clone(),
+            };
+            terms.push(match mono.len() {
+                0 => ctok,
+                1 => {
+                    count.mul += 1.0;
+                    let t = &atom_tok[&mono[0]];
+                    quote!(#ctok * #t)
+                }
+                _ => {
+                    count.mul += 1.0;
+                    let t = &mono_tok[mono];
+                    quote!(#ctok * #t)
+                }
+            });
+        }
+        count.add += terms.len().saturating_sub(1) as f64;
+        values.push(if terms.is_empty() {
+            quote!(0.0f64)
+        } else {
+            quote!((#(#terms)+*))
+        });
+    }
+    Ok(Lowered {
+        stmts,
+        outputs: values,
+        ops: count,
+        tree: OpCount::default(),
+        calls: la.calls,
+        uses_params: la.uses_params,
+    })
+}
+
+/// [`ops_line`] for a program with no tree count (written `—`), its name as given.
+pub(crate) fn ops_line_without_trees(name: &str, l: &Lowered) -> String {
+    format!(
+        "//! | `{name}` | — | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
         l.ops.total(),
         l.ops.add,
         l.ops.mul,

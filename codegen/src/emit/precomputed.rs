@@ -9,10 +9,11 @@ use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
 use super::{EmitError, params_prelude};
-use crate::lower::{Lowered, float, hoisted_nodes, lower, ops_line};
+use crate::lower::{
+    Lowered, Separated, hoisted_nodes, lower, lower_separated, ops_line, ops_line_without_trees,
+};
 use crate::reduce::Reduced;
-use crate::sym::poly::separate;
-use crate::sym::{Arena, ExprId, OpCount, SymId, expand_compound_angles};
+use crate::sym::{Arena, ExprId, SymId, expand_compound_angles};
 
 /// A precomputed full model is emitted when its `precompute` takes a `sin_cos` call or at least
 /// this share of the one-call program's operations out of every call.
@@ -157,7 +158,7 @@ pub(super) fn full(
 
 /// `Phase…Precomputed`: the reduced model with every θ-free coefficient computed once, by
 /// `Phase….precompute()`. M(θ), G(θ) and D(θ) are written as Σ cⱼ · (monomial in θ, sin θ,
-/// cos θ, …) ([`separate`]) after the compound angles are expanded; at run time only the
+/// cos θ, …) ([`Separated`]) after the compound angles are expanded; at run time only the
 /// monomials (after one `sin_cos(θ)`) and the dot products with the stored cⱼ are left.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn phase(
@@ -173,118 +174,31 @@ pub(super) fn phase(
     let function = format!("precomputed model of phase {pname}");
     let outs: Vec<ExprId> = [r.m, r.g].into_iter().chain(d).collect();
     let expanded = expand_compound_angles(a, &outs);
-    let polys = separate(a, &expanded, r.theta);
-    // The coefficients that are not plain numbers, in order of first use.
-    let mut coeffs: Vec<ExprId> = Vec::new();
-    let mut slot: HashMap<ExprId, usize> = HashMap::new();
-    for p in &polys {
-        for c in p.values() {
-            if a.as_num(*c).is_none() && !slot.contains_key(c) {
-                slot.insert(*c, coeffs.len());
-                coeffs.push(*c);
-            }
-        }
-    }
+    let sep = Separated::new(a, &expanded, r.theta);
     let lk = lower(
         a,
         &function,
         "k",
-        &coeffs,
+        &sep.coeffs,
         &HashMap::new(),
         params,
         &HashMap::new(),
     )?;
     table.push_str(&ops_line(&format!("{pname}: precompute"), &lk));
     let th: HashMap<SymId, TokenStream> = HashMap::from([(r.theta, quote!(theta))]);
+    // The stored coefficients, as the precomputed model reads them.
+    let stored: Vec<TokenStream> = (0..sep.coeffs.len()).map(|i| quote!(self.k[#i])).collect();
     // The straight-line body computing the polynomials `which`, with their values' tokens.
-    let mut body = |which: &[usize],
-                    label: &str|
-     -> Result<(TokenStream, Vec<TokenStream>), EmitError> {
-        let mut atoms: Vec<ExprId> = Vec::new();
-        for &w in which {
-            for mono in polys[w].keys() {
-                for x in mono {
-                    if !atoms.contains(x) {
-                        atoms.push(*x);
-                    }
-                }
-            }
-        }
-        let la = lower(a, &function, "t", &atoms, &th, params, &HashMap::new())?;
-        let atom_tok: HashMap<ExprId, TokenStream> = atoms
-            .iter()
-            .copied()
-            .zip(la.outputs.iter().cloned())
-            .collect();
-        let mut stmts = la.stmts.clone();
-        let mut mono_tok: HashMap<Vec<ExprId>, TokenStream> = HashMap::new();
-        let mut count = OpCount::default();
-        count.add += la.ops.add;
-        count.mul += la.ops.mul;
-        count.trig += la.ops.trig;
-        count.sqrt += la.ops.sqrt;
-        count.div += la.ops.div;
-        let mut values = Vec::new();
-        for &w in which {
-            let mut terms = Vec::new();
-            for (mono, c) in &polys[w] {
-                // Monomials share their prefixes: [a, a, b] is [a, a] times b.
-                for len in 2..=mono.len() {
-                    let key = mono[..len].to_vec();
-                    if !mono_tok.contains_key(&key) {
-                        let prev = if len == 2 {
-                            atom_tok[&mono[0]].clone()
-                        } else {
-                            mono_tok[&mono[..len - 1]].clone()
-                        };
-                        let last = &atom_tok[&mono[len - 1]];
-                        let name = format_ident!("u{}", mono_tok.len());
-                        stmts.push(quote!(let #name: f64 = #prev * #last;));
-                        count.mul += 1.0;
-                        mono_tok.insert(key, quote!(#name));
-                    }
-                }
-                let ctok = match a.as_num(*c) {
-                    Some(x) => float(&function, x)?,
-                    None => {
-                        let i = slot[c];
-                        quote!(self.k[#i])
-                    }
-                };
-                terms.push(match mono.len() {
-                    0 => ctok,
-                    1 => {
-                        count.mul += 1.0;
-                        let t = &atom_tok[&mono[0]];
-                        quote!(#ctok * #t)
-                    }
-                    _ => {
-                        count.mul += 1.0;
-                        let t = &mono_tok[mono];
-                        quote!(#ctok * #t)
-                    }
-                });
-            }
-            count.add += terms.len().saturating_sub(1) as f64;
-            values.push(if terms.is_empty() {
-                quote!(0.0f64)
-            } else {
-                quote!((#(#terms)+*))
-            });
-        }
-        table.push_str(&format!(
-            "//! | `{pname}: precomputed {label}` | — | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
-            count.total(),
-            count.add,
-            count.mul,
-            count.div,
-            count.sqrt,
-            count.trig,
-            la.calls
-        ));
-        let p = params_prelude(&la);
-        Ok((quote!(#p #(#stmts)*), values))
-    };
+    let mut body =
+        |which: &[usize], label: &str| -> Result<(TokenStream, Vec<TokenStream>), EmitError> {
+            let l = lower_separated(a, &function, &sep, which, &stored, &th, params)?;
+            table.push_str(&ops_line_without_trees(
+                &format!("{pname}: precomputed {label}"),
+                &l,
+            ));
+            let (p, stmts) = (params_prelude(&l), &l.stmts);
+            Ok((quote!(#p #(#stmts)*), l.outputs))
+        };
     let (bm, vm) = body(&[0], "m")?;
     let (bg, vg) = body(&[1], "g")?;
     let (vm, vg) = (&vm[0], &vg[0]);
@@ -330,7 +244,7 @@ pub(super) fn phase(
     };
     let pty = format_ident!("{}Precomputed", ty);
     let monotone_fn = super::phases::monotone(&r.monotone);
-    let nk = coeffs.len();
+    let nk = sep.coeffs.len();
     let (sk, pk, ok) = (&lk.stmts, params_prelude(&lk), &lk.outputs);
     let doc = format!(
         " The reduced model of phase `{pname}` with its {nk} θ-free coefficients computed once \

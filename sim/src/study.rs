@@ -35,7 +35,8 @@
 use nalgebra::DMatrix;
 use pdac_runtime::ReducedModel;
 use rayon::prelude::*;
-use serde_json::{Value, json};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde_json::Value;
 
 use pdac_runtime::math::Echo;
 
@@ -45,8 +46,10 @@ use crate::plant::reduced::ImpactGain;
 use crate::robot::Walker;
 use crate::walk::{self, Command, PlantKind, WalkOptions};
 
-/// The kinds of study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The kinds of study; in the JSON by their CLI names (`"model-error"`, `"sensing"`, `"push"`,
+/// `"stability"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum StudyKind {
     /// Plant parameters off the controller's model.
     ModelError,
@@ -99,6 +102,44 @@ impl StudyKind {
     }
 }
 
+/// The two impact gains a study walks every disturbance with, side by side; in the JSON by
+/// their names (`"paper"`, `"exact"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StudyGain {
+    /// The paper's approximate impact gain H_s ([`ImpactGain::Paper`]).
+    Paper,
+    /// The exact impact gain ([`ImpactGain::Exact`]).
+    Exact,
+}
+
+impl StudyGain {
+    /// Both, in the order a study walks and writes them.
+    pub const BOTH: [StudyGain; 2] = [StudyGain::Paper, StudyGain::Exact];
+
+    /// The name (the JSON's).
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyGain::Paper => "paper",
+            StudyGain::Exact => "exact",
+        }
+    }
+
+    /// The gain the walk's controller uses.
+    pub fn impact_gain(self) -> ImpactGain {
+        match self {
+            StudyGain::Paper => ImpactGain::Paper,
+            StudyGain::Exact => ImpactGain::Exact,
+        }
+    }
+}
+
+impl std::fmt::Display for StudyGain {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The most random trials a study may have (each is two walks).
 pub const MAX_TRIALS: usize = 1_000_000;
 /// The most grid points per axis of a study's map.
@@ -116,8 +157,10 @@ pub const MIN_STEPS: usize = 2;
 /// The largest full-plant integration step of a study (s).
 pub const MAX_DT: f64 = 0.002;
 
-/// A study's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// A study's settings. In the JSON (a result's `config`) every field by its name but the
+/// shard, which a result writes beside it (`shard`); `design` may be missing (files from before
+/// it: `false`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StudyConfig {
     /// The kind.
     pub kind: StudyKind,
@@ -126,6 +169,7 @@ pub struct StudyConfig {
     /// Trial i draws from seed + i.
     pub seed: u64,
     /// (i, n): run the jobs with index ≡ i (mod n).
+    #[serde(skip, default = "whole_study")]
     pub shard: (usize, usize),
     /// Steps per walk.
     pub steps: usize,
@@ -144,7 +188,13 @@ pub struct StudyConfig {
     /// Solve the gait design of the command first (the spec's `[gait]` parameter) and start
     /// every walk on the designed gait; `false`: the robot's own parameters and the paper's
     /// start near rest.
+    #[serde(default)]
     pub design: bool,
+}
+
+/// The shard of a whole study, (0, 1).
+fn whole_study() -> (usize, usize) {
+    (0, 1)
 }
 
 impl StudyConfig {
@@ -164,34 +214,6 @@ impl StudyConfig {
             bisect_iters: 20,
             design: false,
         }
-    }
-
-    fn to_json(self) -> Value {
-        json!({
-            "kind": self.kind.name(), "trials": self.trials, "seed": self.seed,
-            "steps": self.steps, "dt": self.dt, "scale": self.scale, "map_n": self.map_n,
-            "map_reps": self.map_reps, "analysis": self.analysis,
-            "bisect_iters": self.bisect_iters, "design": self.design,
-        })
-    }
-
-    fn from_json(v: &Value) -> Option<Self> {
-        let u = |k: &str| v.get(k)?.as_u64();
-        let f = |k: &str| v.get(k)?.as_f64();
-        Some(StudyConfig {
-            kind: StudyKind::from_name(v.get("kind")?.as_str()?)?,
-            trials: u("trials")? as usize,
-            seed: u("seed")?,
-            shard: (0, 1),
-            steps: u("steps")? as usize,
-            dt: f("dt")?,
-            scale: f("scale")?,
-            map_n: u("map_n")? as usize,
-            map_reps: u("map_reps")? as usize,
-            analysis: v.get("analysis")?.as_bool()?,
-            bisect_iters: u("bisect_iters")? as usize,
-            design: v.get("design").and_then(Value::as_bool).unwrap_or(false),
-        })
     }
 
     /// Number of jobs (trials, then map cells × repetitions).
@@ -322,32 +344,73 @@ impl Rng {
     }
 }
 
-/// One walk's outcome.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Outcome {
+/// One walk's outcome. `F` is the form of its fall: a [`Fall`], or (`String`) the text a file
+/// has before [`StudyResult`]'s reading checks it. In the JSON every field by its name; `fall`
+/// is `null` for none, and must be there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "F: Serialize", deserialize = "F: Deserialize<'de>"))]
+pub struct Outcome<F = Fall> {
     /// Completed every step.
     pub survived: bool,
     /// Steps completed.
     pub steps: usize,
-    /// The fall's code, if it fell.
-    pub fall: Option<String>,
+    /// The fall, if it fell.
+    #[serde(deserialize_with = "required")]
+    pub fall: Option<F>,
     /// The last step's length (m; 0 if none).
     pub last_step_length: f64,
 }
 
-/// One job's disturbance (named numbers) and its two walks.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JobResult {
+/// A field that must be in the JSON even though it is an `Option` (serde reads a missing
+/// `Option` as `None` unless the field is deserialised `with` a function).
+fn required<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<T, D::Error> {
+    T::deserialize(d)
+}
+
+/// One job's disturbance (named numbers) and its two walks; `F` as in [`Outcome`]. In the JSON
+/// every field by its name, the cell as `[ix, iy]` or `null`, the disturbance as
+/// `[[name, value], …]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "F: Serialize", deserialize = "F: Deserialize<'de>"))]
+pub struct JobResult<F = Fall> {
     /// The job's index.
     pub index: usize,
     /// The map cell (ix, iy) for map jobs; `None` for random trials.
+    #[serde(default)]
     pub cell: Option<(usize, usize)>,
     /// The disturbance.
     pub params: Vec<(String, f64)>,
     /// With the paper's H_s.
-    pub paper: Outcome,
+    pub paper: Outcome<F>,
     /// With the exact impact gain.
-    pub exact: Outcome,
+    pub exact: Outcome<F>,
+}
+
+impl JobResult<String> {
+    /// The job with its falls read ([`Fall`]'s `FromStr`), the first that is not one the
+    /// simulator records named by its place in the file: `jobs[1].paper.fall: not a fall …`.
+    fn read_falls(self, k: usize) -> Result<JobResult, String> {
+        let read = |o: Outcome<String>, which: &str| {
+            let fall = o
+                .fall
+                .map(|f| f.parse::<Fall>())
+                .transpose()
+                .map_err(|e| format!("jobs[{k}].{which}.fall: {e}"))?;
+            Ok::<_, String>(Outcome {
+                survived: o.survived,
+                steps: o.steps,
+                fall,
+                last_step_length: o.last_step_length,
+            })
+        };
+        Ok(JobResult {
+            index: self.index,
+            cell: self.cell,
+            params: self.params,
+            paper: read(self.paper, "paper")?,
+            exact: read(self.exact, "exact")?,
+        })
+    }
 }
 
 /// A disturbance of one walk of a robot `R`.
@@ -588,13 +651,13 @@ fn walk_once<R: Walker<N>, const N: usize>(
         Ok(w) => Outcome {
             survived: w.fell.is_none() && w.steps.len() == cfg.steps,
             steps: w.steps.len(),
-            fall: w.fell.map(|f| f.code().to_string()),
+            fall: w.fell.map(|f| Fall::of(&f)),
             last_step_length: w.steps.last().map_or(0.0, |s| s.step_length),
         },
         Err(e) => Outcome {
             survived: false,
             steps: 0,
-            fall: Some(format!("{WALK_ERROR}: {e}")),
+            fall: Some(Fall::WalkError(e.to_string())),
             last_step_length: 0.0,
         },
     }
@@ -613,11 +676,12 @@ pub fn run_job<R: Walker<N>, const N: usize>(robot: &R, cfg: &StudyConfig, j: us
     }
 }
 
-/// The stability analysis of one gain.
-#[derive(Debug, Clone, PartialEq)]
+/// The stability analysis of one gain. In the JSON every field by its name, the eigenvalues
+/// as `[[re, im], …]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GainAnalysis {
-    /// The gain's name.
-    pub gain: &'static str,
+    /// The gain.
+    pub gain: StudyGain,
     /// The reduced model's stabilised eigenvalue and the open-loop one (step fixed at θ̂).
     pub reduced_eigenvalue: f64,
     /// The reduced model's eigenvalue with the step held at θ̂ (no stabiliser).
@@ -638,8 +702,8 @@ pub struct GainAnalysis {
     pub c_nominal: f64,
 }
 
-/// The stability analysis (both gains).
-#[derive(Debug, Clone, PartialEq)]
+/// The stability analysis (both gains). In the JSON every field by its name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Analysis {
     /// The step after whose impact the state is perturbed.
     pub after_step: usize,
@@ -738,7 +802,8 @@ pub fn analysis<R: Walker<N>, const N: usize>(robot: &R, cfg: &StudyConfig) -> O
     let k = (Command::default().ramp_steps + 5).min(cfg.steps.max(2) - 1);
     let tail = 10;
     let mut gains = vec![];
-    for (name, gain) in [("paper", ImpactGain::Paper), ("exact", ImpactGain::Exact)] {
+    for name in StudyGain::BOTH {
+        let gain = name.impact_gain();
         let opts = options(cfg, gain, &Disturbance::<R>::default());
         let (r, design) = walk::design(robot, &cfg.command(), cfg.design).ok()?;
         let red = walk::stability(&r, &design, &opts)?;
@@ -817,8 +882,11 @@ pub fn analysis<R: Walker<N>, const N: usize>(robot: &R, cfg: &StudyConfig) -> O
     })
 }
 
-/// A study's (or a shard's) result.
-#[derive(Debug, Clone, PartialEq)]
+/// A study's (or a shard's) result. Its JSON (`Serialize`) is the mergeable file `pdac study`
+/// writes; read back (`Deserialize`, [`StudyResult::from_json`]) only if it passes
+/// [`StudyResult::check`], since a file is untrusted.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "StudyFile")]
 pub struct StudyResult {
     /// The settings (the shard is the part this result holds; (0, 1) after a merge).
     pub config: StudyConfig,
@@ -1021,10 +1089,11 @@ pub fn fall_counts(r: &StudyResult) -> Vec<(String, usize, usize)> {
     for j in r.jobs.iter().filter(|j| j.cell.is_none()) {
         for (o, which) in [(&j.paper, 0), (&j.exact, 1)] {
             if let Some(f) = &o.fall {
-                let e = match v.iter().position(|(c, _, _)| c == f) {
+                let f = f.to_string();
+                let e = match v.iter().position(|(c, _, _)| *c == f) {
                     Some(p) => &mut v[p],
                     None => {
-                        v.push((f.clone(), 0, 0));
+                        v.push((f, 0, 0));
                         v.last_mut().expect("just pushed")
                     }
                 };
@@ -1040,194 +1109,363 @@ pub fn fall_counts(r: &StudyResult) -> Vec<(String, usize, usize)> {
     v
 }
 
-fn outcome_json(o: &Outcome) -> Value {
-    json!({"survived": o.survived, "steps": o.steps, "fall": o.fall,
-           "last_step_length": o.last_step_length})
-}
-
-fn outcome_from(v: &Value) -> Option<Outcome> {
-    Some(Outcome {
-        survived: v.get("survived")?.as_bool()?,
-        steps: v.get("steps")?.as_u64()? as usize,
-        fall: match v.get("fall")? {
-            Value::Null => None,
-            f => Some(f.as_str()?.to_string()),
-        },
-        last_step_length: v.get("last_step_length")?.as_f64()?,
-    })
-}
-
-/// The prefix of an [`Outcome::fall`] for a walk that could not start (the walk's error
-/// follows it).
+/// The prefix of a [`Fall`] for a walk that could not start (the walk's error follows it).
 pub const WALK_ERROR: &str = "walk_error";
 
-/// Every [`FallReason`] code. The match is exhaustive: a new fall reason must be added here, or
-/// `pdac study merge` would refuse the shards that record it.
-pub fn fall_codes() -> impl Iterator<Item = &'static str> {
-    [
-        FallReason::FellBackward { theta: 0.0 },
-        FallReason::ThetaOutOfRange { theta: 0.0 },
-        FallReason::HipTooLow { height: 0.0 },
-        FallReason::ControllerUndefined { theta: 0.0 },
-        FallReason::Stalled { time: 0.0 },
-        FallReason::StabiliserUnreachable,
-        FallReason::SingularImpact,
-        FallReason::NumericalFailure,
-        FallReason::LateralFell { phi: 0.0 },
-        FallReason::LateralController(""),
-        FallReason::Flight { theta: 0.0 },
-        FallReason::StepTooShort { time: 0.0 },
-    ]
-    .into_iter()
-    .map(|f| {
+/// The code of a [`FallReason`] (its [`FallReason::code`]): a closed set, one for each reason.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum FallCode {
+    /// [`FallReason::FellBackward`].
+    FellBackward,
+    /// [`FallReason::ThetaOutOfRange`].
+    ThetaOutOfRange,
+    /// [`FallReason::HipTooLow`].
+    HipTooLow,
+    /// [`FallReason::ControllerUndefined`].
+    ControllerUndefined,
+    /// [`FallReason::Stalled`].
+    Stalled,
+    /// [`FallReason::StabiliserUnreachable`].
+    StabiliserUnreachable,
+    /// [`FallReason::SingularImpact`].
+    SingularImpact,
+    /// [`FallReason::NumericalFailure`].
+    NumericalFailure,
+    /// [`FallReason::LateralFell`].
+    LateralFell,
+    /// [`FallReason::LateralController`].
+    LateralController,
+    /// [`FallReason::Flight`].
+    Flight,
+    /// [`FallReason::StepTooShort`].
+    StepTooShort,
+}
+
+impl FallCode {
+    /// Every code, in the order [`FallReason`] declares its reasons.
+    pub const ALL: [FallCode; 12] = [
+        FallCode::FellBackward,
+        FallCode::ThetaOutOfRange,
+        FallCode::HipTooLow,
+        FallCode::ControllerUndefined,
+        FallCode::Stalled,
+        FallCode::StabiliserUnreachable,
+        FallCode::SingularImpact,
+        FallCode::NumericalFailure,
+        FallCode::LateralFell,
+        FallCode::LateralController,
+        FallCode::Flight,
+        FallCode::StepTooShort,
+    ];
+
+    /// The code of a fall reason. The match is exhaustive: a new fall reason needs a code here
+    /// (and in [`FallCode::ALL`]), or `pdac study merge` would refuse the shards that record it.
+    pub fn of(f: &FallReason) -> Self {
         match f {
-            FallReason::FellBackward { .. }
-            | FallReason::ThetaOutOfRange { .. }
-            | FallReason::HipTooLow { .. }
-            | FallReason::ControllerUndefined { .. }
-            | FallReason::Stalled { .. }
-            | FallReason::StabiliserUnreachable
-            | FallReason::SingularImpact
-            | FallReason::NumericalFailure
-            | FallReason::LateralFell { .. }
-            | FallReason::LateralController(_)
-            | FallReason::Flight { .. }
-            | FallReason::StepTooShort { .. } => {}
+            FallReason::FellBackward { .. } => FallCode::FellBackward,
+            FallReason::ThetaOutOfRange { .. } => FallCode::ThetaOutOfRange,
+            FallReason::HipTooLow { .. } => FallCode::HipTooLow,
+            FallReason::ControllerUndefined { .. } => FallCode::ControllerUndefined,
+            FallReason::Stalled { .. } => FallCode::Stalled,
+            FallReason::StabiliserUnreachable => FallCode::StabiliserUnreachable,
+            FallReason::SingularImpact => FallCode::SingularImpact,
+            FallReason::NumericalFailure => FallCode::NumericalFailure,
+            FallReason::LateralFell { .. } => FallCode::LateralFell,
+            FallReason::LateralController(_) => FallCode::LateralController,
+            FallReason::Flight { .. } => FallCode::Flight,
+            FallReason::StepTooShort { .. } => FallCode::StepTooShort,
         }
-        f.code()
-    })
-}
-
-/// Whether a fall read back from a study's JSON is one the simulator writes: a [`FallReason`]
-/// code, alone or followed by its details as `Display` writes them (` (…)`), or
-/// `walk_error: ` and the walk's error. Anything else (text that would reach the terminal in
-/// the summary) is refused.
-pub fn is_fall_code(fall: &str) -> bool {
-    if let Some(why) = fall
-        .strip_prefix(WALK_ERROR)
-        .and_then(|r| r.strip_prefix(": "))
-    {
-        return !why.is_empty();
-    }
-    fall_codes().any(|c| {
-        fall == c
-            || fall
-                .strip_prefix(c)
-                .is_some_and(|r| r.len() > 3 && r.starts_with(" (") && r.ends_with(')'))
-    })
-}
-
-impl StudyResult {
-    /// The mergeable JSON (every number round-trips).
-    pub fn to_json(&self) -> Value {
-        let (p, e) = trial_survival(self);
-        let jobs: Vec<Value> = self
-            .jobs
-            .iter()
-            .map(|j| {
-                json!({
-                    "index": j.index,
-                    "cell": j.cell.map(|(x, y)| vec![x, y]),
-                    "params": j.params.iter().map(|(k, v)| json!([k, v])).collect::<Vec<_>>(),
-                    "paper": outcome_json(&j.paper),
-                    "exact": outcome_json(&j.exact),
-                })
-            })
-            .collect();
-        let analysis = self.analysis.as_ref().map(|a| {
-            json!({
-                "after_step": a.after_step,
-                "gains": a.gains.iter().map(|g| json!({
-                    "gain": g.gain,
-                    "reduced_eigenvalue": g.reduced_eigenvalue,
-                    "reduced_open_loop_eigenvalue": g.reduced_open_loop_eigenvalue,
-                    "full_c_derivative": g.full_c_derivative,
-                    "full_c_derivative_2": g.full_c_derivative_2,
-                    "eigenvalues": g.eigenvalues.iter().map(|(r, i)| json!([r, i])).collect::<Vec<_>>(),
-                    "jacobian": g.jacobian,
-                    "recovered_up": g.recovered_up,
-                    "recovered_down": g.recovered_down,
-                    "c_nominal": g.c_nominal,
-                })).collect::<Vec<_>>(),
-            })
-        });
-        let (mp, me) = map_rates(self).unzip();
-        json!({
-            "study": self.config.kind.name(),
-            "config": self.config.to_json(),
-            "shard": [self.config.shard.0, self.config.shard.1],
-            "shards": self.shards,
-            "survival": {
-                "trials": p.n,
-                "paper": p.survived, "exact": e.survived,
-                "paper_rate": p.rate(), "exact_rate": e.rate(),
-                "median_step_length_error": [step_length_error(self).0, step_length_error(self).1],
-            },
-            "map": self.config.kind.map_axes().filter(|_| self.config.map_n > 0).map(|ax| json!({
-                "x": {"name": ax[0].0, "lo": ax[0].1 * self.config.scale, "hi": ax[0].2 * self.config.scale},
-                "y": {"name": ax[1].0, "lo": ax[1].1, "hi": ax[1].2},
-                "paper": mp, "exact": me,
-            })),
-            "falls": fall_counts(self).iter().map(|(c, a, b)| json!([c, a, b])).collect::<Vec<_>>(),
-            "analysis": analysis,
-            "jobs": jobs,
-        })
     }
 
-    /// Read back [`StudyResult::to_json`].
-    pub fn from_json(v: &Value) -> Result<Self, String> {
-        let bad = |w: &str| format!("not a study result: {w}");
-        let mut config =
-            StudyConfig::from_json(v.get("config").ok_or(bad("config"))?).ok_or(bad("config"))?;
-        let sh = v
-            .get("shard")
-            .and_then(Value::as_array)
-            .ok_or(bad("shard"))?;
-        let shu = |i: usize| sh.get(i).and_then(Value::as_u64).map(|x| x as usize);
-        config.shard = (shu(0).ok_or(bad("shard"))?, shu(1).ok_or(bad("shard"))?);
-        let shards = v
-            .get("shards")
-            .and_then(Value::as_array)
-            .ok_or(bad("shards"))?
-            .iter()
-            .map(|s| s.as_u64().map(|x| x as usize).ok_or(bad("shards")))
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut jobs = vec![];
-        for j in v.get("jobs").and_then(Value::as_array).ok_or(bad("jobs"))? {
-            let cell = match j.get("cell") {
-                Some(Value::Array(a)) if a.len() == 2 => Some((
-                    a[0].as_u64().ok_or(bad("cell"))? as usize,
-                    a[1].as_u64().ok_or(bad("cell"))? as usize,
-                )),
-                _ => None,
-            };
-            let params = j
-                .get("params")
-                .and_then(Value::as_array)
-                .ok_or(bad("params"))?
-                .iter()
-                .map(|p| param_from(p).ok_or(bad("params")))
-                .collect::<Result<Vec<_>, _>>()?;
-            jobs.push(JobResult {
-                index: j.get("index").and_then(Value::as_u64).ok_or(bad("index"))? as usize,
-                cell,
-                params,
-                paper: j.get("paper").and_then(outcome_from).ok_or(bad("paper"))?,
-                exact: j.get("exact").and_then(outcome_from).ok_or(bad("exact"))?,
-            });
+    /// The name: [`FallReason::code`] of its reasons (`fell_backward`).
+    pub fn name(self) -> &'static str {
+        self.example().code()
+    }
+
+    /// A reason with this code (its details zero).
+    fn example(self) -> FallReason {
+        match self {
+            FallCode::FellBackward => FallReason::FellBackward { theta: 0.0 },
+            FallCode::ThetaOutOfRange => FallReason::ThetaOutOfRange { theta: 0.0 },
+            FallCode::HipTooLow => FallReason::HipTooLow { height: 0.0 },
+            FallCode::ControllerUndefined => FallReason::ControllerUndefined { theta: 0.0 },
+            FallCode::Stalled => FallReason::Stalled { time: 0.0 },
+            FallCode::StabiliserUnreachable => FallReason::StabiliserUnreachable,
+            FallCode::SingularImpact => FallReason::SingularImpact,
+            FallCode::NumericalFailure => FallReason::NumericalFailure,
+            FallCode::LateralFell => FallReason::LateralFell { phi: 0.0 },
+            FallCode::LateralController => FallReason::LateralController(""),
+            FallCode::Flight => FallReason::Flight { theta: 0.0 },
+            FallCode::StepTooShort => FallReason::StepTooShort { time: 0.0 },
         }
-        let analysis = match v.get("analysis") {
-            Some(a) if !a.is_null() => Some(analysis_from(a).ok_or(bad("analysis"))?),
-            _ => None,
+    }
+
+    /// From its name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == s)
+    }
+}
+
+/// Every [`FallReason`] code ([`FallCode::ALL`]'s names).
+pub fn fall_codes() -> impl Iterator<Item = &'static str> {
+    FallCode::ALL.into_iter().map(FallCode::name)
+}
+
+/// Why a walk of a study did not survive, as its [`Outcome`] records it. In the JSON as its
+/// text ([`Display`](std::fmt::Display)): the code (`fell_backward`), the code and details
+/// (`fell_backward (theta = 0.100000 rad)`), or `walk_error: ` and the walk's error; read back
+/// only if it is one of those ([`FromStr`](std::str::FromStr), [`is_fall_code`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(into = "String", try_from = "String")]
+pub enum Fall {
+    /// A [`FallReason`] by its code. The simulator writes the code alone; `details` is the text
+    /// of the parentheses its `Display` writes after the code (`theta = 0.100000 rad`), which a
+    /// file may have.
+    Reason {
+        /// The code.
+        code: FallCode,
+        /// The details, if any (never empty).
+        details: Option<String>,
+    },
+    /// A walk that could not start: its error (never empty).
+    WalkError(String),
+}
+
+impl Fall {
+    /// The fall a study records for a fall reason: its code.
+    pub fn of(f: &FallReason) -> Self {
+        Fall::Reason {
+            code: FallCode::of(f),
+            details: None,
+        }
+    }
+}
+
+impl std::fmt::Display for Fall {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Fall::Reason {
+                code,
+                details: None,
+            } => f.write_str(code.name()),
+            Fall::Reason {
+                code,
+                details: Some(d),
+            } => write!(f, "{} ({d})", code.name()),
+            Fall::WalkError(e) => write!(f, "{WALK_ERROR}: {e}"),
+        }
+    }
+}
+
+impl std::str::FromStr for Fall {
+    type Err = String;
+
+    /// A fall as [`Display`](std::fmt::Display) writes it; else (text that would reach the
+    /// terminal in the summary) the error names what a fall may be.
+    fn from_str(fall: &str) -> Result<Self, String> {
+        let refused = || {
+            format!(
+                "not a fall the simulator records (one of {}, or '{WALK_ERROR}: …')",
+                fall_codes().collect::<Vec<_>>().join(", ")
+            )
         };
+        if let Some(why) = fall
+            .strip_prefix(WALK_ERROR)
+            .and_then(|r| r.strip_prefix(": "))
+        {
+            return if why.is_empty() {
+                Err(refused())
+            } else {
+                Ok(Fall::WalkError(why.to_string()))
+            };
+        }
+        // A code has no space: the details, if any, follow the first.
+        let (code, details) = match fall.split_once(' ') {
+            None => (fall, None),
+            Some((code, rest)) => {
+                let inner = rest
+                    .strip_prefix('(')
+                    .and_then(|r| r.strip_suffix(')'))
+                    .filter(|d| !d.is_empty())
+                    .ok_or_else(refused)?;
+                (code, Some(inner.to_string()))
+            }
+        };
+        let code = FallCode::from_name(code).ok_or_else(refused)?;
+        Ok(Fall::Reason { code, details })
+    }
+}
+
+impl TryFrom<String> for Fall {
+    type Error = String;
+
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<Fall> for String {
+    fn from(f: Fall) -> String {
+        f.to_string()
+    }
+}
+
+/// Whether a fall read back from a study's JSON is one the simulator writes ([`Fall`]'s
+/// `FromStr`): a [`FallReason`] code, alone or followed by its details as `Display` writes
+/// them (` (…)`), or `walk_error: ` and the walk's error. Anything else (text that would reach
+/// the terminal in the summary) is refused.
+pub fn is_fall_code(fall: &str) -> bool {
+    fall.parse::<Fall>().is_ok()
+}
+
+/// A study result as its JSON has it (what [`StudyResult`]'s `Serialize` writes): the study,
+/// the settings, the shard, and the numbers computed from the jobs (the survival, the map, the
+/// falls; written for the reader, never read back) before the analysis and the jobs.
+#[derive(Serialize)]
+struct StudyJson<'a> {
+    study: StudyKind,
+    config: &'a StudyConfig,
+    shard: (usize, usize),
+    shards: &'a [usize],
+    survival: SurvivalJson,
+    map: Option<MapJson>,
+    falls: Vec<(String, usize, usize)>,
+    analysis: Option<&'a Analysis>,
+    jobs: &'a [JobResult],
+}
+
+/// The random trials' survival, both gains.
+#[derive(Serialize)]
+struct SurvivalJson {
+    trials: usize,
+    paper: usize,
+    exact: usize,
+    paper_rate: f64,
+    exact_rate: f64,
+    median_step_length_error: (f64, f64),
+}
+
+/// The map's survival rates and its axes.
+#[derive(Serialize)]
+struct MapJson {
+    x: AxisJson,
+    y: AxisJson,
+    paper: Grid,
+    exact: Grid,
+}
+
+/// One of the map's axes.
+#[derive(Serialize)]
+struct AxisJson {
+    name: &'static str,
+    lo: f64,
+    hi: f64,
+}
+
+impl<'a> StudyJson<'a> {
+    fn of(r: &'a StudyResult) -> Self {
+        let c = &r.config;
+        let (p, e) = trial_survival(r);
+        let map = c
+            .kind
+            .map_axes()
+            .filter(|_| c.map_n > 0)
+            .zip(map_rates(r))
+            .map(|(ax, (paper, exact))| MapJson {
+                x: AxisJson {
+                    name: ax[0].0,
+                    lo: ax[0].1 * c.scale,
+                    hi: ax[0].2 * c.scale,
+                },
+                y: AxisJson {
+                    name: ax[1].0,
+                    lo: ax[1].1,
+                    hi: ax[1].2,
+                },
+                paper,
+                exact,
+            });
+        StudyJson {
+            study: c.kind,
+            config: c,
+            shard: c.shard,
+            shards: &r.shards,
+            survival: SurvivalJson {
+                trials: p.n,
+                paper: p.survived,
+                exact: e.survived,
+                paper_rate: p.rate(),
+                exact_rate: e.rate(),
+                median_step_length_error: step_length_error(r),
+            },
+            map,
+            falls: fall_counts(r),
+            analysis: r.analysis.as_ref(),
+            jobs: &r.jobs,
+        }
+    }
+}
+
+/// A study result as a file has it, before it is checked: what [`StudyResult`]'s
+/// `Deserialize` reads (the computed numbers and `study` are not read; the settings' kind is
+/// the study's).
+#[derive(Deserialize)]
+struct StudyFile {
+    config: StudyConfig,
+    shard: (usize, usize),
+    shards: Vec<usize>,
+    jobs: Vec<JobResult<String>>,
+    #[serde(default)]
+    analysis: Option<Analysis>,
+}
+
+impl TryFrom<StudyFile> for StudyResult {
+    type Error = String;
+
+    /// The result, if it passes [`StudyResult::check`] (and its falls are falls).
+    fn try_from(f: StudyFile) -> Result<Self, String> {
+        let config = StudyConfig {
+            shard: f.shard,
+            ..f.config
+        };
+        let jobs = f
+            .jobs
+            .into_iter()
+            .enumerate()
+            .map(|(k, j)| j.read_falls(k))
+            .collect::<Result<_, _>>()?;
         let r = StudyResult {
             config,
-            shards,
+            shards: f.shards,
             jobs,
-            analysis,
+            analysis: f.analysis,
         };
         r.check()?;
         Ok(r)
+    }
+}
+
+impl Serialize for StudyResult {
+    /// The mergeable JSON (every number round-trips): the study, its settings and shard, the
+    /// survival, map and falls computed from the jobs, the analysis, the jobs.
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        StudyJson::of(self).serialize(s)
+    }
+}
+
+impl StudyResult {
+    /// The mergeable JSON (its `Serialize`; every number round-trips).
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("a study result is JSON: its keys are strings")
+    }
+
+    /// Read back [`StudyResult::to_json`] (its `Deserialize`): a value of the wrong shape is
+    /// refused with serde's word for what is wrong after `not a study result: ` (a missing
+    /// field, a string for a number), one that does not pass [`StudyResult::check`] with the
+    /// check's.
+    pub fn from_json(v: &Value) -> Result<Self, String> {
+        let file = StudyFile::deserialize(v).map_err(|e| format!("not a study result: {e}"))?;
+        StudyResult::try_from(file)
     }
 
     /// Whether a study result read from a file is one this simulator could have written: its
@@ -1317,12 +1555,11 @@ impl StudyResult {
                     Some(_) if o.survived => {
                         return Err(format!("{at}: survived, but with a fall"));
                     }
-                    Some(f) if !is_fall_code(f) => {
-                        return Err(format!(
-                            "{at}.fall: not a fall the simulator records (one of {}, or \
-                             '{WALK_ERROR}: …')",
-                            fall_codes().collect::<Vec<_>>().join(", ")
-                        ));
+                    // A fall made in code (not read) may be one no file has: empty details.
+                    Some(f) => {
+                        if let Err(e) = f.to_string().parse::<Fall>() {
+                            return Err(format!("{at}.fall: {e}"));
+                        }
                     }
                     _ => {}
                 }
@@ -1359,45 +1596,4 @@ impl StudyResult {
         }
         Ok(())
     }
-}
-
-fn param_from(p: &Value) -> Option<(String, f64)> {
-    Some((p.get(0)?.as_str()?.to_string(), p.get(1)?.as_f64()?))
-}
-
-fn analysis_from(a: &Value) -> Option<Analysis> {
-    let mut gains = vec![];
-    for g in a.get("gains")?.as_array()? {
-        let f = |k: &str| g.get(k)?.as_f64();
-        gains.push(GainAnalysis {
-            gain: match g.get("gain")?.as_str()? {
-                "paper" => "paper",
-                "exact" => "exact",
-                _ => return None,
-            },
-            reduced_eigenvalue: f("reduced_eigenvalue")?,
-            reduced_open_loop_eigenvalue: f("reduced_open_loop_eigenvalue")?,
-            full_c_derivative: f("full_c_derivative")?,
-            full_c_derivative_2: f("full_c_derivative_2")?,
-            eigenvalues: g
-                .get("eigenvalues")?
-                .as_array()?
-                .iter()
-                .map(|z| Some((z.get(0)?.as_f64()?, z.get(1)?.as_f64()?)))
-                .collect::<Option<_>>()?,
-            jacobian: g
-                .get("jacobian")?
-                .as_array()?
-                .iter()
-                .map(|r| r.as_array()?.iter().map(Value::as_f64).collect())
-                .collect::<Option<_>>()?,
-            recovered_up: f("recovered_up")?,
-            recovered_down: f("recovered_down")?,
-            c_nominal: f("c_nominal")?,
-        });
-    }
-    Some(Analysis {
-        after_step: a.get("after_step")?.as_u64()? as usize,
-        gains,
-    })
 }

@@ -263,7 +263,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     // Nothing read from a shard reaches the terminal raw: the summary's text through
     // `terminal_text`, the JSON with every control character escaped.
     let text = if a.json {
-        format!("{}\n", json_text(&result.to_json().to_string()))
+        format!("{}\n", json_text(&serde_json::to_string(&result)?))
     } else {
         super::terminal_text(&summary(&result))
     };
@@ -308,7 +308,7 @@ fn file_stem(r: &StudyResult) -> String {
 fn write_outputs(dir: &Path, r: &StudyResult) -> Result<(), CliError> {
     super::walk::output_folder(dir)?;
     let stem = file_stem(r);
-    let json = json_text(&serde_json::to_string_pretty(&r.to_json())?);
+    let json = json_text(&serde_json::to_string_pretty(r)?);
     crate::atomic::write(&dir.join(format!("{stem}.json")), json.as_bytes())?;
     if r.config.shard.1 == 1
         && let (Some(axes), Some((paper, exact))) = (r.config.kind.map_axes(), study::map_rates(r))

@@ -367,29 +367,100 @@ fn required<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<T, D
     T::deserialize(d)
 }
 
-/// One job's disturbance (named numbers) and its two walks; `F` as in [`Outcome`]. In the JSON
-/// every field by its name, the cell as `[ix, iy]` or `null`, the disturbance as
-/// `[[name, value], …]`.
+/// A disturbance's named number (a job's `params`); in the JSON by its name (`"leg_mass"`).
+/// What each does is in the module doc; which a job has depends on its study.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Param {
+    /// `leg_mass`: the legs' mass error (relative; model error).
+    LegMass,
+    /// `leg_com`: the legs' COM-from-the-hip error (relative; model error).
+    LegCom,
+    /// `leg_inertia`: the legs' inertia error (relative; model error).
+    LegInertia,
+    /// `leg_length`: the leg length's error (relative; model error).
+    LegLength,
+    /// `trunk_mass`: the trunk's mass error (relative; model error).
+    TrunkMass,
+    /// `trunk_com`: the trunk's COM offset error (relative; model error).
+    TrunkCom,
+    /// `trunk_inertia`: the trunk's inertia error (relative; model error).
+    TrunkInertia,
+    /// `encoder_noise`: the encoders' noise σ_q (rad; sensing).
+    EncoderNoise,
+    /// `velocity_noise`: the velocity noise σ_q̇ (rad/s; sensing).
+    VelocityNoise,
+    /// `quantum`: the angle quantum (rad, 0: none; sensing).
+    Quantum,
+    /// `ankle_bias`: the ankle angle's bias (rad; sensing).
+    AnkleBias,
+    /// `contact_delay`: the contact signal's delay (s, < 0: early; sensing).
+    ContactDelay,
+    /// `noise_seed`: the sensing noise's seed (an integer below 2⁵², as a number).
+    NoiseSeed,
+    /// `impulse`: the push's impulse at the hip (N·s).
+    Impulse,
+    /// `phase`: the push's phase of its step, in [0, 1).
+    Phase,
+    /// `step`: the step pushed.
+    Step,
+    /// `delta_c`: the perturbation ΔC of the constant (stability).
+    DeltaC,
+    /// `after_step`: the step after whose impact the constant is perturbed (stability).
+    AfterStep,
+}
+
+impl Param {
+    /// From its name (the JSON's).
+    pub fn from_name(s: &str) -> Option<Self> {
+        use serde::de::{IntoDeserializer, value::Error};
+        Param::deserialize(IntoDeserializer::<Error>::into_deserializer(s)).ok()
+    }
+}
+
+/// One job's disturbance (named numbers) and its two walks. `F` and `P` are the forms of its
+/// falls and its numbers' names: [`Fall`] and [`Param`], or (`String`) the text a file has
+/// before [`StudyResult`]'s reading checks it. In the JSON every field by its name, the cell as
+/// `[ix, iy]` or `null`, the disturbance as `[[name, value], …]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(bound(serialize = "F: Serialize", deserialize = "F: Deserialize<'de>"))]
-pub struct JobResult<F = Fall> {
+#[serde(bound(
+    serialize = "F: Serialize, P: Serialize",
+    deserialize = "F: Deserialize<'de>, P: Deserialize<'de>"
+))]
+pub struct JobResult<F = Fall, P = Param> {
     /// The job's index.
     pub index: usize,
     /// The map cell (ix, iy) for map jobs; `None` for random trials.
     #[serde(default)]
     pub cell: Option<(usize, usize)>,
     /// The disturbance.
-    pub params: Vec<(String, f64)>,
+    pub params: Vec<(P, f64)>,
     /// With the paper's H_s.
     pub paper: Outcome<F>,
     /// With the exact impact gain.
     pub exact: Outcome<F>,
 }
 
-impl JobResult<String> {
-    /// The job with its falls read ([`Fall`]'s `FromStr`), the first that is not one the
-    /// simulator records named by its place in the file: `jobs[1].paper.fall: not a fall …`.
-    fn read_falls(self, k: usize) -> Result<JobResult, String> {
+/// A job as a file has it, before it is checked.
+type JobFile = JobResult<String, String>;
+
+impl JobFile {
+    /// The job with its falls ([`Fall`]'s `FromStr`) and its numbers' names ([`Param`]'s)
+    /// read, the first that is not one the simulator writes named by its place in the file
+    /// (`jobs[1].paper.fall: not a fall …`; a name: as any other change of the disturbance
+    /// that `seed` draws, which [`StudyResult::check`] refuses).
+    fn read(self, k: usize, seed: u64) -> Result<JobResult, String> {
+        let params = self
+            .params
+            .into_iter()
+            .map(|(n, v)| Some((Param::from_name(&n)?, v)))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                format!(
+                    "jobs[{k}].params: not the disturbance that seed {seed} draws for job {}",
+                    self.index
+                )
+            })?;
         let read = |o: Outcome<String>, which: &str| {
             let fall = o
                 .fall
@@ -406,7 +477,7 @@ impl JobResult<String> {
         Ok(JobResult {
             index: self.index,
             cell: self.cell,
-            params: self.params,
+            params,
             paper: read(self.paper, "paper")?,
             exact: read(self.exact, "exact")?,
         })
@@ -468,8 +539,8 @@ pub fn model_error_missing<R: Walker<N>, const N: usize>(robot: &R) -> Option<&'
 /// The model error of a plant: relative errors of the legs' (mass, COM from the hip, inertia,
 /// length) and the trunk's (mass, COM, inertia), set by name ([`MODEL_ERROR_PARAMETERS`];
 /// [`model_error_missing`] is checked before a study starts).
-fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(String, f64)]) -> R {
-    let get = |k: &str| e.iter().find(|(n, _)| n == k).map_or(0.0, |(_, v)| *v);
+fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(Param, f64)]) -> R {
+    let get = |k: Param| e.iter().find(|(n, _)| *n == k).map_or(0.0, |(_, v)| *v);
     let p = |n: &str| robot.parameter(n).unwrap_or(f64::NAN);
     let mut out = robot.clone();
     let mut set = |n: &str, v: f64| {
@@ -477,12 +548,12 @@ fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(String, f64)])
         // the parameter as it was.
         let _ = out.set_parameter(n, v);
     };
-    let leg_d = -p("cz_swing_leg") * (1.0 + get("leg_com"));
-    let l = p("z_hip_swing") * (1.0 + get("leg_length"));
+    let leg_d = -p("cz_swing_leg") * (1.0 + get(Param::LegCom));
+    let l = p("z_hip_swing") * (1.0 + get(Param::LegLength));
     for n in ["m_stance_leg", "m_swing_leg"] {
-        set(n, p(n) * (1.0 + get("leg_mass")));
+        set(n, p(n) * (1.0 + get(Param::LegMass)));
     }
-    let il = 1.0 + get("leg_inertia");
+    let il = 1.0 + get(Param::LegInertia);
     for n in [
         "Ixx_stance_leg",
         "Iyy_stance_leg",
@@ -498,9 +569,9 @@ fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(String, f64)])
     set("z_swing_foot_fixed", -l);
     set("cz_stance_leg", l - leg_d);
     set("cz_swing_leg", -leg_d);
-    set("m_trunk", p("m_trunk") * (1.0 + get("trunk_mass")));
-    set("cz_trunk", p("cz_trunk") * (1.0 + get("trunk_com")));
-    let it = 1.0 + get("trunk_inertia");
+    set("m_trunk", p("m_trunk") * (1.0 + get(Param::TrunkMass)));
+    set("cz_trunk", p("cz_trunk") * (1.0 + get(Param::TrunkCom)));
+    let it = 1.0 + get(Param::TrunkInertia);
     for n in ["Ixx_trunk", "Iyy_trunk", "Izz_trunk"] {
         set(n, p(n) * it);
     }
@@ -509,7 +580,7 @@ fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(String, f64)])
 
 /// The disturbance of job `j` (its named numbers and what they do).
 /// A job's map cell and named numbers.
-type JobSpec = (Option<(usize, usize)>, Vec<(String, f64)>);
+type JobSpec = (Option<(usize, usize)>, Vec<(Param, f64)>);
 
 fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
     let k = cfg.scale;
@@ -517,17 +588,17 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
     let ramp = Command::default().ramp_steps;
     let first = (ramp + 1).min(cfg.steps.max(1));
     let last = cfg.steps.saturating_sub(3).max(first);
-    let p = |v: &[(&str, f64)]| v.iter().map(|(n, x)| (n.to_string(), *x)).collect();
+    let p = |v: &[(Param, f64)]| v.to_vec();
     if j < cfg.trials {
-        let v: Vec<(String, f64)> = match cfg.kind {
+        let v: Vec<(Param, f64)> = match cfg.kind {
             StudyKind::ModelError => p(&[
-                ("leg_mass", rng.sym(0.2 * k)),
-                ("leg_com", rng.sym(0.2 * k)),
-                ("leg_inertia", rng.sym(0.2 * k)),
-                ("leg_length", rng.sym(0.05 * k)),
-                ("trunk_mass", rng.sym(0.2 * k)),
-                ("trunk_com", rng.sym(0.2 * k)),
-                ("trunk_inertia", rng.sym(0.2 * k)),
+                (Param::LegMass, rng.sym(0.2 * k)),
+                (Param::LegCom, rng.sym(0.2 * k)),
+                (Param::LegInertia, rng.sym(0.2 * k)),
+                (Param::LegLength, rng.sym(0.05 * k)),
+                (Param::TrunkMass, rng.sym(0.2 * k)),
+                (Param::TrunkCom, rng.sym(0.2 * k)),
+                (Param::TrunkInertia, rng.sym(0.2 * k)),
             ]),
             StudyKind::Sensing => {
                 let bits = [0.0, 10.0, 12.0, 14.0][rng.int(0, 3)];
@@ -537,22 +608,22 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
                     0.0
                 };
                 p(&[
-                    ("encoder_noise", 2e-3 * k * rng.unit()),
-                    ("velocity_noise", 0.02 * k * rng.unit()),
-                    ("quantum", quantum),
-                    ("ankle_bias", rng.sym(0.02 * k)),
-                    ("contact_delay", rng.sym(0.01 * k)),
-                    ("noise_seed", (rng.next_u64() >> 12) as f64),
+                    (Param::EncoderNoise, 2e-3 * k * rng.unit()),
+                    (Param::VelocityNoise, 0.02 * k * rng.unit()),
+                    (Param::Quantum, quantum),
+                    (Param::AnkleBias, rng.sym(0.02 * k)),
+                    (Param::ContactDelay, rng.sym(0.01 * k)),
+                    (Param::NoiseSeed, (rng.next_u64() >> 12) as f64),
                 ])
             }
             StudyKind::Push => p(&[
-                ("impulse", rng.sym(8.0 * k)),
-                ("phase", rng.unit()),
-                ("step", rng.int(first, last) as f64),
+                (Param::Impulse, rng.sym(8.0 * k)),
+                (Param::Phase, rng.unit()),
+                (Param::Step, rng.int(first, last) as f64),
             ]),
             StudyKind::Stability => p(&[
-                ("delta_c", rng.sym(1.8 * k)),
-                ("after_step", rng.int(first, last) as f64),
+                (Param::DeltaC, rng.sym(1.8 * k)),
+                (Param::AfterStep, rng.int(first, last) as f64),
             ]),
         };
         return (None, v);
@@ -569,18 +640,18 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
     };
     let (x, y) = (at(ix, x0, x1) * k, at(iy, y0, y1));
     let v = match cfg.kind {
-        StudyKind::ModelError => p(&[("trunk_mass", x), ("leg_length", y * k)]),
+        StudyKind::ModelError => p(&[(Param::TrunkMass, x), (Param::LegLength, y * k)]),
         StudyKind::Sensing => p(&[
-            ("ankle_bias", x),
-            ("contact_delay", y * k),
-            ("noise_seed", (rng.next_u64() >> 12) as f64),
+            (Param::AnkleBias, x),
+            (Param::ContactDelay, y * k),
+            (Param::NoiseSeed, (rng.next_u64() >> 12) as f64),
         ]),
         StudyKind::Push => p(&[
-            ("impulse", x),
-            ("phase", y.min(0.999)),
-            ("step", (ramp + 2).min(cfg.steps) as f64),
+            (Param::Impulse, x),
+            (Param::Phase, y.min(0.999)),
+            (Param::Step, (ramp + 2).min(cfg.steps) as f64),
         ]),
-        StudyKind::Stability => p(&[("delta_c", x), ("after_step", (ramp + 2) as f64)]),
+        StudyKind::Stability => p(&[(Param::DeltaC, x), (Param::AfterStep, (ramp + 2) as f64)]),
     };
     (Some((ix, iy)), v)
 }
@@ -588,31 +659,34 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
 fn disturbance<R: Walker<N>, const N: usize>(
     robot: &R,
     kind: StudyKind,
-    v: &[(String, f64)],
+    v: &[(Param, f64)],
 ) -> Disturbance<R> {
-    let get = |k: &str| v.iter().find(|(n, _)| n == k).map_or(0.0, |(_, x)| *x);
+    let get = |k: Param| v.iter().find(|(n, _)| *n == k).map_or(0.0, |(_, x)| *x);
     let mut d = Disturbance::default();
     match kind {
         StudyKind::ModelError => d.plant = Some(perturbed_robot(robot, v)),
         StudyKind::Sensing => {
             d.sensing = Sensing {
-                encoder_noise: get("encoder_noise"),
-                velocity_noise: get("velocity_noise"),
-                quantum: get("quantum"),
-                ankle_bias: get("ankle_bias"),
-                contact_delay: get("contact_delay"),
-                seed: get("noise_seed") as u64,
+                encoder_noise: get(Param::EncoderNoise),
+                velocity_noise: get(Param::VelocityNoise),
+                quantum: get(Param::Quantum),
+                ankle_bias: get(Param::AnkleBias),
+                contact_delay: get(Param::ContactDelay),
+                seed: get(Param::NoiseSeed) as u64,
             }
         }
         StudyKind::Push => {
             d.push = Some(Push {
-                step: get("step") as usize,
-                phase: get("phase"),
-                impulse: get("impulse"),
+                step: get(Param::Step) as usize,
+                phase: get(Param::Phase),
+                impulse: get(Param::Impulse),
             })
         }
         StudyKind::Stability => {
-            d.kick = Some(Kick::constant(get("after_step") as usize, get("delta_c")))
+            d.kick = Some(Kick::constant(
+                get(Param::AfterStep) as usize,
+                get(Param::DeltaC),
+            ))
         }
     }
     d
@@ -1414,7 +1488,7 @@ struct StudyFile {
     config: StudyConfig,
     shard: (usize, usize),
     shards: Vec<usize>,
-    jobs: Vec<JobResult<String>>,
+    jobs: Vec<JobFile>,
     #[serde(default)]
     analysis: Option<Analysis>,
 }
@@ -1432,7 +1506,7 @@ impl TryFrom<StudyFile> for StudyResult {
             .jobs
             .into_iter()
             .enumerate()
-            .map(|(k, j)| j.read_falls(k))
+            .map(|(k, j)| j.read(k, config.seed))
             .collect::<Result<_, _>>()?;
         let r = StudyResult {
             config,

@@ -165,4 +165,101 @@ fn shards_read_back_are_checked() {
     v["shard"] = serde_json::json!([1, 1u64 << 63]);
     let e = StudyResult::from_json(&v).unwrap_err();
     assert!(e.starts_with("shard:"), "{e}");
+    // Its serde `Deserialize` checks it too (there is no unchecked way to read one).
+    let mut v = r.to_json();
+    v["config"]["map_n"] = 1_000_000_000u64.into();
+    let e = serde_json::from_value::<StudyResult>(v)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("config.map_n: at most 101"), "{e}");
+    assert_eq!(
+        serde_json::from_value::<StudyResult>(r.to_json()).expect("reads back"),
+        r
+    );
+    // The fall must be there (`null` for none), a fall and a name are the simulator's.
+    let mut v = r.to_json();
+    v["jobs"][0]["paper"]
+        .as_object_mut()
+        .expect("an outcome")
+        .remove("fall");
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(e.contains("missing field `fall`"), "{e}");
+    let mut v = r.to_json();
+    v["jobs"][0]["exact"]["fall"] = "flight (".into();
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(
+        e.starts_with("jobs[0].exact.fall: not a fall the simulator records"),
+        "{e}"
+    );
+    let mut v = r.to_json();
+    v["jobs"][0]["params"][0][0] = "impulses".into();
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(e.starts_with("jobs[0].params: not the disturbance"), "{e}");
+    let mut v = r.to_json();
+    v["config"]["kind"] = "pushes".into();
+    let e = StudyResult::from_json(&v).unwrap_err();
+    assert!(
+        e.starts_with("not a study result: unknown variant `pushes`"),
+        "{e}"
+    );
+}
+
+/// The choices of the JSON are enums whose serde names are the strings the files have.
+#[test]
+fn choices_have_their_json_names() {
+    use pdac_sim::plant::FallReason;
+    use study::{Fall, FallCode, Param, StudyGain};
+    let name = |v: serde_json::Value| v.as_str().expect("a name").to_string();
+    for kind in KINDS {
+        let json = serde_json::to_value(kind).expect("JSON");
+        assert_eq!(name(json.clone()), kind.name());
+        assert_eq!(StudyKind::from_name(kind.name()), Some(kind));
+        assert_eq!(serde_json::from_value::<StudyKind>(json).ok(), Some(kind));
+    }
+    for g in StudyGain::BOTH {
+        assert_eq!(name(serde_json::to_value(g).expect("JSON")), g.to_string());
+    }
+    assert_eq!(Param::from_name("delta_c"), Some(Param::DeltaC));
+    assert_eq!(
+        name(serde_json::to_value(Param::NoiseSeed).expect("JSON")),
+        "noise_seed"
+    );
+    assert_eq!(Param::from_name("deltaC"), None);
+    // Every fall reason has a code, named as the plant names it.
+    for f in [
+        FallReason::FellBackward { theta: -0.1 },
+        FallReason::ThetaOutOfRange { theta: 2.0 },
+        FallReason::HipTooLow { height: 0.1 },
+        FallReason::ControllerUndefined { theta: 0.3 },
+        FallReason::Stalled { time: 10.5 },
+        FallReason::StabiliserUnreachable,
+        FallReason::SingularImpact,
+        FallReason::NumericalFailure,
+        FallReason::LateralFell { phi: 0.4 },
+        FallReason::LateralController("over_the_top"),
+        FallReason::Flight { theta: 0.2 },
+        FallReason::StepTooShort { time: 1e-4 },
+    ] {
+        let code = FallCode::of(&f);
+        assert_eq!(code.name(), f.code());
+        assert!(FallCode::ALL.contains(&code), "{f}");
+        assert_eq!(FallCode::from_name(f.code()), Some(code));
+        assert_eq!(
+            name(serde_json::to_value(Fall::of(&f)).expect("JSON")),
+            f.code()
+        );
+        // With its details, as `Display` writes them, it reads back as it was written.
+        let text = f.to_string();
+        let fall: Fall = text.parse().expect("a fall");
+        assert_eq!(fall.to_string(), text);
+        assert_eq!(
+            serde_json::from_value::<Fall>(text.clone().into()).ok(),
+            Some(fall)
+        );
+    }
+    assert_eq!(FallCode::ALL.len(), 12);
+    let e = Fall::WalkError("no gait".into());
+    assert_eq!(e.to_string(), "walk_error: no gait");
+    assert_eq!("walk_error: no gait".parse::<Fall>(), Ok(e));
+    assert!(serde_json::from_value::<Fall>("flight!".into()).is_err());
 }

@@ -218,14 +218,41 @@ impl Default for WalkOptions {
     }
 }
 
+/// Where a walk's free parameter comes from; in the JSON (and the table) by its name:
+/// `"robot"` or `"designed"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GammaSource {
+    /// The robot's own value.
+    Robot,
+    /// Designed for the command (Eqs. 44-45).
+    Designed,
+}
+
+impl GammaSource {
+    /// The name (the JSON's).
+    pub fn name(self) -> &'static str {
+        match self {
+            GammaSource::Robot => "robot",
+            GammaSource::Designed => "designed",
+        }
+    }
+}
+
+impl std::fmt::Display for GammaSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The gait design used by a walk.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Design {
     /// The free parameter's value walked with (the reference robot's trunk lean γ; the JSON
     /// key `gamma` keeps its name).
     pub gamma: f64,
-    /// Where `gamma` comes from: `"robot"` (the robot's own value) or `"designed"`.
-    pub gamma_source: &'static str,
+    /// Where `gamma` comes from (the JSON's `gamma_source`).
+    pub gamma_source: GammaSource,
     /// The value that makes the command periodic (Eqs. 44-45), if found.
     pub gamma_periodic: Option<f64>,
     /// The free parameter (`None`: the robot has none and was walked as it is).
@@ -684,8 +711,8 @@ pub fn design_with<R: Walker<N>, const N: usize>(
         None => None,
     };
     let (robot, source) = match (design_gamma, periodic, &free) {
-        (true, Some(g), Some(f)) => (with_value(robot, f, g)?, "designed"),
-        _ => (robot.clone(), "robot"),
+        (true, Some(g), Some(f)) => (with_value(robot, f, g)?, GammaSource::Designed),
+        _ => (robot.clone(), GammaSource::Robot),
     };
     let (theta_hat, theta_plus, h) = command_step(&robot, cmd.step_length, gain)?;
     let gain = h;

@@ -10,7 +10,7 @@ use pdac_sim::plant::Plant;
 use pdac_sim::plant::reduced::ImpactGain;
 use pdac_sim::plant::reduced::ReducedPlant;
 use pdac_sim::robot::Walker;
-use pdac_sim::walk::{Command, PlantKind, WalkOptions, design, design_with, walk};
+use pdac_sim::walk::{Command, GammaSource, PlantKind, WalkOptions, design, design_with, walk};
 
 fn root() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -47,7 +47,7 @@ fn reduced_plant_walks_the_paper_command() {
     print_steps(&w);
     assert!(w.fell.is_none(), "{:?}", w.fell);
     assert_eq!(w.steps.len(), 25);
-    assert_eq!(w.design.gamma_source, "robot");
+    assert_eq!(w.design.gamma_source, GammaSource::Robot);
     assert!(
         (w.design.c_desired - 1.7513).abs() < 1e-3,
         "{}",

@@ -500,6 +500,15 @@ pub(crate) fn plant_name(k: PlantKind) -> &'static str {
     }
 }
 
+/// The `--gain` name of an impact gain (the JSON's `options.gain`).
+fn gain_name(g: ImpactGain) -> &'static str {
+    match g {
+        ImpactGain::Paper => "paper",
+        ImpactGain::Exact => "exact",
+        ImpactGain::Rigid => "rigid",
+    }
+}
+
 pub(crate) fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'static str> {
     c.map(|c| match c {
         pdac_runtime::sagittal::Clamp::TooMuchEnergy => "too_much_energy",
@@ -537,7 +546,7 @@ fn to_json<R: Walker<N>, const N: usize>(
             "periodicity_residual": d.periodicity_residual,
         },
         "options": {
-            "gain": format!("{:?}", opts.gain).to_lowercase(),
+            "gain": gain_name(opts.gain),
             "theta_min": opts.theta_min,
             "start_theta_dot": opts.start_theta_dot,
             "start_on_gait": opts.start_on_gait,

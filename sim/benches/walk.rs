@@ -1,15 +1,19 @@
 //! A 25-step walk of the reference robot with the paper's command on each plant, sagittal and
 //! 3-D, and the controllers' per-impact updates alone, in one run: the sagittal update as the
-//! walks run it at each impact (`SagittalController::choose_step`: the stabilising step of Eqs. 47-48 on the
-//! precomputed reduced model), its pieces, the sagittal period of Eq. (49) the 3-D walk
-//! predicts at each contact, and the lateral foot-width opening (Eqs. 75-77). Each update is
-//! measured beside the controller as it was before (`before/`, commit 58017d2: the plain
-//! reduced models, the grid-walk step search, D + C always as an integral of M·G) on the same
-//! inputs, the in-run baseline of the ratios in docs/BENCHMARKS.md. The reduced sagittal walk
-//! is the baseline of the other walks.
-
-#[path = "before/mod.rs"]
-mod before;
+//! walks run it at each impact (`SagittalController::choose_step`: the stabilising step of
+//! Eqs. 47-48 on the precomputed reduced model), its pieces, the sagittal period of Eq. (49)
+//! the 3-D walk predicts at each contact, and the lateral foot-width opening (Eqs. 75-77).
+//!
+//! The in-run baselines (docs/BENCHMARKS.md gives the ratios): the reduced sagittal walk for the
+//! other walks, and each update on the plain emitted models (`Walker::phase`,
+//! `lateral_models`) for the same update on the precomputed ones the walks run
+//! (`Walker::planner`, `lateral_planners`), on the same inputs. Numbers against an earlier
+//! commit come from criterion baselines, not from copies of old code:
+//! `bench/walk-before-after.sh REV` saves REV's run as the baseline `before` in a git worktree
+//! and compares this tree's with it. The benches named "per-impact update (stabilising step)"
+//! and "per-contact lateral update (opening, …)" keep their names from 58017d2 (the update as
+//! the walks run it, whatever model that is at a commit), so that such a comparison reaches
+//! back to the controller before the per-impact speed-up.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
@@ -62,7 +66,8 @@ fn bench(c: &mut Criterion) {
 }
 
 /// The sagittal per-impact update at the impact that begins step 10 of the full-plant walk
-/// (its measured constant, the nominal step, C^d), and the period of that step (Eq. 49).
+/// (its measured constant, the nominal step, C^d), on the precomputed model and on the plain
+/// one (the baseline), and the period of that step (Eq. 49).
 fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &WalkOptions) {
     let w = walk(robot, PlantKind::Full, cmd, opts).expect("the reference walk");
     let (robot, d) = design(robot, cmd, false).expect("the design");
@@ -75,6 +80,20 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
     let gain = |t: f64| opts.gain.gain(&robot, t);
     let theta = ctl.choose_step(i, c_actual).expect("a step").1;
 
+    // The name and inputs of 58017d2's bench (nominal 0.15 rad, C = 1.8), on the model the
+    // walks run: a baseline saved at that commit compares with it.
+    c.bench_function("per-impact update (stabilising step)", |b| {
+        b.iter(|| {
+            pdac_runtime::sagittal::stabilising_step(
+                &planner,
+                |t| robot.impact(t).paper_gain,
+                black_box(1.8),
+                1.7513,
+                0.005,
+                0.15,
+            )
+        })
+    });
     let mut g = c.benchmark_group("per-impact update");
     g.bench_function("choose_step (what the walk runs at each impact)", |b| {
         b.iter(|| ctl.choose_step(i, black_box(c_actual)))
@@ -103,46 +122,6 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
             )
         })
     });
-    g.bench_function("before: stabilising step, plain model (baseline)", |b| {
-        b.iter(|| {
-            before::sagittal::stabilising_step(
-                &plain,
-                gain,
-                black_box(c_actual),
-                c_desired,
-                opts.theta_min,
-                nominal,
-            )
-        })
-    });
-    // The old bench's inputs (nominal 0.15 rad, C = 1.8), for continuity with earlier runs.
-    g.bench_function("stabilising step, precomputed model, C = 1.8", |b| {
-        b.iter(|| {
-            pdac_runtime::sagittal::stabilising_step(
-                &planner,
-                |t| robot.impact(t).paper_gain,
-                black_box(1.8),
-                1.7513,
-                0.005,
-                0.15,
-            )
-        })
-    });
-    g.bench_function(
-        "before: stabilising step, plain model, C = 1.8 (baseline)",
-        |b| {
-            b.iter(|| {
-                before::sagittal::stabilising_step(
-                    &plain,
-                    |t| robot.impact(t).paper_gain,
-                    black_box(1.8),
-                    1.7513,
-                    0.005,
-                    0.15,
-                )
-            })
-        },
-    );
     // What the 3-D walk predicts at that contact: the step from θ⁺ ≈ −θ to θ with C.
     let c_next = c_actual;
     g.bench_function("period (Eq. 49), precomputed model", |b| {
@@ -151,15 +130,12 @@ fn sagittal_update(c: &mut Criterion, robot: &Gorilla2, cmd: &Command, opts: &Wa
     g.bench_function("period (Eq. 49), plain model", |b| {
         b.iter(|| pdac_runtime::sagittal::period(&plain, black_box(c_next), -theta, theta))
     });
-    g.bench_function("before: period (Eq. 49), plain model (baseline)", |b| {
-        b.iter(|| before::sagittal::period(&plain, black_box(c_next), -theta, theta))
-    });
     g.finish();
 }
 
 /// The lateral controller's per-contact update: the opening ε (Eq. 77, exact and linear) at the
 /// periodic gait's contact for a changed sagittal period, on the precomputed models the 3-D
-/// walk uses, and as before (the plain models, the old module).
+/// walk uses (under 58017d2's names) and on the plain models (the baseline).
 fn lateral_update(c: &mut Criterion) {
     use pdac_generated::gorilla2_lateral::Robot as Lateral;
     use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
@@ -190,78 +166,19 @@ fn lateral_update(c: &mut Criterion) {
         l_a: 0.6001465,
         a1: 0.0020532,
     };
-    let (old_o, old_pre) = before_options(&o, &pre);
-    let make_old = |s: &before::lateral::Step| {
-        lateral_models(
-            &params,
-            &Step {
-                phi0: s.phi0,
-                phi1: s.phi1,
-                phi2: s.phi2,
-                phi3: s.phi3,
-                dl: s.dl,
-            },
-        )
-    };
+    for (name, exact) in [("exact", true), ("linear", false)] {
+        c.bench_function(
+            &format!("per-contact lateral update (opening, {name})"),
+            |b| b.iter(|| foot_width_adjustment(&make, black_box(&pre), 0.72, &o, exact)),
+        );
+    }
     let mut g = c.benchmark_group("per-contact lateral update");
     for (name, exact) in [("exact", true), ("linear", false)] {
-        g.bench_function(format!("opening, {name}, precomputed models"), |b| {
-            b.iter(|| foot_width_adjustment(&make, black_box(&pre), 0.72, &o, exact))
-        });
         g.bench_function(format!("opening, {name}, plain models"), |b| {
             b.iter(|| foot_width_adjustment(&make_plain, black_box(&pre), 0.72, &o, exact))
         });
-        g.bench_function(
-            format!("before: opening, {name}, plain models (baseline)"),
-            |b| {
-                b.iter(|| {
-                    before::coupling::foot_width_adjustment(
-                        &make_old,
-                        black_box(&old_pre),
-                        0.72,
-                        &old_o,
-                        exact,
-                    )
-                })
-            },
-        );
     }
     g.finish();
-}
-
-/// The options and the contact in the old module's types.
-fn before_options(
-    o: &pdac_runtime::coupling::CouplingOptions,
-    pre: &pdac_runtime::coupling::PreContact,
-) -> (
-    before::coupling::CouplingOptions,
-    before::coupling::PreContact,
-) {
-    use before::lateral as l;
-    let pdac_runtime::lateral::Contact::FootWidth { l0, width } = o.lateral.contact else {
-        unreachable!("the bench's contact is by foot width")
-    };
-    (
-        before::coupling::CouplingOptions {
-            lateral: l::Options {
-                gain: l::Gain::Paper,
-                contact: l::Contact::FootWidth { l0, width },
-                dl_scale: o.lateral.dl_scale,
-                dl_step: o.lateral.dl_step,
-            },
-            l0: o.l0,
-            width: o.width,
-            phi0_d: o.phi0_d,
-            exact_dl: o.exact_dl,
-            eps_max: o.eps_max,
-        },
-        before::coupling::PreContact {
-            phi1: pre.phi1,
-            phi1_dot: pre.phi1_dot,
-            l_a: pre.l_a,
-            a1: pre.a1,
-        },
-    )
 }
 
 criterion_group! {

@@ -21,14 +21,15 @@
 //!
 //! Tolerances: periods (Eq. 49) and phase times (Eqs. 70, 76) 10⁻¹⁰ relative (a period near
 //! the separatrix also 10⁻¹³/(C − C_min), see below), the stabilising step 10⁻¹² rad, the
-//! exact lateral opening 10⁻¹⁰ rad (the linear one, a finite difference, 10⁻⁷ of itself). The
+//! exact lateral opening 10⁻¹⁰ rad (the linear one, a finite difference, ~4·10⁻⁷ of itself). The
 //! oracle's own error is far below them: against closed forms 10⁻¹³ relative, near a
 //! separatrix (C − C_min = 10⁻⁸) and from a turning point (`oracle_is_self_consistent`).
 //! Measured (2026-12-18, a few runs of the cases): the runtime's periods on the plain model
 //! within 10⁻¹² of the oracle; on the precomputed one within 0.7·10⁻¹³/(C − C_min), the
 //! difference of the two models' D at θ*, which moves C − C_min; the phase times within
 //! 4·10⁻¹⁴; the stabilising step within 3·10⁻¹⁴ rad; the exact opening within 10⁻¹³ rad, the
-//! linear one within 4·10⁻¹⁰ rad.
+//! linear one within 1.1·10⁻⁷ of itself (the finite difference amplifies the runtime's
+//! quadrature error; its tolerance is derived at the test).
 
 use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Gorilla2;
@@ -616,24 +617,34 @@ proptest! {
         };
         let new = foot_width_adjustment(&|s: &Step| lateral_planners(&params, s), &pre, t_s, &o, exact);
         let new_plain = foot_width_adjustment(&|s: &Step| lateral_models(&params, s), &pre, t_s, &o, exact);
-        // The linear ε (the paper's linear approximation in ε, Eq. 77, with T′(0) by the
-        // runtime's documented central difference over ±10⁻⁵ rad): the oracle's ~10⁻¹⁴ in T
-        // becomes ~10⁻⁹ of T′, and the runtime's ~10⁻¹³ (of the quadrature, of the models)
-        // ~10⁻⁸ of ε; the period at that ε moves by T′ δε.
+        // The linear ε (the paper's linear approximation in ε, Eq. 77): ε = (T_s − T(0))/T′(0)
+        // with T′(0) by the runtime's documented central difference over ±h = 10⁻⁵ rad. The
+        // difference divides the runtime's error in T at ±h by h: δε/ε ≈ δT/(h |T′|). The
+        // runtime's phase times are accurate to ~10⁻¹¹ of T (its panel tolerance), which makes
+        // up to ~10⁻⁷ of ε (1.1·10⁻⁷ seen, i.e. ~10⁻¹¹ of T at ±h); the earlier 10⁻⁷ of ε held
+        // against the old controller only because both used
+        // the same quadrature, whose errors at ±h were alike. The tolerance is that bound with
+        // δT = 5·10⁻¹¹ T (~4·10⁻⁷ of ε at the gait's T′ ≈ 8 s/rad); the period at that ε moves
+        // by T′ δε.
         let t = |e: f64| lat::interval(&params, &pre, e, &o).map(|(t, _)| t);
-        let want = if exact {
-            lat::opening(&params, &pre, t_s, &o)
+        let h = 1e-5;
+        let (want, tol_lin) = if exact {
+            (lat::opening(&params, &pre, t_s, &o), 0.0)
         } else {
-            let h = 1e-5;
             match (t(0.0), t(h), t(-h)) {
-                (Some(t0), Some(tp), Some(tm)) => Some(((t_s - t0) / ((tp - tm) / (2.0 * h))).clamp(-o.eps_max, o.eps_max)),
-                _ => None,
+                (Some(t0), Some(tp), Some(tm)) => {
+                    let d = (tp - tm) / (2.0 * h);
+                    let eps = ((t_s - t0) / d).clamp(-o.eps_max, o.eps_max);
+                    // Undefined where phase B passes over the new foot at that ε.
+                    (t(eps).map(|_| eps), 5e-11 * t0 / (h * d.abs()))
+                }
+                _ => (None, 0.0),
             }
         };
         let (tol_eps, tol_t) = if exact {
             (1e-10, 1e-10)
         } else {
-            (1e-7 * eps_scale(&new), 1e-6)
+            (tol_lin * eps_scale(&new), 1e-6)
         };
         for (name, got) in [("precomputed", new), ("plain", new_plain)] {
             match (want, got) {

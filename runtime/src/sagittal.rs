@@ -61,8 +61,9 @@ use crate::roots::{RootError, brent, brent_with, minimise};
 
 /// The relative tolerance of the period quadrature's panel test (a panel is accepted when its
 /// halves agree with it to this, see [`crate::quadrature::adaptive_gauss_legendre`]; the
-/// accepted halves are far more accurate than that: against the same quadrature at 10⁻¹³ the
-/// periods of the reference robot agree to 2·10⁻¹², `sim/tests/controller_accuracy.rs`).
+/// accepted halves are far more accurate than that: against an independent adaptive
+/// Gauss–Kronrod oracle the periods of the reference robot agree to 10⁻¹² relative on the plain
+/// model, `sim/tests/controller_accuracy.rs`).
 pub const PERIOD_REL_TOL: f64 = 1e-11;
 
 /// [`period`] takes D(θ) + C as the difference D(θ) − D(θ*) + (C − C_min) when C − C_min is at
@@ -505,7 +506,8 @@ const FIXED_CHECK: f64 = 1e-8;
 /// analytic on [a, b], its nearest singularities the complex zeros of D + C near θ*), checked
 /// against the 20-point rule: accepted when they agree to [`FIXED_CHECK`] (the 40-point rule's
 /// error, about the square of the 20-point one's, is then ~10⁻¹⁵; over the reference robot's
-/// steps it is ~10⁻¹⁴ at most, `sim/tests/controller_accuracy.rs`). `None` otherwise: the
+/// steps the periods agree with an independent Gauss–Kronrod oracle to 10⁻¹² relative,
+/// `sim/tests/controller_accuracy.rs`). `None` otherwise: the
 /// caller integrates adaptively. D + C = (C − C_min) + D(θ) − D(θ*) as in [`period`].
 fn fixed_period<R: ReducedModel<N>, const N: usize>(
     model: &R,

@@ -1,6 +1,6 @@
 //! The rigid impact of a spatial walker at a foot contact, with the relabelling of its legs: the
 //! step from one stance foot to the other of a robot whose tree is rooted at its stance foot's
-//! point contact (as `robots/gorilla2/spatial.urdf`), for any such robot.
+//! point contact (as the reference robot's `spatial.urdf`), for any such robot.
 //!
 //! **The model.** Before the impact the robot turns about its old contact point through the
 //! tree's first joints (the passive point contact: roll and pitch, no yaw); the swing foot, a

@@ -17,7 +17,7 @@ use crate::walk::{
 };
 
 /// What the spatial walk needs besides the sagittal robot ([`SpatialRobot::load`] reads it from
-/// a file such as `robots/gorilla2/spatial.toml`).
+/// a file such as the reference robot's `spatial.toml`).
 #[derive(Debug, Clone)]
 pub struct SpatialRobot {
     /// The spatial tree, rooted at the stance contact.
@@ -32,7 +32,7 @@ pub struct SpatialRobot {
     pub clearance: Option<(usize, f64)>,
 }
 
-/// The file's form (see `robots/gorilla2/spatial.toml`).
+/// The file's form (see the reference robot's `spatial.toml`).
 #[derive(Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SpatialFile {

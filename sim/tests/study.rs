@@ -239,6 +239,7 @@ fn choices_have_their_json_names() {
         FallReason::LateralController("over_the_top"),
         FallReason::Flight { theta: 0.2 },
         FallReason::StepTooShort { time: 1e-4 },
+        FallReason::Slipped { ratio: 1.25 },
     ] {
         let code = FallCode::of(&f);
         assert_eq!(code.name(), f.code());
@@ -257,7 +258,7 @@ fn choices_have_their_json_names() {
             Some(fall)
         );
     }
-    assert_eq!(FallCode::ALL.len(), 12);
+    assert_eq!(FallCode::ALL.len(), 13);
     let e = Fall::WalkError("no gait".into());
     assert_eq!(e.to_string(), "walk_error: no gait");
     assert_eq!("walk_error: no gait".parse::<Fall>(), Ok(e));

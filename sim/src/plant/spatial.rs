@@ -1,5 +1,5 @@
 //! The whole robot as one spatial plant: a tree rooted at its stance foot's point contact
-//! (`robots/gorilla2/spatial.urdf`), integrated in full 3-D dynamics, its joints driven by
+//! (as the reference robot's `spatial.urdf`), integrated in full 3-D dynamics, its joints driven by
 //! servos that realise the sagittal robot's interlock, its steps ended by the swing foot's
 //! touchdown and the 3-D rigid impact ([`crate::spatial_impact`]).
 //!

@@ -410,8 +410,10 @@ pub(crate) fn lower_separated(
     })
 }
 
-/// [`ops_line`] for a program with no tree count (written `—`), its name as given.
+/// [`ops_line`] for a program with no tree count (written `—`), its name through
+/// [`comment_text`] as every name in a comment of emitted code.
 pub(crate) fn ops_line_without_trees(name: &str, l: &Lowered) -> String {
+    let name = &comment_text(name);
     format!(
         "//! | `{name}` | — | {} | {} add, {} mul, {} div, {} sqrt, {} sin/cos in {} calls |\n",
         l.ops.total(),

@@ -100,7 +100,8 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     views: Views,
     /// A⁺: s = A⁺ q.
     left_inverse: DMatrix<f64>,
-    model: Evaluator,
+    /// M, G, C of the tree; in a cell, as [`Plant::measured_constant`] evaluates it from `&self`.
+    model: std::cell::RefCell<Evaluator>,
     floating: Evaluator,
     swing: (Tape, Vec<Option<f64>>, Vec<SymId>),
     impact: SpatialImpactModel,
@@ -181,7 +182,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             phase,
             views,
             left_inverse,
-            model,
+            model: std::cell::RefCell::new(model),
             floating,
             swing,
             impact,
@@ -261,7 +262,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         span: (f64, f64),
     ) -> Option<(Vec<f64>, f64)> {
         let n = self.n;
-        let s = self.model.eval(q, qd).ok()?;
+        let s = self.model.get_mut().eval(q, qd).ok()?;
         let (theta, theta_dot) = self.theta_of(q, qd);
         let (qt, u, w) = self.targets(theta, span);
         let (pitch, roll) = (self.views.sagittal_passive, self.views.lateral_joint);
@@ -333,11 +334,13 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         Some(([row(0), row(1), row(2)], row(3)))
     }
 
-    /// One RK4 step of the servoed dynamics.
+    /// One RK4 step of the servoed dynamics from (q, q̇), whose accelerations `a1` the caller
+    /// has already evaluated (for the contact check).
     fn rk4(
         &mut self,
         q: &[f64],
         qd: &[f64],
+        a1: &[f64],
         h: f64,
         span: (f64, f64),
     ) -> Option<(Vec<f64>, Vec<f64>)> {
@@ -351,8 +354,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
             a.iter().zip(b).map(|(x, y)| x + s * y).collect()
         };
-        let a1 = f(q, qd, self)?;
-        let (q2, v2) = (add(q, qd, 0.5 * h), add(qd, &a1, 0.5 * h));
+        let (q2, v2) = (add(q, qd, 0.5 * h), add(qd, a1, 0.5 * h));
         let a2 = f(&q2, &v2, self)?;
         let (q3, v3) = (add(q, &v2, 0.5 * h), add(qd, &a2, 0.5 * h));
         let a3 = f(&q3, &v3, self)?;
@@ -379,8 +381,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
 
     fn measured_constant(&self) -> f64 {
         let p = self.views.sagittal_passive;
-        let mut model = self.model.clone();
-        let l: f64 = match model.eval(&self.q, &self.qd) {
+        let l: f64 = match self.model.borrow_mut().eval(&self.q, &self.qd) {
             Ok(s) => (0..self.n).map(|j| s.mass_matrix[p][j] * self.qd[j]).sum(),
             Err(_) => return f64::NAN,
         };
@@ -437,9 +438,10 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
                 return Err(FallReason::Stalled { time: self.t - t0 });
             }
             // The stance contact at this state.
-            let (qdd, _) = self
+            let (qdd, peak) = self
                 .accelerations(&q, &qd, span)
                 .ok_or(FallReason::ControllerUndefined { theta })?;
+            self.peak_torque = self.peak_torque.max(peak);
             let (force, yaw) = self
                 .contact_wrench(&q, &qd, &qdd)
                 .ok_or(FallReason::NumericalFailure)?;
@@ -467,7 +469,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             }
             let before = self.swing_point(&q).ok_or(FallReason::NumericalFailure)?;
             let (qn, vn) = self
-                .rk4(&q, &qd, st.dt, span)
+                .rk4(&q, &qd, &qdd, st.dt, span)
                 .ok_or(FallReason::ControllerUndefined { theta })?;
             let after = self.swing_point(&qn).ok_or(FallReason::NumericalFailure)?;
             count += 1;
@@ -482,7 +484,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
                     let x = (a + (b - a) * za / (za - zb))
                         .clamp(a + 1e-3 * (b - a), b - 1e-3 * (b - a));
                     let (qx, vx) = self
-                        .rk4(&q, &qd, x * st.dt, span)
+                        .rk4(&q, &qd, &qdd, x * st.dt, span)
                         .ok_or(FallReason::NumericalFailure)?;
                     let z = self.swing_point(&qx).ok_or(FallReason::NumericalFailure)?[2];
                     best = (qx, vx, x * st.dt);

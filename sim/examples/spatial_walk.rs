@@ -9,10 +9,12 @@
 //! at ROLL0 moving at ROLLRATE0; else from the first step's separatrix with the lateral joint
 //! at rest at ROLL0.
 
+use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
 use pdac_sim::plant::spatial::SpatialSettings;
 use pdac_sim::walk::{Command, WalkOptions};
-use pdac_sim::walk_spatial::{SpatialRobot, walk_spatial};
+use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
+use pdac_sim::walk3d::Walk3dOptions;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<f64> = std::env::args()
@@ -20,11 +22,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter_map(|a| a.parse().ok())
         .collect();
     let steps = args.first().copied().unwrap_or(25.0) as usize;
-    let roll0 = args.get(1).copied().unwrap_or(-0.076);
+    let roll0 = args.get(1).copied().filter(|r| r.abs() < 1.0);
     let knee = args.get(2).copied().unwrap_or(0.3);
     let rate = args.get(3).copied();
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let path = std::env::args()
+        .find(|a| a.ends_with(".toml"))
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml")
+        });
     let spatial = SpatialRobot::load(&path)?;
     let settings = SpatialSettings {
         clearance: spatial.clearance.map(|(j, _)| (j, knee)),
@@ -34,16 +40,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         ..Command::default()
     };
+    // The lateral robot with the spatial robot's CIPM.
+    let mut lateral = Lateral::default();
+    lateral.params.m_body = spatial.mass;
+    lateral.params.Ixx_body = spatial.cipm.inertia;
+    lateral.params.l0 = spatial.cipm.l0;
+    let lateral_opts = Walk3dOptions {
+        foot_width: 2.0 * spatial.cipm.l0 * spatial.cipm.rest.sin(),
+        coupling: std::env::args().all(|a| a != "--free"),
+        ..Walk3dOptions::default()
+    };
     let w = walk_spatial(
         &Sagittal::default(),
         &spatial,
+        Some(SpatialLateral {
+            robot: &lateral,
+            options: &lateral_opts,
+        }),
         &cmd,
         &WalkOptions {
             start_on_gait: rate.is_some(),
             ..WalkOptions::default()
         },
         settings,
-        (roll0, rate.unwrap_or(0.0)),
+        roll0.map(|r| (r, rate.unwrap_or(0.0))),
         |_| {},
     )?;
     println!(
@@ -73,6 +93,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             imp.yaw_impulse
         );
     }
+    println!(
+        "openings δw (mm): {:?}",
+        w.openings
+            .iter()
+            .map(|d| (d * 1e4).round() / 10.0)
+            .collect::<Vec<_>>()
+    );
+    println!(
+        "eps (rad): {:?}",
+        w.eps
+            .iter()
+            .map(|d| (d * 1e4).round() / 1e4)
+            .collect::<Vec<_>>()
+    );
     println!("fell: {:?}", w.fell.map(|f| f.to_string()));
     Ok(())
 }

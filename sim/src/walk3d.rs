@@ -225,7 +225,7 @@ fn frames<R: Walker<N>, const N: usize>(
     out
 }
 
-fn lateral_options<L: LateralWalker>(lateral: &L, gain: Gain, width: f64) -> Options {
+pub(crate) fn lateral_options<L: LateralWalker>(lateral: &L, gain: Gain, width: f64) -> Options {
     Options {
         gain,
         contact: Contact::FootWidth {

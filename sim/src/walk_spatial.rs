@@ -5,8 +5,13 @@
 use pdac_codegen::dynamics::Options;
 use pdac_codegen::model::Robot;
 
+use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment, next_phase_a};
+use pdac_runtime::lateral::Step as LateralStep;
+use pdac_runtime::{LateralWalker, ReducedModel, sagittal};
+
+use crate::plant::lateral::lateral_planners;
 use crate::plant::spatial::{
-    ContactReport, SpatialPlant, SpatialPlantError, SpatialSample, SpatialSettings,
+    ContactReport, Placement, SpatialPlant, SpatialPlantError, SpatialSample, SpatialSettings,
 };
 use crate::plant::{FallReason, Sample};
 use crate::robot::Walker;
@@ -15,6 +20,7 @@ use crate::spatial_impact::{LegMap, SpatialImpact};
 use crate::walk::{
     Command, Design, StepRecord, WalkError, WalkOptions, controller, design, step_loop,
 };
+use crate::walk3d::{Walk3dOptions, lateral_design, lateral_options};
 
 /// What the spatial walk needs besides the sagittal robot ([`SpatialRobot::load`] reads it from
 /// a file such as the reference robot's `spatial.toml`).
@@ -30,6 +36,18 @@ pub struct SpatialRobot {
     pub options: Options,
     /// The swing knee's clearance: its joint and its largest bend (rad).
     pub clearance: Option<(usize, f64)>,
+    /// The swing foot's height as a task: its joint and the profile's lift (m).
+    pub swing_height: Option<(usize, f64)>,
+    /// The joints that follow the task joint ([`SpatialSettings::companions`]).
+    pub companions: [Option<(usize, f64)>; 2],
+    /// The targets' constant offsets b, one per joint (rad): q* = A s + b.
+    pub offsets: Vec<f64>,
+    /// The lateral pendulum (CIPM) of the whole robot, read off its model.
+    pub cipm: crate::separation::LateralView,
+    /// Its total mass (kg).
+    pub mass: f64,
+    /// The lateral placement's joints (swing, stance), if the file names them.
+    pub placement: Option<(usize, usize)>,
 }
 
 /// The file's form (see the reference robot's `spatial.toml`).
@@ -76,6 +94,28 @@ struct LegsSection {
 #[serde(deny_unknown_fields)]
 struct ServosSection {
     clearance: Option<Clearance>,
+    swing_height: Option<SwingHeight>,
+    #[serde(default)]
+    offsets: std::collections::BTreeMap<String, f64>,
+    placement: Option<PlacementJoints>,
+    #[serde(default)]
+    balance: std::collections::BTreeMap<String, f64>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlacementJoints {
+    swing: String,
+    stance: String,
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SwingHeight {
+    joint: String,
+    lift: f64,
+    #[serde(default)]
+    companions: std::collections::BTreeMap<String, f64>,
 }
 
 #[derive(Debug, serde::Deserialize)]
@@ -199,12 +239,104 @@ impl SpatialRobot {
             }
             None => None,
         };
+        let swing_height = match &file.servos.swing_height {
+            Some(h) if h.lift.is_finite() && h.lift > 0.0 && h.lift < 0.5 => {
+                Some((index(&h.joint)?, h.lift))
+            }
+            Some(h) => {
+                return Err(invalid(format!(
+                    "the swing foot's lift {} is not in (0, 0.5) m",
+                    h.lift
+                )));
+            }
+            None => None,
+        };
+        let mut companions = [None; 2];
+        if let Some(h) = &file.servos.swing_height {
+            if h.companions.len() > 2 {
+                return Err(invalid("at most two companions of the swing height".into()));
+            }
+            for (slot, (j, c)) in companions.iter_mut().zip(&h.companions) {
+                if !(c.is_finite() && c.abs() <= 2.0) {
+                    return Err(invalid(format!(
+                        "the companion factor {c} is not in [-2, 2]"
+                    )));
+                }
+                *slot = Some((index(j)?, *c));
+            }
+        }
+        let mut offsets = vec![0.0; n];
+        for (joint, b) in &file.servos.offsets {
+            if !(b.is_finite() && b.abs() <= 1.5) {
+                return Err(invalid(format!(
+                    "the offset {b} of '{joint}' is not in [-1.5, 1.5] rad"
+                )));
+            }
+            offsets[index(joint)?] = *b;
+        }
+        // The balance: the named joints turned together by kⱼ δ so that, at s = 0, the offset
+        // robot's centre of mass is where the plain one has it (the passive pitch joint's
+        // gravity term, −m g x_c, equal), by the secant method.
+        if !file.servos.balance.is_empty() {
+            let turned = file
+                .servos
+                .balance
+                .iter()
+                .map(|(j, k)| Ok((index(j)?, *k)))
+                .collect::<Result<Vec<_>, SpatialFileError>>()?;
+            let p = index(&file.views.sagittal_passive)?;
+            let zero = vec![0.0; n];
+            let mut g_at = |d: f64, with_offsets: bool| -> Result<f64, SpatialFileError> {
+                let mut q = if with_offsets {
+                    offsets.clone()
+                } else {
+                    zero.clone()
+                };
+                for &(j, k) in &turned {
+                    q[j] += k * d;
+                }
+                model
+                    .eval(&q, &zero)
+                    .map(|s| s.gravity[p])
+                    .map_err(|e| invalid(e.to_string()))
+            };
+            let goal = g_at(0.0, false)?;
+            let (mut a, mut b) = (0.0, 0.01);
+            let (mut fa, mut fb) = (g_at(a, true)? - goal, g_at(b, true)? - goal);
+            for _ in 0..50 {
+                if fb.abs() < 1e-12 || (fb - fa).abs() < 1e-300 {
+                    break;
+                }
+                let c = b - fb * (b - a) / (fb - fa);
+                (a, fa) = (b, fb);
+                b = c;
+                fb = g_at(b, true)? - goal;
+            }
+            if !(fb.abs() < 1e-9 && b.abs() < 0.5) {
+                return Err(invalid(
+                    "no turn of the balance joints below 0.5 rad balances the offsets".into(),
+                ));
+            }
+            for &(j, k) in &turned {
+                offsets[j] += k * b;
+            }
+        }
+        let placement = match &file.servos.placement {
+            Some(p) => Some((index(&p.swing)?, index(&p.stance)?)),
+            None => None,
+        };
         Ok(SpatialRobot {
+            placement,
+            cipm: view,
+            mass,
             tree,
             views,
             legs,
             options,
             clearance,
+            swing_height,
+            companions,
+            offsets,
         })
     }
 }
@@ -228,6 +360,10 @@ pub struct SpatialWalk<const N: usize> {
     pub trace: Vec<Sample<N>>,
     /// The 3-D trajectory.
     pub spatial_trace: Vec<SpatialSample>,
+    /// The landing foot's lateral displacement δw the placement chose, one per step (m).
+    pub openings: Vec<f64>,
+    /// The opening ε of Eq. (77) behind each, NaN where none was found (rad).
+    pub eps: Vec<f64>,
 }
 
 /// Why a spatial walk cannot start.
@@ -241,16 +377,82 @@ pub enum SpatialWalkError {
     Plant(#[from] SpatialPlantError),
 }
 
+/// The lateral plane's controller on the spatial plant: a lateral robot (the CIPM, its
+/// parameters those of the spatial robot's [`SpatialRobot::cipm`]) and the 3-D walk's lateral
+/// options (foot width, gain, coupling).
+#[derive(Debug, Clone, Copy)]
+pub struct SpatialLateral<'a, L> {
+    /// The lateral robot.
+    pub robot: &'a L,
+    /// Its options.
+    pub options: &'a Walk3dOptions,
+}
+
+/// The lateral foot placement of the spatial walk (Sec. 3.2.4 on the 3-D joints): from the
+/// lateral state (φ, φ̇) just after a contact, in the new stance foot's frame, the pendulum's
+/// phase B (the leg at l₀: the 3-D robot does not realise the CIPM's Δl, a fraction of a
+/// millimetre) comes to rest at φ₃ of D_B(φ₃) = −C_B; the phase A after it reaches the next
+/// contact at φ₁ with φ̇₁ = F_A(φ₁) ([`next_phase_a`]); Eq. (77) at that predicted contact gives
+/// the opening ε, and the landing foot's lateral displacement δw against the unopened leg
+/// ([`pdac_runtime::coupling::open_swing_leg`]). `t_s` holds the period it aims at.
+fn placement_rule<L: LateralWalker + 'static>(
+    lateral: L,
+    copts: CouplingOptions,
+    exact: bool,
+    t_s: std::rc::Rc<std::cell::Cell<f64>>,
+    eps_log: std::rc::Rc<std::cell::RefCell<Vec<f64>>>,
+) -> impl FnMut(f64, f64) -> Option<f64> {
+    move |phi, phi_dot| {
+        let make = |s: &LateralStep| lateral_planners(&lateral, s);
+        let (phi_b, phi_dot_b) = (-phi, -phi_dot);
+        let flat = LateralStep {
+            dl: 0.0,
+            ..lateral.step()
+        };
+        let (_, b) = make(&flat);
+        if !(phi_b < 0.0 && phi_dot_b > 0.0) {
+            eps_log.borrow_mut().push(f64::NAN);
+            return None;
+        }
+        let c_b = 0.5 * (b.m(phi_b) * phi_dot_b).powi(2) - b.d(phi_b);
+        let top = -1e-9;
+        if b.d(top) + c_b >= 0.0 {
+            eps_log.borrow_mut().push(f64::NAN);
+            return None;
+        }
+        let phi3 = pdac_runtime::roots::brent(|x| Some(b.d(x) + c_b), phi_b, top, 1e-14).ok()?;
+        let (next, _) = next_phase_a(&make, phi3, &copts).ok()?;
+        let (a, _) = make(&next);
+        let phi1_dot = a.f(next.phi1, -a.d(next.phi0))?;
+        let pre = PreContact {
+            phi1: next.phi1,
+            phi1_dot,
+            l_a: a.q(next.phi1)[1],
+            a1: a.dq_dtheta(next.phi1)[1],
+        };
+        let adj = foot_width_adjustment(&make, &pre, t_s.get(), &copts, exact).ok();
+        eps_log.borrow_mut().push(adj.map_or(f64::NAN, |a| a.eps));
+        adj.map(|a| a.phase_b.opening.width - copts.width)
+    }
+}
+
 /// Walk `robot`'s designed gait on the spatial plant of `spatial`, starting at the separatrix
 /// of the first step, or on the designed gait at θ⁺ with `opts.start_on_gait`, with the
 /// lateral joint at `roll` = (angle, rate) (rad, rad/s).
-pub fn walk_spatial<R: Walker<N>, const N: usize>(
+///
+/// With `lateral`, the lateral plane is controlled ([`placement_rule`]) and, without a given
+/// `roll`, the walk starts at rest at the release angle of the lateral design
+/// ([`crate::walk3d::lateral_design`]); without it the lateral plane rocks freely with the legs
+/// unopened.
+#[allow(clippy::too_many_arguments)]
+pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
     robot: &R,
     spatial: &SpatialRobot,
+    lateral: Option<SpatialLateral<'_, L>>,
     cmd: &Command,
     opts: &WalkOptions,
     settings: SpatialSettings,
-    roll: (f64, f64),
+    roll: Option<(f64, f64)>,
     progress: impl FnMut(usize),
 ) -> Result<SpatialWalk<N>, SpatialWalkError> {
     let (robot, design) = design(robot, cmd, opts.design_gamma)?;
@@ -275,22 +477,66 @@ pub fn walk_spatial<R: Walker<N>, const N: usize>(
         });
         (t0, opts.start_theta_dot)
     };
+    let planner = robot.planner();
+    let t_s = std::rc::Rc::new(std::cell::Cell::new(cmd.period));
+    let eps_log = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
     let mut plant = SpatialPlant::new(
         robot.clone(),
         &spatial.tree,
         spatial.views.clone(),
         spatial.legs.clone(),
+        &spatial.offsets,
         &spatial.options,
         theta0,
         theta_dot0,
-        roll,
+        roll.unwrap_or((0.0, 0.0)),
     )?;
     plant.settings = SpatialSettings {
         clearance: settings.clearance.or(spatial.clearance),
+        swing_height: settings.swing_height.or(spatial.swing_height),
+        companions: if settings.swing_height.is_some() {
+            settings.companions
+        } else {
+            spatial.companions
+        },
         ..settings
     };
-    let mut ctl = controller(&robot, cmd, &design, opts)?;
     use crate::plant::Plant;
+    if let Some(lat) = lateral {
+        let lo = lat.options;
+        // The first step as the controller will plan it, from the plant's constant.
+        let c0 = plant.measured_constant();
+        let first_period = controller(&robot, cmd, &design, opts)?
+            .on_contact(c0)
+            .and_then(|p| sagittal::period(&planner, c0, theta0, p.theta_minus).ok())
+            .unwrap_or(cmd.period);
+        let ld = lateral_design(lat.robot, cmd.period, first_period, lo)?;
+        if roll.is_none() {
+            plant.set_lateral(ld.start.phi0 - spatial.views.lateral_rest, 0.0);
+        }
+        let copts = CouplingOptions {
+            lateral: lateral_options(lat.robot, lo.lateral_gain, lo.foot_width),
+            l0: lat.robot.nominal_length(),
+            width: lo.foot_width,
+            phi0_d: ld.phi0_d,
+            exact_dl: lo.exact_dl,
+            eps_max: lo.eps_max,
+        };
+        if let (Some((swing, stance)), true) = (spatial.placement, lo.coupling) {
+            plant.placement = Some(Placement {
+                swing,
+                stance,
+                choose: Box::new(placement_rule(
+                    lat.robot.clone(),
+                    copts,
+                    lo.exact_coupling,
+                    t_s.clone(),
+                    eps_log.clone(),
+                )),
+            });
+        }
+    }
+    let mut ctl = controller(&robot, cmd, &design, opts)?;
     let mut trace = vec![plant.sample(1)];
     let first = ctl.on_contact(plant.measured_constant());
     let (records, fell) = step_loop(
@@ -299,7 +545,15 @@ pub fn walk_spatial<R: Walker<N>, const N: usize>(
         first,
         cmd.steps,
         &mut trace,
-        |_, _, _, _| Ok(()),
+        |_, contact, _, next| {
+            // The next step's period (Eq. 49), which the placement aims the lateral plane at.
+            if let Some(t) = next.and_then(|p| {
+                sagittal::period(&planner, contact.c_after, contact.theta_plus, p.theta_minus).ok()
+            }) {
+                t_s.set(t);
+            }
+            Ok(())
+        },
         progress,
     );
     Ok(SpatialWalk {
@@ -311,5 +565,7 @@ pub fn walk_spatial<R: Walker<N>, const N: usize>(
         fell,
         trace,
         spatial_trace: std::mem::take(&mut plant.trace),
+        openings: plant.openings.clone(),
+        eps: eps_log.borrow().clone(),
     })
 }

@@ -5,10 +5,11 @@
 
 use pdac_codegen::dynamics::Dynamics;
 use pdac_codegen::sym::{Tape, default_values};
+use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
 use pdac_sim::plant::spatial::SpatialSettings;
 use pdac_sim::walk::{Command, WalkOptions};
-use pdac_sim::walk_spatial::{SpatialRobot, walk_spatial};
+use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
 
 #[test]
 fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
@@ -27,10 +28,11 @@ fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
     let w = walk_spatial(
         &Sagittal::default(),
         &spatial,
+        None::<SpatialLateral<'_, Lateral>>,
         &cmd,
         &WalkOptions::default(),
         settings,
-        (-0.13, 0.0),
+        Some((-0.13, 0.0)),
         |_| {},
     )
     .unwrap();

@@ -44,6 +44,14 @@ pub struct SpatialSettings {
     pub bandwidth: f64,
     /// The swing knee: its joint index and the largest bend of its clearance (rad).
     pub clearance: Option<(usize, f64)>,
+    /// The swing foot's height as a task: the joint that realises it (the swing knee) and the
+    /// lift of the profile z*(x) = lift · sin(πx) (m). Replaces the joint's target and its
+    /// clearance bend.
+    pub swing_height: Option<(usize, f64)>,
+    /// Joints that follow the task joint's departure from its offset, cⱼ (q_task − b_task)
+    /// added to their targets (the swing hip and ankle pitch keeping the leg's line as the
+    /// knee changes the leg's length).
+    pub companions: [Option<(usize, f64)>; 2],
     /// The friction coefficient the stance foot has (tangential over normal force).
     pub friction: f64,
     /// Record every this many integration steps.
@@ -58,6 +66,8 @@ impl Default for SpatialSettings {
             dt: 2e-4,
             bandwidth: 60.0,
             clearance: None,
+            swing_height: None,
+            companions: [None; 2],
             friction: 1.0,
             record_every: 10,
             max_roll: 0.6,
@@ -98,12 +108,17 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     robot: R,
     phase: R::Phase,
     views: Views,
-    /// A⁺: s = A⁺ q.
+    /// A⁺: s = A⁺ (q − b).
     left_inverse: DMatrix<f64>,
+    /// b: the targets' constant offsets (the knees' nominal bend and the pitches that keep
+    /// each leg's hip-to-ankle line where the straight leg has it), q* = A s + b.
+    offsets: Vec<f64>,
     /// M, G, C of the tree; in a cell, as [`Plant::measured_constant`] evaluates it from `&self`.
     model: std::cell::RefCell<Evaluator>,
     floating: Evaluator,
-    swing: (Tape, Vec<Option<f64>>, Vec<SymId>),
+    /// The swing point's position, the Jacobian row of its height and J̇_z q̇, with the
+    /// values and the q, q̇ symbols they are evaluated at.
+    swing: (Tape, Vec<Option<f64>>, Vec<SymId>, Vec<SymId>),
     impact: SpatialImpactModel,
     n: usize,
     q: Vec<f64>,
@@ -118,6 +133,29 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     /// The impacts, one per step walked.
     pub impacts: Vec<crate::spatial_impact::SpatialImpact>,
     peak_torque: f64,
+    /// The swing foot's height at the step's start (m).
+    swing_start: f64,
+    /// The lateral foot placement (module doc), if the lateral plane is controlled.
+    pub placement: Option<Placement>,
+    /// This step's ramped joints: (joint, value at the step's start, target at its end).
+    ramps: Vec<(usize, f64, f64)>,
+    /// The lateral displacement δw of each step's landing foot the placement chose (m).
+    pub openings: Vec<f64>,
+}
+
+/// The lateral foot placement: at each step's start, `choose` maps the lateral state
+/// (φ, φ̇) (the CIPM's angle from the stance foot, positive toward the swing foot) to the
+/// landing foot's lateral displacement δw (m, positive away from the stance foot) against
+/// the unopened leg; the `swing` joint (the swing hip roll) moves the foot there over the
+/// step, and the `stance` joint (the stance hip roll) returns from where the last step left it
+/// to its target. `None` from `choose` keeps the leg unopened.
+pub struct Placement {
+    /// The joint that opens the swing leg.
+    pub swing: usize,
+    /// The stance leg's joint of the same kind.
+    pub stance: usize,
+    /// δw(φ, φ̇).
+    pub choose: Box<dyn FnMut(f64, f64) -> Option<f64>>,
 }
 
 /// Why a spatial plant cannot be built.
@@ -132,14 +170,16 @@ pub enum SpatialPlantError {
 }
 
 impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
-    /// A plant of the spatial `tree` walking the sagittal `robot`'s interlock through `views`,
-    /// started on the interlock at θ₀ with θ̇₀ and the lateral joint at `roll` = (angle, rate).
+    /// A plant of the spatial `tree` walking the sagittal `robot`'s interlock through `views`
+    /// with the targets' constant `offsets` b (one per joint, or none), started on the
+    /// interlock at θ₀ with θ̇₀ and the lateral joint at `roll` = (angle, rate).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         robot: R,
         tree: &Robot,
         views: Views,
         legs: LegMap,
+        offsets: &[f64],
         opts: &Options,
         theta0: f64,
         theta_dot0: f64,
@@ -155,13 +195,39 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             .clone()
             .pseudo_inverse(1e-12)
             .map_err(|e| SpatialPlantError::Fit(e.to_string()))?;
+        let offsets = match offsets.len() {
+            0 => vec![0.0; n],
+            k if k == n && offsets.iter().all(|b| b.is_finite()) => offsets.to_vec(),
+            k => {
+                return Err(SpatialPlantError::Fit(format!(
+                    "{k} target offsets for {n} joints, or not finite"
+                )));
+            }
+        };
         let p = dynamics
             .link_point(&legs.swing_link, legs.swing_point)
             .map_err(SpatialImpactError::from)?;
+        let [_, _, jz] = dynamics.jacobian(p);
+        // J̇_z q̇ = Σᵢⱼ ∂²z/∂qᵢ∂qⱼ q̇ᵢ q̇ⱼ.
+        let (qs, qds) = (dynamics.q.clone(), dynamics.qd.clone());
+        let mut terms = Vec::new();
+        for (i, &ji) in jz.iter().enumerate() {
+            for (j, &qj) in qs.iter().enumerate() {
+                let d = dynamics.arena.diff(ji, qj);
+                let (vi, vj) = (dynamics.arena.sym(qds[i]), dynamics.arena.sym(qds[j]));
+                let t = dynamics.arena.mul(vi, vj);
+                terms.push(dynamics.arena.mul(d, t));
+            }
+        }
+        let hz = dynamics.arena.sum(&terms);
+        let mut outputs = p.to_vec();
+        outputs.extend(&jz);
+        outputs.push(hz);
         let swing = (
-            Tape::new(&dynamics.arena, &p),
+            Tape::new(&dynamics.arena, &outputs),
             default_values(&dynamics.arena),
-            dynamics.q.clone(),
+            qs,
+            qds,
         );
         let model = dynamics.evaluator();
         let floating = Dynamics::derive(&with_floating_base(tree), opts).evaluator();
@@ -170,7 +236,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         let s0 = phase.q(theta0);
         let ds = phase.dq_dtheta(theta0);
         let mut q: Vec<f64> = (0..n)
-            .map(|i| (0..N).map(|j| a[(i, j)] * s0[j]).sum())
+            .map(|i| offsets[i] + (0..N).map(|j| a[(i, j)] * s0[j]).sum::<f64>())
             .collect();
         let mut qd: Vec<f64> = (0..n)
             .map(|i| (0..N).map(|j| a[(i, j)] * ds[j] * theta_dot0).sum())
@@ -182,6 +248,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             phase,
             views,
             left_inverse,
+            offsets,
             model: std::cell::RefCell::new(model),
             floating,
             swing,
@@ -195,14 +262,35 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             contacts: Vec::new(),
             impacts: Vec::new(),
             peak_torque: 0.0,
+            swing_start: 0.0,
+            placement: None,
+            ramps: Vec::new(),
+            openings: Vec::new(),
         })
     }
 
-    /// The sagittal coordinates s = A⁺ q of spatial joint values.
+    /// Set the lateral joint to `angle` moving at `rate` (rad, rad/s), the rest unchanged.
+    pub fn set_lateral(&mut self, angle: f64, rate: f64) {
+        self.q[self.views.lateral_joint] = angle;
+        self.qd[self.views.lateral_joint] = rate;
+    }
+
+    /// The sagittal coordinates s = A⁺ (q − b) of a spatial pose.
     fn sagittal(&self, q: &[f64]) -> [f64; N] {
         let mut s = [0.0; N];
         for (j, sj) in s.iter_mut().enumerate() {
-            *sj = (0..self.n).map(|i| self.left_inverse[(j, i)] * q[i]).sum();
+            *sj = (0..self.n)
+                .map(|i| self.left_inverse[(j, i)] * (q[i] - self.offsets[i]))
+                .sum();
+        }
+        s
+    }
+
+    /// The sagittal velocities ṡ = A⁺ q̇.
+    fn sagittal_rate(&self, qd: &[f64]) -> [f64; N] {
+        let mut s = [0.0; N];
+        for (j, sj) in s.iter_mut().enumerate() {
+            *sj = (0..self.n).map(|i| self.left_inverse[(j, i)] * qd[i]).sum();
         }
         s
     }
@@ -212,16 +300,26 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         let theta = self.robot.theta_of_q(&self.sagittal(q));
         let p = self.robot.passive();
         let slope = self.phase.dq_dtheta(theta)[p];
-        (theta, self.sagittal(qd)[p] / slope)
+        (theta, self.sagittal_rate(qd)[p] / slope)
+    }
+
+    /// The swing point at (q, q̇): its position (stance frame), the Jacobian row J_z of its
+    /// height and J̇_z q̇.
+    fn swing_state(&mut self, q: &[f64], qd: &[f64]) -> Option<([f64; 3], Vec<f64>, f64)> {
+        let (tape, values, qs, qds) = &mut self.swing;
+        for ((s, sd), (v, vd)) in qs.iter().zip(qds.iter()).zip(q.iter().zip(qd)) {
+            values[s.index()] = Some(*v);
+            values[sd.index()] = Some(*vd);
+        }
+        let v = tape.eval(values).ok()?;
+        let n = qs.len();
+        Some(([v[0], v[1], v[2]], v[3..3 + n].to_vec(), v[3 + n]))
     }
 
     /// The swing foot's position (stance frame).
     fn swing_point(&mut self, q: &[f64]) -> Option<[f64; 3]> {
-        let (tape, values, syms) = &mut self.swing;
-        for (s, v) in syms.iter().zip(q) {
-            values[s.index()] = Some(*v);
-        }
-        tape.eval(values).ok().map(|v| [v[0], v[1], v[2]])
+        let zero = vec![0.0; q.len()];
+        self.swing_state(q, &zero).map(|s| s.0)
     }
 
     /// The targets q*, and q̇* = u θ̇, q̈* = u θ̈ + w θ̇² with u, w (module doc); the clearance
@@ -238,6 +336,25 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
                 .collect()
         };
         let (mut q, mut u, mut w) = (map(&qs), map(&d1), map(&d2));
+        for (qi, bi) in q.iter_mut().zip(&self.offsets) {
+            *qi += bi;
+        }
+        let width = span.1 - span.0;
+        if width.abs() > 1e-12 {
+            // s(x) = x³(10 − 15x + 6x²): level at both ends with its second derivative.
+            let x = ((theta - span.0) / width).clamp(0.0, 1.0);
+            let inside = if x > 0.0 && x < 1.0 { 1.0 } else { 0.0 };
+            let (sx, dsx, ddsx) = (
+                x * x * x * (10.0 - 15.0 * x + 6.0 * x * x),
+                inside * 30.0 * x * x * (1.0 - x) * (1.0 - x),
+                inside * 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x),
+            );
+            for &(j, from, to) in &self.ramps {
+                q[j] = from + (to - from) * sx;
+                u[j] = (to - from) * dsx / width;
+                w[j] = (to - from) * ddsx / (width * width);
+            }
+        }
         if let Some((k, amp)) = self.settings.clearance {
             let width = span.1 - span.0;
             let x = ((theta - span.0) / width).clamp(0.0, 1.0);
@@ -264,7 +381,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         let n = self.n;
         let s = self.model.get_mut().eval(q, qd).ok()?;
         let (theta, theta_dot) = self.theta_of(q, qd);
-        let (qt, u, w) = self.targets(theta, span);
+        let (mut qt, u, w) = self.targets(theta, span);
         let (pitch, roll) = (self.views.sagittal_passive, self.views.lateral_joint);
         let slope = u[pitch];
         if slope.abs() < 1e-9 {
@@ -274,35 +391,100 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             self.settings.bandwidth * self.settings.bandwidth,
             2.0 * self.settings.bandwidth,
         );
+        let task = self.settings.swing_height;
+        let task_joint = task.map(|t| t.0);
+        // The companions' share of the task joint: targets + c (q_t − b_t), rates + c q̇_t,
+        // accelerations + c q̈_t (an unknown: the task's column of P below).
+        let mut follow = vec![0.0; n];
+        if let Some(t) = task_joint {
+            for &(j, c) in self.settings.companions.iter().flatten() {
+                follow[j] = c;
+            }
+            let dev = q[t] - self.offsets[t];
+            for j in 0..n {
+                if follow[j] != 0.0 {
+                    qt[j] += follow[j] * dev;
+                }
+            }
+        }
         // q̈ₐ = kₐ q̈_pitch + rₐ: θ̈ = (q̈_pitch − w_pitch θ̇²)/u_pitch.
         let mut k = vec![0.0; n];
         let mut r = vec![0.0; n];
         for i in 0..n {
-            if i == pitch || i == roll {
+            if i == pitch || i == roll || Some(i) == task_joint {
                 continue;
             }
             k[i] = u[i] / slope;
-            let pd = kp * (qt[i] - q[i]) + kd * (u[i] * theta_dot - qd[i]);
+            let rate = u[i] * theta_dot + task_joint.map_or(0.0, |t| follow[i] * qd[t]);
+            let pd = kp * (qt[i] - q[i]) + kd * (rate - qd[i]);
             r[i] = w[i] * theta_dot * theta_dot - k[i] * w[pitch] * theta_dot * theta_dot + pd;
         }
-        // The passive rows: unknowns (q̈_roll, q̈_pitch).
-        let mut a = [[0.0; 2]; 2];
-        let mut b = [0.0; 2];
+        // The unknowns x = (q̈_roll, q̈_pitch[, q̈_task]), q̈ = P x + r with the columns of P
+        // e_roll, k + e_pitch[, e_task]: the passive rows Mₚ q̈ = Gₚ − Cₚ, and the swing
+        // foot's height z̈ = J_z q̈ + J̇_z q̇ = z̈* + K_d(ż* − ż) + K_p(z* − z).
+        let mut a = [[0.0; 3]; 3];
+        let mut b = [0.0; 3];
+        let col = |row: &[f64]| -> [f64; 3] {
+            [
+                row[roll],
+                row[pitch] + (0..n).map(|j| row[j] * k[j]).sum::<f64>(),
+                task_joint.map_or(0.0, |t| {
+                    row[t] + (0..n).map(|j| row[j] * follow[j]).sum::<f64>()
+                }),
+            ]
+        };
         for (row, &p) in [roll, pitch].iter().enumerate() {
             let m = &s.mass_matrix[p];
-            a[row][0] = m[roll];
-            a[row][1] = m[pitch] + (0..n).map(|j| m[j] * k[j]).sum::<f64>();
+            a[row] = col(m);
             b[row] = s.gravity[p] - s.coriolis[p] - (0..n).map(|j| m[j] * r[j]).sum::<f64>();
         }
-        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        if det.is_nan() || det.abs() <= 1e-12 {
-            return None;
+        let dim = if let Some((_, lift)) = task {
+            let (pos, jz, hz) = self.swing_state(q, qd)?;
+            let z_dot: f64 = (0..n).map(|j| jz[j] * qd[j]).sum();
+            // z*(x) = lift sin(πx), x = (θ − θ_start)/(θ⁻ − θ_start): up from the ground and
+            // down through it at θ⁻; ż* = z*′ θ̇/Δ, z̈* = z*″ θ̇²/Δ² + z*′ θ̈/Δ.
+            let width = span.1 - span.0;
+            if width.abs() < 1e-9 {
+                return None;
+            }
+            let pi = core::f64::consts::PI;
+            let x = (theta - span.0) / width;
+            let (sn, cs) = (pi * x).sin_cos();
+            // The height at the step's start blended out by h(x) = (1 − x)²(1 + 2x) (level
+            // ends), so that the profile starts where the foot is.
+            let z0 = self.swing_start;
+            let xc = x.clamp(0.0, 1.0);
+            let inside = if x > 0.0 && x < 1.0 { 1.0 } else { 0.0 };
+            let (h, dh, ddh) = (
+                (1.0 - xc) * (1.0 - xc) * (1.0 + 2.0 * xc),
+                inside * 6.0 * xc * (xc - 1.0),
+                inside * (12.0 * xc - 6.0),
+            );
+            let z_t = lift * sn + z0 * h;
+            let dz = (lift * pi * cs + z0 * dh) / width;
+            let ddz = (-lift * pi * pi * sn + z0 * ddh) / (width * width);
+            let rhs = ddz * theta_dot * theta_dot - dz * w[pitch] * theta_dot * theta_dot / slope
+                + kd * (dz * theta_dot - z_dot)
+                + kp * (z_t - pos[2]);
+            a[2] = col(&jz);
+            a[2][1] -= dz / slope;
+            b[2] = rhs - hz - (0..n).map(|j| jz[j] * r[j]).sum::<f64>();
+            3
+        } else {
+            a[0][2] = 0.0;
+            a[1][2] = 0.0;
+            a[2] = [0.0, 0.0, 1.0];
+            2
+        };
+        let x = solve3(a, b)?;
+        let mut qdd: Vec<f64> = (0..n)
+            .map(|i| k[i] * x[1] + r[i] + follow[i] * x[2])
+            .collect();
+        qdd[roll] = x[0];
+        qdd[pitch] = x[1];
+        if let (Some(t), 3) = (task_joint, dim) {
+            qdd[t] = x[2];
         }
-        let qdd_roll = (b[0] * a[1][1] - a[0][1] * b[1]) / det;
-        let qdd_pitch = (a[0][0] * b[1] - a[1][0] * b[0]) / det;
-        let mut qdd: Vec<f64> = (0..n).map(|i| k[i] * qdd_pitch + r[i]).collect();
-        qdd[roll] = qdd_roll;
-        qdd[pitch] = qdd_pitch;
         let mut peak = 0.0f64;
         for i in 0..n {
             if i != pitch && i != roll {
@@ -395,7 +577,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             theta,
             theta_dot,
             q: self.sagittal(&self.q),
-            qd: self.sagittal(&self.qd),
+            qd: self.sagittal_rate(&self.qd),
             c: self.measured_constant(),
             step,
         }
@@ -414,6 +596,46 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
         let span = (theta_start, theta_minus);
         let t0 = self.t;
         self.peak_torque = 0.0;
+        let q_start = self.q.clone();
+        self.swing_start = self
+            .swing_point(&q_start)
+            .ok_or(FallReason::NumericalFailure)?[2];
+        self.ramps.clear();
+        // The joints outside the views (knees, hip and ankle rolls, the swing ankle) move from
+        // where the step starts them to their offsets, so that the relabelled legs do not
+        // jump at the servos.
+        let (pitch, roll) = (self.views.sagittal_passive, self.views.lateral_joint);
+        for (j, &start) in q_start.iter().enumerate() {
+            let in_views = self.views.sagittal_map[j].iter().any(|a| *a != 0.0);
+            let task = self.settings.swing_height.map(|t| t.0) == Some(j);
+            if !(in_views || task || j == pitch || j == roll)
+                && self.settings.swing_height.is_some()
+            {
+                self.ramps.push((j, start, self.offsets[j]));
+            }
+        }
+        if let Some(pl) = &mut self.placement {
+            let lat = self.views.lateral_joint;
+            let phi = q_start[lat] + self.views.lateral_rest;
+            let dw = (pl.choose)(phi, self.qd[lat]).unwrap_or(0.0);
+            let (sw, stj) = (pl.swing, pl.stance);
+            // ∂y/∂q_swing of the swing foot, by a central difference.
+            let h = 1e-6;
+            let mut qp = q_start.clone();
+            qp[sw] += h;
+            let yp = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
+            qp[sw] -= 2.0 * h;
+            let ym = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
+            let dy = (yp - ym) / (2.0 * h);
+            if dy.abs() < 1e-6 {
+                return Err(FallReason::NumericalFailure);
+            }
+            self.ramps.retain(|r| r.0 != sw && r.0 != stj);
+            self.ramps
+                .push((sw, q_start[sw], self.offsets[sw] + dw / dy));
+            self.ramps.push((stj, q_start[stj], self.offsets[stj]));
+            self.openings.push(dw);
+        }
         let mut report = ContactReport {
             min_normal: f64::INFINITY,
             ..ContactReport::default()
@@ -541,4 +763,35 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             peak_torque: self.peak_torque,
         })
     }
+}
+
+/// x of A x = b for a 3 × 3 system, by Gaussian elimination with partial pivoting; `None` if A
+/// is singular (a pivot below 10⁻¹² of the largest entry) or not finite.
+fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
+    let scale = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    if !(scale.is_finite() && scale > 0.0) {
+        return None;
+    }
+    for c in 0..3 {
+        let p = (c..3).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[p][c].abs() <= 1e-12 * scale {
+            return None;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..3 {
+            let f = a[r][c] / a[c][c];
+            let pivot_row = a[c];
+            for (x, p) in a[r].iter_mut().zip(pivot_row).skip(c) {
+                *x -= f * p;
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = [0.0; 3];
+    for c in (0..3).rev() {
+        let tail: f64 = (c + 1..3).map(|k| a[c][k] * x[k]).sum();
+        x[c] = (b[c] - tail) / a[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }

@@ -1,13 +1,19 @@
 //! The reference robot walked on the spatial plant (`docs/SEPARATION.md`): the sagittal PDAC
-//! gait of `robots/gorilla2` on the 3-D tree `robots/gorilla2/spatial.urdf`.
+//! gait of `robots/gorilla2` on the 3-D tree `robots/gorilla2/spatial.urdf`, its lateral plane
+//! driven by the lateral controller (the CIPM of the spatial robot, the foot placement of
+//! Eq. 77 where the robot file names its joints).
 //!
 //! ```text
-//! cargo run --release -p pdac-sim --example spatial_walk [-- STEPS ROLL0 KNEE [ROLLRATE0]]
+//! cargo run --release -p pdac-sim --example spatial_walk \
+//!     [-- STEPS ROLL0 KNEE [ROLLRATE0]] [ROBOT.toml] [--free] [--trace]
 //! ```
 //!
-//! With a fourth number, the walk starts on the designed gait (no ramp) with the lateral joint
-//! at ROLL0 moving at ROLLRATE0; else from the first step's separatrix with the lateral joint
-//! at rest at ROLL0.
+//! ROLL0 outside (−1, 1) (e.g. 9) starts at rest at the lateral design's release angle. With a
+//! fourth number, the walk starts on the designed gait (no ramp) with the lateral joint at ROLL0
+//! moving at ROLLRATE0; else from the first step's separatrix with the lateral joint at rest at
+//! ROLL0. ROBOT.toml replaces `robots/gorilla2/spatial.toml` (e.g. `spatial-bent.toml`);
+//! `--free` leaves the lateral plane uncontrolled; `--trace` prints the lateral state and the
+//! joints every 40 ms.
 
 use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
@@ -107,6 +113,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|d| (d * 1e4).round() / 1e4)
             .collect::<Vec<_>>()
     );
+    for s in &w.steps {
+        println!(
+            "step {} C before {:.4} after {:.4} target {:.4} θ̇⁺ {:.4}",
+            s.step, s.c_before, s.c_after, s.c_target, s.theta_dot_plus
+        );
+    }
+    if std::env::args().any(|a| a == "--trace") {
+        let lat = spatial.views.lateral_joint;
+        let mut next = 0.0;
+        for x in &w.spatial_trace {
+            if x.t >= next {
+                println!(
+                    "t {:.3} step {} phi {:+.4} phid {:+.4} q {:?}",
+                    x.t,
+                    x.step,
+                    x.q[lat] + spatial.views.lateral_rest,
+                    x.qd[lat],
+                    x.q.iter()
+                        .map(|v| (v * 1e3).round() / 1e3)
+                        .collect::<Vec<_>>()
+                );
+                next = x.t + 0.04;
+            }
+        }
+    }
     println!("fell: {:?}", w.fell.map(|f| f.to_string()));
     Ok(())
 }

@@ -237,15 +237,30 @@ pub fn lateral_view(
     mass: f64,
     g: f64,
 ) -> Result<LateralView, SeparationError> {
-    if joint >= dof || !(mass > 0.0 && g > 0.0) {
+    lateral_view_at(model, &vec![0.0; dof], joint, mass, g)
+}
+
+/// [`lateral_view`] of the robot in `pose` (its lateral joint's entry ignored): the pendulum
+/// the robot is when every other joint holds its value in `pose`.
+pub fn lateral_view_at(
+    model: &mut Evaluator,
+    pose: &[f64],
+    joint: usize,
+    mass: f64,
+    g: f64,
+) -> Result<LateralView, SeparationError> {
+    let dof = pose.len();
+    if joint >= dof || !(mass > 0.0 && g > 0.0) || pose.iter().any(|v| !v.is_finite()) {
         return Err(SeparationError::Views(format!(
             "no lateral view of joint {joint} of {dof} with mass {mass} and gravity {g}"
         )));
     }
     let zero = vec![0.0; dof];
-    let mut quarter = zero.clone();
+    let mut upright = pose.to_vec();
+    upright[joint] = 0.0;
+    let mut quarter = upright.clone();
     quarter[joint] = core::f64::consts::FRAC_PI_2;
-    let at_zero = model.eval(&zero, &zero)?;
+    let at_zero = model.eval(&upright, &zero)?;
     let at_quarter = model.eval(&quarter, &zero)?;
     let (s, c) = (at_zero.gravity[joint], at_quarter.gravity[joint]);
     let l0 = s.hypot(c) / (mass * g);

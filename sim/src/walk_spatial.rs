@@ -5,13 +5,14 @@
 use pdac_codegen::dynamics::Options;
 use pdac_codegen::model::Robot;
 
-use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment, next_phase_a};
-use pdac_runtime::lateral::Step as LateralStep;
+use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
+use pdac_runtime::lateral::{Step as LateralStep, phase_time};
 use pdac_runtime::{LateralWalker, ReducedModel, sagittal};
 
 use crate::plant::lateral::lateral_planners;
 use crate::plant::spatial::{
-    ContactReport, Placement, SpatialPlant, SpatialPlantError, SpatialSample, SpatialSettings,
+    ContactReport, LateralNow, Placement, SpatialPlant, SpatialPlantError, SpatialSample,
+    SpatialSettings,
 };
 use crate::plant::{FallReason, Sample};
 use crate::robot::Walker;
@@ -48,6 +49,8 @@ pub struct SpatialRobot {
     pub mass: f64,
     /// The lateral placement's joints (swing, stance), if the file names them.
     pub placement: Option<(usize, usize)>,
+    /// The stance leg's line ([`SpatialPlant::line`]).
+    pub line: Vec<(usize, f64)>,
 }
 
 /// The file's form (see the reference robot's `spatial.toml`).
@@ -100,6 +103,8 @@ struct ServosSection {
     placement: Option<PlacementJoints>,
     #[serde(default)]
     balance: std::collections::BTreeMap<String, f64>,
+    #[serde(default)]
+    line: std::collections::BTreeMap<String, f64>,
 }
 
 #[derive(Debug, serde::Deserialize)]
@@ -197,13 +202,12 @@ impl SpatialRobot {
             .map(|p| p.inertial.mass)
             .sum();
         let mut model = pdac_codegen::dynamics::Dynamics::derive(&tree, &options).evaluator();
-        let view = crate::separation::lateral_view(&mut model, n, lateral_joint, mass, 9.81)
-            .map_err(|e| invalid(e.to_string()))?;
-        let views = Views {
+
+        let mut views = Views {
             sagittal_map,
             sagittal_passive: index(&file.views.sagittal_passive)?,
             lateral_joint,
-            lateral_rest: view.rest,
+            lateral_rest: 0.0,
         };
         let l = &file.legs;
         let legs = LegMap {
@@ -321,11 +325,31 @@ impl SpatialRobot {
                 offsets[j] += k * b;
             }
         }
+        // The lateral pendulum of the robot in its offset pose.
+        let view =
+            crate::separation::lateral_view_at(&mut model, &offsets, lateral_joint, mass, 9.81)
+                .map_err(|e| invalid(e.to_string()))?;
+        views.lateral_rest = view.rest;
         let placement = match &file.servos.placement {
             Some(p) => Some((index(&p.swing)?, index(&p.stance)?)),
             None => None,
         };
+        let line = file
+            .servos
+            .line
+            .iter()
+            .map(|(j, c)| {
+                if c.is_finite() && c.abs() <= 2.0 {
+                    Ok((index(j)?, *c))
+                } else {
+                    Err(invalid(format!(
+                        "the line factor {c} of '{j}' is not in [-2, 2]"
+                    )))
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(SpatialRobot {
+            line,
             placement,
             cipm: view,
             mass,
@@ -364,6 +388,8 @@ pub struct SpatialWalk<const N: usize> {
     pub openings: Vec<f64>,
     /// The opening ε of Eq. (77) behind each, NaN where none was found (rad).
     pub eps: Vec<f64>,
+    /// The θ⁻ each step was planned to end at (rad).
+    pub planned_theta_minus: Vec<f64>,
 }
 
 /// Why a spatial walk cannot start.
@@ -388,51 +414,78 @@ pub struct SpatialLateral<'a, L> {
     pub options: &'a Walk3dOptions,
 }
 
-/// The lateral foot placement of the spatial walk (Sec. 3.2.4 on the 3-D joints): from the
-/// lateral state (φ, φ̇) just after a contact, in the new stance foot's frame, the pendulum's
-/// phase B (the leg at l₀: the 3-D robot does not realise the CIPM's Δl, a fraction of a
-/// millimetre) comes to rest at φ₃ of D_B(φ₃) = −C_B; the phase A after it reaches the next
-/// contact at φ₁ with φ̇₁ = F_A(φ₁) ([`next_phase_a`]); Eq. (77) at that predicted contact gives
-/// the opening ε, and the landing foot's lateral displacement δw against the unopened leg
-/// ([`pdac_runtime::coupling::open_swing_leg`]). `t_s` holds the period it aims at.
-fn placement_rule<L: LateralWalker + 'static>(
+/// The lateral foot placement of the spatial walk (Sec. 3.2.4, Fig. 9, on the 3-D joints),
+/// chosen late in the step (at [`Placement::at`]) for the contact that ends it:
+///
+/// - the step's remaining time t_r from the sagittal model, ∫_θ^θ⁻ dθ/F(θ) at the measured
+///   constant (Eq. 49); the interval after the contact is aimed at the next step's period T_s
+///   as the sagittal controller will plan it (`next_period` of the step's θ⁻);
+/// - the lateral pendulum's phase A at its measured constant C_A = ½(Mφ̇)² − D(φ) (the leg at
+///   l₀: the 3-D robot does not realise the CIPM's Δl, a fraction of a millimetre) gives the
+///   angle φ₁ it reaches in t_r (through its rest angle first if it still rises), and φ̇₁;
+/// - Eq. (77) at that predicted contact gives the opening ε for which phase B and the next
+///   phase A last T_s, and the landing foot's lateral displacement δw against the unopened leg
+///   ([`pdac_runtime::coupling::open_swing_leg`]).
+///
+/// Each decision's ε is logged (NaN where none was found and the leg stays unopened).
+fn placement_rule<R, L, const N: usize>(
+    planner: R,
     lateral: L,
     copts: CouplingOptions,
     exact: bool,
-    t_s: std::rc::Rc<std::cell::Cell<f64>>,
+    next_period: impl Fn(f64) -> Option<f64> + 'static,
     eps_log: std::rc::Rc<std::cell::RefCell<Vec<f64>>>,
-) -> impl FnMut(f64, f64) -> Option<f64> {
-    move |phi, phi_dot| {
+) -> impl FnMut(LateralNow) -> Option<f64>
+where
+    R: ReducedModel<N> + 'static,
+    L: LateralWalker + 'static,
+{
+    move |now| {
         let make = |s: &LateralStep| lateral_planners(&lateral, s);
-        let (phi_b, phi_dot_b) = (-phi, -phi_dot);
-        let flat = LateralStep {
-            dl: 0.0,
-            ..lateral.step()
-        };
-        let (_, b) = make(&flat);
-        if !(phi_b < 0.0 && phi_dot_b > 0.0) {
-            eps_log.borrow_mut().push(f64::NAN);
-            return None;
-        }
-        let c_b = 0.5 * (b.m(phi_b) * phi_dot_b).powi(2) - b.d(phi_b);
-        let top = -1e-9;
-        if b.d(top) + c_b >= 0.0 {
-            eps_log.borrow_mut().push(f64::NAN);
-            return None;
-        }
-        let phi3 = pdac_runtime::roots::brent(|x| Some(b.d(x) + c_b), phi_b, top, 1e-14).ok()?;
-        let (next, _) = next_phase_a(&make, phi3, &copts).ok()?;
-        let (a, _) = make(&next);
-        let phi1_dot = a.f(next.phi1, -a.d(next.phi0))?;
-        let pre = PreContact {
-            phi1: next.phi1,
-            phi1_dot,
-            l_a: a.q(next.phi1)[1],
-            a1: a.dq_dtheta(next.phi1)[1],
-        };
-        let adj = foot_width_adjustment(&make, &pre, t_s.get(), &copts, exact).ok();
-        eps_log.borrow_mut().push(adj.map_or(f64::NAN, |a| a.eps));
-        adj.map(|a| a.phase_b.opening.width - copts.width)
+        let choice = (|| {
+            let c_now = planner.pdac_constant(now.theta, now.theta_dot);
+            let t_rest = sagittal::period(&planner, c_now, now.theta, now.theta_minus).ok()?;
+            let t_s = next_period(now.theta_minus)?;
+            let flat = LateralStep {
+                dl: 0.0,
+                ..lateral.step()
+            };
+            let (a, _) = make(&flat);
+            let c_a = a.pdac_constant(now.phi, now.phi_dot);
+            // Still rising toward the stance foot: the time up to the rest angle and back.
+            let (from, t_back) = if now.phi_dot >= 0.0 {
+                (now.phi, 0.0)
+            } else {
+                if a.d(1e-9) + c_a >= 0.0 {
+                    return None;
+                }
+                let rest = pdac_runtime::roots::brent(|x| Some(a.d(x) + c_a), 1e-9, now.phi, 1e-14)
+                    .ok()?;
+                (rest, phase_time(&a, c_a, rest, now.phi).ok()?)
+            };
+            let t_fall = t_rest - t_back;
+            if t_fall.is_nan() || t_fall <= 0.0 {
+                return None;
+            }
+            let phi1 = pdac_runtime::roots::brent(
+                |x| phase_time(&a, c_a, from, x).ok().map(|t| t - t_fall),
+                from + 1e-9,
+                0.6,
+                1e-12,
+            )
+            .ok()?;
+            let pre = PreContact {
+                phi1,
+                phi1_dot: a.f(phi1, c_a)?,
+                l_a: copts.l0,
+                a1: 0.0,
+            };
+            foot_width_adjustment(&make, &pre, t_s, &copts, exact).ok()
+        })();
+        eps_log
+            .borrow_mut()
+            .push(choice.map_or(f64::NAN, |c| c.eps));
+        choice.map(|c| c.phase_b.opening.width - copts.width)
     }
 }
 
@@ -445,7 +498,7 @@ fn placement_rule<L: LateralWalker + 'static>(
 /// ([`crate::walk3d::lateral_design`]); without it the lateral plane rocks freely with the legs
 /// unopened.
 #[allow(clippy::too_many_arguments)]
-pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
+pub fn walk_spatial<R, L, const N: usize>(
     robot: &R,
     spatial: &SpatialRobot,
     lateral: Option<SpatialLateral<'_, L>>,
@@ -454,7 +507,12 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
     settings: SpatialSettings,
     roll: Option<(f64, f64)>,
     progress: impl FnMut(usize),
-) -> Result<SpatialWalk<N>, SpatialWalkError> {
+) -> Result<SpatialWalk<N>, SpatialWalkError>
+where
+    R: Walker<N> + 'static,
+    R::Planner: 'static,
+    L: LateralWalker + 'static,
+{
     let (robot, design) = design(robot, cmd, opts.design_gamma)?;
     let phase = robot.phase();
     let cmd = &Command {
@@ -478,7 +536,6 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
         (t0, opts.start_theta_dot)
     };
     let planner = robot.planner();
-    let t_s = std::rc::Rc::new(std::cell::Cell::new(cmd.period));
     let eps_log = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
     let mut plant = SpatialPlant::new(
         robot.clone(),
@@ -501,7 +558,15 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
         },
         ..settings
     };
+    plant.line = spatial.line.clone();
     use crate::plant::Plant;
+    let mut ctl = controller(&robot, cmd, &design, opts)?;
+    let first = ctl.on_contact(plant.measured_constant());
+    let shadow = std::rc::Rc::new(std::cell::RefCell::new(ctl.clone()));
+    let achieved = std::rc::Rc::new(std::cell::Cell::new(1.0));
+    let aimed = std::rc::Rc::new(std::cell::Cell::new(
+        first.map_or(design.c_desired, |p| p.c_target),
+    ));
     if let Some(lat) = lateral {
         let lo = lat.options;
         // The first step as the controller will plan it, from the plant's constant.
@@ -522,23 +587,34 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
             exact_dl: lo.exact_dl,
             eps_max: lo.eps_max,
         };
+        // The next step as the controller will plan it: a copy kept in step with it (the same
+        // constants at the same contacts) plans from the constant the contact is aimed at.
+        // The contact's constant is predicted as the aimed one times what the last contact
+        // achieved of its aim (the 3-D impact is not the planar model's).
+        let (shadow, aimed, achieved) = (shadow.clone(), aimed.clone(), achieved.clone());
+        let next_planner = robot.planner();
+        let next_period = move |theta_minus: f64| -> Option<f64> {
+            let c = aimed.get() * achieved.get();
+            let plan = shadow.borrow().clone().on_contact(c)?;
+            sagittal::period(&next_planner, c, -theta_minus, plan.theta_minus).ok()
+        };
         if let (Some((swing, stance)), true) = (spatial.placement, lo.coupling) {
             plant.placement = Some(Placement {
                 swing,
                 stance,
+                at: 0.7,
                 choose: Box::new(placement_rule(
+                    robot.planner(),
                     lat.robot.clone(),
                     copts,
                     lo.exact_coupling,
-                    t_s.clone(),
+                    next_period,
                     eps_log.clone(),
                 )),
             });
         }
     }
-    let mut ctl = controller(&robot, cmd, &design, opts)?;
     let mut trace = vec![plant.sample(1)];
-    let first = ctl.on_contact(plant.measured_constant());
     let (records, fell) = step_loop(
         &mut plant,
         &mut ctl,
@@ -546,11 +622,13 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
         cmd.steps,
         &mut trace,
         |_, contact, _, next| {
-            // The next step's period (Eq. 49), which the placement aims the lateral plane at.
-            if let Some(t) = next.and_then(|p| {
-                sagittal::period(&planner, contact.c_after, contact.theta_plus, p.theta_minus).ok()
-            }) {
-                t_s.set(t);
+            shadow.borrow_mut().on_contact(contact.c_after);
+            let ratio = contact.c_after / aimed.get();
+            if ratio.is_finite() && ratio > 0.0 {
+                achieved.set(ratio.clamp(0.25, 4.0));
+            }
+            if let Some(p) = next {
+                aimed.set(p.c_target);
             }
             Ok(())
         },
@@ -566,6 +644,7 @@ pub fn walk_spatial<R: Walker<N>, L: LateralWalker + 'static, const N: usize>(
         trace,
         spatial_trace: std::mem::take(&mut plant.trace),
         openings: plant.openings.clone(),
+        planned_theta_minus: plant.planned.clone(),
         eps: eps_log.borrow().clone(),
     })
 }

@@ -137,25 +137,50 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     swing_start: f64,
     /// The lateral foot placement (module doc), if the lateral plane is controlled.
     pub placement: Option<Placement>,
-    /// This step's ramped joints: (joint, value at the step's start, target at its end).
-    ramps: Vec<(usize, f64, f64)>,
+    /// This step's ramped joints: (joint, from, to, over [x₀, x₁] of the step's progress).
+    ramps: Vec<(usize, f64, f64, f64, f64)>,
+    /// Whether this step's placement has been chosen.
+    placed: bool,
     /// The lateral displacement δw of each step's landing foot the placement chose (m).
     pub openings: Vec<f64>,
+    /// The θ⁻ each step was planned to end at (rad).
+    pub planned: Vec<f64>,
+    /// The stance leg's line: the passive coordinate is read as σ = q_pitch + Σ cⱼ (qⱼ − bⱼ)
+    /// (with a bent stance knee, c = −½ on it: the line from the ankle to the hip turns by
+    /// half the knee's change for equal shank and thigh).
+    pub line: Vec<(usize, f64)>,
 }
 
-/// The lateral foot placement: at each step's start, `choose` maps the lateral state
-/// (φ, φ̇) (the CIPM's angle from the stance foot, positive toward the swing foot) to the
-/// landing foot's lateral displacement δw (m, positive away from the stance foot) against
-/// the unopened leg; the `swing` joint (the swing hip roll) moves the foot there over the
-/// step, and the `stance` joint (the stance hip roll) returns from where the last step left it
-/// to its target. `None` from `choose` keeps the leg unopened.
+/// The lateral state at the placement's decision, for [`Placement::choose`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LateralNow {
+    /// φ: the CIPM's angle from the stance foot, positive toward the swing foot (rad).
+    pub phi: f64,
+    /// φ̇ (rad/s).
+    pub phi_dot: f64,
+    /// θ (rad).
+    pub theta: f64,
+    /// θ̇ (rad/s).
+    pub theta_dot: f64,
+    /// The step's θ⁻ (rad).
+    pub theta_minus: f64,
+}
+
+/// The lateral foot placement: once the step has reached `at` (of its progress x in θ),
+/// `choose` maps the lateral state ([`LateralNow`]) to the landing foot's lateral displacement
+/// δw (m, positive away from the stance foot) against the unopened leg; the `swing` joint (the
+/// swing hip roll) moves the foot there over the rest of the step. Before, it returns from
+/// where the last step left it to its offset, as the `stance` joint (the stance hip roll) does
+/// over the whole step. `None` from `choose` keeps the leg unopened.
 pub struct Placement {
     /// The joint that opens the swing leg.
     pub swing: usize,
     /// The stance leg's joint of the same kind.
     pub stance: usize,
-    /// δw(φ, φ̇).
-    pub choose: Box<dyn FnMut(f64, f64) -> Option<f64>>,
+    /// The progress x of the step at which the placement is chosen, in (0, 1).
+    pub at: f64,
+    /// δw(state).
+    pub choose: Box<dyn FnMut(LateralNow) -> Option<f64>>,
 }
 
 /// Why a spatial plant cannot be built.
@@ -265,8 +290,60 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             swing_start: 0.0,
             placement: None,
             ramps: Vec::new(),
+            placed: false,
             openings: Vec::new(),
+            planned: Vec::new(),
+            line: Vec::new(),
         })
+    }
+
+    /// The placement's decision ([`Placement`]) once the step's progress has reached its
+    /// `at`: δw from `choose`, turned into the swing joint's target by ∂y/∂q_swing of the swing
+    /// foot (a central difference), and the joint's ramp from its present target to it over
+    /// the rest of the step.
+    fn place(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        theta: f64,
+        theta_dot: f64,
+        span: (f64, f64),
+    ) -> Result<(), FallReason> {
+        let Some(pl) = &mut self.placement else {
+            self.placed = true;
+            return Ok(());
+        };
+        let at = pl.at.clamp(0.05, 0.95);
+        if (theta - span.0) < at * (span.1 - span.0) {
+            return Ok(());
+        }
+        self.placed = true;
+        let lat = self.views.lateral_joint;
+        let now = LateralNow {
+            phi: q[lat] + self.views.lateral_rest,
+            phi_dot: qd[lat],
+            theta,
+            theta_dot,
+            theta_minus: span.1,
+        };
+        let dw = (pl.choose)(now).unwrap_or(0.0);
+        let sw = pl.swing;
+        let h = 1e-6;
+        let mut qp = q.to_vec();
+        qp[sw] += h;
+        let yp = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
+        qp[sw] -= 2.0 * h;
+        let ym = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
+        let dy = (yp - ym) / (2.0 * h);
+        if dy.abs() < 1e-6 {
+            return Err(FallReason::NumericalFailure);
+        }
+        let from = self.targets(theta, span).0[sw];
+        self.ramps.retain(|r| r.0 != sw);
+        self.ramps
+            .push((sw, from, self.offsets[sw] + dw / dy, at, 1.0));
+        self.openings.push(dw);
+        Ok(())
     }
 
     /// Set the lateral joint to `angle` moving at `rate` (rad, rad/s), the rest unchanged.
@@ -275,7 +352,8 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         self.qd[self.views.lateral_joint] = rate;
     }
 
-    /// The sagittal coordinates s = A⁺ (q − b) of a spatial pose.
+    /// The sagittal coordinates s = A⁺ (q − b) of a spatial pose, the passive one read as the
+    /// stance leg's line, σ = s_p + Σ cⱼ (qⱼ − bⱼ) ([`SpatialPlant::line`]).
     fn sagittal(&self, q: &[f64]) -> [f64; N] {
         let mut s = [0.0; N];
         for (j, sj) in s.iter_mut().enumerate() {
@@ -283,14 +361,22 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
                 .map(|i| self.left_inverse[(j, i)] * (q[i] - self.offsets[i]))
                 .sum();
         }
+        let p = self.robot.passive();
+        for &(j, c) in &self.line {
+            s[p] += c * (q[j] - self.offsets[j]);
+        }
         s
     }
 
-    /// The sagittal velocities ṡ = A⁺ q̇.
+    /// The sagittal velocities ṡ = A⁺ q̇, σ̇ = ṡ_p + Σ cⱼ q̇ⱼ.
     fn sagittal_rate(&self, qd: &[f64]) -> [f64; N] {
         let mut s = [0.0; N];
         for (j, sj) in s.iter_mut().enumerate() {
             *sj = (0..self.n).map(|i| self.left_inverse[(j, i)] * qd[i]).sum();
+        }
+        let p = self.robot.passive();
+        for &(j, c) in &self.line {
+            s[p] += c * qd[j];
         }
         s
     }
@@ -341,18 +427,20 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         }
         let width = span.1 - span.0;
         if width.abs() > 1e-12 {
-            // s(x) = x³(10 − 15x + 6x²): level at both ends with its second derivative.
-            let x = ((theta - span.0) / width).clamp(0.0, 1.0);
-            let inside = if x > 0.0 && x < 1.0 { 1.0 } else { 0.0 };
-            let (sx, dsx, ddsx) = (
-                x * x * x * (10.0 - 15.0 * x + 6.0 * x * x),
-                inside * 30.0 * x * x * (1.0 - x) * (1.0 - x),
-                inside * 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x),
-            );
-            for &(j, from, to) in &self.ramps {
-                q[j] = from + (to - from) * sx;
-                u[j] = (to - from) * dsx / width;
-                w[j] = (to - from) * ddsx / (width * width);
+            for &(j, from, to, x0, x1) in &self.ramps {
+                // s(y) = y³(10 − 15y + 6y²), y = (x − x₀)/(x₁ − x₀): level at both ends with
+                // its second derivative.
+                let len = (x1 - x0) * width;
+                let y = ((theta - span.0 - x0 * width) / len).clamp(0.0, 1.0);
+                let inside = if y > 0.0 && y < 1.0 { 1.0 } else { 0.0 };
+                let (sy, dsy, ddsy) = (
+                    y * y * y * (10.0 - 15.0 * y + 6.0 * y * y),
+                    inside * 30.0 * y * y * (1.0 - y) * (1.0 - y),
+                    inside * 60.0 * y * (1.0 - y) * (1.0 - 2.0 * y),
+                );
+                q[j] = from + (to - from) * sy;
+                u[j] = (to - from) * dsy / len;
+                w[j] = (to - from) * ddsy / (len * len);
             }
         }
         if let Some((k, amp)) = self.settings.clearance {
@@ -407,17 +495,37 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
                 }
             }
         }
-        // q̈ₐ = kₐ q̈_pitch + rₐ: θ̈ = (q̈_pitch − w_pitch θ̇²)/u_pitch.
+        // Each actuated joint's servo: q̈ᵢ = uᵢ θ̈ + wᵢ θ̇² + PDᵢ.
+        let mut pd = vec![0.0; n];
+        for i in 0..n {
+            if i == pitch || i == roll || Some(i) == task_joint {
+                continue;
+            }
+            let rate = u[i] * theta_dot + task_joint.map_or(0.0, |t| follow[i] * qd[t]);
+            pd[i] = kp * (qt[i] - q[i]) + kd * (rate - qd[i]);
+        }
+        // θ from the passive coordinate σ = q_pitch + Σ cⱼ (qⱼ − bⱼ) (the stance leg's line):
+        // σ̈ = u_pitch θ̈ + w_pitch θ̇² with q̈ⱼ from their servos gives θ̈ = (q̈_pitch + e)/u′,
+        // u′ = u_pitch − Σ cⱼ uⱼ and e = Σ cⱼ (wⱼ θ̇² + PDⱼ) − w_pitch θ̇².
+        let td2 = theta_dot * theta_dot;
+        let mut slope_eff = slope;
+        let mut e = -w[pitch] * td2;
+        for &(j, c) in &self.line {
+            slope_eff -= c * u[j];
+            e += c * (w[j] * td2 + pd[j]);
+        }
+        if slope_eff.abs() < 1e-9 {
+            return None;
+        }
+        // q̈ₐ = kₐ q̈_pitch + rₐ.
         let mut k = vec![0.0; n];
         let mut r = vec![0.0; n];
         for i in 0..n {
             if i == pitch || i == roll || Some(i) == task_joint {
                 continue;
             }
-            k[i] = u[i] / slope;
-            let rate = u[i] * theta_dot + task_joint.map_or(0.0, |t| follow[i] * qd[t]);
-            let pd = kp * (qt[i] - q[i]) + kd * (rate - qd[i]);
-            r[i] = w[i] * theta_dot * theta_dot - k[i] * w[pitch] * theta_dot * theta_dot + pd;
+            k[i] = u[i] / slope_eff;
+            r[i] = k[i] * e + w[i] * td2 + pd[i];
         }
         // The unknowns x = (q̈_roll, q̈_pitch[, q̈_task]), q̈ = P x + r with the columns of P
         // e_roll, k + e_pitch[, e_task]: the passive rows Mₚ q̈ = Gₚ − Cₚ, and the swing
@@ -463,11 +571,12 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             let z_t = lift * sn + z0 * h;
             let dz = (lift * pi * cs + z0 * dh) / width;
             let ddz = (-lift * pi * pi * sn + z0 * ddh) / (width * width);
-            let rhs = ddz * theta_dot * theta_dot - dz * w[pitch] * theta_dot * theta_dot / slope
+            let rhs = ddz * td2
+                + dz * e / slope_eff
                 + kd * (dz * theta_dot - z_dot)
                 + kp * (z_t - pos[2]);
             a[2] = col(&jz);
-            a[2][1] -= dz / slope;
+            a[2][1] -= dz / slope_eff;
             b[2] = rhs - hz - (0..n).map(|j| jz[j] * r[j]).sum::<f64>();
             3
         } else {
@@ -564,7 +673,10 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
     fn measured_constant(&self) -> f64 {
         let p = self.views.sagittal_passive;
         let l: f64 = match self.model.borrow_mut().eval(&self.q, &self.qd) {
-            Ok(s) => (0..self.n).map(|j| s.mass_matrix[p][j] * self.qd[j]).sum(),
+            Ok(s) => (0..self.n)
+                .filter(|&j| j != self.views.lateral_joint)
+                .map(|j| s.mass_matrix[p][j] * self.qd[j])
+                .sum(),
             Err(_) => return f64::NAN,
         };
         0.5 * l * l - self.phase.d(self.theta())
@@ -597,6 +709,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
         let t0 = self.t;
         self.peak_torque = 0.0;
         let q_start = self.q.clone();
+        self.planned.push(theta_minus);
         self.swing_start = self
             .swing_point(&q_start)
             .ok_or(FallReason::NumericalFailure)?[2];
@@ -611,30 +724,17 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             if !(in_views || task || j == pitch || j == roll)
                 && self.settings.swing_height.is_some()
             {
-                self.ramps.push((j, start, self.offsets[j]));
+                self.ramps.push((j, start, self.offsets[j], 0.0, 1.0));
             }
         }
-        if let Some(pl) = &mut self.placement {
-            let lat = self.views.lateral_joint;
-            let phi = q_start[lat] + self.views.lateral_rest;
-            let dw = (pl.choose)(phi, self.qd[lat]).unwrap_or(0.0);
-            let (sw, stj) = (pl.swing, pl.stance);
-            // ∂y/∂q_swing of the swing foot, by a central difference.
-            let h = 1e-6;
-            let mut qp = q_start.clone();
-            qp[sw] += h;
-            let yp = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
-            qp[sw] -= 2.0 * h;
-            let ym = self.swing_point(&qp).ok_or(FallReason::NumericalFailure)?[1];
-            let dy = (yp - ym) / (2.0 * h);
-            if dy.abs() < 1e-6 {
-                return Err(FallReason::NumericalFailure);
-            }
+        self.placed = false;
+        if let Some(pl) = &self.placement {
+            let (sw, stj, at) = (pl.swing, pl.stance, pl.at);
             self.ramps.retain(|r| r.0 != sw && r.0 != stj);
             self.ramps
-                .push((sw, q_start[sw], self.offsets[sw] + dw / dy));
-            self.ramps.push((stj, q_start[stj], self.offsets[stj]));
-            self.openings.push(dw);
+                .push((sw, q_start[sw], self.offsets[sw], 0.0, at.clamp(0.05, 0.95)));
+            self.ramps
+                .push((stj, q_start[stj], self.offsets[stj], 0.0, 1.0));
         }
         let mut report = ContactReport {
             min_normal: f64::INFINITY,
@@ -658,6 +758,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             }
             if self.t - t0 > 5.0 {
                 return Err(FallReason::Stalled { time: self.t - t0 });
+            }
+            if !self.placed {
+                self.place(&q, &qd, theta, theta_dot, span)?;
             }
             // The stance contact at this state.
             let (qdd, peak) = self
@@ -794,4 +897,39 @@ fn solve3(mut a: [[f64; 3]; 3], mut b: [f64; 3]) -> Option<[f64; 3]> {
         x[c] = (b[c] - tail) / a[c][c];
     }
     x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::solve3;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Gaussian elimination against nalgebra's LU on random well-conditioned systems.
+        #[test]
+        fn solve3_is_nalgebras_lu(
+            entries in proptest::array::uniform9(-10.0f64..10.0),
+            b in proptest::array::uniform3(-10.0f64..10.0),
+        ) {
+            let a = [
+                [entries[0] + 25.0, entries[1], entries[2]],
+                [entries[3], entries[4] - 25.0, entries[5]],
+                [entries[6], entries[7], entries[8] + 25.0],
+            ];
+            let m = nalgebra::Matrix3::from_fn(|i, j| a[i][j]);
+            let want = m.lu().solve(&nalgebra::Vector3::from(b)).unwrap();
+            let got = solve3(a, b).unwrap();
+            for i in 0..3 {
+                prop_assert!((got[i] - want[i]).abs() < 1e-12 * (1.0 + want[i].abs()));
+            }
+        }
+    }
+
+    #[test]
+    fn solve3_refuses_a_singular_system() {
+        let a = [[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 1.0, 1.0]];
+        assert!(solve3(a, [1.0, 2.0, 3.0]).is_none());
+        assert!(solve3([[f64::NAN; 3]; 3], [0.0; 3]).is_none());
+        assert!(solve3([[0.0; 3]; 3], [0.0; 3]).is_none());
+    }
 }

@@ -300,6 +300,8 @@ pub struct SagittalController<W: Walker<N>, const N: usize> {
     c_step: f64,
     /// Steps begun so far.
     steps: usize,
+    /// The factor the predicted impact gain is scaled by ([`SagittalController::set_gain_scale`]).
+    gain_scale: f64,
 }
 
 impl<W: Walker<N>, const N: usize> SagittalController<W, N> {
@@ -341,6 +343,7 @@ impl<W: Walker<N>, const N: usize> SagittalController<W, N> {
             ramp,
             c_step: cmd.c_desired,
             steps: 0,
+            gain_scale: 1.0,
         })
     }
 
@@ -357,6 +360,21 @@ impl<W: Walker<N>, const N: usize> SagittalController<W, N> {
     /// The options.
     pub fn options(&self) -> &ControllerOptions {
         &self.opts
+    }
+
+    /// Scale the impact gain the stabiliser predicts with, H → k H (1 at construction): for a
+    /// plant whose impacts keep more or less of θ̇ than the model's, with k measured there (the
+    /// whole robot in 3-D, whose lateral velocity at the contact changes the sagittal one).
+    /// Ignored unless finite and positive.
+    pub fn set_gain_scale(&mut self, k: f64) {
+        if k.is_finite() && k > 0.0 {
+            self.gain_scale = k;
+        }
+    }
+
+    /// The factor the predicted impact gain is scaled by.
+    pub fn gain_scale(&self) -> f64 {
+        self.gain_scale
     }
 
     /// The constant aimed at for step i (Eq. 44 for (Tᵈ, λᵢ)).
@@ -387,10 +405,13 @@ impl<W: Walker<N>, const N: usize> SagittalController<W, N> {
     pub fn choose_step(&self, i: usize, c: f64) -> Option<(Option<Clamp>, f64)> {
         let nominal = self.nominal_of(i).max(self.opts.theta_min);
         let c_target = self.target_of(i + 1);
-        let gain = self.opts.gain;
+        let (gain, k) = (self.opts.gain, self.gain_scale);
         let choice = stabilising_step_mapped(
             &self.planner,
-            |t| gain.at(&self.robot, t),
+            |t| {
+                let (tp, h) = gain.at(&self.robot, t);
+                (tp, k * h)
+            },
             c,
             c_target,
             self.opts.theta_min,
@@ -415,7 +436,10 @@ impl<W: Walker<N>, const N: usize> SagittalController<W, N> {
     pub fn constant_after(&self, c: f64, theta: f64) -> Option<f64> {
         let v = self.planner.f(theta, c)?;
         let (theta_plus, h) = self.opts.gain.at(&self.robot, theta);
-        Some(self.planner.pdac_constant(theta_plus, h * v))
+        Some(
+            self.planner
+                .pdac_constant(theta_plus, self.gain_scale * h * v),
+        )
     }
 
     /// The step angle in [θ_min, RANGE.1] that maximises the constant after the impact for a

@@ -12,8 +12,9 @@
 //! fourth number, the walk starts on the designed gait (no ramp) with the lateral joint at ROLL0
 //! moving at ROLLRATE0; else from the first step's separatrix with the lateral joint at rest at
 //! ROLL0. ROBOT.toml replaces `robots/gorilla2/spatial.toml` (e.g. `spatial-bent.toml`);
-//! `--free` leaves the lateral plane uncontrolled; `--trace` prints the lateral state and the
-//! joints every 40 ms.
+//! KNEE replaces the file's clearance bend. `--free` leaves the lateral plane uncontrolled;
+//! `--no-adapt` keeps the sagittal controller's impact gain the model's (else it is scaled by
+//! the one each contact showed); `--trace` prints the lateral state and the joints every 40 ms.
 
 use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
@@ -29,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let steps = args.first().copied().unwrap_or(25.0) as usize;
     let roll0 = args.get(1).copied().filter(|r| r.abs() < 1.0);
-    let knee = args.get(2).copied().unwrap_or(0.3);
+    let knee = args.get(2).copied();
     let rate = args.get(3).copied();
     let path = std::env::args()
         .find(|a| a.ends_with(".toml"))
@@ -39,7 +40,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
     let spatial = SpatialRobot::load(&path)?;
     let settings = SpatialSettings {
-        clearance: spatial.clearance.map(|(j, _)| (j, knee)),
+        clearance: spatial.clearance.map(|(j, b)| (j, knee.unwrap_or(b))),
+        adapt_gain: std::env::args().all(|a| a != "--no-adapt"),
         ..SpatialSettings::default()
     };
     let cmd = Command {
@@ -73,9 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         |_| {},
     )?;
     println!(
-        "| step | length (m) | period (s) | θ⁻ | C after | roll at contact | foot width (m) | min normal (N) | max friction | max yaw moment (N m) | yaw impulse (N m s) |"
+        "| step | length (m) | period (s) | θ⁻ | C after | roll at contact | foot width (m) | min normal (N) | max friction | max yaw moment (N m) | yaw impulse (N m s) | clearance (mm) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (i, s) in w.steps.iter().enumerate() {
         let (c, imp) = (&w.contacts[i], &w.impacts[i]);
         let roll = w
@@ -85,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .find(|x| x.step == s.step)
             .map_or(f64::NAN, |x| x.q[0]);
         println!(
-            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.1} | {:.3} | {:.3} | {:.4} |",
+            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.1} | {:.3} | {:.3} | {:.4} | {:.1} |",
             s.step,
             s.step_length,
             s.period,
@@ -96,7 +98,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.min_normal,
             c.max_friction,
             c.max_yaw_moment,
-            imp.yaw_impulse
+            imp.yaw_impulse,
+            1e3 * c.min_clearance
         );
     }
     println!(
@@ -106,17 +109,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(|d| (d * 1e4).round() / 10.0)
             .collect::<Vec<_>>()
     );
-    println!(
-        "eps (rad): {:?}",
-        w.eps
-            .iter()
-            .map(|d| (d * 1e4).round() / 1e4)
-            .collect::<Vec<_>>()
-    );
+    for (i, p) in w.placements.iter().enumerate() {
+        println!(
+            "placement {}: ε {:.4} remaining {:.3} s next period {:.3} s φ₁ {:.4} predicted interval {:.3} s, φ̇₂ {:.4} φ₃ {:.4} in {:.3} s, k {:.3}",
+            i + 1,
+            p.eps,
+            p.remaining,
+            p.next_period,
+            p.phi1,
+            p.period,
+            p.phi2_dot,
+            p.phi3,
+            p.t_b,
+            p.energy_factor
+        );
+    }
     for s in &w.steps {
         println!(
-            "step {} C before {:.4} after {:.4} target {:.4} θ̇⁺ {:.4}",
-            s.step, s.c_before, s.c_after, s.c_target, s.theta_dot_plus
+            "step {} C before {:.4} after {:.4} target {:.4} θ̇⁺ {:.4} θ⁻ planned {:.4} reached {:.4}",
+            s.step,
+            s.c_before,
+            s.c_after,
+            s.c_target,
+            s.theta_dot_plus,
+            w.planned_theta_minus
+                .get(s.step - 1)
+                .copied()
+                .unwrap_or(f64::NAN),
+            s.theta_minus
         );
     }
     if std::env::args().any(|a| a == "--trace") {

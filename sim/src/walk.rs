@@ -869,6 +869,7 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
         first,
         cmd.steps,
         &mut trace,
+        |_, _| {},
         |_, _, _, _| Ok(()),
         progress,
     );
@@ -892,12 +893,16 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
 /// `at_contact(i, contact, t_start, next)` for what else happens there (the 3-D walk's lateral
 /// plane; `t_start` is when step i began), whose result is kept with the step's record. Ends
 /// after `steps` steps or at the first fall (the stabiliser finding no step angle is one).
+/// `before_plan(contact, ctl)` runs at each contact before the controller's update, for a walk
+/// that adapts the controller to what the contact measured (the spatial walk's impact gain).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
     plant: &mut dyn Plant<N>,
     ctl: &mut SagittalController<R, N>,
     first: Option<StepPlan>,
     steps: usize,
     trace: &mut Vec<Sample<N>>,
+    mut before_plan: impl FnMut(&Contact, &mut SagittalController<R, N>),
     mut at_contact: impl FnMut(usize, &Contact, f64, Option<&StepPlan>) -> Result<T, FallReason>,
     mut progress: impl FnMut(usize),
 ) -> (Vec<(StepRecord, T)>, Option<FallReason>) {
@@ -914,6 +919,7 @@ pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
             Err(e) => return (records, Some(e)),
         };
         c = contact.c_after;
+        before_plan(&contact, ctl);
         plan = ctl.on_contact(c);
         let extra = match at_contact(i, &contact, t_prev, plan.as_ref()) {
             Ok(x) => x,

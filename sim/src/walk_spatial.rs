@@ -6,7 +6,7 @@ use pdac_codegen::dynamics::Options;
 use pdac_codegen::model::Robot;
 
 use pdac_runtime::coupling::{CouplingOptions, PreContact, foot_width_adjustment};
-use pdac_runtime::lateral::{Step as LateralStep, phase_time};
+use pdac_runtime::lateral::{Step as LateralStep, contact_angles, phase_time};
 use pdac_runtime::{LateralWalker, ReducedModel, sagittal};
 
 use crate::plant::lateral::lateral_planners;
@@ -386,8 +386,8 @@ pub struct SpatialWalk<const N: usize> {
     pub spatial_trace: Vec<SpatialSample>,
     /// The landing foot's lateral displacement δw the placement chose, one per step (m).
     pub openings: Vec<f64>,
-    /// The opening ε of Eq. (77) behind each, NaN where none was found (rad).
-    pub eps: Vec<f64>,
+    /// The placement's decisions, one per step (NaN where it found none).
+    pub placements: Vec<PlacementRecord>,
     /// The θ⁻ each step was planned to end at (rad).
     pub planned_theta_minus: Vec<f64>,
 }
@@ -414,6 +414,30 @@ pub struct SpatialLateral<'a, L> {
     pub options: &'a Walk3dOptions,
 }
 
+/// One decision of the spatial walk's lateral placement ([`placement_rule`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacementRecord {
+    /// The opening ε of Eq. (77) (rad).
+    pub eps: f64,
+    /// The step's remaining time predicted at the decision (s).
+    pub remaining: f64,
+    /// The next step's period the lateral plane is aimed at (s).
+    pub next_period: f64,
+    /// The lateral angle predicted at the contact (rad).
+    pub phi1: f64,
+    /// The interval to the next contact predicted with ε, Eq. (76)'s left side (s).
+    pub period: f64,
+    /// The rest angle of the phase B after the contact, predicted (rad, in the new foot's
+    /// frame: negative).
+    pub phi3: f64,
+    /// The time of that phase B, predicted (s).
+    pub t_b: f64,
+    /// φ̇₂ after the contact, predicted (rad/s).
+    pub phi2_dot: f64,
+    /// The factor on the predicted φ̇₁ learnt from the last contact's rest angle.
+    pub energy_factor: f64,
+}
+
 /// The lateral foot placement of the spatial walk (Sec. 3.2.4, Fig. 9, on the 3-D joints),
 /// chosen late in the step (at [`Placement::at`]) for the contact that ends it:
 ///
@@ -422,7 +446,10 @@ pub struct SpatialLateral<'a, L> {
 ///   as the sagittal controller will plan it (`next_period` of the step's θ⁻);
 /// - the lateral pendulum's phase A at its measured constant C_A = ½(Mφ̇)² − D(φ) (the leg at
 ///   l₀: the 3-D robot does not realise the CIPM's Δl, a fraction of a millimetre) gives the
-///   angle φ₁ it reaches in t_r (through its rest angle first if it still rises), and φ̇₁;
+///   angle φ₁ it reaches in t_r (through its rest angle first if it still rises) where the
+///   swing foot's height is a task that lands it at θ⁻ (`by_height`), or else the pendulum's
+///   contact angle for the unopened feet, where the legs' geometry puts the foot down; and φ̇₁
+///   there, times the factor k the last contact's observed rest angle implies;
 /// - Eq. (77) at that predicted contact gives the opening ε for which phase B and the next
 ///   phase A last T_s, and the landing foot's lateral displacement δw against the unopened leg
 ///   ([`pdac_runtime::coupling::open_swing_leg`]).
@@ -434,14 +461,35 @@ fn placement_rule<R, L, const N: usize>(
     copts: CouplingOptions,
     exact: bool,
     next_period: impl Fn(f64) -> Option<f64> + 'static,
-    eps_log: std::rc::Rc<std::cell::RefCell<Vec<f64>>>,
+    by_height: bool,
+    eps_log: std::rc::Rc<std::cell::RefCell<Vec<PlacementRecord>>>,
 ) -> impl FnMut(LateralNow) -> Option<f64>
 where
     R: ReducedModel<N> + 'static,
     L: LateralWalker + 'static,
 {
-    move |now| {
+    // The lateral energy the contacts actually leave, against the pendulum's prediction: the
+    // factor k on φ̇₁ for which the predicted φ̇₂ is the one the observed rest angle implies.
+    let mut k_lat = 1.0f64;
+    let mut predicted: Option<f64> = None;
+    move |now: LateralNow| {
         let make = |s: &LateralStep| lateral_planners(&lateral, s);
+        if let Some(pred) = predicted.take() {
+            let flat = LateralStep {
+                dl: 0.0,
+                ..lateral.step()
+            };
+            let (_, b) = make(&flat);
+            let (phi2, phi3) = (-now.start.0, -now.lowest);
+            let lift = b.d(phi2) - b.d(phi3);
+            if now.phi_dot > 0.0 && phi2 < phi3 && phi3 < 0.0 && lift > 0.0 {
+                let effective = (2.0 * lift).sqrt() / b.m(phi2);
+                let k = k_lat * effective / pred;
+                if k.is_finite() && k > 0.5 && k < 2.0 {
+                    k_lat = k;
+                }
+            }
+        }
         let choice = (|| {
             let c_now = planner.pdac_constant(now.theta, now.theta_dot);
             let t_rest = sagittal::period(&planner, c_now, now.theta, now.theta_minus).ok()?;
@@ -452,40 +500,58 @@ where
             };
             let (a, _) = make(&flat);
             let c_a = a.pdac_constant(now.phi, now.phi_dot);
-            // Still rising toward the stance foot: the time up to the rest angle and back.
-            let (from, t_back) = if now.phi_dot >= 0.0 {
-                (now.phi, 0.0)
-            } else {
-                if a.d(1e-9) + c_a >= 0.0 {
+            let phi1 = if by_height {
+                // Still rising toward the stance foot: the time up to the rest angle and back.
+                let (from, t_back) = if now.phi_dot >= 0.0 {
+                    (now.phi, 0.0)
+                } else {
+                    if a.d(1e-9) + c_a >= 0.0 {
+                        return None;
+                    }
+                    let rest =
+                        pdac_runtime::roots::brent(|x| Some(a.d(x) + c_a), 1e-9, now.phi, 1e-14)
+                            .ok()?;
+                    (rest, phase_time(&a, c_a, rest, now.phi).ok()?)
+                };
+                let t_fall = t_rest - t_back;
+                if t_fall.is_nan() || t_fall <= 0.0 {
                     return None;
                 }
-                let rest = pdac_runtime::roots::brent(|x| Some(a.d(x) + c_a), 1e-9, now.phi, 1e-14)
-                    .ok()?;
-                (rest, phase_time(&a, c_a, rest, now.phi).ok()?)
+                pdac_runtime::roots::brent(
+                    |x| phase_time(&a, c_a, from, x).ok().map(|t| t - t_fall),
+                    from + 1e-9,
+                    0.6,
+                    1e-12,
+                )
+                .ok()?
+            } else {
+                // The swing foot lands where the legs' geometry puts it down: the pendulum's
+                // contact angle for the unopened feet.
+                contact_angles(copts.l0, 0.0, copts.width)?.0.max(now.phi)
             };
-            let t_fall = t_rest - t_back;
-            if t_fall.is_nan() || t_fall <= 0.0 {
-                return None;
-            }
-            let phi1 = pdac_runtime::roots::brent(
-                |x| phase_time(&a, c_a, from, x).ok().map(|t| t - t_fall),
-                from + 1e-9,
-                0.6,
-                1e-12,
-            )
-            .ok()?;
             let pre = PreContact {
                 phi1,
-                phi1_dot: a.f(phi1, c_a)?,
+                phi1_dot: k_lat * a.f(phi1, c_a)?,
                 l_a: copts.l0,
                 a1: 0.0,
             };
-            foot_width_adjustment(&make, &pre, t_s, &copts, exact).ok()
+            let adj = foot_width_adjustment(&make, &pre, t_s, &copts, exact).ok();
+            Some((adj, t_rest, t_s, phi1))
         })();
-        eps_log
-            .borrow_mut()
-            .push(choice.map_or(f64::NAN, |c| c.eps));
-        choice.map(|c| c.phase_b.opening.width - copts.width)
+        let (adj, t_rest, t_s, phi1) = choice.unwrap_or((None, f64::NAN, f64::NAN, f64::NAN));
+        predicted = adj.map(|a| a.phase_b.phi2_dot);
+        eps_log.borrow_mut().push(PlacementRecord {
+            eps: adj.map_or(f64::NAN, |a| a.eps),
+            remaining: t_rest,
+            next_period: t_s,
+            phi1,
+            period: adj.map_or(f64::NAN, |a| a.period),
+            phi3: adj.map_or(f64::NAN, |a| a.phase_b.step.phi3),
+            t_b: adj.map_or(f64::NAN, |a| a.phase_b.t_b),
+            phi2_dot: adj.map_or(f64::NAN, |a| a.phase_b.phi2_dot),
+            energy_factor: k_lat,
+        });
+        adj.map(|a| a.phase_b.opening.width - copts.width)
     }
 }
 
@@ -609,6 +675,7 @@ where
                     copts,
                     lo.exact_coupling,
                     next_period,
+                    spatial.swing_height.is_some(),
                     eps_log.clone(),
                 )),
             });
@@ -621,6 +688,19 @@ where
         first,
         cmd.steps,
         &mut trace,
+        |contact, ctl| {
+            // The impact gain the contact showed: the k for which the model's prediction,
+            // θ̇⁺ = k H(θ⁻) F(θ⁻, C⁻), lands on the measured constant after it.
+            if settings.adapt_gain {
+                let (tp, h) = ctl.options().gain.at(ctl.robot(), contact.theta_minus);
+                let planner = ctl.robot().planner();
+                let before = planner.f(contact.theta_minus, contact.c_before);
+                let after = planner.f(tp, contact.c_after);
+                if let (Some(v), Some(w)) = (before, after) {
+                    ctl.set_gain_scale(w / (h * v));
+                }
+            }
+        },
         |_, contact, _, next| {
             shadow.borrow_mut().on_contact(contact.c_after);
             let ratio = contact.c_after / aimed.get();
@@ -645,6 +725,6 @@ where
         spatial_trace: std::mem::take(&mut plant.trace),
         openings: plant.openings.clone(),
         planned_theta_minus: plant.planned.clone(),
-        eps: eps_log.borrow().clone(),
+        placements: eps_log.borrow().clone(),
     })
 }

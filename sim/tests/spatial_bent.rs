@@ -108,5 +108,5 @@ fn the_swing_foots_height_task_ends_the_step_at_the_planned_angle() {
     );
     // The placement chose an opening for the contact.
     assert_eq!(w.openings.len(), 1);
-    assert!(w.eps[0].is_finite());
+    assert!(w.placements[0].eps.is_finite());
 }

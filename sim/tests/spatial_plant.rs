@@ -82,3 +82,53 @@ fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
     }
     assert!(checked > 100, "{checked} states checked");
 }
+
+/// The lateral plane on the spatial plant, driven by the foot placement (Eq. 77 on the swing
+/// hip roll): each decision's predicted interval to the next contact is the lateral interval
+/// the plant then takes, within 5 % once the start's transient has passed, and the walk takes
+/// its first seven steps (without the placement it falls in its fifth).
+#[test]
+fn the_lateral_placement_times_the_next_contact() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let spatial = SpatialRobot::load(&path).unwrap();
+    let mut lateral = Lateral::default();
+    lateral.params.m_body = spatial.mass;
+    lateral.params.Ixx_body = spatial.cipm.inertia;
+    lateral.params.l0 = spatial.cipm.l0;
+    let lateral_opts = pdac_sim::walk3d::Walk3dOptions {
+        foot_width: 2.0 * spatial.cipm.l0 * spatial.cipm.rest.sin(),
+        ..pdac_sim::walk3d::Walk3dOptions::default()
+    };
+    let cmd = Command {
+        steps: 7,
+        ..Command::default()
+    };
+    let w = walk_spatial(
+        &Sagittal::default(),
+        &spatial,
+        Some(SpatialLateral {
+            robot: &lateral,
+            options: &lateral_opts,
+        }),
+        &cmd,
+        &WalkOptions::default(),
+        SpatialSettings::default(),
+        None,
+        |_| {},
+    )
+    .unwrap();
+    assert!(w.fell.is_none(), "{:?}", w.fell);
+    assert_eq!(w.placements.len(), 7);
+    for k in 2..=6 {
+        let (predicted, taken) = (w.placements[k - 1].period, w.steps[k].period);
+        assert!(
+            (predicted - taken).abs() < 0.05 * taken,
+            "decision {k}: predicted {predicted} s, taken {taken} s"
+        );
+    }
+    // Every contact is a genuine one: the foot comes down, the ground pushes.
+    for (c, imp) in w.contacts.iter().zip(&w.impacts) {
+        assert!(c.min_normal > 0.0 && c.min_clearance > 0.0 && imp.impulse[2] > 0.0);
+    }
+}

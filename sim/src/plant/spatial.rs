@@ -58,6 +58,9 @@ pub struct SpatialSettings {
     pub record_every: usize,
     /// |lateral joint| beyond which the robot has fallen sideways (rad).
     pub max_roll: f64,
+    /// The walk's sagittal controller scales its impact gain by the one each contact showed
+    /// ([`pdac_runtime::controller::SagittalController::set_gain_scale`]).
+    pub adapt_gain: bool,
 }
 
 impl Default for SpatialSettings {
@@ -71,6 +74,7 @@ impl Default for SpatialSettings {
             friction: 1.0,
             record_every: 10,
             max_roll: 0.6,
+            adapt_gain: true,
         }
     }
 }
@@ -101,6 +105,9 @@ pub struct ContactReport {
     pub max_friction: f64,
     /// The largest |yaw moment| (N m).
     pub max_yaw_moment: f64,
+    /// The swing foot's lowest height over the middle of the step, x ∈ [0.2, 0.8] of its
+    /// progress in θ (m): negative where it would scuff the ground.
+    pub min_clearance: f64,
 }
 
 /// The spatial plant (module doc).
@@ -141,6 +148,9 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     ramps: Vec<(usize, f64, f64, f64, f64)>,
     /// Whether this step's placement has been chosen.
     placed: bool,
+    /// φ, φ̇ at the step's start and the smallest φ since ([`LateralNow`]).
+    lateral_start: (f64, f64),
+    lateral_lowest: f64,
     /// The lateral displacement δw of each step's landing foot the placement chose (m).
     pub openings: Vec<f64>,
     /// The θ⁻ each step was planned to end at (rad).
@@ -164,6 +174,10 @@ pub struct LateralNow {
     pub theta_dot: f64,
     /// The step's θ⁻ (rad).
     pub theta_minus: f64,
+    /// φ and φ̇ at the step's start, just after the contact (rad, rad/s).
+    pub start: (f64, f64),
+    /// The smallest φ of the step so far: the rest angle, once φ̇ has turned (rad).
+    pub lowest: f64,
 }
 
 /// The lateral foot placement: once the step has reached `at` (of its progress x in θ),
@@ -291,6 +305,8 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             placement: None,
             ramps: Vec::new(),
             placed: false,
+            lateral_start: (0.0, 0.0),
+            lateral_lowest: f64::INFINITY,
             openings: Vec::new(),
             planned: Vec::new(),
             line: Vec::new(),
@@ -325,6 +341,8 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             theta,
             theta_dot,
             theta_minus: span.1,
+            start: self.lateral_start,
+            lowest: self.lateral_lowest,
         };
         let dw = (pl.choose)(now).unwrap_or(0.0);
         let sw = pl.swing;
@@ -673,10 +691,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
     fn measured_constant(&self) -> f64 {
         let p = self.views.sagittal_passive;
         let l: f64 = match self.model.borrow_mut().eval(&self.q, &self.qd) {
-            Ok(s) => (0..self.n)
-                .filter(|&j| j != self.views.lateral_joint)
-                .map(|j| s.mass_matrix[p][j] * self.qd[j])
-                .sum(),
+            Ok(s) => (0..self.n).map(|j| s.mass_matrix[p][j] * self.qd[j]).sum(),
             Err(_) => return f64::NAN,
         };
         0.5 * l * l - self.phase.d(self.theta())
@@ -728,6 +743,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             }
         }
         self.placed = false;
+        let lat = self.views.lateral_joint;
+        self.lateral_start = (q_start[lat] + self.views.lateral_rest, self.qd[lat]);
+        self.lateral_lowest = f64::INFINITY;
         if let Some(pl) = &self.placement {
             let (sw, stj, at) = (pl.swing, pl.stance, pl.at);
             self.ramps.retain(|r| r.0 != sw && r.0 != stj);
@@ -738,6 +756,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
         }
         let mut report = ContactReport {
             min_normal: f64::INFINITY,
+            min_clearance: f64::INFINITY,
             ..ContactReport::default()
         };
         let c_before;
@@ -759,6 +778,8 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             if self.t - t0 > 5.0 {
                 return Err(FallReason::Stalled { time: self.t - t0 });
             }
+            let lat = self.views.lateral_joint;
+            self.lateral_lowest = self.lateral_lowest.min(q[lat] + self.views.lateral_rest);
             if !self.placed {
                 self.place(&q, &qd, theta, theta_dot, span)?;
             }
@@ -793,6 +814,10 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
                 });
             }
             let before = self.swing_point(&q).ok_or(FallReason::NumericalFailure)?;
+            let x = (theta - theta_start) / (theta_minus - theta_start);
+            if (0.2..=0.8).contains(&x) {
+                report.min_clearance = report.min_clearance.min(before[2]);
+            }
             let (qn, vn) = self
                 .rk4(&q, &qd, &qdd, st.dt, span)
                 .ok_or(FallReason::ControllerUndefined { theta })?;

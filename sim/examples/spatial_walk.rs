@@ -126,7 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for s in &w.steps {
         println!(
-            "step {} C before {:.4} after {:.4} target {:.4} θ̇⁺ {:.4} θ⁻ planned {:.4} reached {:.4}",
+            "step {} C before {:.4} after {:.4} target {:.4} θ̇⁺ {:.4} θ⁻ planned {:.4} reached {:.4} {:?}",
             s.step,
             s.c_before,
             s.c_after,
@@ -136,8 +136,61 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .get(s.step - 1)
                 .copied()
                 .unwrap_or(f64::NAN),
-            s.theta_minus
+            s.theta_minus,
+            s.clamped
         );
+    }
+    // When the sagittal plane reached each step's planned θ⁻ (or the contact, if it did not).
+    for s in &w.steps {
+        let planned = w
+            .planned_theta_minus
+            .get(s.step - 1)
+            .copied()
+            .unwrap_or(f64::NAN);
+        let samples: Vec<_> = w.trace.iter().filter(|x| x.step == s.step).collect();
+        let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+            continue;
+        };
+        let hit = samples
+            .iter()
+            .find(|x| x.theta >= planned)
+            .map(|x| x.t - first.t);
+        let rate = last.theta_dot;
+        println!(
+            "sagittal {}: reached θ⁻ planned after {:?} s (step took {:.3} s, θ at contact {:.4}, θ̇ {:.3}; extrapolated {:.3} s)",
+            s.step,
+            hit.map(|h| (h * 1e3).round() / 1e3),
+            last.t - first.t,
+            last.theta,
+            rate,
+            last.t - first.t + (planned - last.theta) / rate
+        );
+    }
+    // The first impact again with the roll rate zeroed: how much of the sagittal gain the lateral
+    // velocity at the contact takes.
+    if let Some(pre) = w.spatial_trace.iter().rev().find(|x| x.step == 1) {
+        let mut model = pdac_sim::spatial_impact::SpatialImpactModel::new(
+            &spatial.tree,
+            spatial.legs.clone(),
+            &spatial.options,
+        )?;
+        let (p, lat) = (spatial.views.sagittal_passive, spatial.views.lateral_joint);
+        for zeroed in [false, true] {
+            let mut qd = pre.qd.clone();
+            if zeroed {
+                qd[lat] = 0.0;
+            }
+            let imp = model.impact(&pre.q, &qd)?;
+            println!(
+                "first impact{}: pitch rate {:.4} -> {:.4} (x {:.4}), roll rate {:+.4} -> {:+.4}",
+                if zeroed { ", roll rate zeroed" } else { "" },
+                qd[p],
+                imp.qd[p],
+                imp.qd[p] / qd[p],
+                qd[lat],
+                imp.qd[lat]
+            );
+        }
     }
     if std::env::args().any(|a| a == "--trace") {
         let lat = spatial.views.lateral_joint;

@@ -869,7 +869,7 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
         first,
         cmd.steps,
         &mut trace,
-        |_, _| {},
+        plan_step,
         |_, _, _, _| Ok(()),
         progress,
     );
@@ -887,14 +887,23 @@ pub fn walk_on_plant<R: Walker<N>, const N: usize>(
     })
 }
 
+/// The controller's update at a contact (Fig. 9): the stabiliser's plan of the next step from
+/// the constant measured after the impact.
+pub(crate) fn plan_step<R: Walker<N>, const N: usize>(
+    contact: &Contact,
+    ctl: &mut SagittalController<R, N>,
+) -> Option<StepPlan> {
+    ctl.on_contact(contact.c_after)
+}
+
 /// The one step loop of every walk (the sagittal one and the 3-D one): the plant to the step
 /// angle of the step's plan (`first`, for step 1), then at the contact the controller's update
 /// for the next step (Fig. 9: the impact's constant, the stabiliser's step angle), then
 /// `at_contact(i, contact, t_start, next)` for what else happens there (the 3-D walk's lateral
 /// plane; `t_start` is when step i began), whose result is kept with the step's record. Ends
 /// after `steps` steps or at the first fall (the stabiliser finding no step angle is one).
-/// `before_plan(contact, ctl)` runs at each contact before the controller's update, for a walk
-/// that adapts the controller to what the contact measured (the spatial walk's impact gain).
+/// `plan(contact, ctl)` is the controller's update at each contact: [`plan_step`] for the
+/// planar walks; the spatial walk adapts the controller to what the contact measured first.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
     plant: &mut dyn Plant<N>,
@@ -902,7 +911,7 @@ pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
     first: Option<StepPlan>,
     steps: usize,
     trace: &mut Vec<Sample<N>>,
-    mut before_plan: impl FnMut(&Contact, &mut SagittalController<R, N>),
+    mut plan_next: impl FnMut(&Contact, &mut SagittalController<R, N>) -> Option<StepPlan>,
     mut at_contact: impl FnMut(usize, &Contact, f64, Option<&StepPlan>) -> Result<T, FallReason>,
     mut progress: impl FnMut(usize),
 ) -> (Vec<(StepRecord, T)>, Option<FallReason>) {
@@ -919,8 +928,7 @@ pub(crate) fn step_loop<R: Walker<N>, T, const N: usize>(
             Err(e) => return (records, Some(e)),
         };
         c = contact.c_after;
-        before_plan(&contact, ctl);
-        plan = ctl.on_contact(c);
+        plan = plan_next(&contact, ctl);
         let extra = match at_contact(i, &contact, t_prev, plan.as_ref()) {
             Ok(x) => x,
             Err(e) => return (records, Some(e)),

@@ -418,7 +418,7 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
         first,
         cmd.steps,
         &mut trace,
-        |_, _| {},
+        walk::plan_step,
         at_contact,
         &mut progress,
     );

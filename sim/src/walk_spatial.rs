@@ -689,20 +689,21 @@ where
         cmd.steps,
         &mut trace,
         |contact, ctl| {
+            let planner = ctl.robot().planner();
             // The impact gain the contact showed: the k for which the model's prediction,
             // θ̇⁺ = k H(θ⁻) F(θ⁻, C⁻), lands on the measured constant after it.
             if settings.adapt_gain {
                 let (tp, h) = ctl.options().gain.at(ctl.robot(), contact.theta_minus);
-                let planner = ctl.robot().planner();
                 let before = planner.f(contact.theta_minus, contact.c_before);
                 let after = planner.f(tp, contact.c_after);
                 if let (Some(v), Some(w)) = (before, after) {
                     ctl.set_gain_scale(w / (h * v));
                 }
             }
+            shadow.borrow_mut().on_contact(contact.c_after);
+            ctl.on_contact(contact.c_after)
         },
         |_, contact, _, next| {
-            shadow.borrow_mut().on_contact(contact.c_after);
             let ratio = contact.c_after / aimed.get();
             if ratio.is_finite() && ratio > 0.0 {
                 achieved.set(ratio.clamp(0.25, 4.0));

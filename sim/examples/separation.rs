@@ -4,7 +4,8 @@
 //! `robots/gorilla2/spatial.urdf` through the views of `docs/ROBOT3D.md`, and the terms of the
 //! spatial passive-joint equations that the planar models leave out are measured along it
 //! (`pdac_sim::separation`). Then over a grid of step lengths and hip (foot) widths, each
-//! width a variant of the URDF with its own CIPM.
+//! width a variant of the URDF with its own CIPM, the planar plants against the spatial plant
+//! (`pdac_sim::walk_spatial`, the lateral placement on its joints): a map of survival.
 //!
 //! ```text
 //! cargo run --release -p pdac-sim --example separation [-- --quick]
@@ -17,11 +18,13 @@
 use pdac_codegen::dynamics::{Dynamics, Evaluator, Options, ParamMode};
 use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
+use pdac_sim::plant::spatial::SpatialSettings;
 use pdac_sim::separation::{
     LateralView, PlaneSummary, Relative, StepSummary, Terms, Views, gait_states, lateral_view,
     summarise, terms,
 };
-use pdac_sim::walk::{Command, PlantKind};
+use pdac_sim::walk::{Command, PlantKind, WalkOptions};
+use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
 use pdac_sim::walk3d::{Walk3dOptions, walk3d};
 
 type Error = Box<dyn std::error::Error>;
@@ -29,25 +32,7 @@ type Error = Box<dyn std::error::Error>;
 /// The spatial robot with its hips `width` apart (the URDF's is 0.16 m): the swing hip's origin
 /// and the trunk's centre of mass (over the middle of the hips) move.
 fn spatial(width: f64) -> Result<(Evaluator, LateralView), Error> {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.urdf");
-    let text = std::fs::read_to_string(path)?;
-    let hip = r#"<origin xyz="0 0.16 0" rpy="0 0 0"/>"#;
-    let com =
-        r#"<origin xyz="0.0026361236656428236 0.08 0.19998262637544151" rpy="0 0.013181 0"/>"#;
-    if !(text.contains(hip) && text.contains(com)) {
-        return Err(
-            "spatial.urdf no longer has the hip origin and trunk centre this example edits".into(),
-        );
-    }
-    let text = text.replace(hip, &format!(r#"<origin xyz="0 {width} 0" rpy="0 0 0"/>"#)).replace(
-        com,
-        &format!(
-            r#"<origin xyz="0.0026361236656428236 {} 0.19998262637544151" rpy="0 0.013181 0"/>"#,
-            width / 2.0
-        ),
-    );
-    let robot = pdac_codegen::parse_urdf(&text)?;
+    let robot = pdac_codegen::parse_urdf(&variant(width)?)?;
     let mass: f64 = robot
         .bodies
         .iter()
@@ -61,6 +46,61 @@ fn spatial(width: f64) -> Result<(Evaluator, LateralView), Error> {
     let mut model = Dynamics::derive(&robot, &opts).evaluator();
     let view = lateral_view(&mut model, 10, 0, mass, 9.81)?;
     Ok((model, view))
+}
+
+/// The text of `spatial.urdf` with its hips `width` apart ([`spatial`]).
+fn variant(width: f64) -> Result<String, Error> {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.urdf");
+    let text = std::fs::read_to_string(path)?;
+    let hip = r#"<origin xyz="0 0.16 0" rpy="0 0 0"/>"#;
+    let com =
+        r#"<origin xyz="0.0026361236656428236 0.08 0.19998262637544151" rpy="0 0.013181 0"/>"#;
+    if !(text.contains(hip) && text.contains(com)) {
+        return Err(
+            "spatial.urdf no longer has the hip origin and trunk centre this example edits".into(),
+        );
+    }
+    Ok(text.replace(hip, &format!(r#"<origin xyz="0 {width} 0" rpy="0 0 0"/>"#)).replace(
+        com,
+        &format!(
+            r#"<origin xyz="0.0026361236656428236 {} 0.19998262637544151" rpy="0 0.013181 0"/>"#,
+            width / 2.0
+        ),
+    ))
+}
+
+/// The same command on the spatial plant of the width's variant, its lateral plane driven by
+/// the placement (`pdac_sim::walk_spatial`): the steps it walks, and how it fell.
+fn spatial_walk_of(width: f64, cmd: &Command) -> Result<(usize, Option<String>), Error> {
+    let text = variant(width)?;
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
+    let robot = SpatialRobot::load_with(&path, |_| {
+        pdac_codegen::parse_urdf(&text).map_err(|e| e.to_string())
+    })?;
+    let mut lateral = Lateral::default();
+    lateral.params.m_body = robot.mass;
+    lateral.params.Ixx_body = robot.cipm.inertia;
+    lateral.params.l0 = robot.cipm.l0;
+    let opts = Walk3dOptions {
+        foot_width: 2.0 * robot.cipm.l0 * robot.cipm.rest.sin(),
+        ..Walk3dOptions::default()
+    };
+    let w = walk_spatial(
+        &Sagittal::default(),
+        &robot,
+        Some(SpatialLateral {
+            robot: &lateral,
+            options: &opts,
+        }),
+        cmd,
+        &WalkOptions::default(),
+        SpatialSettings::default(),
+        None,
+        |_| {},
+    )?;
+    Ok((w.steps.len(), w.fell.map(|f| f.to_string())))
 }
 
 /// The views of `robots/gorilla2/spatial.toml` (docs/ROBOT3D.md), with the rest angle of a
@@ -278,7 +318,7 @@ fn main() -> Result<(), Error> {
         "## Over step length and hip width (the spatial robot's own CIPM at each width; steady steps 6-25)\n"
     );
     println!(
-        "| λᵈ (m) | width (m) | steps | fell | steady φ (rad) | sagittal: largest term, RMS / max @ | lateral: largest term, RMS / max @ |\n|---|---|---|---|---|---|---|"
+        "| λᵈ (m) | width (m) | steps | fell | steady φ (rad) | sagittal: largest term, RMS / max @ | lateral: largest term, RMS / max @ | spatial plant: steps | spatial plant: fell |\n|---|---|---|---|---|---|---|---|---|"
     );
     for width in [0.14, 0.16, 0.18, 0.20, 0.22] {
         let (mut model, view) = spatial(width)?;
@@ -288,14 +328,18 @@ fn main() -> Result<(), Error> {
                 step_length: lambda,
                 ..Command::default()
             };
+            let spatial = match spatial_walk_of(width, &cmd) {
+                Ok((n, fell)) => format!("{n} | {}", fell.as_deref().unwrap_or("no")),
+                Err(e) => format!("0 | {e}"),
+            };
             match measure(&mut model, view.rest, &lateral, &cmd, width) {
                 Ok(m) if m.walked < 6 => println!(
-                    "| {lambda:.3} | {width:.2} | {} | {} | | | |",
+                    "| {lambda:.3} | {width:.2} | {} | {} | | | | {spatial} |",
                     m.walked,
                     m.fell.as_deref().unwrap_or("no")
                 ),
                 Ok(m) => println!(
-                    "| {lambda:.3} | {width:.2} | {} | {} | [{:.3}, {:.3}] | {} | {} |",
+                    "| {lambda:.3} | {width:.2} | {} | {} | [{:.3}, {:.3}] | {} | {} | {spatial} |",
                     m.walked,
                     m.fell.as_deref().unwrap_or("no"),
                     m.phi.0,
@@ -303,7 +347,7 @@ fn main() -> Result<(), Error> {
                     largest(steady(&m.steps, 6, |x| x.sagittal)),
                     largest(steady(&m.steps, 6, |x| x.lateral))
                 ),
-                Err(e) => println!("| {lambda:.3} | {width:.2} | 0 | {e} | | | |"),
+                Err(e) => println!("| {lambda:.3} | {width:.2} | 0 | {e} | | | | {spatial} |"),
             }
         }
     }

@@ -155,6 +155,17 @@ impl SpatialRobot {
     /// Read a spatial robot's file: its URDF, views, leg map and servos; φᵣ is read off the
     /// model ([`crate::separation::lateral_view`]).
     pub fn load(path: &std::path::Path) -> Result<SpatialRobot, SpatialFileError> {
+        Self::load_with(path, |urdf| {
+            pdac_codegen::load_urdf(urdf).map_err(|e| e.to_string())
+        })
+    }
+
+    /// [`SpatialRobot::load`] with the tree made from the file's URDF path by `tree` (e.g. a
+    /// variant of the URDF, edited in memory).
+    pub fn load_with(
+        path: &std::path::Path,
+        tree: impl FnOnce(&std::path::Path) -> Result<Robot, String>,
+    ) -> Result<SpatialRobot, SpatialFileError> {
         let shown = path.display().to_string();
         let read = |why: String| SpatialFileError::Read {
             path: shown.clone(),
@@ -170,7 +181,7 @@ impl SpatialRobot {
             .parent()
             .unwrap_or(std::path::Path::new("."))
             .join(&file.robot.urdf);
-        let tree = pdac_codegen::load_urdf(&urdf).map_err(|e| invalid(e.to_string()))?;
+        let tree = tree(&urdf).map_err(invalid)?;
         let joints = tree.joint_names();
         let n = joints.len();
         let index = |name: &str| {

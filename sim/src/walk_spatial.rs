@@ -1,6 +1,10 @@
 //! The walk on the spatial plant ([`crate::plant::spatial`]): the sagittal robot's gait design
-//! and PDAC controller, unchanged, drive the whole robot in 3-D through the same step loop as
-//! the planar walks; each step ends at the swing foot's touchdown and the 3-D impact.
+//! and PDAC controller drive the whole robot in 3-D through the same step loop as the planar
+//! walks; each step ends at the swing foot's touchdown and the 3-D impact. With a lateral robot
+//! (the CIPM of the spatial one), the lateral controller acts through the foot placement
+//! (`placement_rule`, Eq. 77 on the swing hip roll), and the sagittal controller learns the
+//! impact gain the 3-D contacts show ([`SpatialSettings::adapt_gain`]). What it walks, and why
+//! not further: `docs/SEPARATION.md`.
 
 use pdac_codegen::dynamics::Options;
 use pdac_codegen::model::Robot;
@@ -425,7 +429,7 @@ pub struct SpatialLateral<'a, L> {
     pub options: &'a Walk3dOptions,
 }
 
-/// One decision of the spatial walk's lateral placement ([`placement_rule`]).
+/// One decision of the spatial walk's lateral placement (`placement_rule`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlacementRecord {
     /// The opening ε of Eq. (77) (rad).
@@ -570,7 +574,7 @@ where
 /// of the first step, or on the designed gait at θ⁺ with `opts.start_on_gait`, with the
 /// lateral joint at `roll` = (angle, rate) (rad, rad/s).
 ///
-/// With `lateral`, the lateral plane is controlled ([`placement_rule`]) and, without a given
+/// With `lateral`, the lateral plane is controlled (`placement_rule`) and, without a given
 /// `roll`, the walk starts at rest at the release angle of the lateral design
 /// ([`crate::walk3d::lateral_design`]); without it the lateral plane rocks freely with the legs
 /// unopened.

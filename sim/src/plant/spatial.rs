@@ -5,14 +5,22 @@
 //!
 //! **The servos** are computed torque on every joint but the contact's two passive ones (the
 //! stance ankle's pitch, the sagittal model's passive joint, and its roll, the CIPM's angle).
-//! The targets are q*(θ) = A q_s(θ) + e_k κ(θ): the sagittal interlock q_s(θ) of the walker
-//! (Eq. 4) through the views' map A, and the swing knee's clearance bend κ = a sin⁴(πx), x the
-//! step's progress in θ from its start to θ⁻, zero with its first two derivatives at the ends. The actuated joints follow q̈ₐ = q̈*ₐ + K_d(q̇*ₐ − q̇ₐ) + K_p(q*ₐ − qₐ), with q̈* from θ̈;
-//! θ is read off the sagittal passive joint, so the passive rows M_pp q̈_p + M_pa q̈ₐ = G_p − C_p
-//! (τ_p = 0) become a 2 × 2 system for the passive accelerations, solved at every stage. The
-//! lateral plane is not actuated: the robot rocks on its ankle roll as the CIPM does between
-//! contacts, and its hip rolls are held at zero (the lateral controller's Δl and foot-width
-//! opening are not mapped onto the 3-D joints yet).
+//! The targets are q*(θ) = A q_s(θ) + b + e_k κ(θ):
+//! - the sagittal interlock q_s(θ) of the walker (Eq. 4) through the views' map A;
+//! - constant offsets b (e.g. bent knees, [`SpatialPlant::new`]);
+//! - the swing knee's clearance bend κ = a sin⁴(πx), x the step's progress in θ from its start
+//!   to θ⁻, zero with its first two derivatives at the ends;
+//! - ramps s(y) = y³(10 − 15y + 6y²) of the joints outside the views from where the step starts
+//!   them to their targets: the hip rolls of the lateral [`Placement`], and, with a swing
+//!   height task, every such joint.
+//!
+//! The actuated joints follow q̈ₐ = q̈*ₐ + K_d(q̇*ₐ − q̇ₐ) + K_p(q*ₐ − qₐ), with q̈* from θ̈. θ is
+//! read off the sagittal passive joint (as the stance leg's line, [`SpatialPlant::line`]), so
+//! the passive rows M_pp q̈_p + M_pa q̈ₐ = G_p − C_p (τ_p = 0) become a system for the passive
+//! accelerations, solved at every stage: 2 × 2, or 3 × 3 with the swing foot's height as a task
+//! ([`SpatialSettings::swing_height`], z̈ = J_z q̈ + J̇_z q̇ on the task joint). The lateral plane
+//! is passive between contacts: the robot rocks on its ankle roll as the CIPM does, and the
+//! lateral controller acts through where the swing foot lands ([`Placement`]).
 //!
 //! **The stance contact** is checked at every integration step: the ground's force and yaw
 //! moment on the foot are the floating-base rows of the floating model's equations,
@@ -20,8 +28,10 @@
 //! [`FallReason::Flight`]; more tangential force than `friction` times the normal force is
 //! [`FallReason::Slipped`].
 //!
-//! The plant implements [`Plant`] in the sagittal robot's coordinates (s = A⁺q), so that the
-//! walk's step loop, the sagittal PDAC controller and its records run on it unchanged.
+//! The plant implements [`Plant`] in the sagittal robot's coordinates (s = A⁺(q − b)), so that
+//! the walk's step loop, the sagittal PDAC controller and its records run on it unchanged. Its
+//! PDAC constant is ½P² − D(θ) with P the whole robot's angular momentum about the stance
+//! ankle's pitch axis, Σⱼ M_pj q̇ⱼ.
 
 use nalgebra::DMatrix;
 

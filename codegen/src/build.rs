@@ -20,8 +20,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::compile::{Compiled, compile};
+use crate::diagnostics::Diagnostics;
 use crate::emit::{EmitInput, PhaseInput, RigidInput, emit};
-use crate::spec::SpecErrors;
 use crate::spec::load_spec;
 use crate::urdf::InertiaPolicy;
 
@@ -30,7 +30,7 @@ use crate::urdf::InertiaPolicy;
 pub enum BuildError {
     /// The spec or its robot was refused.
     #[error("{0}")]
-    Spec(#[from] SpecErrors),
+    Compile(#[from] Diagnostics),
     /// The emitter failed.
     #[error("{0}")]
     Emit(#[from] crate::emit::EmitError),
@@ -120,7 +120,7 @@ pub fn generate_with(
 fn compile_with_policy(
     spec: &Path,
     inertia: Option<InertiaPolicy>,
-) -> Result<Compiled, SpecErrors> {
+) -> Result<Compiled, Diagnostics> {
     let mut spec = load_spec(spec)?;
     if let Some(p) = inertia {
         spec.inertia = p;

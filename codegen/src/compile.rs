@@ -8,13 +8,16 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
+use crate::diagnostics::{Diagnostic, Diagnostics, SourceFile, urdf_leaves};
 use crate::dynamics::{Dynamics, Options, ParamMode};
 use crate::integrate::{Antiderivative, normalize};
 use crate::model::Robot;
 use crate::reduce::{Interlock, Reduced, reduce};
-use crate::spec::{Located, Spec, SpecError, SpecErrors, load_spec};
+use crate::spec::{Located, Spec, SpecError, SpecErrorKind as Kind, load_spec};
 use crate::sym::{ExprId, SymId};
+use crate::urdf::UrdfError;
 
 /// One reduced phase.
 #[derive(Debug, Clone)]
@@ -54,34 +57,32 @@ impl Compiled {
     }
 }
 
-/// Load a spec file and compile it.
-pub fn compile_file(path: &Path) -> Result<Compiled, SpecErrors> {
+/// Load a spec file and compile it: [`load_spec`], then [`compile`] without overrides.
+pub fn compile_file(path: &Path) -> Result<Compiled, Diagnostics> {
     compile(load_spec(path)?, &[])
 }
 
-/// Compile a spec. `overrides` set parameter values (the spec's runtime parameters or the
+/// Compile a spec: the one entry point of the pipeline, from a parsed spec to the full and
+/// reduced models. `overrides` set parameter values (the spec's runtime parameters or the
 /// URDF's named parameters) before the reduction, which matters for the checks and for a
 /// Chebyshev D, both evaluated at the parameters' values.
-pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, SpecErrors> {
-    let fail = |spec: &Spec, e: Vec<SpecError>| Err(spec.errors(e));
-    let options = crate::urdf::UrdfOptions {
-        inertia: spec.inertia,
-        ..Default::default()
+///
+/// Every problem is a typed [`crate::diagnostics::Diagnostic`]: a [`SpecError`] with its kind
+/// and place in the spec, or the [`UrdfError`] that refused the spec's URDF, with its place in
+/// the URDF.
+pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diagnostics> {
+    let spec_file = Arc::new(SourceFile::new(spec.path.as_deref(), spec.source.clone()));
+    let fail = |e: Vec<SpecError>| {
+        Err(Diagnostics::new(
+            Arc::clone(&spec_file),
+            e.into_iter()
+                .map(|e| Diagnostic::spec(&spec_file, e))
+                .collect(),
+        ))
     };
-    let robot = match crate::urdf::load_urdf_with(&spec.urdf, &options).and_then(|r| {
-        crate::urdf::check_for_dynamics(&r).map_err(|error| crate::urdf::UrdfError::InFile {
-            path: spec.urdf.clone(),
-            error: Box::new(error),
-        })?;
-        Ok(r)
-    }) {
+    let robot = match load_robot(&spec) {
         Ok(r) => r,
-        Err(e) => {
-            return fail(
-                &spec,
-                vec![SpecError::whole(format!("in the spec's URDF: {e}"))],
-            );
-        }
+        Err(diagnostics) => return Err(Diagnostics::new(Arc::clone(&spec_file), diagnostics)),
     };
     let mut opts = Options {
         params: ParamMode::Symbolic,
@@ -107,6 +108,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
                 .collect();
             links.truncate(20);
             errors.push(SpecError::at(
+                Kind::UnknownLink,
                 contact.link.loc,
                 format!(
                     "contact '{}': unknown link '{}' (the URDF's links: {})",
@@ -126,6 +128,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
     {
         if dynamics.arena.find_symbol(&name.value).is_some() || name.value == spec.theta {
             errors.push(SpecError::at(
+                Kind::NameClash,
                 name.loc,
                 format!(
                     "'{}' is already a name of the robot model; choose another",
@@ -147,6 +150,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
                 dynamics.parameters().into_iter().map(|(n, _)| n).collect();
             names.extend(spec.parameters.iter().map(|(n, _)| n.value.clone()));
             errors.push(SpecError::at(
+                Kind::UnknownParameter,
                 g.design.loc,
                 format!(
                     "[gait] design: '{name}' is not a parameter of the robot (its parameters: {})",
@@ -156,7 +160,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
         }
     }
     if !errors.is_empty() {
-        return fail(&spec, errors);
+        return fail(errors);
     }
     let table = spec.sym_table(&mut dynamics.arena)?;
     let theta = dynamics
@@ -174,6 +178,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             };
             if q[k].is_some() {
                 errors.push(SpecError::at(
+                    Kind::DuplicateInterlock,
                     joint.loc,
                     format!("joint '{}' is interlocked twice", joint.value),
                 ));
@@ -182,7 +187,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             let mut resolve = |n: &str, _: &mut crate::sym::Arena| table.get(&spec.theta, n);
             match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
                 Ok(e) => q[k] = Some(e),
-                Err(e) => errors.push(spec.expr_error(expr, e.span, e.message)),
+                Err(e) => errors.push(spec.expr_error(Kind::Expression, expr, e.span, e.message)),
             }
         }
         let missing: Vec<&str> = joints
@@ -193,12 +198,15 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
             .filter(|j| !phase.interlock.iter().any(|(n, _)| n.value == *j))
             .collect();
         if !missing.is_empty() {
-            errors.push(SpecError::whole(format!(
-                "phase '{}': no interlock for joint{} {} (every DOF joint needs one, Eq. 2)",
-                phase.name,
-                if missing.len() > 1 { "s" } else { "" },
-                missing.join(", ")
-            )));
+            errors.push(SpecError::whole(
+                Kind::MissingJoint,
+                format!(
+                    "phase '{}': no interlock for joint{} {} (every DOF joint needs one, Eq. 2)",
+                    phase.name,
+                    if missing.len() > 1 { "s" } else { "" },
+                    missing.join(", ")
+                ),
+            ));
         }
         if q.iter().all(Option::is_some) {
             phases_q.push((
@@ -210,31 +218,33 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
     }
     let relabel = relabel(&spec, &mut dynamics, &joints, &mut errors);
     if !errors.is_empty() {
-        return fail(&spec, errors);
+        return fail(errors);
     }
     for (name, value) in overrides {
         if !value.is_finite() {
-            errors.push(SpecError::whole(format!(
-                "--set: the value {value} of '{name}' is not finite"
-            )));
+            errors.push(SpecError::whole(
+                Kind::BadOverride,
+                format!("--set: the value {value} of '{name}' is not finite"),
+            ));
             continue;
         }
         match dynamics.arena.find_symbol(name) {
             Some(s) if dynamics.arena.symbol(s).default.is_some() => {
                 dynamics.arena.set_default(s, *value)
             }
-            _ => errors.push(SpecError::whole(format!(
-                "--set: '{name}' is not a parameter of the model"
-            ))),
+            _ => errors.push(SpecError::whole(
+                Kind::UnknownParameter,
+                format!("--set: '{name}' is not a parameter of the model"),
+            )),
         }
     }
     errors.extend(
         crate::urdf::inertia::physical_overrides(&robot, overrides, spec.inertia)
             .into_iter()
-            .map(SpecError::whole),
+            .map(|m| SpecError::whole(Kind::BadOverride, m)),
     );
     if !errors.is_empty() {
-        return fail(&spec, errors);
+        return fail(errors);
     }
     for phase in &spec.phases {
         for (_, expr) in &phase.interlock {
@@ -249,7 +259,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
         }
     }
     if !errors.is_empty() {
-        return fail(&spec, errors);
+        return fail(errors);
     }
     let passive = passive.expect("checked above");
     let mut phases = Vec::new();
@@ -273,11 +283,14 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
                     d_normalized,
                 });
             }
-            Err(e) => errors.push(SpecError::whole(format!("phase '{name}': {e}"))),
+            Err(e) => errors.push(SpecError::whole(
+                Kind::Reduction,
+                format!("phase '{name}': {e}"),
+            )),
         }
     }
     if !errors.is_empty() {
-        return fail(&spec, errors);
+        return fail(errors);
     }
     Ok(Compiled {
         spec,
@@ -288,6 +301,38 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Spec
         phases,
         relabel,
     })
+}
+
+/// The spec's URDF, read, validated and checked for the dynamics ([`check_for_dynamics`]), or
+/// a diagnostic for each of its errors, each with its place in the URDF's text.
+///
+/// [`check_for_dynamics`]: crate::urdf::check_for_dynamics
+fn load_robot(spec: &Spec) -> Result<Robot, Vec<Diagnostic>> {
+    let options = crate::urdf::UrdfOptions {
+        inertia: spec.inertia,
+        ..Default::default()
+    };
+    let text = crate::input::read_input(&spec.urdf).map_err(|error| {
+        vec![Diagnostic::urdf(
+            None,
+            UrdfError::Io {
+                path: spec.urdf.clone(),
+                error,
+            },
+        )]
+    })?;
+    let file = Arc::new(SourceFile::new(Some(&spec.urdf), text));
+    let refused = |error: UrdfError| {
+        let mut leaves = Vec::new();
+        urdf_leaves(error, &mut leaves);
+        leaves
+            .into_iter()
+            .map(|e| Diagnostic::urdf(Some(&file), e))
+            .collect::<Vec<_>>()
+    };
+    let robot = crate::urdf::parse_urdf_with(&file.text, &options).map_err(refused)?;
+    crate::urdf::check_for_dynamics(&robot).map_err(refused)?;
+    Ok(robot)
 }
 
 /// Samples of θ per phase at which a divisor of the interlock is checked for a zero.
@@ -361,6 +406,7 @@ fn vanishing_divisors(
             };
             if let Some(t) = vanishes {
                 errors.push(spec.expr_error(
+                    Kind::DivisionByZero,
                     expr,
                     d.span,
                     format!(
@@ -402,6 +448,7 @@ fn relabel(
         match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
             Ok(e) => out[k] = Some(e),
             Err(e) => errors.push(spec.expr_error(
+                Kind::Expression,
                 expr,
                 e.span,
                 format!("{} (relabel expressions use joint names)", e.message),
@@ -410,9 +457,10 @@ fn relabel(
     }
     for (j, e) in joints.iter().zip(&out) {
         if e.is_none() && !spec.relabel.iter().any(|(n, _)| n.value == *j) {
-            errors.push(SpecError::whole(format!(
-                "[relabel] has no entry for joint '{j}'"
-            )));
+            errors.push(SpecError::whole(
+                Kind::MissingJoint,
+                format!("[relabel] has no entry for joint '{j}'"),
+            ));
         }
     }
     out.into_iter().flatten().collect()
@@ -420,6 +468,7 @@ fn relabel(
 
 fn unknown_joint(joint: &Located<String>, joints: &[String]) -> SpecError {
     SpecError::at(
+        Kind::UnknownJoint,
         joint.loc,
         format!(
             "unknown joint '{}' (the URDF's joints: {})",

@@ -54,6 +54,7 @@ pub mod dynamics;
 pub mod sym;
 
 pub mod compile;
+pub mod diagnostics;
 pub mod integrate;
 pub mod reduce;
 

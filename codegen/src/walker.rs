@@ -10,10 +10,11 @@
 //! joint. [`Walking::walker`] says why not otherwise, as a sentence.
 
 use crate::compile::Compiled;
+use crate::diagnostics::Diagnostics;
 use crate::dynamics::{Dynamics, Options};
 use crate::integrate::Antiderivative;
 use crate::reduced_impact::{NoImpact, ReducedImpact, reduced_impact};
-use crate::spec::{SpecError, SpecErrors};
+use crate::spec::{SpecError, SpecErrorKind};
 use crate::sym::ExprId;
 
 /// A named contact point of the full model and its Jacobian.
@@ -102,13 +103,13 @@ pub struct LateralParts {
 
 /// Derive the walking stage of a compiled robot. Errors: a contact on a link the URDF lacks
 /// (at its place in the spec).
-pub fn derive(compiled: &Compiled) -> Result<Walking, SpecErrors> {
+pub fn derive(compiled: &Compiled) -> Result<Walking, Diagnostics> {
     let mut c = compiled.clone();
     let mut contacts = Vec::new();
     for k in c.spec.contacts.clone() {
         let point = c.dynamics.link_point(&k.link.value, k.point).map_err(|e| {
-            let err = SpecError::at(k.link.loc, e.to_string());
-            c.spec.errors(vec![err])
+            let err = SpecError::at(SpecErrorKind::Contact, k.link.loc, e.to_string());
+            Diagnostics::from(c.spec.errors(vec![err]))
         })?;
         let jacobian = c.dynamics.jacobian(point);
         contacts.push(ContactPoint {

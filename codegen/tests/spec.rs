@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use pdac_codegen::spec::lang::{ExprKind, Func, Span};
 use pdac_codegen::spec::{
-    Loc, MAIN_PHASE, Spec, SpecError, SpecErrors, line_col, load_spec, parse_expr, parse_spec,
+    Loc, MAIN_PHASE, Spec, SpecError, SpecErrorKind, SpecErrors, line_col, load_spec, parse_expr,
+    parse_spec,
 };
 use pdac_codegen::sym::{Arena, ExprId, Tape, default_values};
 use proptest::prelude::*;
@@ -781,11 +782,20 @@ fn later_stages_report_at_spec_locations() {
     let (_, expr) = &spec.relabel[2];
     let (name, span) = expr.value.name_uses()[1];
     assert_eq!(name, "hip_swing");
-    let error = spec.expr_error(expr, span, "no joint 'hip_swing' in the URDF (example)");
+    let error = spec.expr_error(
+        SpecErrorKind::UnknownJoint,
+        expr,
+        span,
+        "no joint 'hip_swing' in the URDF (example)",
+    );
     let errors = spec.errors(vec![
         error,
-        spec.error_at(spec.passive.loc, "example at the passive joint"),
-        SpecError::whole("example of the whole file"),
+        spec.error_at(
+            SpecErrorKind::UnknownJoint,
+            spec.passive.loc,
+            "example at the passive joint",
+        ),
+        SpecError::whole(SpecErrorKind::Format, "example of the whole file"),
     ]);
     let lines: Vec<String> = errors.to_string().lines().map(str::to_string).collect();
     let (line, col) = spec.line_col(spec.resolve_loc(expr, span));
@@ -800,7 +810,11 @@ fn later_stages_report_at_spec_locations() {
     assert!(lines[1].ends_with(": example at the passive joint"));
     assert_eq!(lines[2], format!("{SAGITTAL}: example of the whole file"));
     // and from nothing but the parts:
-    let standalone = SpecErrors::new("a\nbθc", None, vec![SpecError::at(Loc::new(5, 6), "here")]);
+    let standalone = SpecErrors::new(
+        "a\nbθc",
+        None,
+        vec![SpecError::at(SpecErrorKind::Format, Loc::new(5, 6), "here")],
+    );
     assert_eq!(standalone.to_string(), "<spec>:2:3: here");
 }
 

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use pdac_codegen::InertiaPolicy;
 use pdac_codegen::build::BuildError;
 use pdac_codegen::compile::compile;
-use pdac_codegen::spec::{SpecErrors, parse_spec};
+use pdac_codegen::diagnostics::Diagnostics;
+use pdac_codegen::spec::parse_spec;
 use proc_macro2::{Span, TokenStream};
 use quote::quote;
 use syn::parse::{Parse, ParseStream, Parser};
@@ -150,13 +151,14 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
             let text = pdac_codegen::input::read_input(&file).map_err(|e| {
                 syn::Error::new_spanned(lit, format!("cannot read the robot spec `{rel}`: {e}"))
             })?;
-            let spec = parse_spec(&text, Some(&file)).map_err(|e| spec_error(lit, &rel, &e, cx))?;
+            let spec =
+                parse_spec(&text, Some(&file)).map_err(|e| spec_error(lit, &rel, &e.into(), cx))?;
             (spec, Some(file), rel)
         }
         Source::Inline(lit) => {
             let text = lit.value();
             let mut spec =
-                parse_spec(&text, None).map_err(|e| spec_error(lit, "<spec>", &e, cx))?;
+                parse_spec(&text, None).map_err(|e| spec_error(lit, "<spec>", &e.into(), cx))?;
             // The URDF of an inline spec is found like a `path`; if it is nowhere, the compiler
             // reports it at the first place looked in.
             let urdf = spec.urdf.to_string_lossy().into_owned();
@@ -176,7 +178,7 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
     let text = match pdac_codegen::build::emit_compiled(&compiled, "pdac_macros::robot!") {
         Ok(text) => text,
         // A contact on an unknown link, found when its point is built.
-        Err(BuildError::Spec(e)) => return Err(spec_error(lit, &name, &e, cx)),
+        Err(BuildError::Compile(e)) => return Err(spec_error(lit, &name, &e, cx)),
         Err(e) => {
             return Err(syn::Error::new_spanned(
                 lit,
@@ -296,19 +298,16 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// The errors of a spec as one error at `lit`: a line each, `name:line:col: message`.
-fn spec_error(lit: &LitStr, name: &str, errors: &SpecErrors, cx: &Context) -> syn::Error {
+/// The errors of a spec as one error at `lit`: a line each, `name:line:col: message` (as
+/// [`Diagnostics`] renders them, the spec named `name`), paths relative to the caller.
+fn spec_error(lit: &LitStr, name: &str, errors: &Diagnostics, cx: &Context) -> syn::Error {
+    let spec = errors.spec.name();
     let lines: Vec<String> = errors
         .iter()
-        .map(|e| {
-            let message = cx.relative(&e.message);
-            match e.loc {
-                Some(loc) => {
-                    let (line, col) = errors.line_col(loc);
-                    format!("{name}:{line}:{col}: {message}")
-                }
-                None => format!("{name}: {message}"),
-            }
+        .map(|d| {
+            let line = errors.render(d);
+            let rest = line.strip_prefix(spec.as_str()).unwrap_or(&line);
+            format!("{name}{}", cx.relative(rest))
         })
         .collect();
     syn::Error::new_spanned(lit, lines.join("\n"))

@@ -5,11 +5,49 @@ use std::path::PathBuf;
 
 use super::{Loc, line_col};
 
+/// What is wrong with a spec: the kind of a [`SpecError`], for callers that act on it (the
+/// message says the same in words).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SpecErrorKind {
+    /// The spec file could not be read.
+    Read,
+    /// The text is not TOML.
+    Syntax,
+    /// A section, key or value that the spec format does not allow: missing, unknown, of the
+    /// wrong type, empty or out of range.
+    Format,
+    /// An expression that does not parse, names nothing known or is not defined.
+    Expression,
+    /// A joint the URDF does not have.
+    UnknownJoint,
+    /// A link the URDF does not have.
+    UnknownLink,
+    /// A name of the spec that is already a name of the robot model.
+    NameClash,
+    /// A name that is not a parameter of the robot or the spec (the gait design, an override).
+    UnknownParameter,
+    /// A joint interlocked twice in one phase.
+    DuplicateInterlock,
+    /// A DOF joint with no interlock in a phase, or no entry in `[relabel]`.
+    MissingJoint,
+    /// A parameter override that cannot be applied (not finite, or not physical).
+    BadOverride,
+    /// A divisor of an interlock that vanishes on its phase's range.
+    DivisionByZero,
+    /// A phase whose reduction failed.
+    Reduction,
+    /// A contact point that cannot be placed on its link.
+    Contact,
+}
+
 /// One problem of a spec, at a place of the spec file if it has one.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{message}")]
 pub struct SpecError {
-    /// What is wrong, without location.
+    /// What went wrong.
+    pub kind: SpecErrorKind,
+    /// What is wrong, in words, without location.
     pub message: String,
     /// Where, in bytes of the spec text; `None` for problems of the whole file (a missing
     /// section, an unreadable file).
@@ -17,22 +55,23 @@ pub struct SpecError {
 }
 
 impl SpecError {
-    /// An error at `loc`.
-    pub fn new(message: impl Into<String>, loc: Option<Loc>) -> SpecError {
+    /// An error of `kind` at `loc`, if any.
+    pub fn new(kind: SpecErrorKind, message: impl Into<String>, loc: Option<Loc>) -> SpecError {
         SpecError {
+            kind,
             message: message.into(),
             loc,
         }
     }
 
-    /// An error at `loc`.
-    pub fn at(loc: Loc, message: impl Into<String>) -> SpecError {
-        SpecError::new(message, Some(loc))
+    /// An error of `kind` at `loc`.
+    pub fn at(kind: SpecErrorKind, loc: Loc, message: impl Into<String>) -> SpecError {
+        SpecError::new(kind, message, Some(loc))
     }
 
-    /// An error of the whole file.
-    pub fn whole(message: impl Into<String>) -> SpecError {
-        SpecError::new(message, None)
+    /// An error of `kind` of the whole file.
+    pub fn whole(kind: SpecErrorKind, message: impl Into<String>) -> SpecError {
+        SpecError::new(kind, message, None)
     }
 }
 

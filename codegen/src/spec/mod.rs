@@ -31,7 +31,7 @@ use std::path::{Path, PathBuf};
 
 use crate::sym::{Arena, ExprId};
 
-pub use error::{SpecError, SpecErrors};
+pub use error::{SpecError, SpecErrorKind, SpecErrors};
 pub use lang::{Expr, ExprKind, Func, LangError, Span, parse_expr};
 pub use strings::inner_loc;
 
@@ -192,10 +192,10 @@ pub fn load_spec(path: &Path) -> Result<Spec, SpecErrors> {
         Err(e) => Err(SpecErrors::new(
             "",
             Some(path.to_path_buf()),
-            vec![SpecError::whole(format!(
-                "cannot read spec file {}: {e}",
-                path.display()
-            ))],
+            vec![SpecError::whole(
+                SpecErrorKind::Read,
+                format!("cannot read spec file {}: {e}", path.display()),
+            )],
         )),
     }
 }
@@ -228,16 +228,17 @@ impl Spec {
     /// An error at the node `inner` of an expression of this spec.
     pub fn expr_error(
         &self,
+        kind: SpecErrorKind,
         expr: &Located<Expr>,
         inner: Span,
         message: impl Into<String>,
     ) -> SpecError {
-        SpecError::at(self.resolve_loc(expr, inner), message)
+        SpecError::at(kind, self.resolve_loc(expr, inner), message)
     }
 
     /// An error at a location of this spec.
-    pub fn error_at(&self, loc: Loc, message: impl Into<String>) -> SpecError {
-        SpecError::at(loc, message)
+    pub fn error_at(&self, kind: SpecErrorKind, loc: Loc, message: impl Into<String>) -> SpecError {
+        SpecError::at(kind, loc, message)
     }
 
     /// Errors of this spec, with its text and path, ready to render.
@@ -268,7 +269,9 @@ impl Spec {
                 Ok(e) => {
                     values.insert(name.value.clone(), e);
                 }
-                Err(e) => errors.push(self.expr_error(expr, e.span, e.message)),
+                Err(e) => {
+                    errors.push(self.expr_error(SpecErrorKind::Expression, expr, e.span, e.message))
+                }
             }
         }
         if errors.is_empty() {
@@ -291,7 +294,9 @@ impl Spec {
             let mut resolve = |n: &str, _: &mut Arena| table.get(&self.theta, n);
             match expr.value.to_sym(arena, &mut resolve) {
                 Ok(e) => out.push((joint.value.clone(), e)),
-                Err(e) => errors.push(self.expr_error(expr, e.span, e.message)),
+                Err(e) => {
+                    errors.push(self.expr_error(SpecErrorKind::Expression, expr, e.span, e.message))
+                }
             }
         }
         if errors.is_empty() {

@@ -8,7 +8,9 @@ use toml::Spanned;
 use toml::de::{DeString, DeTable, DeValue};
 
 use super::lang::{self, Expr, Func, Span};
-use super::{Contact, Loc, Located, MAIN_PHASE, Phase, Spec, SpecError, SpecErrors, inner_loc};
+use super::{
+    Contact, Loc, Located, MAIN_PHASE, Phase, Spec, SpecError, SpecErrorKind, SpecErrors, inner_loc,
+};
 use crate::sym::{Arena, ExprId};
 
 type Key<'a> = Spanned<DeString<'a>>;
@@ -72,8 +74,16 @@ struct Names {
 }
 
 impl<'s> Walker<'s> {
+    /// A [`SpecErrorKind::Format`] error at `loc`.
     fn err(&mut self, loc: Loc, message: impl Into<String>) {
-        self.errors.push(SpecError::at(loc, message));
+        self.errors
+            .push(SpecError::at(SpecErrorKind::Format, loc, message));
+    }
+
+    /// A [`SpecErrorKind::Expression`] error at `loc`.
+    fn expr_err(&mut self, loc: Loc, message: impl Into<String>) {
+        self.errors
+            .push(SpecError::at(SpecErrorKind::Expression, loc, message));
     }
 
     fn line(&self, loc: Loc) -> usize {
@@ -248,7 +258,7 @@ impl<'s> Walker<'s> {
             Ok(e) => Some(Located::new(e, loc(val))),
             Err(e) => {
                 let at = inner_loc(self.src, loc(val), e.span);
-                self.err(at, e.message);
+                self.expr_err(at, e.message);
                 None
             }
         }
@@ -316,7 +326,7 @@ impl<'s> Walker<'s> {
                 };
                 bad = true;
                 if reported.insert(n) {
-                    self.err(at(span, self.src), message);
+                    self.expr_err(at(span, self.src), message);
                 }
             }
         }
@@ -338,7 +348,7 @@ impl<'s> Walker<'s> {
         match result {
             Ok(e) => Some(e),
             Err(e) => {
-                self.err(at(e.span, self.src), e.message);
+                self.expr_err(at(e.span, self.src), e.message);
                 None
             }
         }
@@ -380,7 +390,7 @@ fn toml_error(src: &str, e: &toml::de::Error) -> SpecError {
     {
         message = format!("duplicate key '{}'", key.trim_matches(['"', '\'']));
     }
-    SpecError::new(message, span.map(Loc::from))
+    SpecError::new(SpecErrorKind::Syntax, message, span.map(Loc::from))
 }
 
 /// See [`super::parse_spec`].
@@ -421,8 +431,10 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
     }
     for required in ["robot", "theta"] {
         if !sections.contains_key(required) {
-            w.errors
-                .push(SpecError::whole(format!("missing [{required}]")));
+            w.errors.push(SpecError::whole(
+                SpecErrorKind::Format,
+                format!("missing [{required}]"),
+            ));
         }
     }
     let phases_key = sections.get("phases").map(|(l, _)| *l);
@@ -433,6 +445,7 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
             "both [interlock] and [phases]: a spec has either one [interlock] or [phases]",
         ),
         (None, None) => w.errors.push(SpecError::whole(
+            SpecErrorKind::Format,
             "missing [interlock] (or [phases], for an interlock in phases)",
         )),
         _ => {}
@@ -705,7 +718,10 @@ pub(crate) fn parse(text: &str, path: Option<&Path>) -> Result<Spec, SpecErrors>
     }
     let (Some(name), Some(urdf), Some(theta), Some(passive)) = (name, urdf, theta, passive) else {
         // Unreachable: each of them missing was reported.
-        return Err(fail(vec![SpecError::whole("incomplete spec")]));
+        return Err(fail(vec![SpecError::whole(
+            SpecErrorKind::Format,
+            "incomplete spec",
+        )]));
     };
     let urdf_path = match path.and_then(Path::parent) {
         Some(dir) => dir.join(&urdf.value),

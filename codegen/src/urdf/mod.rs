@@ -40,6 +40,7 @@ use std::path::{Path, PathBuf};
 use crate::model::{Body, Inertial, Joint, JointKind, LinkPart, NamedPose, Pose, Robot};
 
 pub mod inertia;
+mod locate;
 pub mod prescan;
 mod xml_tags;
 

@@ -32,6 +32,11 @@ impl<'a> Tags<'a> {
             stuck: None,
         }
     }
+
+    /// Where the last token ended (one past its `>`).
+    pub(super) fn end(&self) -> usize {
+        self.pos
+    }
 }
 
 /// Line and column (1-based, columns in characters) of byte `at` of `src`.

@@ -74,6 +74,7 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
         center_of_mass: Some((w.center_of_mass, w.center_of_mass_jacobian.clone())),
         rigid: w.rigid.as_ref().map(|r| RigidInput {
             arena: &r.extended.arena,
+            parameters: &r.parameters,
             q: r.extended.q.clone(),
             mass_matrix: r.extended.mass_matrix.clone(),
             swing_jacobian: r.swing_jacobian.clone(),

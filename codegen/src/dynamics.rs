@@ -46,7 +46,7 @@ use std::collections::HashMap;
 use crate::model::{CoupledCoordinate, JointKind, NamedPose, Pose, Robot};
 use crate::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
 
-/// The arena flatten limits ([`Arena::set_flatten_limit`]) the recursions are built with; the
+/// The arena flatten limits ([`Arena::with_flatten_limit`]) the recursions are built with; the
 /// derivation keeps the one whose M, G and C take the fewest operations. With 1, every stage's
 /// sums stay shared operands of the next stage and a number times a sum stays one product, so
 /// that the program performs the algorithms' operations as written: that wins on spatial chains
@@ -506,13 +506,13 @@ impl Dynamics {
     }
 
     /// Derive the full model of `robot`, the recursions built with the arena flatten limit
-    /// `limit` ([`Arena::set_flatten_limit`]).
+    /// `limit` ([`Arena::with_flatten_limit`]); the model's arena is then handed on with the
+    /// default limit, which the later stages build with.
     pub fn derive_with_flatten_limit(robot: &Robot, opts: &Options, limit: usize) -> Dynamics {
         let mut cx = Ctx {
-            a: Arena::new(),
+            a: Arena::with_flatten_limit(limit),
             mode: opts.params,
         };
-        let flatten = cx.a.set_flatten_limit(limit);
         // The full model has `n` coordinates; q has `joint_names.len()` of them.
         let n = robot.dof();
         let (joint_names, coupling) = match opts.mimic {
@@ -706,10 +706,11 @@ impl Dynamics {
             let mk = cx.apply_inertia(&inertias[k], vel[k]);
             momentum = cx.add6(momentum, mk);
         }
-        cx.a.set_flatten_limit(flatten);
 
         Dynamics {
-            arena: cx.a,
+            arena: cx
+                .a
+                .rebuilt_with_flatten_limit(crate::sym::expr::FLATTEN_LIMIT),
             joint_names,
             q,
             qd,

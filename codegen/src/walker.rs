@@ -15,7 +15,7 @@ use crate::dynamics::{Dynamics, Options};
 use crate::integrate::Antiderivative;
 use crate::reduced_impact::{NoImpact, ReducedImpact, reduced_impact};
 use crate::spec::{SpecError, SpecErrorKind};
-use crate::sym::ExprId;
+use crate::sym::{ExprId, SymbolMap};
 
 /// A named contact point of the full model and its Jacobian.
 #[derive(Debug, Clone)]
@@ -32,8 +32,12 @@ pub struct ContactPoint {
 /// in the extended model's own arena, and the relabelling in the main arena.
 #[derive(Debug, Clone)]
 pub struct RigidParts {
-    /// The extended model: three base translations, then the joints.
+    /// The extended model: three base translations, then the joints, derived in an arena of its
+    /// own.
     pub extended: Dynamics,
+    /// The extended model's parameters as the main model's, made where the extended model is
+    /// derived (from the same robot, so each number has the same name in both).
+    pub parameters: SymbolMap,
     /// Rows of the new stance (swing) foot's Jacobian that are not structurally zero (extended
     /// arena).
     pub swing_jacobian: Vec<Vec<ExprId>>,
@@ -256,7 +260,9 @@ fn rigid_parts(c: &mut Compiled) -> Option<RigidParts> {
         .into_iter()
         .map(|e| q.iter().map(|&s| c.dynamics.arena.diff(e, s)).collect())
         .collect();
+    let parameters = SymbolMap::parameters(&ext.arena, &c.dynamics.arena);
     Some(RigidParts {
+        parameters,
         extended: ext,
         swing_jacobian,
         swing_rows,

@@ -17,8 +17,9 @@ use crate::sym::{Arena, ExprId, SymId};
 /// `Robot` and `impl pdac_runtime::FullModel for Robot`, the model of paper Eq. 3,
 /// M(q) q̈ + C(q, q̇)q̇ − G(q) = τ, with the precomputed model before them; the header's table
 /// gets a line a function.
-/// The arena's flatten limit is the derivation's while M, G and C are lowered, so that their
-/// expanded angles are built as M, G and C were.
+///
+/// The working arena is made over with the derivation's flatten limit while M, G and C are
+/// lowered (and back after), so that their expanded angles are built as M, G and C were.
 pub(super) fn robot(
     d: &Dynamics,
     a: &mut Arena,
@@ -28,7 +29,8 @@ pub(super) fn robot(
 ) -> Result<TokenStream, EmitError> {
     let n = d.dof();
     // The full model's expanded angles are built as M, G and C were.
-    let flatten = a.set_flatten_limit(d.flatten_limit());
+    let later = a.flatten_limit();
+    *a = std::mem::take(a).rebuilt_with_flatten_limit(d.flatten_limit());
     let m_flat: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
     let lm = lower_t(a, "mass_matrix", &m_flat, q_inputs, params)?;
     let lg = lower_t(a, "gravity", &d.gravity, q_inputs, params)?;
@@ -42,7 +44,7 @@ pub(super) fn robot(
     table.push_str(&ops_line("coriolis", &lc));
     table.push_str(&ops_line("dynamics (M, G, C together)", &lall));
     let precomputed = super::precomputed::full(a, n, &all, q_inputs, params, &lall, table)?;
-    a.set_flatten_limit(flatten);
+    *a = std::mem::take(a).rebuilt_with_flatten_limit(later);
     let all_rows: Vec<TokenStream> = lall.outputs[..n * n]
         .chunks(n)
         .map(|r| quote!([#(#r),*]))

@@ -84,17 +84,15 @@ pub(super) fn rigid(
     let e = n + 3;
     let rows = rg.swing_rows.len();
     let k = e + rows;
-    // The extended model's parameters are the main model's, by name.
-    let by_name: HashMap<&str, &Ident> = params
-        .iter()
-        .map(|(s, id)| (main.symbol(*s).name.as_str(), id))
-        .collect();
+    // The extended model's parameters are the main model's, through the map made where the
+    // extended model was derived.
     let mut ext_params = HashMap::new();
     for (i, s) in rg.arena.symbols().iter().enumerate() {
         if s.kind == SymbolKind::Parameter {
-            match by_name.get(s.name.as_str()) {
+            let ext = SymId(i as u32);
+            match rg.parameters.get(ext).and_then(|m| params.get(&m)) {
                 Some(id) => {
-                    ext_params.insert(SymId(i as u32), (*id).clone());
+                    ext_params.insert(ext, id.clone());
                 }
                 None => {
                     return Err(EmitError::UnboundSymbol {

@@ -97,6 +97,8 @@ pub struct PhaseInput<'a> {
 pub struct RigidInput<'a> {
     /// The extended model's arena.
     pub arena: &'a Arena,
+    /// Its parameters as the main model's ([`crate::walker::RigidParts::parameters`]).
+    pub parameters: &'a crate::sym::SymbolMap,
     /// The extended model's coordinates: three base translations, then the joints.
     pub q: Vec<SymId>,
     /// M_e(q).

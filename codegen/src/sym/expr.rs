@@ -120,18 +120,35 @@ impl Arena {
     }
 
     /// The largest sum that is flattened into an enclosing sum, and distributed over when a
-    /// number multiplies it ([`FLATTEN_LIMIT`] unless set).
+    /// number multiplies it ([`FLATTEN_LIMIT`] unless the arena was made with another,
+    /// [`Arena::with_flatten_limit`]).
     pub fn flatten_limit(&self) -> usize {
         self.flatten_limit
     }
 
-    /// Set the largest sum that is flattened into an enclosing sum (and distributed over by a
-    /// number) for the nodes built from now on; returns the previous limit. A limit of 1 keeps
-    /// every sum one shared operand: a stage-by-stage algorithm then costs one addition per
-    /// stage and vector entry, as written, instead of re-adding the earlier stages' terms (and
-    /// a number times a sum stays one multiplication). Nodes already built are not changed.
-    pub fn set_flatten_limit(&mut self, limit: usize) -> usize {
-        std::mem::replace(&mut self.flatten_limit, limit)
+    /// An empty arena whose canonical form flattens sums of up to `limit` terms into an
+    /// enclosing sum (and distributes a number over them). The setting is the arena's for its
+    /// life: there is no setter. A limit of 1 keeps every sum one shared operand: a
+    /// stage-by-stage algorithm then costs one addition per stage and vector entry, as written,
+    /// instead of re-adding the earlier stages' terms (and a number times a sum stays one
+    /// multiplication).
+    pub fn with_flatten_limit(limit: usize) -> Arena {
+        Arena {
+            flatten_limit: limit,
+            ..Arena::default()
+        }
+    }
+
+    /// This arena's nodes and symbols, handed to a stage that builds with the flatten limit
+    /// `limit` ([`Arena::with_flatten_limit`]): the arena is made over rather than changed in
+    /// place, so that the setting under which nodes are built is the one of the arena value
+    /// that builds them, visible where the arena changes hands. Nodes already built are kept
+    /// as they are.
+    pub fn rebuilt_with_flatten_limit(self, limit: usize) -> Arena {
+        Arena {
+            flatten_limit: limit,
+            ..self
+        }
     }
 
     /// Number of nodes created so far.

@@ -6,7 +6,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
 use pdac_codegen::sym::{dag_nodes, dag_ops};
-use pdac_codegen::synthetic::serial_chain;
+use pdac_codegen::testing::synthetic::serial_chain;
 
 const SIZES: [usize; 4] = [3, 6, 12, 24];
 

@@ -1,25 +1,33 @@
 //! The pdac compiler: from a URDF and an interlocking spec to the robot's dynamics, derived
 //! symbolically, reduced to PDAC's one degree of freedom and emitted as allocation-free Rust.
 //!
-//! The stages, each a module:
+//! The pipeline, one module a stage, in order:
 //!
-//! - [`input`] reads files (regular files only, bounded); [`urdf`] is the front end (the
-//!   pre-scan, strict about what the dynamics reads and tolerant about the rest, then the
-//!   validated tree of [`model`]); [`spec`] parses the interlocking spec;
-//! - [`dynamics`] derives M(q), G(q), C(q,q̇)q̇, link points and their Jacobians on [`sym`], the
-//!   computer-algebra core;
-//! - [`compile`] checks the spec against the robot and runs [`reduce`] (M(θ), G(θ), Eqs. 7-8)
-//!   and [`integrate`] (D(θ), Eqs. 9-11) on each phase;
-//! - [`impact`] and [`reduced_impact`] derive the foot-contact maps, [`walker`] the robot
-//!   contract's parts;
-//! - `lower` (internal) turns expressions into straight-line programs: common-subexpression
-//!   elimination, scheduling and operation counts;
-//! - [`emit`] prints those programs as Rust, one module an artefact (parameters, full model,
-//!   precomputed forms, contact points, impact maps, phases, robot contracts), and formats the
-//!   file; [`build`] is the one-call entry point (`generate`) and the build.rs
-//!   [`build::Builder`]; [`report`] prints what was derived, for review.
+//! 1. [`input`] reads files (regular files only, bounded);
+//! 2. [`urdf`] is the front end: the pre-scan, strict about what the dynamics reads and
+//!    tolerant about the rest, then the validated tree of [`model`]; [`spec`] parses the
+//!    interlocking spec;
+//! 3. [`dynamics`] derives M(q), G(q), C(q,q̇)q̇, link points and their Jacobians on [`sym`], the
+//!    computer-algebra core;
+//! 4. [`compile`] is the one entry point of the pipeline ([`compile::compile`]): it checks the
+//!    spec against the robot and runs [`reduce`] (M(θ), G(θ), Eqs. 7-8) and [`integrate`]
+//!    (D(θ), Eqs. 9-11) on each phase; every refusal is a typed diagnostic of [`diagnostics`],
+//!    located in the spec or in the URDF;
+//! 5. [`reduced_impact`] derives each phase's foot-contact maps and [`walker`] the robot
+//!    contract's parts (contact points, centre of mass, the full rigid impact on the extended
+//!    model, whose own arena is read through an explicit [`sym::SymbolMap`]);
+//! 6. `lower` (internal) turns expressions into straight-line programs: common-subexpression
+//!    elimination, scheduling and operation counts, in a working copy of the model's arena;
+//! 7. [`emit`] prints those programs as Rust, one module an artefact (parameters, full model,
+//!    precomputed forms, contact points, impact maps, phases, robot contracts), and formats the
+//!    file; [`build`] runs the whole pipeline (`generate`, and the build.rs
+//!    [`build::Builder`]); [`report`] prints what was derived, for review.
 //!
-//! [`synthetic`] makes benchmark and test robots.
+//! The expressions of a model live in one arena ([`sym::Arena`]), whose canonical form's
+//! settings are fixed when it is made ([`sym::Arena::with_flatten_limit`]).
+//!
+//! [`testing`] holds what is not a stage: the numeric oracle of the impact maps and the
+//! synthetic robots of the benchmarks and tests.
 //!
 //! # Example
 //!
@@ -44,7 +52,7 @@
 
 #![deny(missing_docs)]
 
-// The stages in pipeline order, a group for each item of the list above.
+// The stages in pipeline order, a group for each item of the list above (1 and 2 together).
 pub mod input;
 pub mod model;
 pub mod spec;
@@ -58,7 +66,6 @@ pub mod diagnostics;
 pub mod integrate;
 pub mod reduce;
 
-pub mod impact;
 pub mod reduced_impact;
 pub mod walker;
 
@@ -68,7 +75,7 @@ pub mod build;
 pub mod emit;
 pub mod report;
 
-pub mod synthetic;
+pub mod testing;
 
 pub use dynamics::{Dynamics, ParamMode};
 pub use model::Robot;

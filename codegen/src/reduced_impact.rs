@@ -13,8 +13,8 @@
 //! - the exact gain L_W/M(θ⁺), L_W = a·(L_O − W × P) the angular momentum about the new contact
 //!   along the passive axis a, which the impulse at W cannot change (Eq. 36 after the impact).
 //!
-//! The numeric [`crate::impact::ImpactModel`] computes the same maps (and the full rigid one)
-//! from evaluated building blocks; a test checks that the two agree.
+//! The numeric [`crate::testing::impact::ImpactModel`] computes the same maps (and the full
+//! rigid one) from evaluated building blocks; a test checks that the two agree.
 
 use std::collections::HashMap;
 

@@ -202,9 +202,9 @@ proptest! {
 
 /// A spec whose passive joint is not interlocked affinely (ankle = θ − β + 0.2θ³): θ⁺ and θ of
 /// q are the interlock's numeric inverse, in the tapes as in emitted code. Checked against the
-/// compiler's numeric impact model (`pdac_codegen::impact::ImpactModel`, built from evaluated
-/// building blocks, not from the reduced-impact expressions), and θ⁺ against its definition
-/// f_p(θ⁺) = R_p(f(θ⁻)).
+/// compiler's numeric impact model (`pdac_codegen::testing::impact::ImpactModel`, built from
+/// evaluated building blocks, not from the reduced-impact expressions), and θ⁺ against its
+/// definition f_p(θ⁺) = R_p(f(θ⁻)).
 #[test]
 fn non_affine_passive_joint_is_inverted_numerically() {
     use pdac_codegen::dynamics::{Options, ParamMode};
@@ -230,7 +230,7 @@ fn non_affine_passive_joint_is_inverted_numerically() {
         ..Options::default()
     };
     let robot = c.robot.clone();
-    let model = pdac_codegen::impact::ImpactModel::new(
+    let model = pdac_codegen::testing::impact::ImpactModel::new(
         &robot,
         &mut c.dynamics,
         &r,

@@ -243,13 +243,13 @@ fn target_dynamics_and_pdac_constant() {
     assert_eq!(Robot::JOINTS, ["ankle", "hip_swing", "hip_trunk"]);
 }
 
-/// The numeric impact maps of the reference robot (`pdac_codegen::impact`), from its spec.
-fn reference_impact_model() -> pdac_codegen::impact::ImpactModel {
+/// The numeric impact maps of the reference robot (`pdac_codegen::testing::impact`), from its spec.
+fn reference_impact_model() -> pdac_codegen::testing::impact::ImpactModel {
     let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
     let reduced = c.phases[0].reduced.clone();
     let relabel = c.relabel.clone();
     let robot = c.robot.clone();
-    pdac_codegen::impact::ImpactModel::new(
+    pdac_codegen::testing::impact::ImpactModel::new(
         &robot,
         &mut c.dynamics,
         &reduced,

@@ -1,4 +1,4 @@
-//! The three foot-contact maps of `pdac_codegen::impact` on the reference robot
+//! The three foot-contact maps of `pdac_codegen::testing::impact` on the reference robot
 //! (`robots/gorilla2/sagittal.urdf`) with the paper's interlock θ₁ = θ − β, θ₂ = 2θ, θ₃ = θ
 //! (Eqs. 21-23) and the relabelling ankle⁺ = ankle − hip_swing, hip_swing⁺ = −hip_swing,
 //! hip_trunk⁺ = hip_trunk − hip_swing: the paper's H_s (Eqs. 36-39), the exact map on the
@@ -9,9 +9,9 @@
 //! The maps are linear in θ̇⁻; θ̇⁻ = 1 rad/s (forward) is used where a velocity is needed.
 
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
-use pdac_codegen::impact::{ImpactError, ImpactModel};
 use pdac_codegen::reduce::{Interlock, Reduced, reduce};
 use pdac_codegen::sym::{ExprId, Tape, default_values};
+use pdac_codegen::testing::impact::{ImpactError, ImpactModel};
 use pdac_codegen::{Robot, parse_urdf};
 
 use crate::common::{assert_close, derive, load, root};

@@ -1,8 +1,8 @@
 //! The emitted code of a spec whose passive joint is not interlocked affinely
 //! (`tests/data/nonaffine/`, the reference robot with ankle = θ − β + 0.2θ³): θ⁺ and θ of q are
 //! the interlock's numeric inverse. Checked against the compiler's numeric impact model
-//! (`pdac_codegen::impact::ImpactModel`, built from evaluated building blocks), and θ⁺ against
-//! its definition f_p(θ⁺) = R_p(f(θ⁻)).
+//! (`pdac_codegen::testing::impact::ImpactModel`, built from evaluated building blocks), and θ⁺
+//! against its definition f_p(θ⁺) = R_p(f(θ⁻)).
 
 // The emitted module has more than this test calls.
 #[allow(dead_code, clippy::all)]
@@ -12,7 +12,7 @@ mod nonaffine {
 
 use pdac_codegen::compile::compile_file;
 use pdac_codegen::dynamics::{Options, ParamMode};
-use pdac_codegen::impact::ImpactModel;
+use pdac_codegen::testing::impact::ImpactModel;
 use pdac_runtime::{ReducedModel, Walker};
 
 use crate::common::root;

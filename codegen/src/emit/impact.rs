@@ -3,7 +3,8 @@
 //! [`crate::reduced_impact`]) and the full rigid impact `Robot::rigid_impact` (the standard
 //! rigid-impact system on the floating extended model, whose mass matrix, foot Jacobians and
 //! relabelling [`crate::walker`] derives). The maps are derived by those stages; this only
-//! lowers and prints them (the numeric [`crate::impact::ImpactModel`] is their oracle).
+//! lowers and prints them (the numeric [`crate::testing::impact::ImpactModel`] is their
+//! oracle).
 
 use std::collections::HashMap;
 

@@ -10,7 +10,8 @@
 //! derivation and emission took, and the emitted functions' operation counts.
 //!
 //! The paper's 3-link model and the 5-link biped are read from `robots/`; the spatial chains
-//! come from `pdac_codegen::synthetic::serial_chain(n, 1)` (joints `j1 … jn` in URDF order).
+//! come from `pdac_codegen::testing::synthetic::serial_chain(n, 1)` (joints `j1 … jn` in URDF
+//! order).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -41,7 +42,7 @@ fn main() {
     for n in [6usize, 12, 24] {
         robots.push((
             format!("chain{n}"),
-            pdac_codegen::synthetic::serial_chain(n, 1),
+            pdac_codegen::testing::synthetic::serial_chain(n, 1),
         ));
     }
     let mut manifest = String::new();

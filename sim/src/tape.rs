@@ -41,7 +41,8 @@ pub enum TapeError {
 /// What a symbol of the extended (floating-base) model's arena stands for in the walker.
 #[derive(Debug, Clone, Copy)]
 enum ExtendedSymbol {
-    /// The main arena's parameter of the same name (its index).
+    /// The main arena's parameter it stands for ([`pdac_codegen::walker::RigidParts::parameters`],
+    /// its index).
     Parameter(usize),
     /// Joint j's coordinate.
     Joint(usize),
@@ -185,18 +186,21 @@ impl<const N: usize> TapeWalker<N> {
         let mut ext_out: Vec<ExprId> = ext.mass_matrix.iter().flatten().copied().collect();
         ext_out.extend(rigid.swing_jacobian.iter().flatten());
         ext_out.extend(rigid.stance_jacobian.iter().flatten());
+        // The extended model's parameters are the main model's through the walking stage's
+        // symbol map.
+        let parameter_of: std::collections::HashMap<usize, usize> = rigid
+            .parameters
+            .iter()
+            .map(|(e, m)| (e.index(), m.index()))
+            .collect();
         let mut extended_symbols = Vec::new();
         for (i, s) in ext.arena.symbols().iter().enumerate() {
             extended_symbols.push(match ext.q.iter().position(|x| x.index() == i) {
                 Some(k) if k < 3 => ExtendedSymbol::Zero,
                 Some(k) => ExtendedSymbol::Joint(k - 3),
                 None if s.kind != SymbolKind::Parameter => ExtendedSymbol::Zero,
-                None => match arena
-                    .symbols()
-                    .iter()
-                    .position(|m| m.name == s.name && m.kind == SymbolKind::Parameter)
-                {
-                    Some(m) => ExtendedSymbol::Parameter(m),
+                None => match parameter_of.get(&i) {
+                    Some(&m) => ExtendedSymbol::Parameter(m),
                     None => {
                         return Err(TapeError::NotAWalker {
                             robot,

@@ -5,7 +5,7 @@ use crate::CliError;
 /// A comma-separated list of finite numbers, e.g. `0.1,-0.2,3e-1`.
 pub fn parse_vector(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
     if text.trim().is_empty() {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{flag}: expected comma-separated numbers, got nothing"
         )));
     }
@@ -15,11 +15,11 @@ pub fn parse_vector(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
             let t = t.trim();
             match t.parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
-                Ok(_) => Err(CliError(format!(
+                Ok(_) => Err(CliError::msg(format!(
                     "{flag}: entry {} ('{t}') is not finite",
                     i + 1
                 ))),
-                Err(_) => Err(CliError(format!(
+                Err(_) => Err(CliError::msg(format!(
                     "{flag}: entry {} ('{t}') is not a number",
                     i + 1
                 ))),
@@ -32,7 +32,7 @@ pub fn parse_vector(flag: &str, text: &str) -> Result<Vec<f64>, CliError> {
 pub fn parse_joint_vector(flag: &str, text: &str, joints: &[String]) -> Result<Vec<f64>, CliError> {
     let v = parse_vector(flag, text)?;
     if v.len() != joints.len() {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{flag}: expected {} values (joints {}), got {}",
             joints.len(),
             joints.join(", "),
@@ -46,7 +46,7 @@ pub fn parse_joint_vector(flag: &str, text: &str, joints: &[String]) -> Result<V
 pub fn parse_gravity(text: &str) -> Result<[f64; 3], CliError> {
     let v = parse_vector("--gravity", text)?;
     <[f64; 3]>::try_from(v.as_slice()).map_err(|_| {
-        CliError(format!(
+        CliError::msg(format!(
             "--gravity: expected 3 values x,y,z, got {}",
             v.len()
         ))
@@ -56,14 +56,14 @@ pub fn parse_gravity(text: &str) -> Result<[f64; 3], CliError> {
 /// A `name=value` setting of a parameter.
 pub fn parse_set(text: &str) -> Result<(String, f64), CliError> {
     let Some((name, value)) = text.split_once('=') else {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--set: expected name=value, got '{text}'"
         )));
     };
     let v = parse_vector(&format!("--set {name}"), value)?;
     match v.as_slice() {
         [x] => Ok((name.trim().to_string(), *x)),
-        _ => Err(CliError(format!(
+        _ => Err(CliError::msg(format!(
             "--set {name}: expected one number, got '{value}'"
         ))),
     }
@@ -82,13 +82,13 @@ mod tests {
         assert!(
             parse_vector("--q", "0.1,x")
                 .unwrap_err()
-                .0
+                .to_string()
                 .contains("entry 2 ('x')")
         );
         assert!(
             parse_vector("--q", "nan")
                 .unwrap_err()
-                .0
+                .to_string()
                 .contains("not finite")
         );
         assert!(parse_vector("--q", "").is_err());
@@ -96,7 +96,7 @@ mod tests {
         assert!(
             parse_joint_vector("--q", "1", &j)
                 .unwrap_err()
-                .0
+                .to_string()
                 .contains("expected 2 values")
         );
         assert_eq!(parse_gravity("0,0,-9.81").unwrap(), [0.0, 0.0, -9.81]);

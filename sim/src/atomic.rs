@@ -19,7 +19,7 @@ use crate::CliError;
 
 /// Why a path cannot be written.
 fn refuse(path: &Path, why: &str) -> CliError {
-    CliError(format!("cannot write {}: {why}", path.display()))
+    CliError::msg(format!("cannot write {}: {why}", path.display()))
 }
 
 /// Checks that `path` may be replaced: missing, or a regular file that is not read-only.
@@ -57,7 +57,8 @@ pub fn check_target(path: &Path) -> Result<Option<std::fs::Permissions>, CliErro
 /// the folder half old, half new: `dir` is created if missing and must be a folder (not a
 /// symbolic link to one, not a file or a FIFO), and every file must pass [`check_target`].
 pub fn prepare_dir(dir: &Path, names: &[&str]) -> Result<(), CliError> {
-    let not_folder = |why: &str| CliError(format!("cannot write into {}: {why}", dir.display()));
+    let not_folder =
+        |why: &str| CliError::msg(format!("cannot write into {}: {why}", dir.display()));
     match std::fs::symlink_metadata(dir) {
         Ok(m) if m.file_type().is_symlink() => {
             return Err(not_folder(
@@ -136,7 +137,7 @@ fn commit(
             std::fs::set_permissions(tmp, p)?;
         }
         // The target may have changed since it was checked: check again just before.
-        check_target(path).map_err(|e| std::io::Error::other(e.0))?;
+        check_target(path).map_err(|e| std::io::Error::other(e.to_string()))?;
         std::fs::rename(tmp, path)
     })();
     result.map_err(|e| {
@@ -210,10 +211,14 @@ mod tests {
         let real = dir.join("real");
         std::fs::create_dir_all(&real).unwrap();
         std::os::unix::fs::symlink(&real, dir.join("link")).unwrap();
-        let e = prepare_dir(&dir.join("link"), &["a.csv"]).unwrap_err().0;
+        let e = prepare_dir(&dir.join("link"), &["a.csv"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("symbolic link"), "{e}");
         std::fs::write(dir.join("file"), b"x").unwrap();
-        let e = prepare_dir(&dir.join("file"), &["a.csv"]).unwrap_err().0;
+        let e = prepare_dir(&dir.join("file"), &["a.csv"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("not a folder"), "{e}");
         // A read-only file among those to write: refused before the others are touched.
         let out = dir.join("out");
@@ -222,7 +227,9 @@ mod tests {
         std::fs::write(out.join("b.png"), b"old").unwrap();
         std::fs::set_permissions(out.join("b.png"), std::fs::Permissions::from_mode(0o444))
             .unwrap();
-        let e = prepare_dir(&out, &["a.csv", "b.png"]).unwrap_err().0;
+        let e = prepare_dir(&out, &["a.csv", "b.png"])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("b.png") && e.contains("read-only"), "{e}");
         assert_eq!(std::fs::read(out.join("a.csv")).unwrap(), b"old");
         // A missing folder is created.
@@ -244,7 +251,7 @@ mod tests {
         let link = dir.join("out.csv");
         std::os::unix::fs::symlink(&victim, &link).unwrap();
         let e = write(&link, b"x").unwrap_err();
-        assert!(e.0.contains("symbolic link"), "{}", e.0);
+        assert!(e.to_string().contains("symbolic link"), "{}", e.to_string());
         assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
         // A dangling link too.
         let dangling = dir.join("dangling.csv");
@@ -256,17 +263,31 @@ mod tests {
         let status = std::process::Command::new("mkfifo").arg(&fifo).status();
         if status.is_ok_and(|s| s.success()) {
             let e = write(&fifo, b"x").unwrap_err();
-            assert!(e.0.contains("not a regular file"), "{}", e.0);
+            assert!(
+                e.to_string().contains("not a regular file"),
+                "{}",
+                e.to_string()
+            );
             let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
             assert!(!kind.is_file(), "the FIFO was replaced");
         }
         // A directory.
-        assert!(write(&dir, b"x").unwrap_err().0.contains("directory"));
+        assert!(
+            write(&dir, b"x")
+                .unwrap_err()
+                .to_string()
+                .contains("directory")
+        );
         // A read-only file: refused, unchanged.
         let ro = dir.join("ro.rs");
         std::fs::write(&ro, b"old").unwrap();
         std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
-        assert!(write(&ro, b"new").unwrap_err().0.contains("read-only"));
+        assert!(
+            write(&ro, b"new")
+                .unwrap_err()
+                .to_string()
+                .contains("read-only")
+        );
         assert_eq!(std::fs::read(&ro).unwrap(), b"old");
         // An existing file's permissions are kept.
         let private = dir.join("private.json");
@@ -293,7 +314,11 @@ mod tests {
         write_with(&f, |p| std::fs::write(p, b"<svg/>")).unwrap();
         assert_eq!(std::fs::read(&f).unwrap(), b"<svg/>");
         let e = write_with(&f, |_| Err("the plot failed")).unwrap_err();
-        assert!(e.0.contains("the plot failed"), "{}", e.0);
+        assert!(
+            e.to_string().contains("the plot failed"),
+            "{}",
+            e.to_string()
+        );
         assert_eq!(std::fs::read(&f).unwrap(), b"<svg/>", "the old file stays");
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
         std::fs::remove_dir_all(&dir).unwrap();

@@ -2,7 +2,7 @@
 //! derives (full dynamics of a URDF, reduced target dynamics of a spec) and emits Rust for a
 //! spec; and walks a shipped robot on the reduced or full plant (`pdac walk`).
 //!
-//! Every command returns a [`CliError`]; `main` prints it on stderr and exits with code 2.
+//! Every command returns a [`CliError`]; `main` prints it on stderr, once, and exits with code 2.
 
 mod args;
 mod atomic;
@@ -15,13 +15,72 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// A failure of a command, printed on stderr.
+/// A failure of a command, printed on stderr once, by `main` ([`CliError::render`]).
 #[derive(Debug)]
-pub struct CliError(pub String);
+pub enum CliError {
+    /// A message of the command line itself (a flag's value, a file it cannot write).
+    Message(String),
+    /// The compiler refused a spec or its URDF: each diagnostic is shown with the offending
+    /// line of its file underlined.
+    Compile(Box<pdac_codegen::diagnostics::Diagnostics>),
+    /// Any other error, with its sources.
+    Other(Box<dyn std::error::Error + Send + Sync>),
+}
 
-impl<E: std::fmt::Display> From<E> for CliError {
+impl CliError {
+    /// A message of the command line.
+    pub fn msg(message: impl Into<String>) -> CliError {
+        CliError::Message(message.into())
+    }
+
+    /// What `main` prints on stderr: `error: …` a problem, and for the compiler's diagnostics
+    /// the offending line of the spec or the URDF, underlined (codespan-reporting), every
+    /// control character from the input escaped ([`commands::terminal_text`]).
+    pub fn render(&self) -> String {
+        match self {
+            CliError::Message(m) => format!("error: {}\n", commands::terminal_text(m)),
+            CliError::Other(e) => format!("error: {}\n", commands::terminal_text(&e.to_string())),
+            CliError::Compile(d) => commands::terminal_text(&commands::render_diagnostics(d)),
+        }
+    }
+}
+
+/// The error's message, without location snippets (the message of a [`CliError::Message`], the
+/// compiler's diagnostics one a line, another error's `Display`).
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CliError::Message(m) => f.write_str(m),
+            CliError::Compile(d) => d.fmt(f),
+            CliError::Other(e) => e.fmt(f),
+        }
+    }
+}
+
+/// Keeps the error as it is: the compiler's diagnostics (or a spec's errors, which are
+/// diagnostics of the spec alone) to be rendered with their files, anything else with its
+/// sources.
+impl<E: std::error::Error + Send + Sync + 'static> From<E> for CliError {
     fn from(e: E) -> Self {
-        CliError(e.to_string())
+        use pdac_codegen::diagnostics::Diagnostics;
+        let e: Box<dyn std::error::Error + Send + Sync> = Box::new(e);
+        let e = match e.downcast::<Diagnostics>() {
+            Ok(d) => return CliError::Compile(d),
+            Err(e) => e,
+        };
+        let e = match e.downcast::<pdac_codegen::build::BuildError>() {
+            Ok(b) => {
+                return match *b {
+                    pdac_codegen::build::BuildError::Compile(d) => CliError::Compile(Box::new(d)),
+                    other => CliError::Other(Box::new(other)),
+                };
+            }
+            Err(e) => e,
+        };
+        match e.downcast::<pdac_codegen::spec::SpecErrors>() {
+            Ok(s) => CliError::Compile(Box::new(Diagnostics::from(*s))),
+            Err(e) => CliError::Other(e),
+        }
     }
 }
 
@@ -66,8 +125,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(CliError(msg)) => {
-            eprintln!("error: {}", commands::terminal_text(&msg));
+        Err(e) => {
+            eprint!("{}", e.render());
             ExitCode::from(2)
         }
     }

@@ -78,19 +78,19 @@ pub enum Robot {
 /// Read a file the spec refers to, with a message that names it.
 fn read(path: &Path) -> Result<String, CliError> {
     pdac_codegen::input::read_input(path)
-        .map_err(|e| CliError(format!("cannot read {}: {e}", path.display())))
+        .map_err(|e| CliError::msg(format!("cannot read {}: {e}", path.display())))
 }
 
 /// Compiles a spec and prints its URDF's warnings.
 fn compile_reporting(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, CliError> {
-    let compiled = compile(spec, overrides).map_err(|e| CliError(e.to_string()))?;
+    let compiled = compile(spec, overrides)?;
     crate::commands::print_warnings(&compiled.spec.urdf, &compiled.robot.warnings);
     Ok(compiled)
 }
 
 /// The spec text and its URDF's text, when `path` is a spec file.
 fn texts(path: &Path) -> Result<(String, String), CliError> {
-    let spec = load_spec(path).map_err(|e| CliError(e.to_string()))?;
+    let spec = load_spec(path)?;
     Ok((spec.source.clone(), read(&spec.urdf)?))
 }
 
@@ -108,7 +108,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
                 return Ok(Robot::Gorilla2ThreeD);
             }
             let compile_one = |p: &Path| -> Result<Compiled, CliError> {
-                let spec = load_spec(p).map_err(|e| CliError(e.to_string()))?;
+                let spec = load_spec(p)?;
                 compile_reporting(spec, overrides)
             };
             let name = path
@@ -120,7 +120,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
                 name,
             ));
         }
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{arg} is a folder without sagittal.toml and lateral.toml: give a spec file"
         )));
     }
@@ -131,7 +131,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
         if arg == "gorilla2" {
             return Ok(Robot::Gorilla2ThreeD);
         }
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{arg}: no such spec file (nor a compiled-in robot: {})",
             SHIPPED
                 .iter()
@@ -140,7 +140,7 @@ pub fn resolve(arg: &str, overrides: &[(String, f64)]) -> Result<Robot, CliError
                 .join(", ")
         )));
     }
-    let spec = load_spec(&path).map_err(|e| CliError(e.to_string()))?;
+    let spec = load_spec(&path)?;
     let urdf = read(&spec.urdf)?;
     if overrides.is_empty()
         && let Some(s) = SHIPPED
@@ -170,9 +170,9 @@ pub fn resolve_with_sets(
         && let Some(s) = SHIPPED.iter().find(|s| s.robot == b)
     {
         let spec = if std::path::Path::new(arg).exists() {
-            load_spec(std::path::Path::new(arg)).map_err(|e| CliError(e.to_string()))?
+            load_spec(std::path::Path::new(arg))?
         } else {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "'{}' is tabulated and compiled in: give its spec file to change its parameters",
                 s.name
             )));
@@ -198,7 +198,7 @@ pub fn resolve_with_sets(
     if !remaining.is_empty() {
         let mut problems = Vec::new();
         for text in urdfs {
-            let urdf = pdac_codegen::parse_urdf(text).map_err(|e| CliError(e.to_string()))?;
+            let urdf = pdac_codegen::parse_urdf(text)?;
             problems.extend(pdac_codegen::urdf::inertia::physical_overrides(
                 &urdf,
                 &remaining,
@@ -206,7 +206,7 @@ pub fn resolve_with_sets(
             ));
         }
         if !problems.is_empty() {
-            return Err(CliError(problems.join("\n")));
+            return Err(CliError::msg(problems.join("\n")));
         }
     }
     Ok((robot, remaining))
@@ -242,10 +242,10 @@ macro_rules! with_walker {
         match n {
             $($n => {
                 let $r = pdac_sim::tape::TapeWalker::<$n>::new(&$c)
-                    .map_err(|e| $crate::CliError(e.to_string()))?;
+                    ?;
                 $body
             })*
-            _ => Err($crate::CliError(format!(
+            _ => Err($crate::CliError::msg(format!(
                 "robot '{}' has {n} joints; the command line walks robots of 1 to 16 joints \
                  (emit a larger one with `pdac codegen` and walk it through the library)",
                 $c.spec.name

@@ -1,7 +1,7 @@
 //! The `pdac` binary as a user runs it: the fixed `pdac eval --json` interface against
 //! Pinocchio's golden values, and its errors (stderr, exit code 2).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn root() -> PathBuf {
@@ -716,4 +716,85 @@ fn derive_of_a_long_chain_is_bounded() {
         "{text}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A copy of the sagittal robot in a folder of its own, spec and URDF edited; the spec's path.
+fn edited_robot(
+    name: &str,
+    spec: impl Fn(String) -> String,
+    urdf: impl Fn(String) -> String,
+) -> PathBuf {
+    let from = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2");
+    let dir = std::env::temp_dir().join(format!("pdac-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = |f: &str| std::fs::read_to_string(from.join(f)).unwrap();
+    std::fs::write(dir.join("sagittal.urdf"), urdf(text("sagittal.urdf"))).unwrap();
+    std::fs::write(dir.join("sagittal.toml"), spec(text("sagittal.toml"))).unwrap();
+    dir.join("sagittal.toml")
+}
+
+/// The compiler's refusals are shown once, with the offending line of the file underlined: a
+/// spec error in the spec, a URDF error in the URDF (its typed error kept to the CLI).
+#[test]
+fn compile_errors_underline_the_offending_line() {
+    let spec = edited_robot(
+        "bad-spec",
+        |s| {
+            s.replace(
+                "hip_trunk = \"theta\" ",
+                "hip_trunk = \"theta\"\nknee = \"theta\" ",
+            )
+        },
+        |u| u,
+    );
+    let out_file = spec.with_extension("rs");
+    let out = pdac(&[
+        "codegen",
+        "--robot",
+        spec.to_str().unwrap(),
+        "-o",
+        out_file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("unknown joint 'knee'"), "{err}");
+    let line = std::fs::read_to_string(&spec)
+        .unwrap()
+        .lines()
+        .position(|l| l.starts_with("knee"))
+        .unwrap()
+        + 1;
+    assert!(err.contains(&format!("{line} │ knee = \"theta\"")), "{err}");
+    assert!(err.contains("│ ^^^^"), "the joint's name underlined: {err}");
+    assert_eq!(
+        err.matches("unknown joint 'knee'").count(),
+        1,
+        "rendered once: {err}"
+    );
+    assert!(!out_file.exists());
+
+    let spec = edited_robot(
+        "bad-urdf",
+        |s| s,
+        |u| u.replacen("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 0 0\"/>", 1),
+    );
+    let out = pdac(&[
+        "codegen",
+        "--robot",
+        spec.to_str().unwrap(),
+        "-o",
+        out_file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("in the spec's URDF"), "{err}");
+    assert!(err.contains("joint 'ankle' has axis (0, 0, 0)"), "{err}");
+    assert!(err.contains("sagittal.urdf:"), "the URDF's place: {err}");
+    assert!(
+        err.contains("│   <joint name=\"ankle\" type=\"revolute\">"),
+        "the joint's line: {err}"
+    );
+    assert!(err.contains("│   ^^^^^^^^^^"), "underlined: {err}");
+    std::fs::remove_dir_all(spec.parent().unwrap()).unwrap();
 }

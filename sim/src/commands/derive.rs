@@ -60,7 +60,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
             .map(|(flag, _)| *flag)
             .collect();
         if !urdf_only.is_empty() {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "{} go{} with --urdf, not with --robot",
                 urdf_only.join(", "),
                 if urdf_only.len() == 1 { "es" } else { "" }
@@ -76,7 +76,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let Some(urdf) = &a.urdf else {
-        return Err(CliError("give --urdf or --robot".into()));
+        return Err(CliError::msg("give --urdf or --robot"));
     };
     let options = pdac_codegen::UrdfOptions {
         inertia: a.inertia.map(Into::into).unwrap_or_default(),
@@ -85,7 +85,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);
     let singular = pdac_codegen::urdf::check_for_evaluation(&robot)
-        .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
+        .map_err(|e| CliError::msg(format!("{}: {e}", urdf.display())))?;
     super::print_warnings(urdf, &singular);
     let params = if a.numeric {
         ParamMode::Numeric

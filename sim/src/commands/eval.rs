@@ -97,14 +97,14 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
         ("--set", !a.set.is_empty()),
     ]);
     if a.robot.is_some() && !full_only.is_empty() {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{} go{} with --urdf, not with --robot (a spec is evaluated at --theta)",
             full_only.join(", "),
             if full_only.len() == 1 { "es" } else { "" }
         )));
     }
     if a.urdf.is_some() && !reduced_only.is_empty() {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "{} go{} with --robot, not with --urdf (a URDF is evaluated at --q)",
             reduced_only.join(", "),
             if reduced_only.len() == 1 { "es" } else { "" }
@@ -113,7 +113,7 @@ pub fn run(a: &EvalArgs) -> Result<(), CliError> {
     match (&a.urdf, &a.robot) {
         (Some(urdf), None) => run_full(a, urdf),
         (None, Some(spec)) => run_reduced(a, spec),
-        _ => Err(CliError("give exactly one of --urdf and --robot".into())),
+        _ => Err(CliError::msg("give exactly one of --urdf and --robot")),
     }
 }
 
@@ -125,7 +125,7 @@ fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
     let robot = pdac_codegen::load_urdf_with(urdf, &options)?;
     super::print_warnings(urdf, &robot.warnings);
     let singular = pdac_codegen::urdf::check_for_evaluation(&robot)
-        .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
+        .map_err(|e| CliError::msg(format!("{}: {e}", urdf.display())))?;
     super::print_warnings(urdf, &singular);
     let mimic = match a.mimic {
         None | Some(MimicArg::Couple) => MimicMode::Couple,
@@ -148,7 +148,7 @@ fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
         Some(t) if joints.is_empty() && t.trim().is_empty() => Vec::new(),
         Some(t) => parse_joint_vector("--q", t, &joints)?,
         None if joints.is_empty() => Vec::new(),
-        None => return Err(CliError("--q is required with --urdf".into())),
+        None => return Err(CliError::msg("--q is required with --urdf")),
     };
     let qd = match &a.qd {
         Some(t) if joints.is_empty() && t.trim().is_empty() => Vec::new(),
@@ -188,7 +188,7 @@ fn fmt(v: &[f64]) -> String {
 fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
     let thetas = match &a.theta {
         Some(t) => parse_vector("--theta", t)?,
-        None => return Err(CliError("--theta is required with --robot".into())),
+        None => return Err(CliError::msg("--theta is required with --robot")),
     };
     let overrides = super::walk::sets(&a.set)?;
     let mut spec = load_spec(path)?;
@@ -200,7 +200,7 @@ fn run_reduced(a: &EvalArgs, path: &std::path::Path) -> Result<(), CliError> {
         None if !spec.is_phased() => MAIN_PHASE.to_string(),
         None => {
             let names: Vec<&str> = spec.phases.iter().map(|p| p.name.as_str()).collect();
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "the spec has phases ({}): choose one with --phase",
                 names.join(", ")
             )));

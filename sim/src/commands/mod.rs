@@ -44,6 +44,44 @@ pub fn terminal_text(msg: &str) -> String {
         .collect()
 }
 
+/// The compiler's diagnostics as `main` prints them: for each, `error: ` and its line as the
+/// compiler renders it (`file:line:col: message`), then, where it has a place, the offending
+/// line of the spec or of the URDF with the place underlined (codespan-reporting). A
+/// diagnostic without a place, or whose place cannot be shown, is its line alone.
+pub fn render_diagnostics(diagnostics: &pdac_codegen::diagnostics::Diagnostics) -> String {
+    use codespan_reporting::diagnostic::{Diagnostic, Label};
+    use codespan_reporting::files::SimpleFiles;
+    use codespan_reporting::term::{Config, emit_into_string};
+    let mut files = SimpleFiles::new();
+    // Each file once, however many diagnostics point into it.
+    let mut ids: Vec<(&pdac_codegen::diagnostics::SourceFile, usize)> = Vec::new();
+    let config = Config::default();
+    let mut out = String::new();
+    for d in diagnostics {
+        let line = diagnostics.render(d);
+        let shown = match (&d.file, &d.span) {
+            (Some(file), Some(span)) => {
+                let file: &pdac_codegen::diagnostics::SourceFile = file;
+                let id = match ids.iter().find(|(f, _)| std::ptr::eq(*f, file)) {
+                    Some((_, id)) => *id,
+                    None => {
+                        let id = files.add(file.name(), file.text.as_str());
+                        ids.push((file, id));
+                        id
+                    }
+                };
+                let report = Diagnostic::error()
+                    .with_message(&line)
+                    .with_labels(vec![Label::primary(id, span.clone())]);
+                emit_into_string(&config, &files, &report).ok()
+            }
+            _ => None,
+        };
+        out.push_str(&shown.unwrap_or_else(|| format!("error: {line}\n")));
+    }
+    out
+}
+
 /// Prints a URDF's warnings on stderr, each as `FILE: warning: …`.
 pub fn print_warnings(file: &std::path::Path, warnings: &[String]) {
     for w in warnings {

@@ -60,7 +60,7 @@ fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
     if cfg.kind == StudyKind::ModelError
         && let Some(missing) = study::model_error_missing(robot)
     {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "the model-error study perturbs a three-link walker's leg and trunk parameters; \
              robot '{}' has no parameter '{missing}' (the sensing, push and stability studies \
              walk any robot)",
@@ -130,7 +130,7 @@ pub struct StudyArgs {
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
-    let bad = || CliError(format!("--shard: expected i/n with 0 <= i < n, got '{s}'"));
+    let bad = || CliError::msg(format!("--shard: expected i/n with 0 <= i < n, got '{s}'"));
     let (a, b) = s.split_once('/').ok_or_else(bad)?;
     let (i, n) = (
         a.trim().parse::<usize>().map_err(|_| bad())?,
@@ -150,25 +150,25 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     let result = match a.kind {
         KindArg::Merge => {
             if a.files.is_empty() {
-                return Err(CliError("merge: give the shards' JSON files".into()));
+                return Err(CliError::msg("merge: give the shards' JSON files"));
             }
             let mut parts = vec![];
             for f in &a.files {
                 let text = pdac_codegen::input::read_input(f)
-                    .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
+                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
                 let v: serde_json::Value = serde_json::from_str(&text)
-                    .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
+                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
                 // Every shard is checked against the command line's limits (and the rest of
                 // `StudyResult::check`) before its numbers are used.
                 let r = StudyResult::from_json(&v)
-                    .map_err(|e| CliError(format!("{}: {e}", f.display())))?;
+                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
                 parts.push((f.display().to_string(), r));
             }
-            study::merge_named(&parts).map_err(CliError)?
+            study::merge_named(&parts).map_err(CliError::Message)?
         }
         k => {
             if !a.files.is_empty() {
-                return Err(CliError("only `merge` takes files".into()));
+                return Err(CliError::msg("only `merge` takes files"));
             }
             let kind = match k {
                 KindArg::ModelError => StudyKind::ModelError,
@@ -178,19 +178,19 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             };
             use super::walk::{MAX_STEPS, MIN_DT};
             if !(a.dt.is_finite() && (MIN_DT..=MAX_DT).contains(&a.dt)) {
-                return Err(CliError(format!(
+                return Err(CliError::msg(format!(
                     "--dt: must be in [{MIN_DT:e}, {MAX_DT}] s, got {}",
                     Echo(a.dt)
                 )));
             }
             if !(a.scale.is_finite() && (0.0..=MAX_SCALE).contains(&a.scale)) {
-                return Err(CliError(format!(
+                return Err(CliError::msg(format!(
                     "--scale: must be in [0, {MAX_SCALE}], got {}",
                     Echo(a.scale)
                 )));
             }
             if !(MIN_STEPS..=MAX_STEPS).contains(&a.steps) {
-                return Err(CliError(format!(
+                return Err(CliError::msg(format!(
                     "--steps: must be in [{MIN_STEPS}, {MAX_STEPS}], got {}",
                     a.steps
                 )));
@@ -198,7 +198,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             let period = pdac_sim::walk::Command::default().period;
             let work = pdac_sim::walk::integration_steps(a.steps, period, a.dt);
             if work > pdac_sim::walk::MAX_INTEGRATION_STEPS {
-                return Err(CliError(format!(
+                return Err(CliError::msg(format!(
                     "--steps {} with --dt {} s: about {work:.1e} integration steps a walk (of \
                      {period} s steps), more than the {} a walk may take; walk fewer --steps or \
                      take a larger --dt",
@@ -214,7 +214,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 ("--bisect-iters", a.bisect_iters, MAX_BISECT),
             ] {
                 if v > max {
-                    return Err(CliError(format!("{flag}: at most {max}, got {v}")));
+                    return Err(CliError::msg(format!("{flag}: at most {max}, got {v}")));
                 }
             }
             let mut cfg = StudyConfig::new(kind);
@@ -233,7 +233,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             cfg.design = a.design;
             let (i, n) = cfg.shard;
             if n > cfg.jobs().max(1) {
-                return Err(CliError(format!(
+                return Err(CliError::msg(format!(
                     "--shard {i}/{n}: {n} shards of a study of {} jobs (at most one shard a job)",
                     cfg.jobs()
                 )));
@@ -248,9 +248,8 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             }
             let robot = crate::registry::resolve(&a.robot, &[])?;
             let r = crate::with_walker!(robot, |r| run_on(&r, &cfg, &bar), {
-                Err(CliError(
-                    "the studies walk a sagittal robot: give a spec file (robots/gorilla2/sagittal.toml)"
-                        .into(),
+                Err(CliError::msg(
+                    "the studies walk a sagittal robot: give a spec file (robots/gorilla2/sagittal.toml)",
                 ))
             })?;
             bar.finish_and_clear();
@@ -273,7 +272,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
         .and_then(|()| stdout.flush())
     {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
+            Err(CliError::msg(format!("cannot write to stdout: {e}")))
         }
         _ => Ok(()),
     }

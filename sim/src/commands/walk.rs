@@ -192,7 +192,7 @@ pub(crate) fn sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> {
     let sets: Vec<(String, f64)> = set.iter().map(|s| parse_set(s)).collect::<Result<_, _>>()?;
     for (i, (name, _)) in sets.iter().enumerate() {
         if sets[..i].iter().any(|(n, _)| n == name) {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "--set {name}: given more than once; set each parameter once"
             )));
         }
@@ -210,13 +210,13 @@ pub(crate) fn walk_sets(set: &[String]) -> Result<Vec<(String, f64)>, CliError> 
     for (name, value) in &sets {
         let v = Echo(*value);
         if name == "g" && !(*value > 0.0 && *value <= MAX_GRAVITY) {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "--set g={v}: the gravity must be in (0, {MAX_GRAVITY}] m/s^2 (it pulls the \
                  robot's pendulum down to the ground; PDAC has no gait without it)"
             )));
         }
         if value.abs() > MAX_SET {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "--set {name}={v}: at most {} in magnitude (SI units: kg, m, kg m^2, rad); \
                  beyond it the robot's numbers overflow",
                 Echo(MAX_SET)
@@ -231,7 +231,7 @@ pub(crate) fn free_range(text: Option<&str>) -> Result<Option<(f64, f64)>, CliEr
     let Some(t) = text else { return Ok(None) };
     match parse_vector("--free-range", t)?.as_slice() {
         [lo, hi] if lo < hi => Ok(Some((*lo, *hi))),
-        _ => Err(CliError(format!(
+        _ => Err(CliError::msg(format!(
             "--free-range: expected LO,HI with LO < HI, got '{t}'"
         ))),
     }
@@ -247,7 +247,7 @@ pub(crate) fn apply_sets<R: Walker<N>, const N: usize>(
             let names: Vec<&str> = (0..robot.parameter_count())
                 .filter_map(|i| robot.parameter_name(i))
                 .collect();
-            CliError(match e {
+            CliError::msg(match e {
                 pdac_runtime::ParameterError::Unknown => format!(
                     "--set {name}={value}: '{name}' is not a parameter of '{}' (its parameters: {})",
                     robot.name(),
@@ -273,16 +273,16 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
     )?;
     if let crate::registry::Robot::Pair(sagittal, lateral, name) = robot {
         if !sets.is_empty() || a.free.is_some() {
-            return Err(CliError(
-                "--set and --free are not available for the 3-D walk yet".into(),
+            return Err(CliError::msg(
+                "--set and --free are not available for the 3-D walk yet",
             ));
         }
         return super::walk3d::run_pair(a, sagittal, &lateral, &name);
     }
     crate::with_walker!(robot, |r| walk_robot(r, a, &sets), {
         if !sets.is_empty() || a.free.is_some() {
-            return Err(CliError(
-                "--set and --free are not available for the 3-D walk yet".into(),
+            return Err(CliError::msg(
+                "--set and --free are not available for the 3-D walk yet",
             ));
         }
         super::walk3d::run(a)
@@ -348,13 +348,13 @@ pub(crate) fn check_command(period: f64, step_length: f64) -> Result<(), CliErro
         ("--period", period, MAX_PERIOD, "s"),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "{flag}: must be positive, got {}",
                 Echo(v)
             )));
         }
         if v > max {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "{flag}: at most {max} {unit}, got {}",
                 Echo(v)
             )));
@@ -374,30 +374,30 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
         ("--connection-gain", a.connection_gain),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(CliError(format!(
+            return Err(CliError::msg(format!(
                 "{flag}: must be positive, got {}",
                 Echo(v)
             )));
         }
     }
     if !a.start_speed.is_finite() {
-        return Err(CliError("--start-speed: must be finite".into()));
+        return Err(CliError::msg("--start-speed: must be finite"));
     }
     if let Some(dt) = a.dt
         && !(dt.is_finite() && (MIN_DT..=0.01).contains(&dt))
     {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--dt: must be in [{MIN_DT:e}, 0.01] s, got {dt:e}"
         )));
     }
     if !(1..=MAX_STEPS).contains(&a.steps) {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--steps: must be in [1, {MAX_STEPS}], got {}",
             a.steps
         )));
     }
     if a.ramp_steps > MAX_STEPS {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--ramp-steps: at most {MAX_STEPS}, got {}",
             a.ramp_steps
         )));
@@ -408,7 +408,7 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
     });
     let work = walk::integration_steps(a.steps, a.period, dt);
     if work > walk::MAX_INTEGRATION_STEPS {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--steps {} with --period {} s and --dt {} s: about {work:.1e} integration steps, \
              more than the {} a walk may take (it would run for hours); walk fewer --steps or \
              take a larger --dt",
@@ -487,7 +487,7 @@ pub(crate) fn print(text: &str) -> Result<(), CliError> {
         .and_then(|()| stdout.flush())
     {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
+            Err(CliError::msg(format!("cannot write to stdout: {e}")))
         }
         _ => Ok(()),
     }
@@ -719,7 +719,7 @@ fn not_a_folder(meta: &std::fs::Metadata) -> &'static str {
 /// folder (a regular file, a FIFO, a device, a dangling link), with what it is.
 pub(crate) fn check_output_folder(dir: &std::path::Path) -> Result<(), CliError> {
     let refuse = |what: &str| {
-        Err(CliError(format!(
+        Err(CliError::msg(format!(
             "--out {}: it is {what}, not a folder; give a folder, or a path that does not exist \
              yet (it is created)",
             dir.display()
@@ -737,7 +737,7 @@ pub(crate) fn check_output_folder(dir: &std::path::Path) -> Result<(), CliError>
 pub(crate) fn output_folder(dir: &std::path::Path) -> Result<(), CliError> {
     check_output_folder(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| {
-        CliError(format!(
+        CliError::msg(format!(
             "--out {}: cannot create the folder: {e}",
             dir.display()
         ))

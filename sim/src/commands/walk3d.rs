@@ -37,7 +37,7 @@ pub fn run_pair(
     crate::with_walker!(
         crate::registry::Robot::Compiled(sagittal),
         |r| run_with(a, &r, &lateral, name),
-        Err(CliError("a folder inside a folder".into()))
+        Err(CliError::msg("a folder inside a folder"))
     )
 }
 
@@ -50,7 +50,7 @@ fn run_with<R: Walker<N>, L: LateralWalker, const N: usize>(
 ) -> Result<(), CliError> {
     let (cmd, sagittal, kind) = settings(a)?;
     if !(a.foot_width.is_finite() && a.foot_width > 0.0) {
-        return Err(CliError(format!(
+        return Err(CliError::msg(format!(
             "--foot-width: must be positive, got {}",
             a.foot_width
         )));

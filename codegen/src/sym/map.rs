@@ -61,3 +61,33 @@ impl SymbolMap {
         self.map.is_empty()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_map_to_the_parameters_of_the_same_name() {
+        let mut from = Arena::new();
+        let mut to = Arena::new();
+        to.var("q");
+        to.param("m", 2.0);
+        to.var("l");
+        from.var("x");
+        from.param("m", 2.0);
+        from.param("l", 1.0);
+        from.param("only_here", 1.0);
+        let id = |a: &Arena, n: &str| a.find_symbol(n).expect("declared");
+        let (m_from, l_from, only) = (id(&from, "m"), id(&from, "l"), id(&from, "only_here"));
+        let m_to = id(&to, "m");
+        let map = SymbolMap::parameters(&from, &to);
+        assert_eq!(map.get(m_from), Some(m_to));
+        assert_eq!(
+            map.get(l_from),
+            None,
+            "a variable of the other arena is not a parameter"
+        );
+        assert_eq!(map.get(only), None);
+        assert_eq!(map.len(), 1);
+    }
+}

@@ -10,11 +10,12 @@
 //! joint. [`Walking::walker`] says why not otherwise, as a sentence.
 
 use crate::compile::Compiled;
+use crate::diagnostics::Diagnostics;
 use crate::dynamics::{Dynamics, Options};
 use crate::integrate::Antiderivative;
 use crate::reduced_impact::{NoImpact, ReducedImpact, reduced_impact};
-use crate::spec::{SpecError, SpecErrors};
-use crate::sym::ExprId;
+use crate::spec::{SpecError, SpecErrorKind};
+use crate::sym::{ExprId, SymbolMap};
 
 /// A named contact point of the full model and its Jacobian.
 #[derive(Debug, Clone)]
@@ -31,8 +32,12 @@ pub struct ContactPoint {
 /// in the extended model's own arena, and the relabelling in the main arena.
 #[derive(Debug, Clone)]
 pub struct RigidParts {
-    /// The extended model: three base translations, then the joints.
+    /// The extended model: three base translations, then the joints, derived in an arena of its
+    /// own.
     pub extended: Dynamics,
+    /// The extended model's parameters as the main model's, made where the extended model is
+    /// derived (from the same robot, so each number has the same name in both).
+    pub parameters: SymbolMap,
     /// Rows of the new stance (swing) foot's Jacobian that are not structurally zero (extended
     /// arena).
     pub swing_jacobian: Vec<Vec<ExprId>>,
@@ -102,13 +107,13 @@ pub struct LateralParts {
 
 /// Derive the walking stage of a compiled robot. Errors: a contact on a link the URDF lacks
 /// (at its place in the spec).
-pub fn derive(compiled: &Compiled) -> Result<Walking, SpecErrors> {
+pub fn derive(compiled: &Compiled) -> Result<Walking, Diagnostics> {
     let mut c = compiled.clone();
     let mut contacts = Vec::new();
     for k in c.spec.contacts.clone() {
         let point = c.dynamics.link_point(&k.link.value, k.point).map_err(|e| {
-            let err = SpecError::at(k.link.loc, e.to_string());
-            c.spec.errors(vec![err])
+            let err = SpecError::at(SpecErrorKind::Contact, k.link.loc, e.to_string());
+            Diagnostics::from(c.spec.errors(vec![err]))
         })?;
         let jacobian = c.dynamics.jacobian(point);
         contacts.push(ContactPoint {
@@ -255,7 +260,9 @@ fn rigid_parts(c: &mut Compiled) -> Option<RigidParts> {
         .into_iter()
         .map(|e| q.iter().map(|&s| c.dynamics.arena.diff(e, s)).collect())
         .collect();
+    let parameters = SymbolMap::parameters(&ext.arena, &c.dynamics.arena);
     Some(RigidParts {
+        parameters,
         extended: ext,
         swing_jacobian,
         swing_rows,

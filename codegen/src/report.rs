@@ -11,6 +11,46 @@ use crate::compile::Compiled;
 use crate::integrate::Antiderivative;
 use crate::sym::{Arena, ExprId, Node, OpCount, SymId, TrigOptions, dag_ops};
 
+/// The longest line a report breaks a sum into (characters).
+const WIDTH: usize = 96;
+
+/// `text` broken before its top-level `+` and `-` (outside parentheses) into lines of at most
+/// [`WIDTH`] characters where it can, continued after `indent`.
+fn wrap(text: &str, indent: &str) -> String {
+    let mut pieces = Vec::new();
+    let (mut depth, mut start) = (0i32, 0usize);
+    let bytes = text.as_bytes();
+    for (i, &b) in bytes.iter().enumerate() {
+        match b {
+            b'(' => depth += 1,
+            b')' => depth -= 1,
+            b'+' | b'-'
+                if depth == 0 && i > 0 && bytes[i - 1] == b' ' && bytes.get(i + 1) == Some(&b' ') =>
+            {
+                pieces.push(&text[start..i - 1]);
+                start = i;
+            }
+            _ => {}
+        }
+    }
+    pieces.push(&text[start..]);
+    let mut out = String::new();
+    let mut line = 0usize;
+    for (k, piece) in pieces.iter().enumerate() {
+        if k > 0 && line + 1 + piece.len() > WIDTH {
+            out.push('\n');
+            out.push_str(indent);
+            line = indent.len();
+        } else if k > 0 {
+            out.push(' ');
+            line += 1;
+        }
+        out.push_str(piece);
+        line += piece.len();
+    }
+    out
+}
+
 fn show(arena: &mut Arena, e: ExprId) -> String {
     match arena.simplify_trig(e, &TrigOptions::default()) {
         Ok(s) => arena.to_text(s),
@@ -49,7 +89,7 @@ fn show_grouped(arena: &mut Arena, e: ExprId, theta: SymId) -> String {
     let mut parts = Vec::new();
     for (text, (_, frees)) in groups {
         let coeff = arena.sum(&frees);
-        let c = arena.to_text(coeff);
+        let c = wrap(&arena.to_text(coeff), "          ");
         parts.push(if text == "1" {
             c
         } else {
@@ -91,6 +131,25 @@ pub fn report(c: &Compiled) -> String {
     let _ = writeln!(s, "  G(q): {}", ops(&dag_ops(&a, &d.gravity)));
     let _ = writeln!(s, "  C(q, qd) qd: {}", ops(&dag_ops(&a, &d.coriolis)));
     let _ = writeln!(s, "  M, G, C together: {}", ops(&dag_ops(&a, &d.outputs())));
+    let _ = writeln!(
+        s,
+        "\nfull model, entry by entry (M symmetric: its upper triangle; q_j, qd_j the joints):"
+    );
+    let names = &d.joint_names;
+    for (i, row) in d.mass_matrix.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate().skip(i) {
+            let text = wrap(&show(&mut a, e), "      ");
+            let _ = writeln!(s, "  M[{}, {}] = {text}", names[i], names[j]);
+        }
+    }
+    for (i, &e) in d.gravity.iter().enumerate() {
+        let text = wrap(&show(&mut a, e), "      ");
+        let _ = writeln!(s, "  G[{}] = {text}", names[i]);
+    }
+    for (i, &e) in d.coriolis.iter().enumerate() {
+        let text = wrap(&show(&mut a, e), "      ");
+        let _ = writeln!(s, "  (C qd)[{}] = {text}", names[i]);
+    }
     let theta = a.symbol(c.theta).name.clone();
     for ph in &c.phases {
         let r = &ph.reduced;

@@ -10,7 +10,15 @@ impl Arena {
         self.fmt_expr(e, 0)
     }
 
+    /// A number to 15 significant digits (f64's `DIGITS`: every 15-digit decimal survives the
+    /// round trip through f64), so that the noise of arithmetic on decimal inputs does not show:
+    /// 0.1 − 0.2 prints as -0.1, not -0.10000000000000009. The emitted code keeps every bit.
     fn fmt_num(x: f64) -> String {
+        let x = if x.is_finite() && x != 0.0 {
+            format!("{x:.14e}").parse::<f64>().unwrap_or(x)
+        } else {
+            x
+        };
         if x == x.trunc() && x.abs() < 1e15 {
             format!("{}", x as i64)
         } else {

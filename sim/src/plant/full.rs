@@ -34,6 +34,7 @@ use pdac_runtime::controller::{passive_momentum, velocity_targets};
 use pdac_runtime::servo::{ComputedTorqueGains, computed_torque};
 use pdac_runtime::{FullModel, ReducedModel};
 
+use super::integrate::{rk4, step_to_event};
 use super::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, com_height_at};
 
@@ -447,16 +448,13 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                     }
                     history.push_back((self.t, x));
                 }
-                let y = rk4_pair(&x, s.dt, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
-                if th_sensed(&y) >= theta_minus {
-                    let (h, z) = locate_pair(&x, s.dt, &mut f, |v| th_sensed(v) - theta_minus)
-                        .ok_or_else(|| fail(&undefined, th(&x)))?;
-                    self.t += h;
-                    x = z;
+                let y = step_to_event(&x, s.dt, &mut f, |v| th_sensed(v) - theta_minus)
+                    .ok_or_else(|| fail(&undefined, th(&x)))?;
+                self.t += y.h;
+                x = y.x;
+                if y.event {
                     break;
                 }
-                x = y;
-                self.t += s.dt;
                 if let (Some(p), Some(at)) = (push, push_theta)
                     && !pushed
                     && th(&x) >= at
@@ -519,7 +517,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
             let t_end = self.t + sens.contact_delay;
             while self.t < t_end {
                 let h = s.dt.min(t_end - self.t);
-                x = rk4_pair(&x, h, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                x = rk4(&x, h, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
                 self.t += h;
                 let theta = th(&x);
                 if theta < lo || theta > hi {
@@ -544,7 +542,7 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                     // Up to `stride` steps of at most dt (one step of h with a stride of 1).
                     let k = (h / s.dt).ceil().clamp(1.0, stride as f64 + 1.0);
                     for _ in 0..k as usize {
-                        x = rk4_pair(&x, h / k, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                        x = rk4(&x, h / k, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
                     }
                 }
                 self.t = tb + h.max(0.0);
@@ -635,56 +633,4 @@ impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
             }
         }
     }
-}
-
-fn rk4_pair<const N: usize>(
-    x: &[[f64; N]; 2],
-    h: f64,
-    f: &mut impl FnMut(&[[f64; N]; 2]) -> Option<[[f64; N]; 2]>,
-) -> Option<[[f64; N]; 2]> {
-    // The generic RK4 works on flat arrays; (q, q̇) are two arrays of N.
-    let add = |a: &[[f64; N]; 2], b: &[[f64; N]; 2], s: f64| {
-        let mut o = *a;
-        for r in 0..2 {
-            for i in 0..N {
-                o[r][i] += s * b[r][i];
-            }
-        }
-        o
-    };
-    let k1 = f(x)?;
-    let k2 = f(&add(x, &k1, 0.5 * h))?;
-    let k3 = f(&add(x, &k2, 0.5 * h))?;
-    let k4 = f(&add(x, &k3, h))?;
-    let mut o = *x;
-    for r in 0..2 {
-        for i in 0..N {
-            o[r][i] += h / 6.0 * (k1[r][i] + 2.0 * k2[r][i] + 2.0 * k3[r][i] + k4[r][i]);
-        }
-    }
-    o.iter().flatten().all(|v| v.is_finite()).then_some(o)
-}
-
-fn locate_pair<const N: usize>(
-    x: &[[f64; N]; 2],
-    h_max: f64,
-    f: &mut impl FnMut(&[[f64; N]; 2]) -> Option<[[f64; N]; 2]>,
-    event: impl Fn(&[[f64; N]; 2]) -> f64,
-) -> Option<(f64, [[f64; N]; 2])> {
-    let (mut lo, mut hi) = (0.0, h_max);
-    let mut best = rk4_pair(x, h_max, f)?;
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        let y = rk4_pair(x, mid, f)?;
-        if event(&y) >= 0.0 {
-            hi = mid;
-            best = y;
-        } else {
-            lo = mid;
-        }
-        if hi - lo <= 1e-15 * h_max {
-            break;
-        }
-    }
-    Some((hi, best))
 }

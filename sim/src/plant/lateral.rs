@@ -26,8 +26,26 @@ use pdac_runtime::coupling::{Opening, PhaseBPlan, PreContact, open_swing_leg};
 use pdac_runtime::lateral::{LateralError, Options, Step, linear_dl, solve_dl};
 use pdac_runtime::{FullModel, LateralWalker, Precompute, ReducedModel};
 
-use super::{FallReason, locate, rk4};
+use super::FallReason;
+use super::integrate::{Stepped, rk4, step_to_event};
 use crate::walk::PlantKind;
+
+/// One RK4 step of at most `h` of a lateral state `x` whose entry `velocity` is φ̇ (or the
+/// momentum): in phase B it ends at the rest point, where that entry turns to 0 ([`step_to_event`]).
+fn step_in_phase<const K: usize>(
+    phase: LateralPhase,
+    x: &[f64; K],
+    h: f64,
+    f: &mut impl FnMut(&[f64; K]) -> Option<[f64; K]>,
+    velocity: usize,
+) -> Result<Stepped<[f64; K]>, FallReason> {
+    if phase == LateralPhase::B {
+        step_to_event(x, h, f, |s| -s[velocity])
+    } else {
+        rk4(x, h, f).map(|x| Stepped { h, x, event: false })
+    }
+    .ok_or(FallReason::NumericalFailure)
+}
 
 /// The two phase models of the lateral robot for a [`Step`] (the contract's
 /// [`LateralWalker::phases`]).
@@ -421,13 +439,11 @@ impl<L: LateralWalker> LateralPlant<L> {
         let m = self.model_m(self.q[0]);
         let x = [self.q[0], m * self.qd[0]];
         let mut f = self.rhs_reduced();
-        let y = rk4(&x, h, &mut f).ok_or(FallReason::NumericalFailure)?;
-        let (used, y, turned) = if self.phase == LateralPhase::B && y[1] <= 0.0 {
-            let (hh, z) = locate(&x, h, &mut f, |s| -s[1]).ok_or(FallReason::NumericalFailure)?;
-            (hh, z, true)
-        } else {
-            (h, y, false)
-        };
+        let Stepped {
+            h: used,
+            x: y,
+            event: turned,
+        } = step_in_phase(self.phase, &x, h, &mut f, 1)?;
         self.t += used;
         let (a, b) = self.models();
         let (l, lp) = match self.phase {
@@ -448,13 +464,11 @@ impl<L: LateralWalker> LateralPlant<L> {
     fn advance_full(&mut self, h: f64) -> Result<bool, FallReason> {
         let x = [self.q[0], self.q[1], self.qd[0], self.qd[1]];
         let mut f = self.rhs_full();
-        let y = rk4(&x, h, &mut f).ok_or(FallReason::NumericalFailure)?;
-        let (used, y, turned) = if self.phase == LateralPhase::B && y[2] <= 0.0 {
-            let (hh, z) = locate(&x, h, &mut f, |s| -s[2]).ok_or(FallReason::NumericalFailure)?;
-            (hh, z, true)
-        } else {
-            (h, y, false)
-        };
+        let Stepped {
+            h: used,
+            x: y,
+            event: turned,
+        } = step_in_phase(self.phase, &x, h, &mut f, 2)?;
         self.t += used;
         self.q = [y[0], y[1]];
         self.qd = [if turned { 0.0 } else { y[2] }, y[3]];

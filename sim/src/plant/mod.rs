@@ -4,6 +4,7 @@
 //! current state until θ reaches the step angle the stabiliser chose, then the impact.
 
 pub mod full;
+pub mod integrate;
 pub mod lateral;
 pub mod reduced;
 pub mod spatial;
@@ -264,54 +265,4 @@ pub trait Plant<const N: usize> {
         c_ctrl: f64,
         trace: &mut Vec<Sample<N>>,
     ) -> Result<Contact, FallReason>;
-}
-
-/// Classical fourth-order Runge–Kutta step of ẋ = f(x) (autonomous), `None` if f fails.
-pub(crate) fn rk4<const K: usize>(
-    x: &[f64; K],
-    h: f64,
-    f: &mut impl FnMut(&[f64; K]) -> Option<[f64; K]>,
-) -> Option<[f64; K]> {
-    let add = |a: &[f64; K], b: &[f64; K], s: f64| -> [f64; K] {
-        let mut o = *a;
-        for i in 0..K {
-            o[i] += s * b[i];
-        }
-        o
-    };
-    let k1 = f(x)?;
-    let k2 = f(&add(x, &k1, 0.5 * h))?;
-    let k3 = f(&add(x, &k2, 0.5 * h))?;
-    let k4 = f(&add(x, &k3, h))?;
-    let mut o = *x;
-    for i in 0..K {
-        o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-    }
-    o.iter().all(|v| v.is_finite()).then_some(o)
-}
-
-/// Event location on one RK4 step: the step size h ∈ (0, h_max] at which `event(rk4(x, h))`
-/// crosses zero (negative at h = 0, non-negative at h_max), by bisection (60 halvings).
-pub(crate) fn locate<const K: usize>(
-    x: &[f64; K],
-    h_max: f64,
-    f: &mut impl FnMut(&[f64; K]) -> Option<[f64; K]>,
-    event: impl Fn(&[f64; K]) -> f64,
-) -> Option<(f64, [f64; K])> {
-    let (mut lo, mut hi) = (0.0, h_max);
-    let mut best = rk4(x, h_max, f)?;
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        let y = rk4(x, mid, f)?;
-        if event(&y) >= 0.0 {
-            hi = mid;
-            best = y;
-        } else {
-            lo = mid;
-        }
-        if hi - lo <= 1e-15 * h_max.max(1e-300) {
-            break;
-        }
-    }
-    Some((hi, best))
 }

@@ -11,7 +11,8 @@
 
 use pdac_runtime::ReducedModel;
 
-use super::{Contact, FallReason, Plant, Sample, locate, rk4};
+use super::integrate::step_to_event;
+use super::{Contact, FallReason, Plant, Sample};
 use crate::robot::Walker;
 
 /// Which impact gain the reduced plant (and the stabiliser) uses: the runtime's.
@@ -116,16 +117,13 @@ impl<R: Walker<N>, const N: usize> Plant<N> for ReducedPlant<R, N> {
             if x[0] >= theta_minus {
                 break;
             }
-            let y = rk4(&x, self.dt, &mut f).ok_or(FallReason::NumericalFailure)?;
-            if y[0] >= theta_minus {
-                let (h, z) = locate(&x, self.dt, &mut f, |s| s[0] - theta_minus)
-                    .ok_or(FallReason::NumericalFailure)?;
-                self.t += h;
-                x = z;
+            let y = step_to_event(&x, self.dt, &mut f, |s| s[0] - theta_minus)
+                .ok_or(FallReason::NumericalFailure)?;
+            self.t += y.h;
+            x = y.x;
+            if y.event {
                 break;
             }
-            x = y;
-            self.t += self.dt;
             self.theta = x[0];
             self.p = x[1];
             n += 1;

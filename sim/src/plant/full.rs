@@ -35,7 +35,10 @@ use pdac_runtime::servo::{ComputedTorqueGains, computed_torque};
 use pdac_runtime::{FullModel, ReducedModel};
 
 use super::integrate::{rk4, step_to_event};
-use super::{Contact, FallReason, Plant, Sample};
+use std::cell::Cell;
+use std::collections::VecDeque;
+
+use super::{Contact, FallReason, FlightWatch, Plant, Sample};
 use crate::robot::{Walker, com_height_at};
 
 /// The servo law of the active joints.
@@ -288,6 +291,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         }
     }
 
+    /// One step, in the order the hooks below run: [`FullPlant::swing`] until the contact the
+    /// controller senses, [`FullPlant::check_not_too_short`], the contact signal's delay
+    /// ([`FullPlant::delay_contact`]), then [`FullPlant::impact`].
     fn step(
         &mut self,
         step: usize,
@@ -295,136 +301,287 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         c_ctrl: f64,
         trace: &mut Vec<Sample<N>>,
     ) -> Result<Contact, FallReason> {
-        let s = self.settings;
-        let (lo, hi) = self.phase.range();
-        let passive = self.robot.passive();
-        let mut gains = [s.connection; N];
-        gains[passive] = 0.0;
-        let (full, phase, robot) = (self.full.clone(), self.phase.clone(), self.plant.clone());
-        let controller_full = self.robot.full();
-        let ct_gains = ComputedTorqueGains::critically_damped(s.ct_bandwidth);
-        // The fall check's reference: the centre of mass's height at θ = 0 on the interlock (the
-        // middle of the range if 0 is outside it).
-        let com_reference = com_height_at(&robot, 0.0f64.clamp(lo, hi));
-        let undefined = std::cell::Cell::new(false);
-        let peak = std::cell::Cell::new(0.0f64);
-        let sens = s.sensing;
-        let sensing = sens.is_active();
-        let mut rng = self.rng.unwrap_or(SplitMix(sens.seed));
-        // The sensor noise of the current sample (held for one integration step).
-        let noise = std::cell::Cell::new([[0.0f64; N]; 2]);
-        let sense = |q: &[f64; N], qd: &[f64; N]| -> ([f64; N], [f64; N]) {
-            if !sensing {
-                return (*q, *qd);
+        let dynamics = self.step_dynamics(c_ctrl);
+        let mut rng = self.rng.unwrap_or(SplitMix(self.settings.sensing.seed));
+        let t0 = self.t;
+        let mut flight = FlightWatch::new(dynamics.plant.parameter("g").unwrap_or(9.81));
+        let (x, history) =
+            self.swing(step, theta_minus, &dynamics, &mut flight, &mut rng, trace)?;
+        self.check_not_too_short(t0, x, &flight)?;
+        let x = self.delay_contact(t0, x, history, &dynamics, &mut rng, trace)?;
+        self.q = x[0];
+        self.qd = x[1];
+        trace.push(self.sample(step));
+        let contact = self.impact(step, &dynamics, &mut rng)?;
+        self.rng = Some(rng);
+        trace.push(self.sample(step + 1));
+        Ok(contact)
+    }
+}
+
+/// The state (q, q̇) the full plant integrates.
+type Joints<const N: usize> = [[f64; N]; 2];
+
+/// The controller's view of the joints: the [`Sensing`] hook. Without sensing errors the
+/// readings are the true state.
+#[derive(Debug, Clone)]
+struct Sensor<const N: usize> {
+    sensing: Sensing,
+    passive: usize,
+    /// The noise of the current sensor sample, [angles, velocities] (held for one integration
+    /// step).
+    noise: Cell<Joints<N>>,
+}
+
+impl<const N: usize> Sensor<N> {
+    /// The readings of a true state (q, q̇): noise, then the passive ankle's bias, then the
+    /// angles' quantisation.
+    fn sense(&self, q: &[f64; N], qd: &[f64; N]) -> ([f64; N], [f64; N]) {
+        let sens = &self.sensing;
+        if !sens.is_active() {
+            return (*q, *qd);
+        }
+        let n = self.noise.get();
+        let (mut qs, mut qds) = (*q, *qd);
+        for i in 0..N {
+            qs[i] += n[0][i];
+            if i == self.passive {
+                qs[i] += sens.ankle_bias;
             }
-            let n = noise.get();
-            let (mut qs, mut qds) = (*q, *qd);
-            for i in 0..N {
-                qs[i] += n[0][i];
-                if i == passive {
-                    qs[i] += sens.ankle_bias;
-                }
-                if sens.quantum > 0.0 {
-                    qs[i] = (qs[i] / sens.quantum).round() * sens.quantum;
-                }
-                qds[i] += n[1][i];
+            if sens.quantum > 0.0 {
+                qs[i] = (qs[i] / sens.quantum).round() * sens.quantum;
             }
-            (qs, qds)
-        };
-        let draw = |rng: &mut SplitMix| {
-            if sens.encoder_noise != 0.0 || sens.velocity_noise != 0.0 {
-                let mut n = [[0.0f64; N]; 2];
-                let [nq, nv] = &mut n;
-                for (a, b) in nq.iter_mut().zip(nv.iter_mut()) {
-                    *a = sens.encoder_noise * rng.normal();
-                    *b = sens.velocity_noise * rng.normal();
-                }
-                noise.set(n);
+            qds[i] += n[1][i];
+        }
+        (qs, qds)
+    }
+
+    /// A new sensor sample's noise from `rng` (nothing drawn without noise).
+    fn draw(&self, rng: &mut SplitMix) {
+        let sens = &self.sensing;
+        if sens.encoder_noise != 0.0 || sens.velocity_noise != 0.0 {
+            let mut n = [[0.0f64; N]; 2];
+            let [nq, nv] = &mut n;
+            for (a, b) in nq.iter_mut().zip(nv.iter_mut()) {
+                *a = sens.encoder_noise * rng.normal();
+                *b = sens.velocity_noise * rng.normal();
             }
-        };
-        // x = [q, q̇].
-        let mut f = |x: &[[f64; N]; 2]| -> Option<[[f64; N]; 2]> {
-            let (q, qd) = (&x[0], &x[1]);
-            let (qs, qds) = sense(q, qd);
-            let theta = robot.theta_of_q(&qs);
-            let c = if s.continuous_constant {
-                let p = passive_momentum(&full, passive, &qs, &qds);
-                0.5 * p * p - phase.d(theta)
+            self.noise.set(n);
+        }
+    }
+}
+
+/// What one step's integration reads: the simulated robot, the servos with the controller's
+/// model and constant, and the controller's sensed view of the joints.
+struct StepDynamics<R: Walker<N>, const N: usize> {
+    /// The robot as simulated.
+    plant: R,
+    /// Its full model.
+    full: R::Full,
+    /// The controller's full model (the computed-torque servo's feed-forward).
+    controller_full: R::Full,
+    /// The controller's interlock.
+    phase: R::Phase,
+    settings: FullSettings,
+    passive: usize,
+    /// The connection gains kᵢ (0 at the passive joint).
+    gains: [f64; N],
+    ct_gains: ComputedTorqueGains,
+    /// The controller's PDAC constant of the step.
+    c_ctrl: f64,
+    /// The phase's range of θ.
+    range: (f64, f64),
+    /// The fall check's reference: the centre of mass's height at θ = 0 on the interlock (the
+    /// nearest end of the range if 0 is outside it).
+    com_reference: f64,
+    sensor: Sensor<N>,
+    /// Whether the controller was undefined where the right-hand side failed.
+    undefined: Cell<bool>,
+    /// The largest servo torque of the step, before clipping.
+    peak: Cell<f64>,
+}
+
+impl<R: Walker<N>, const N: usize> StepDynamics<R, N> {
+    /// ẋ = (q̇, q̈) of the full model with the servos, M(q) q̈ = τ + G(q) − C(q, q̇)q̇ (Eq. 3):
+    /// τ = 0 at the passive joint, [`StepDynamics::servo_torques`] clipped to ±`torque_limit`
+    /// at the active ones, from the sensed state. `None` where the controller is undefined or M
+    /// is singular.
+    fn rhs(&self, x: &Joints<N>) -> Option<Joints<N>> {
+        let (q, qd) = (&x[0], &x[1]);
+        let (qs, qds) = self.sensor.sense(q, qd);
+        let theta = self.plant.theta_of_q(&qs);
+        let (m, g, cq) = self.full.dynamics(q, qd);
+        let raw = self.servo_torques(&qs, &qds, theta, &m)?;
+        let s = &self.settings;
+        let mut rhs = [0.0; N];
+        for i in 0..N {
+            let tau = if i == self.passive {
+                0.0
             } else {
-                c_ctrl
+                self.peak.set(self.peak.get().max(raw[i].abs()));
+                raw[i].clamp(-s.torque_limit, s.torque_limit)
             };
-            let (m, g, cq) = full.dynamics(q, qd);
-            let raw = match s.servo {
-                Servo::Velocity => {
-                    let Some(want) = velocity_targets(&phase, c, passive, &qs, theta, &gains)
-                    else {
-                        undefined.set(true);
-                        return None;
-                    };
+            rhs[i] = tau + g[i] - cq[i];
+        }
+        let mut a = m;
+        if !pdac_runtime::linalg::solve(&mut a, &mut rhs) {
+            return None;
+        }
+        Some([*qd, rhs])
+    }
+
+    /// The servos' PDAC constant at a sensed state: the controller's for the step, or (with
+    /// `continuous_constant`) re-measured from the angular momentum, C = ½P² − D(θ) (Eq. 40).
+    fn servo_constant(&self, qs: &[f64; N], qds: &[f64; N], theta: f64) -> f64 {
+        if self.settings.continuous_constant {
+            let p = passive_momentum(&self.full, self.passive, qs, qds);
+            0.5 * p * p - self.phase.d(theta)
+        } else {
+            self.c_ctrl
+        }
+    }
+
+    /// The active joints' torques before clipping, from the sensed state (qs, q̇s) at θ, with
+    /// `m` the true mass matrix. Velocity servos: τᵢ = K_v Mᵢᵢ(q) (θ̇ᵢᵈ − q̇ᵢ), θ̇ᵢᵈ the
+    /// controller's velocity targets (Eqs. 13-16, 33-35); or computed torque. `None` (and
+    /// `undefined` set) where the controller is undefined.
+    fn servo_torques(
+        &self,
+        qs: &[f64; N],
+        qds: &[f64; N],
+        theta: f64,
+        m: &[[f64; N]; N],
+    ) -> Option<[f64; N]> {
+        let s = &self.settings;
+        let raw = match s.servo {
+            Servo::Velocity => {
+                let c = self.servo_constant(qs, qds, theta);
+                velocity_targets(&self.phase, c, self.passive, qs, theta, &self.gains).map(|want| {
                     let mut raw = [0.0; N];
                     for i in 0..N {
-                        if i != passive {
+                        if i != self.passive {
                             raw[i] = s.kv * m[i][i] * (want[i] - qds[i]);
                         }
                     }
                     raw
-                }
-                Servo::ComputedTorque => {
-                    let Some(raw) = computed_torque(
-                        &controller_full,
-                        &phase,
-                        passive,
-                        &qs,
-                        &qds,
-                        theta,
-                        ct_gains,
-                    ) else {
-                        undefined.set(true);
-                        return None;
-                    };
-                    raw
-                }
-            };
-            let mut rhs = [0.0; N];
-            for i in 0..N {
-                let tau = if i == passive {
-                    0.0
-                } else {
-                    peak.set(peak.get().max(raw[i].abs()));
-                    raw[i].clamp(-s.torque_limit, s.torque_limit)
-                };
-                rhs[i] = tau + g[i] - cq[i];
+                })
             }
-            let mut a = m;
-            if !pdac_runtime::linalg::solve(&mut a, &mut rhs) {
-                return None;
-            }
-            Some([*qd, rhs])
+            Servo::ComputedTorque => computed_torque(
+                &self.controller_full,
+                &self.phase,
+                self.passive,
+                qs,
+                qds,
+                theta,
+                self.ct_gains,
+            ),
         };
-        let t0 = self.t;
-        let theta_start = self.theta();
-        let mut x = [self.q, self.qd];
-        let mut n = 0usize;
-        let fail = |undefined: &std::cell::Cell<bool>, theta: f64| {
-            if undefined.get() {
-                FallReason::ControllerUndefined { theta }
-            } else {
-                FallReason::NumericalFailure
+        if raw.is_none() {
+            self.undefined.set(true);
+        }
+        raw
+    }
+
+    /// The fall a failed integration step from `x` is.
+    fn failure(&self, x: &Joints<N>) -> FallReason {
+        if self.undefined.get() {
+            FallReason::ControllerUndefined {
+                theta: self.theta(x),
             }
-        };
-        let th = |x: &[[f64; N]; 2]| robot.theta_of_q(&x[0]);
-        // The θ the controller reads (the step-angle event).
-        let th_sensed = |x: &[[f64; N]; 2]| robot.theta_of_q(&sense(&x[0], &x[1]).0);
-        let push = s.push.filter(|p| p.step == step);
-        let push_theta = push.map(|p| theta_start + p.phase * (theta_minus - theta_start));
-        let mut pushed = false;
-        // The recent states, for a contact signal that comes early: the last |delay| of the
-        // step (never more than the step itself, which is at most `max_step_time`), every
-        // `stride` integration steps so that at most `HISTORY_STATES` are kept whatever the
-        // delay and the step (10⁷ states for a 10 s step at dt = 1 µs; `--scale 1e7` asked for
-        // 28 GB). With the delays of the studies (10 ms at 0.2 ms) the stride is 1.
+        } else {
+            FallReason::NumericalFailure
+        }
+    }
+
+    /// θ of a true state.
+    fn theta(&self, x: &Joints<N>) -> f64 {
+        self.plant.theta_of_q(&x[0])
+    }
+
+    /// θ as the controller reads it: the step-angle event's.
+    fn sensed_theta(&self, x: &Joints<N>) -> f64 {
+        self.plant.theta_of_q(&self.sensor.sense(&x[0], &x[1]).0)
+    }
+
+    /// The [`Push`] hook: a horizontal impulse p at the centre of mass, Δq̇ = M(q)⁻¹ J_cᵀ p with
+    /// J_c the x row of the centre of mass's Jacobian.
+    fn push(&self, x: &mut Joints<N>, impulse: f64) -> Result<(), FallReason> {
+        let m = self.full.mass_matrix(&x[0]);
+        let jc = self.plant.center_of_mass_jacobian(&x[0]);
+        let mut jt = [0.0; N];
+        for (j, v) in jt.iter_mut().enumerate() {
+            *v = jc[0][j] * impulse;
+        }
+        let mut a = m;
+        if !pdac_runtime::linalg::solve(&mut a, &mut jt) {
+            return Err(FallReason::NumericalFailure);
+        }
+        for i in 0..N {
+            x[1][i] += jt[i];
+        }
+        Ok(())
+    }
+
+    /// The fall checks after an integration step of the swing, on the true state `x`, `elapsed`
+    /// into a step that began at `theta_start`: θ̇ < 0 below the start (fell backward), θ out of
+    /// the phase's range, the centre of mass below `min_hip_fraction` of its reference height,
+    /// a negative normal force ([`FlightWatch`]), a step longer than `max_step_time`.
+    fn check_fall(
+        &self,
+        x: &Joints<N>,
+        theta_start: f64,
+        flight: &mut FlightWatch,
+        elapsed: f64,
+    ) -> Result<(), FallReason> {
+        let s = &self.settings;
+        let theta = self.theta(x);
+        if x[1][self.passive] < 0.0 && theta < theta_start - 0.02 {
+            return Err(FallReason::FellBackward { theta });
+        }
+        self.check_range(theta)?;
+        let height = self.plant.center_of_mass(&x[0])[2] - self.plant.stance_contact(&x[0])[2];
+        if height < s.min_hip_fraction * self.com_reference {
+            return Err(FallReason::HipTooLow { height });
+        }
+        flight.push(height, s.dt, theta)?;
+        self.check_time(elapsed)
+    }
+
+    /// θ inside the phase's range.
+    fn check_range(&self, theta: f64) -> Result<(), FallReason> {
+        let (lo, hi) = self.range;
+        if theta < lo || theta > hi {
+            return Err(FallReason::ThetaOutOfRange { theta });
+        }
+        Ok(())
+    }
+
+    /// A step no longer than `max_step_time`.
+    fn check_time(&self, elapsed: f64) -> Result<(), FallReason> {
+        if elapsed > self.settings.max_step_time {
+            return Err(FallReason::Stalled { time: elapsed });
+        }
+        Ok(())
+    }
+}
+
+/// The recent states of a step, for a contact signal that comes early: the last |delay| of the
+/// step (never more than the step itself, which is at most `max_step_time`), every `stride`
+/// integration steps so that at most [`HISTORY_STATES`] are kept whatever the delay and the
+/// step (10⁷ states for a 10 s step at dt = 1 µs would be 28 GB). With the delays of the
+/// studies (10 ms at 0.2 ms) the stride is 1. Nothing is kept without an early signal.
+struct ContactHistory<const N: usize> {
+    /// How many states are kept (0: none).
+    keep: usize,
+    stride: usize,
+    states: VecDeque<(f64, Joints<N>)>,
+}
+
+impl<const N: usize> ContactHistory<N> {
+    /// The history the settings' contact delay needs.
+    fn new(s: &FullSettings) -> Self {
         let (keep, stride) = if s.contact_delay_early() {
-            let span = (-sens.contact_delay).min(s.max_step_time);
+            let span = (-s.sensing.contact_delay).min(s.max_step_time);
             let steps = (span / s.dt).ceil();
             let steps = if steps.is_finite() {
                 steps.min(1e15) as usize + 2
@@ -436,43 +593,102 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         } else {
             (0, 1)
         };
-        let mut history: std::collections::VecDeque<(f64, [[f64; N]; 2])> =
-            std::collections::VecDeque::with_capacity(keep + 1);
-        draw(&mut rng);
-        let mut flight = super::FlightWatch::new(robot.parameter("g").unwrap_or(9.81));
-        if th_sensed(&x) < theta_minus {
+        ContactHistory {
+            keep,
+            stride,
+            states: VecDeque::with_capacity(keep + 1),
+        }
+    }
+
+    /// The state `x` at time `t`, before the `n`-th integration step of the swing.
+    fn record(&mut self, n: usize, t: f64, x: &Joints<N>) {
+        if self.keep > 0 && n.is_multiple_of(self.stride) {
+            if self.states.len() > self.keep {
+                self.states.pop_front();
+            }
+            self.states.push_back((t, *x));
+        }
+    }
+
+    /// The last kept state at or before `t` (the first kept if all are later).
+    fn last_before(&mut self, t: f64) -> Option<(f64, Joints<N>)> {
+        while self.states.len() > 1 && self.states.back().is_some_and(|(tb, _)| *tb > t) {
+            self.states.pop_back();
+        }
+        self.states.back().copied()
+    }
+}
+
+impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
+    /// The servos, the sensing and the fall checks of one step with the controller's constant
+    /// `c_ctrl`.
+    fn step_dynamics(&self, c_ctrl: f64) -> StepDynamics<R, N> {
+        let s = self.settings;
+        let passive = self.robot.passive();
+        let mut gains = [s.connection; N];
+        gains[passive] = 0.0;
+        let (lo, hi) = self.phase.range();
+        StepDynamics {
+            com_reference: com_height_at(&self.plant, 0.0f64.clamp(lo, hi)),
+            plant: self.plant.clone(),
+            full: self.full.clone(),
+            controller_full: self.robot.full(),
+            phase: self.phase.clone(),
+            settings: s,
+            passive,
+            gains,
+            ct_gains: ComputedTorqueGains::critically_damped(s.ct_bandwidth),
+            c_ctrl,
+            range: (lo, hi),
+            sensor: Sensor {
+                sensing: s.sensing,
+                passive,
+                noise: Cell::new([[0.0; N]; 2]),
+            },
+            undefined: Cell::new(false),
+            peak: Cell::new(0.0),
+        }
+    }
+
+    /// The swing: fixed RK4 steps of `dt` from the step's start until the θ the controller
+    /// senses reaches the step angle θ⁻, located on the last step ([`step_to_event`]). After
+    /// every step: the [`Push`] of this step once θ passes its phase, a sample every
+    /// `record_every` steps, the fall checks ([`StepDynamics::check_fall`]) and a new sensor
+    /// sample. Returns the state at the sensed contact and the states an early contact signal
+    /// goes back to.
+    fn swing(
+        &mut self,
+        step: usize,
+        theta_minus: f64,
+        d: &StepDynamics<R, N>,
+        flight: &mut FlightWatch,
+        rng: &mut SplitMix,
+        trace: &mut Vec<Sample<N>>,
+    ) -> Result<(Joints<N>, ContactHistory<N>), FallReason> {
+        let s = self.settings;
+        let mut f = |x: &Joints<N>| d.rhs(x);
+        let t0 = self.t;
+        let theta_start = self.theta();
+        let mut x = [self.q, self.qd];
+        let mut push = s
+            .push
+            .filter(|p| p.step == step)
+            .map(|p| (p, theta_start + p.phase * (theta_minus - theta_start)));
+        let mut history = ContactHistory::new(&s);
+        d.sensor.draw(rng);
+        if d.sensed_theta(&x) < theta_minus {
+            let mut n = 0usize;
             loop {
-                if keep > 0 && n.is_multiple_of(stride) {
-                    if history.len() > keep {
-                        history.pop_front();
-                    }
-                    history.push_back((self.t, x));
-                }
-                let y = step_to_event(&x, s.dt, &mut f, |v| th_sensed(v) - theta_minus)
-                    .ok_or_else(|| fail(&undefined, th(&x)))?;
+                history.record(n, self.t, &x);
+                let y = step_to_event(&x, s.dt, &mut f, |v| d.sensed_theta(v) - theta_minus)
+                    .ok_or_else(|| d.failure(&x))?;
                 self.t += y.h;
                 x = y.x;
                 if y.event {
                     break;
                 }
-                if let (Some(p), Some(at)) = (push, push_theta)
-                    && !pushed
-                    && th(&x) >= at
-                {
-                    pushed = true;
-                    let m = full.mass_matrix(&x[0]);
-                    let jc = robot.center_of_mass_jacobian(&x[0]);
-                    let mut jt = [0.0; N];
-                    for (j, v) in jt.iter_mut().enumerate() {
-                        *v = jc[0][j] * p.impulse;
-                    }
-                    let mut a = m;
-                    if !pdac_runtime::linalg::solve(&mut a, &mut jt) {
-                        return Err(FallReason::NumericalFailure);
-                    }
-                    for i in 0..N {
-                        x[1][i] += jt[i];
-                    }
+                if let Some((p, _)) = push.take_if(|(_, at)| d.theta(&x) >= *at) {
+                    d.push(&mut x, p.impulse)?;
                     flight.reset();
                 }
                 self.q = x[0];
@@ -481,68 +697,73 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 if n.is_multiple_of(s.record_every) {
                     trace.push(self.sample(step));
                 }
-                let theta = th(&x);
-                if x[1][passive] < 0.0 && theta < theta_start - 0.02 {
-                    return Err(FallReason::FellBackward { theta });
-                }
-                if theta < lo || theta > hi {
-                    return Err(FallReason::ThetaOutOfRange { theta });
-                }
-                let height = robot.center_of_mass(&x[0])[2] - robot.stance_contact(&x[0])[2];
-                if height < s.min_hip_fraction * com_reference {
-                    return Err(FallReason::HipTooLow { height });
-                }
-                flight.push(height, s.dt, theta)?;
-                if self.t - t0 > s.max_step_time {
-                    return Err(FallReason::Stalled { time: self.t - t0 });
-                }
-                draw(&mut rng);
+                d.check_fall(&x, theta_start, flight, self.t - t0)?;
+                d.sensor.draw(rng);
             }
         }
-        if self.t - t0 < super::MIN_STEP_INTEGRATION_STEPS * s.dt {
-            // Too short for the flight watch's differences: a flight is checked on the
-            // interlock at this (θ, θ̇), and reported as the cause if it is one.
+        Ok((x, history))
+    }
+
+    /// A step that reached its contact in fewer than [`super::MIN_STEP_INTEGRATION_STEPS`]
+    /// integration steps is a fall ([`FallReason::StepTooShort`]); too short for the flight
+    /// watch's differences, a flight is checked on the interlock at this (θ, θ̇) and reported
+    /// as the cause if it is one.
+    fn check_not_too_short(
+        &mut self,
+        t0: f64,
+        x: Joints<N>,
+        flight: &FlightWatch,
+    ) -> Result<(), FallReason> {
+        if self.t - t0 < super::MIN_STEP_INTEGRATION_STEPS * self.settings.dt {
             self.q = x[0];
             self.qd = x[1];
             let theta = self.theta();
-            let slope = self.phase.dq_dtheta(theta)[passive];
+            let slope = self.phase.dq_dtheta(theta)[self.robot.passive()];
             let theta_dot = self.theta_dot() / slope;
             flight.check_state(&self.robot, &self.phase, theta, theta_dot)?;
             return Err(FallReason::StepTooShort { time: self.t - t0 });
         }
-        if sens.contact_delay > 0.0 {
-            // The contact signal comes late: the step goes on for the delay.
-            // A delay that would make the step longer than `max_step_time` is the step's
-            // stall, as any step that long.
-            let t_end = self.t + sens.contact_delay;
+        Ok(())
+    }
+
+    /// The contact signal's delay ([`Sensing::contact_delay`]), from the sensed contact `x`:
+    /// late, the step goes on for the delay (θ's range and the step's time checked; a delay
+    /// that makes the step longer than `max_step_time` is its stall); early, the impact comes
+    /// at the state `-contact_delay` before (the step's start if the step was shorter),
+    /// integrated from the last kept state before it, and the trace is cut there. Returns the
+    /// state at the impact.
+    fn delay_contact(
+        &mut self,
+        t0: f64,
+        mut x: Joints<N>,
+        mut history: ContactHistory<N>,
+        d: &StepDynamics<R, N>,
+        rng: &mut SplitMix,
+        trace: &mut Vec<Sample<N>>,
+    ) -> Result<Joints<N>, FallReason> {
+        let s = self.settings;
+        let delay = s.sensing.contact_delay;
+        let mut f = |x: &Joints<N>| d.rhs(x);
+        if delay > 0.0 {
+            let t_end = self.t + delay;
             while self.t < t_end {
                 let h = s.dt.min(t_end - self.t);
-                x = rk4(&x, h, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                x = rk4(&x, h, &mut f).ok_or_else(|| d.failure(&x))?;
                 self.t += h;
-                let theta = th(&x);
-                if theta < lo || theta > hi {
-                    return Err(FallReason::ThetaOutOfRange { theta });
-                }
-                if self.t - t0 > s.max_step_time {
-                    return Err(FallReason::Stalled { time: self.t - t0 });
-                }
-                draw(&mut rng);
+                d.check_range(d.theta(&x))?;
+                d.check_time(self.t - t0)?;
+                d.sensor.draw(rng);
             }
-        } else if keep > 0 {
-            // Early: the impact at the state `-contact_delay` before the event (the step's
-            // start if the step was shorter).
-            let t_at = (self.t + sens.contact_delay).max(t0);
-            while history.len() > 1 && history.back().is_some_and(|(t, _)| *t > t_at) {
-                history.pop_back();
-            }
-            if let Some((tb, xb)) = history.back().copied() {
+        } else if history.keep > 0 {
+            let t_at = (self.t + delay).max(t0);
+            if let Some((tb, xb)) = history.last_before(t_at) {
                 let h = t_at - tb;
                 x = xb;
                 if h > 0.0 {
                     // Up to `stride` steps of at most dt (one step of h with a stride of 1).
-                    let k = (h / s.dt).ceil().clamp(1.0, stride as f64 + 1.0);
+                    let k = (h / s.dt).ceil().clamp(1.0, history.stride as f64 + 1.0);
                     for _ in 0..k as usize {
-                        x = rk4(&x, h / k, &mut f).ok_or_else(|| fail(&undefined, th(&x)))?;
+                        x = rk4(&x, h / k, &mut f).ok_or_else(|| d.failure(&x))?;
                     }
                 }
                 self.t = tb + h.max(0.0);
@@ -551,40 +772,49 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
                 }
             }
         }
-        self.q = x[0];
-        self.qd = x[1];
-        trace.push(self.sample(step));
-        let c_before = self.sensed_constant(&sense);
-        let theta_minus_reached = self.theta();
-        let td_minus = self.theta_dot();
-        let step_length = robot.step_length(&self.q);
-        let imp = robot
+        Ok(x)
+    }
+
+    /// The contact at the current state: the emitted rigid impact with the relabelling
+    /// (admissible if the ground's impulse pushes and the old stance foot lifts off), the
+    /// [`Kick`] of this step, then a new sensor sample and the new step's constant from the
+    /// sensed angular momentum about the new stance foot (Eq. 40).
+    fn impact(
+        &mut self,
+        step: usize,
+        d: &StepDynamics<R, N>,
+        rng: &mut SplitMix,
+    ) -> Result<Contact, FallReason> {
+        let c_before = self.sensed_constant(&d.sensor);
+        let theta_minus = self.theta();
+        let theta_dot_minus = self.theta_dot();
+        let step_length = d.plant.step_length(&self.q);
+        let imp = d
+            .plant
             .rigid_impact(&self.q, &self.qd)
             .ok_or(FallReason::SingularImpact)?;
         let admissible = imp.impulse[2] > 0.0 && imp.stance_foot_velocity[2] >= -1e-9;
         self.q = imp.q_relabelled;
         self.qd = imp.qd_relabelled;
-        if let Some(k) = s.kick.filter(|k| k.after_step == step) {
+        if let Some(k) = self.settings.kick.filter(|k| k.after_step == step) {
             self.apply_kick(&k);
         }
         if !(self.q.iter().chain(self.qd.iter()).all(|v| v.is_finite())) {
             return Err(FallReason::NumericalFailure);
         }
-        draw(&mut rng);
-        let c_after = self.sensed_constant(&sense);
-        self.rng = Some(rng);
-        trace.push(self.sample(step + 1));
+        d.sensor.draw(rng);
+        let c_after = self.sensed_constant(&d.sensor);
         Ok(Contact {
             t: self.t,
-            theta_minus: theta_minus_reached,
-            theta_dot_minus: td_minus,
+            theta_minus,
+            theta_dot_minus,
             theta_plus: self.theta(),
             theta_dot_plus: self.theta_dot(),
             c_before,
             c_after,
             step_length,
             impact_admissible: admissible,
-            peak_torque: peak.get(),
+            peak_torque: d.peak.get(),
         })
     }
 }
@@ -604,14 +834,11 @@ impl FullSettings {
 impl<R: Walker<N>, const N: usize> FullPlant<R, N> {
     /// The constant the controller measures: from the sensed state (the true one without
     /// sensing errors).
-    fn sensed_constant(
-        &self,
-        sense: &impl Fn(&[f64; N], &[f64; N]) -> ([f64; N], [f64; N]),
-    ) -> f64 {
+    fn sensed_constant(&self, sensor: &Sensor<N>) -> f64 {
         if !self.settings.sensing.is_active() {
             return self.measured_constant();
         }
-        let (q, qd) = sense(&self.q, &self.qd);
+        let (q, qd) = sensor.sense(&self.q, &self.qd);
         let p = passive_momentum(&self.full, self.robot.passive(), &q, &qd);
         0.5 * p * p - self.phase.d(self.robot.theta_of_q(&q))
     }

@@ -118,11 +118,9 @@ impl FreeParameter {
             (Some(n), _) => n,
             (None, Some((n, _))) => n,
             (None, None) => {
-                return Err(WalkError::BadCommand(format!(
-                    "the spec of '{}' has no [gait] design parameter: name one with --free NAME \
-                     (and its search interval with --free-range LO,HI)",
-                    robot.name()
-                )));
+                return Err(WalkError::NoDesignParameter {
+                    robot: robot.name().to_string(),
+                });
             }
         };
         let index = (0..robot.parameter_count())
@@ -141,10 +139,9 @@ impl FreeParameter {
             (Some(r), _) => r,
             (None, Some((n, r))) if n == name => r,
             _ => {
-                return Err(WalkError::BadCommand(format!(
-                    "no search interval for '{name}': the spec's [gait] names another parameter; \
-                     give one with --free-range LO,HI"
-                )));
+                return Err(WalkError::NoSearchInterval {
+                    name: name.to_string(),
+                });
             }
         };
         if !(range.0.is_finite() && range.1.is_finite() && range.0 < range.1) {
@@ -463,28 +460,78 @@ pub struct Walk<const N: usize> {
     pub joints: [String; N],
 }
 
-/// Why a walk could not start.
-#[derive(Debug, Clone, PartialEq)]
+/// Why a walk could not start. The messages name the command's settings, not the flags of a
+/// command line that sets them (the CLI adds those when it renders the error).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum WalkError {
-    /// The command is not a valid one (non-positive period, too long a step, …).
+    /// The command is not a valid one for this robot (a parameter that cannot be set, an
+    /// impact leaving the interlock's range, …): the sentence says why.
+    #[error("{0}")]
     BadCommand(String),
+    /// The command's period is not positive (or not finite).
+    #[error("the period must be positive, got {}", Echo(*.0))]
+    Period(f64),
+    /// The commanded step length is longer than any step on the interlock's range.
+    #[error(
+        "the step length {} m is not reached on the interlock's range [{}, {}] rad (the longest \
+         step there is {} m)",
+        Echo(*step_length), range.0, range.1, Readable(*longest)
+    )]
+    StepNotReached {
+        /// The commanded step length (m).
+        step_length: f64,
+        /// The interlock's range of θ (rad).
+        range: (f64, f64),
+        /// The longest step on it (m).
+        longest: f64,
+    },
+    /// The feet have no finite position at the end of the interlock's range, so no step length
+    /// can be reached.
+    #[error(
+        "the step length {} m: the robot's feet have no finite position at the end of the \
+         interlock's range (theta = {hi} rad): a parameter far out of any robot's range?",
+        Echo(*step_length)
+    )]
+    FeetNotFinite {
+        /// The commanded step length (m).
+        step_length: f64,
+        /// The end of the range (rad).
+        hi: f64,
+    },
+    /// Gait design was asked for, but no free parameter is named and the spec has no `[gait]`
+    /// design parameter.
+    #[error(
+        "the spec of '{robot}' has no [gait] design parameter: name the free parameter (and its \
+         search interval)"
+    )]
+    NoDesignParameter {
+        /// The robot's name.
+        robot: String,
+    },
+    /// The free parameter has no search interval: the spec's `[gait]` names another one.
+    #[error("no search interval for '{name}': the spec's [gait] names another parameter; give one")]
+    NoSearchInterval {
+        /// The free parameter.
+        name: String,
+    },
+    /// The command's ramp is longer than the controller allows.
+    #[error("the ramp must be at most {max} steps, got {steps}")]
+    RampTooLong {
+        /// The ramp asked for.
+        steps: usize,
+        /// The longest one.
+        max: usize,
+    },
+    /// The 3-D walk's foot width is outside (0, 0.5) m.
+    #[error("the foot width must be in (0, 0.5) m, got {0}")]
+    FootWidth(f64),
     /// The gait design failed.
+    #[error("gait design failed: {0}")]
     Design(SagittalError),
     /// No value of the free parameter makes the command periodic.
+    #[error("{0}")]
     Infeasible(Infeasible),
 }
-
-impl std::fmt::Display for WalkError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            WalkError::BadCommand(s) => write!(f, "{s}"),
-            WalkError::Design(e) => write!(f, "gait design failed: {}", sagittal_sentence(e)),
-            WalkError::Infeasible(i) => write!(f, "{i}"),
-        }
-    }
-}
-
-impl std::error::Error for WalkError {}
 
 /// A sentence for a controller error (its `Display`).
 pub fn sagittal_sentence(e: &SagittalError) -> String {
@@ -501,21 +548,15 @@ fn command_step<R: Walker<N>, const N: usize>(
     let (lo, hi) = robot.phase().range();
     let theta_minus = step_angle(robot, step_length).ok_or_else(|| {
         let longest = robot.step_length_at(hi);
-        WalkError::BadCommand(if longest.is_finite() {
-            format!(
-                "--step-length {} m is not reached on the interlock's range [{lo}, {hi}] rad \
-                 (the longest step there is {} m)",
-                Echo(step_length),
-                Readable(longest)
-            )
+        if longest.is_finite() {
+            WalkError::StepNotReached {
+                step_length,
+                range: (lo, hi),
+                longest,
+            }
         } else {
-            format!(
-                "--step-length {} m: the robot's feet have no finite position at the end of \
-                 the interlock's range (theta = {hi} rad): a parameter far out of any robot's \
-                 range?",
-                Echo(step_length)
-            )
-        })
+            WalkError::FeetNotFinite { step_length, hi }
+        }
     })?;
     let (theta_plus, h) = gain.at(robot, theta_minus);
     if !(lo..=hi).contains(&theta_plus) || !h.is_finite() {
@@ -692,10 +733,7 @@ pub fn design_with<R: Walker<N>, const N: usize>(
     gain: ImpactGain,
 ) -> Result<(R, Design), WalkError> {
     if !(cmd.period > 0.0 && cmd.period.is_finite()) {
-        return Err(WalkError::BadCommand(format!(
-            "--period must be positive, got {}",
-            Echo(cmd.period)
-        )));
+        return Err(WalkError::Period(cmd.period));
     }
     let free = match free {
         Some(f) => Some(f),
@@ -1002,10 +1040,12 @@ pub fn controller<R: Walker<N>, const N: usize>(
                 Readable(design.theta_hat),
                 Echo(opts.theta_min)
             ),
-            ControllerError::RampTooLong => format!(
-                "--ramp-steps must be at most {MAX_RAMP_STEPS}, got {}",
-                cmd.ramp_steps
-            ),
+            ControllerError::RampTooLong => {
+                return WalkError::RampTooLong {
+                    steps: cmd.ramp_steps,
+                    max: MAX_RAMP_STEPS,
+                };
+            }
             e => e.to_string(),
         })
     })

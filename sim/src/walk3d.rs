@@ -311,10 +311,7 @@ pub fn walk3d<R: Walker<N>, L: LateralWalker, const N: usize>(
     let so = &opts.sagittal;
     let (robot, design) = walk::design(robot, cmd, so.design_gamma)?;
     if !(opts.foot_width > 0.0 && opts.foot_width < 0.5) {
-        return Err(WalkError::BadCommand(format!(
-            "--foot-width must be in (0, 0.5) m, got {}",
-            opts.foot_width
-        )));
+        return Err(WalkError::FootWidth(opts.foot_width));
     }
     let phase = robot.phase();
     let planner = robot.planner();

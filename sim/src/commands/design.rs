@@ -78,10 +78,12 @@ fn design_robot<R: Walker<N>, const N: usize>(
         &robot,
         a.free.as_deref(),
         free_range(a.free_range.as_deref())?,
-    )?;
+    )
+    .map_err(super::walk_error)?;
     let gain = impact_gain(a.gain);
-    let (_, own) = design_with(&robot, &cmd, false, Some(free), gain)?;
-    let (designed, d) = design_with(&robot, &cmd, true, Some(free), gain)?;
+    let (_, own) = design_with(&robot, &cmd, false, Some(free), gain).map_err(super::walk_error)?;
+    let (designed, d) =
+        design_with(&robot, &cmd, true, Some(free), gain).map_err(super::walk_error)?;
     let phase = designed.planner();
     let taylor =
         sagittal::taylor_constant_for_period(&phase, d.theta_plus, d.theta_hat, a.period).ok();

@@ -29,6 +29,44 @@ impl From<InertiaArg> for pdac_codegen::InertiaPolicy {
     }
 }
 
+/// A walk's error as the command line says it: the settings it names are the flags that set
+/// them (the library's messages name the settings only).
+pub fn walk_error(e: pdac_sim::walk::WalkError) -> crate::CliError {
+    use pdac_runtime::math::{Echo, Readable};
+    use pdac_sim::walk::WalkError as E;
+    crate::CliError(match e {
+        E::Period(p) => format!("--period must be positive, got {}", Echo(p)),
+        E::StepNotReached {
+            step_length,
+            range: (lo, hi),
+            longest,
+        } => format!(
+            "--step-length {} m is not reached on the interlock's range [{lo}, {hi}] rad (the \
+             longest step there is {} m)",
+            Echo(step_length),
+            Readable(longest)
+        ),
+        E::FeetNotFinite { step_length, hi } => format!(
+            "--step-length {} m: the robot's feet have no finite position at the end of the \
+             interlock's range (theta = {hi} rad): a parameter far out of any robot's range?",
+            Echo(step_length)
+        ),
+        E::NoDesignParameter { robot } => format!(
+            "the spec of '{robot}' has no [gait] design parameter: name one with --free NAME \
+             (and its search interval with --free-range LO,HI)"
+        ),
+        E::NoSearchInterval { name } => format!(
+            "no search interval for '{name}': the spec's [gait] names another parameter; give \
+             one with --free-range LO,HI"
+        ),
+        E::RampTooLong { steps, max } => {
+            format!("--ramp-steps must be at most {max}, got {steps}")
+        }
+        E::FootWidth(w) => format!("--foot-width must be in (0, 0.5) m, got {w}"),
+        e => e.to_string(),
+    })
+}
+
 /// A message made safe for a terminal: control characters (other than the line breaks of a
 /// message of several lines) from names in the input are written as escapes, so that a file
 /// cannot move the cursor, clear the screen or retitle the window of whoever reads it.

@@ -299,7 +299,8 @@ fn walk_robot<R: Walker<N>, const N: usize>(
     let (cmd, mut opts, kind) = settings(a)?;
     let range = free_range(a.free_range.as_deref())?;
     if a.free.is_some() || range.is_some() {
-        opts.free = Some(FreeParameter::of(&robot, a.free.as_deref(), range)?);
+        opts.free =
+            Some(FreeParameter::of(&robot, a.free.as_deref(), range).map_err(super::walk_error)?);
     }
     let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(cmd.steps as u64);
@@ -314,7 +315,8 @@ fn walk_robot<R: Walker<N>, const N: usize>(
         if let Some(b) = &bar {
             b.set_position(i as u64);
         }
-    })?;
+    })
+    .map_err(super::walk_error)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

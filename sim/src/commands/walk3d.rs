@@ -83,7 +83,8 @@ fn run_with<R: Walker<N>, L: LateralWalker, const N: usize>(
         if let Some(b) = &bar {
             b.set_position(i as u64);
         }
-    })?;
+    })
+    .map_err(super::walk_error)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

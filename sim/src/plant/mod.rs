@@ -9,53 +9,67 @@ pub mod lateral;
 pub mod reduced;
 pub mod spatial;
 
-use std::fmt;
-
 /// Why a walk ended before its last step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Its message is the short code ([`FallReason::code`]) and what was measured.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum FallReason {
     /// θ̇ turned negative before the step angle was reached: not enough energy to get over
     /// the top (D + C < 0 on the way).
+    #[error("{} (theta = {theta:.6} rad)", self.code())]
     FellBackward {
         /// θ where the motion reversed.
         theta: f64,
     },
     /// θ left the phase's range (the robot fell over forwards or backwards).
+    #[error("{} (theta = {theta:.6} rad)", self.code())]
     ThetaOutOfRange {
         /// θ.
         theta: f64,
     },
     /// The hip dropped below the allowed height.
+    #[error("{} (hip height {height:.4} m)", self.code())]
     HipTooLow {
         /// The hip's height (m).
         height: f64,
     },
     /// The controller's θ̇ᵢᵈ is undefined: a joint's fᵢ⁻¹ outside the range.
+    #[error("{} (theta = {theta:.6} rad)", self.code())]
     ControllerUndefined {
         /// θ.
         theta: f64,
     },
     /// The step took longer than the allowed time without reaching the step angle.
+    #[error("{} (after {time:.3} s in the step)", self.code())]
     Stalled {
         /// The time spent in the step (s).
         time: f64,
     },
     /// The stabiliser found no reachable step angle (Eqs. 47-48).
+    #[error("{}", self.code())]
     StabiliserUnreachable,
     /// The rigid impact's contact system is singular.
+    #[error("{}", self.code())]
     SingularImpact,
     /// A non-finite number appeared in the state.
+    #[error("{}", self.code())]
     NumericalFailure,
     /// The lateral pendulum fell sideways (passed over a foot, or out of its range).
+    #[error("{} (phi = {phi:.6} rad)", self.code())]
     LateralFell {
         /// φ in the world frame (rad).
         phi: f64,
     },
     /// The lateral controller found no Δl or no foot-width opening (a short code says why).
+    #[error("{} ({})", self.code(), .0)]
     LateralController(&'static str),
     /// The ground would have to pull the stance foot down (its normal force m(z̈ + g) of the
     /// centre of mass is negative): the robot would fly, which a model pinned at its stance foot
     /// cannot represent.
+    #[error(
+        "{} (theta = {theta:.6} rad: the normal force on the stance foot turned negative)",
+        self.code()
+    )]
     Flight {
         /// θ where it happened.
         theta: f64,
@@ -63,12 +77,22 @@ pub enum FallReason {
     /// The step reached its contact angle θ⁻ in fewer than [`MIN_STEP_INTEGRATION_STEPS`]
     /// integration steps (or began at or past it): shorter than any step a robot takes, and than
     /// any the integrator resolves. Reported as a fall, not as a step of no length.
+    #[error(
+        "{} (the step reached its contact angle after {time:.2e} s, fewer than {} integration \
+         steps)",
+        self.code(),
+        MIN_STEP_INTEGRATION_STEPS
+    )]
     StepTooShort {
         /// How long the step lasted (s).
         time: f64,
     },
     /// The stance foot would slip: the contact needs more tangential over normal force (or
     /// impulse, at an impact) than the foot's friction coefficient gives.
+    #[error(
+        "{} (the stance foot needed {ratio:.4} of its normal force tangentially)",
+        self.code()
+    )]
     Slipped {
         /// The tangential over normal force it needed.
         ratio: f64,
@@ -171,35 +195,6 @@ impl FallReason {
     }
 }
 
-impl fmt::Display for FallReason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.code())?;
-        match self {
-            FallReason::FellBackward { theta }
-            | FallReason::ThetaOutOfRange { theta }
-            | FallReason::ControllerUndefined { theta } => write!(f, " (theta = {theta:.6} rad)"),
-            FallReason::HipTooLow { height } => write!(f, " (hip height {height:.4} m)"),
-            FallReason::Stalled { time } => write!(f, " (after {time:.3} s in the step)"),
-            FallReason::LateralFell { phi } => write!(f, " (phi = {phi:.6} rad)"),
-            FallReason::LateralController(why) => write!(f, " ({why})"),
-            FallReason::Flight { theta } => write!(
-                f,
-                " (theta = {theta:.6} rad: the normal force on the stance foot turned negative)"
-            ),
-            FallReason::StepTooShort { time } => write!(
-                f,
-                " (the step reached its contact angle after {time:.2e} s, fewer than {} integration steps)",
-                MIN_STEP_INTEGRATION_STEPS
-            ),
-            FallReason::Slipped { ratio } => write!(
-                f,
-                " (the stance foot needed {ratio:.4} of its normal force tangentially)"
-            ),
-            _ => Ok(()),
-        }
-    }
-}
-
 /// One recorded state of a trajectory.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample<const N: usize> {
@@ -265,4 +260,64 @@ pub trait Plant<const N: usize> {
         c_ctrl: f64,
         trace: &mut Vec<Sample<N>>,
     ) -> Result<Contact, FallReason>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FallReason as F;
+
+    /// Every fall's message: its code, then what was measured (the JSON's `fall_reason`).
+    #[test]
+    fn fall_messages_are_the_code_and_the_measurement() {
+        let cases = [
+            (
+                F::FellBackward { theta: 0.5 },
+                "fell_backward (theta = 0.500000 rad)",
+            ),
+            (
+                F::ThetaOutOfRange { theta: -1.0 },
+                "theta_out_of_range (theta = -1.000000 rad)",
+            ),
+            (
+                F::HipTooLow { height: 0.25 },
+                "hip_too_low (hip height 0.2500 m)",
+            ),
+            (
+                F::ControllerUndefined { theta: 0.1 },
+                "controller_undefined (theta = 0.100000 rad)",
+            ),
+            (
+                F::Stalled { time: 10.5 },
+                "stalled (after 10.500 s in the step)",
+            ),
+            (F::StabiliserUnreachable, "stabiliser_unreachable"),
+            (F::SingularImpact, "singular_impact"),
+            (F::NumericalFailure, "numerical_failure"),
+            (
+                F::LateralFell { phi: 0.2 },
+                "lateral_fell (phi = 0.200000 rad)",
+            ),
+            (
+                F::LateralController("no_bracket"),
+                "lateral_controller (no_bracket)",
+            ),
+            (
+                F::Flight { theta: 0.3 },
+                "flight (theta = 0.300000 rad: the normal force on the stance foot turned negative)",
+            ),
+            (
+                F::StepTooShort { time: 1e-4 },
+                "step_too_short (the step reached its contact angle after 1.00e-4 s, fewer than 3 \
+                 integration steps)",
+            ),
+            (
+                F::Slipped { ratio: 1.5 },
+                "slipped (the stance foot needed 1.5000 of its normal force tangentially)",
+            ),
+        ];
+        for (f, text) in cases {
+            assert_eq!(f.to_string(), text);
+            assert!(text.starts_with(f.code()));
+        }
+    }
 }

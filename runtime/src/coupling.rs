@@ -157,6 +157,29 @@ pub enum CouplingError {
     Lateral(LateralError),
 }
 
+impl core::fmt::Display for CouplingError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            CouplingError::BadGeometry => f.write_str(
+                "the opened leg does not reach the ground, or an argument is not finite",
+            ),
+            CouplingError::Backward => {
+                f.write_str("the impact sends the lateral pendulum back toward the old foot")
+            }
+            CouplingError::OverTheTop => {
+                f.write_str("phase B has the energy to pass over the new foot (no rest angle)")
+            }
+            CouplingError::NoBracket => {
+                f.write_str("no foot-width opening in the searched interval gives the period")
+            }
+            CouplingError::Lateral(e) => write!(f, "a lateral computation failed: {e}"),
+        }
+    }
+}
+
+/// The lateral error's message is part of this one's, as for the runtime's other errors.
+impl core::error::Error for CouplingError {}
+
 impl From<LateralError> for CouplingError {
     fn from(e: LateralError) -> Self {
         CouplingError::Lateral(e)

@@ -537,6 +537,16 @@ where
     })
 }
 
+/// The symmetric step of amplitude φ₀ on `template`'s contact: φ₃ = −φ₀, Δl = 0 (to be solved).
+fn symmetric(template: &Step, phi0: f64) -> Step {
+    Step {
+        phi0,
+        phi3: -phi0,
+        dl: 0.0,
+        ..*template
+    }
+}
+
 /// Eq. (70) as read in the module docs: the period of the symmetric rocking with amplitude φ₀
 /// (φ₃ = −φ₀, Δl solved exactly from Eq. 68 by [`solve_dl`]), T_A + T_B with both phases at
 /// rest at their outer ends. Returns (T, the step). `template` gives φ₁, φ₂ for
@@ -552,13 +562,7 @@ where
     B: ReducedModel<2>,
     F: Fn(&Step) -> (A, B),
 {
-    let s0 = Step {
-        phi0,
-        phi3: -phi0,
-        dl: 0.0,
-        ..*template
-    };
-    let s = solve_dl(make, &s0, o)?;
+    let s = solve_dl(make, &symmetric(template, phi0), o)?;
     check(&s)?;
     let (a, b) = make(&s);
     let t_a = phase_time(&a, rest_constant(&a, s.phi0), s.phi0, s.phi1)?;
@@ -597,6 +601,17 @@ fn solve_amplitude<P: FnMut(f64) -> Result<f64, LateralError>>(
     }
 }
 
+/// The step of the amplitude φ₀ ∈ [lo, hi] whose rocking period is `t_d`, with
+/// `period(φ₀) = (T, step)` ([`rocking_period`] or [`approx_rocking_period`]).
+fn amplitude_of(
+    period: impl Fn(f64) -> Result<(f64, Step), LateralError>,
+    t_d: f64,
+    (lo, hi): (f64, f64),
+) -> Result<Step, LateralError> {
+    let phi0 = solve_amplitude(|p| period(p).map(|(t, _)| t), lo, hi, t_d)?;
+    period(phi0).map(|(_, s)| s)
+}
+
 /// φ₀ᵈ(Tᵈ) exactly (Eq. 70 as read, Δl exact from Eq. 68 at every trial φ₀): Brent's method on
 /// φ₀ ∈ [lo, hi] (the period decreases with φ₀; hi < −φ₂). Returns the step (φ₀ = φ₀ᵈ,
 /// φ₃ = −φ₀ᵈ, its Δl).
@@ -612,13 +627,7 @@ where
     B: ReducedModel<2>,
     F: Fn(&Step) -> (A, B),
 {
-    let phi0 = solve_amplitude(
-        |p| rocking_period(make, template, p, o).map(|(t, _)| t),
-        lo,
-        hi,
-        t_d,
-    )?;
-    rocking_period(make, template, phi0, o).map(|(_, s)| s)
+    amplitude_of(|p| rocking_period(make, template, p, o), t_d, (lo, hi))
 }
 
 /// The time of a phase in the second-order expansion about φ = 0 ([`TaylorModel`]) from the
@@ -649,13 +658,7 @@ where
     B: ReducedModel<2>,
     F: Fn(&Step) -> (A, B),
 {
-    let s0 = Step {
-        phi0,
-        phi3: -phi0,
-        dl: 0.0,
-        ..*template
-    };
-    let s = linear_dl(make, &s0, o)?;
+    let s = linear_dl(make, &symmetric(template, phi0), o)?;
     check(&s)?;
     let (a, b) = make(&s);
     let (ta, tb) = (TaylorModel::of(&a), TaylorModel::of(&b));
@@ -678,11 +681,9 @@ where
     B: ReducedModel<2>,
     F: Fn(&Step) -> (A, B),
 {
-    let phi0 = solve_amplitude(
-        |p| approx_rocking_period(make, template, p, o).map(|(t, _)| t),
-        lo,
-        hi,
+    amplitude_of(
+        |p| approx_rocking_period(make, template, p, o),
         t_d,
-    )?;
-    approx_rocking_period(make, template, phi0, o).map(|(_, s)| s)
+        (lo, hi),
+    )
 }

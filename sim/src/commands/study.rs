@@ -8,7 +8,6 @@
 //! `DIR/<kind>-map.{svg,png}`. `pdac study merge FILE… [--out DIR] [--json]` merges the
 //! shards' JSON into the whole study's (the same as the unsharded run's).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
@@ -267,16 +266,7 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     } else {
         super::terminal_text(&summary(&result))
     };
-    let mut stdout = std::io::stdout().lock();
-    match stdout
-        .write_all(text.as_bytes())
-        .and_then(|()| stdout.flush())
-    {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-            Err(CliError(format!("cannot write to stdout: {e}")))
-        }
-        _ => Ok(()),
-    }
+    super::walk::print(&text)
 }
 
 /// JSON text with the control characters serde_json leaves raw (DEL, the C1 controls such as

@@ -481,6 +481,30 @@ pub(crate) fn step_json(s: &pdac_sim::walk::StepRecord) -> serde_json::Value {
     })
 }
 
+/// The CSV of a sagittal trace (`trajectory.csv`, and the 3-D walk's `sagittal.csv`): t, step,
+/// θ, θ̇, the joint angles and velocities by name, the measured constant.
+pub(crate) fn trace_csv<const N: usize>(
+    joints: &[String],
+    trace: &[pdac_sim::plant::Sample<N>],
+) -> String {
+    let mut csv = String::from("t,step,theta,theta_dot");
+    for j in joints {
+        csv.push_str(&format!(",q_{j}"));
+    }
+    for j in joints {
+        csv.push_str(&format!(",qd_{j}"));
+    }
+    csv.push_str(",c\n");
+    for s in trace {
+        csv.push_str(&format!("{},{},{},{}", s.t, s.step, s.theta, s.theta_dot));
+        for v in s.q.iter().chain(s.qd.iter()) {
+            csv.push_str(&format!(",{v}"));
+        }
+        csv.push_str(&format!(",{}\n", s.c));
+    }
+    csv
+}
+
 /// Prints the result; a closed pipe (`pdac walk … | head`) is not an error of the walk.
 pub(crate) fn print(text: &str) -> Result<(), CliError> {
     let mut stdout = std::io::stdout().lock();
@@ -518,6 +542,30 @@ pub(crate) fn clamp_name(c: Option<pdac_runtime::sagittal::Clamp>) -> Option<&'s
     })
 }
 
+/// The JSON of a walk's command (the `command` key of `walk --json`, sagittal and 3-D).
+pub(crate) fn command_json(c: &Command) -> serde_json::Value {
+    serde_json::json!({
+        "period": c.period,
+        "step_length": c.step_length,
+        "steps": c.steps,
+        "ramp_steps": c.ramp_steps,
+    })
+}
+
+/// The JSON of a walk's gait design (the `design` key of `walk --json`, sagittal and 3-D).
+pub(crate) fn design_json(d: &pdac_sim::walk::Design) -> serde_json::Value {
+    serde_json::json!({
+        "gamma": d.gamma,
+        "gamma_source": d.gamma_source,
+        "gamma_periodic": d.gamma_periodic,
+        "c_desired": d.c_desired,
+        "c_convention": "D(0) = 0",
+        "theta_hat": d.theta_hat,
+        "gain": d.gain,
+        "periodicity_residual": d.periodicity_residual,
+    })
+}
+
 fn to_json<R: Walker<N>, const N: usize>(
     robot: &R,
     w: &Walk<N>,
@@ -531,22 +579,8 @@ fn to_json<R: Walker<N>, const N: usize>(
         "fall_reason": w.fell.map(|f| f.to_string()),
         "robot": robot.name(),
         "plant": plant_name(w.plant),
-        "command": {
-            "period": w.command.period,
-            "step_length": w.command.step_length,
-            "steps": w.command.steps,
-            "ramp_steps": w.command.ramp_steps,
-        },
-        "design": {
-            "gamma": d.gamma,
-            "gamma_source": d.gamma_source,
-            "gamma_periodic": d.gamma_periodic,
-            "c_desired": d.c_desired,
-            "c_convention": "D(0) = 0",
-            "theta_hat": d.theta_hat,
-            "gain": d.gain,
-            "periodicity_residual": d.periodicity_residual,
-        },
+        "command": command_json(&w.command),
+        "design": design_json(&w.design),
         "options": {
             "gain": gain_name(opts.gain),
             "theta_min": opts.theta_min,
@@ -751,21 +785,7 @@ fn write_outputs<const N: usize>(dir: &std::path::Path, w: &Walk<N>) -> Result<(
     let mut files = vec!["trajectory.csv"];
     files.extend(crate::plot::PLOT_FILES);
     crate::atomic::prepare_dir(dir, &files)?;
-    let mut csv = String::from("t,step,theta,theta_dot");
-    for j in &w.joints {
-        csv.push_str(&format!(",q_{j}"));
-    }
-    for j in &w.joints {
-        csv.push_str(&format!(",qd_{j}"));
-    }
-    csv.push_str(",c\n");
-    for s in &w.trace {
-        csv.push_str(&format!("{},{},{},{}", s.t, s.step, s.theta, s.theta_dot));
-        for v in s.q.iter().chain(s.qd.iter()) {
-            csv.push_str(&format!(",{v}"));
-        }
-        csv.push_str(&format!(",{}\n", s.c));
-    }
+    let csv = trace_csv(&w.joints, &w.trace);
     crate::atomic::write(&dir.join("trajectory.csv"), csv.as_bytes())?;
     crate::plot::write_plots(dir, w)?;
     Ok(())

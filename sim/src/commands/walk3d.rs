@@ -16,7 +16,9 @@ use pdac_runtime::lateral::Gain;
 use pdac_runtime::{LateralWalker, Walker};
 use pdac_sim::walk3d::{Walk3d, Walk3dOptions, walk3d};
 
-use super::walk::{WalkArgs, clamp_name, plant_name, print, settings, step_json};
+use super::walk::{
+    WalkArgs, clamp_name, command_json, design_json, plant_name, print, settings, step_json,
+};
 use crate::CliError;
 
 /// Run the 3-D walk of the compiled-in reference robot (the registry recognised its two specs).
@@ -231,7 +233,6 @@ fn to_json<R: Walker<N>, L: LateralWalker, const N: usize>(
             v
         })
         .collect();
-    let d = &w.design;
     let l = &w.lateral_design;
     serde_json::json!({
         "steps": steps,
@@ -241,22 +242,8 @@ fn to_json<R: Walker<N>, L: LateralWalker, const N: usize>(
         "sagittal_robot": robot.name(),
         "lateral_robot": lateral.name(),
         "plant": plant_name(w.plant),
-        "command": {
-            "period": w.command.period,
-            "step_length": w.command.step_length,
-            "steps": w.command.steps,
-            "ramp_steps": w.command.ramp_steps,
-        },
-        "design": {
-            "gamma": d.gamma,
-            "gamma_source": d.gamma_source,
-            "gamma_periodic": d.gamma_periodic,
-            "c_desired": d.c_desired,
-            "c_convention": "D(0) = 0",
-            "theta_hat": d.theta_hat,
-            "gain": d.gain,
-            "periodicity_residual": d.periodicity_residual,
-        },
+        "command": command_json(&w.command),
+        "design": design_json(&w.design),
         "lateral_design": {
             "phi0_d": l.phi0_d,
             "period": l.period,
@@ -308,21 +295,7 @@ fn write_outputs<const N: usize>(
         ));
     }
     crate::atomic::write(&dir.join("steps.csv"), steps.as_bytes())?;
-    let mut sag = String::from("t,step,theta,theta_dot");
-    for j in &w.joints {
-        sag.push_str(&format!(",q_{j}"));
-    }
-    for j in &w.joints {
-        sag.push_str(&format!(",qd_{j}"));
-    }
-    sag.push_str(",c\n");
-    for s in &w.sagittal_trace {
-        sag.push_str(&format!("{},{},{},{}", s.t, s.step, s.theta, s.theta_dot));
-        for v in s.q.iter().chain(s.qd.iter()) {
-            sag.push_str(&format!(",{v}"));
-        }
-        sag.push_str(&format!(",{}\n", s.c));
-    }
+    let sag = super::walk::trace_csv(&w.joints, &w.sagittal_trace);
     crate::atomic::write(&dir.join("sagittal.csv"), sag.as_bytes())?;
     let mut lat = String::from("t,step,phase,phi,phi_dot,l,l_dot,phi_world,foot_y,com_y,com_z,c\n");
     for s in &w.lateral_trace {

@@ -3,8 +3,9 @@
 //! joints as stiff velocity servos tracking the controller's θ̇ᵢᵈ (Eqs. 13-16, 33-35), the
 //! emitted rigid impact at contact, and fall detection.
 //!
-//! - **Integration.** Fixed-step RK4 on (q, q̇), q̈ from `pdac_runtime::linalg::solve`; the
-//!   servo torques are re-evaluated at every stage (a continuous-time controller).
+//! - **Integration.** Fixed-step RK4 on (q, q̇) ([`super::integrate`]), q̈ from
+//!   `pdac_runtime::linalg::solve`; the servo torques are re-evaluated at every stage (a
+//!   continuous-time controller).
 //! - **Servos.** τᵢ = K_v Mᵢᵢ(q) (θ̇ᵢᵈ − q̇ᵢ) for the active joints, clipped to ±`torque_limit`:
 //!   scaled by the diagonal of M so that K_v is a bandwidth (s⁻¹) whatever the link's inertia.
 //!   θ̇ᵢᵈ from `desired_joint_velocities` with the controller's PDAC constant of the step and
@@ -291,9 +292,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for FullPlant<R, N> {
         }
     }
 
-    /// One step, in the order the hooks below run: [`FullPlant::swing`] until the contact the
-    /// controller senses, [`FullPlant::check_not_too_short`], the contact signal's delay
-    /// ([`FullPlant::delay_contact`]), then [`FullPlant::impact`].
+    /// One step, in the order of its hooks (private methods of the plant, documented in its
+    /// source): `swing` until the contact the controller senses, `check_not_too_short`, the
+    /// contact signal's delay (`delay_contact`), then `impact`.
     fn step(
         &mut self,
         step: usize,

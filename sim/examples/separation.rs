@@ -83,10 +83,7 @@ fn spatial_walk_of(width: f64, cmd: &Command) -> Result<(usize, Option<String>),
     lateral.params.m_body = robot.mass;
     lateral.params.Ixx_body = robot.cipm.inertia;
     lateral.params.l0 = robot.cipm.l0;
-    let opts = Walk3dOptions {
-        foot_width: 2.0 * robot.cipm.l0 * robot.cipm.rest.sin(),
-        ..Walk3dOptions::default()
-    };
+    let opts = robot.lateral_options();
     let w = walk_spatial(
         &Sagittal::default(),
         &robot,

@@ -54,9 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     lateral.params.Ixx_body = spatial.cipm.inertia;
     lateral.params.l0 = spatial.cipm.l0;
     let lateral_opts = Walk3dOptions {
-        foot_width: 2.0 * spatial.cipm.l0 * spatial.cipm.rest.sin(),
         coupling: std::env::args().all(|a| a != "--free"),
-        ..Walk3dOptions::default()
+        ..spatial.lateral_options()
     };
     let w = walk_spatial(
         &Sagittal::default(),

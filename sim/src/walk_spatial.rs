@@ -380,6 +380,17 @@ impl SpatialRobot {
     }
 }
 
+impl SpatialRobot {
+    /// The 3-D walk's lateral options for this robot: the feet as far apart as its CIPM puts
+    /// them, 2 l₀ sin φᵣ (the unopened legs), the rest the defaults.
+    pub fn lateral_options(&self) -> Walk3dOptions {
+        Walk3dOptions {
+            foot_width: 2.0 * self.cipm.l0 * self.cipm.rest.sin(),
+            ..Walk3dOptions::default()
+        }
+    }
+}
+
 /// A finished (or fallen) spatial walk.
 #[derive(Debug, Clone)]
 pub struct SpatialWalk<const N: usize> {

@@ -749,15 +749,19 @@ fn compile_errors_underline_the_offending_line() {
         |u| u,
     );
     let out_file = spec.with_extension("rs");
-    let out = pdac(&[
-        "codegen",
-        "--robot",
-        spec.to_str().unwrap(),
-        "-o",
-        out_file.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    // `pdac codegen` of a spec that does not compile: exit code 2, what it says on stderr.
+    let refused = |spec: &std::path::Path| {
+        let out = pdac(&[
+            "codegen",
+            "--robot",
+            spec.to_str().unwrap(),
+            "-o",
+            out_file.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = refused(&spec);
     assert!(err.contains("unknown joint 'knee'"), "{err}");
     let line = std::fs::read_to_string(&spec)
         .unwrap()
@@ -779,15 +783,7 @@ fn compile_errors_underline_the_offending_line() {
         |s| s,
         |u| u.replacen("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 0 0\"/>", 1),
     );
-    let out = pdac(&[
-        "codegen",
-        "--robot",
-        spec.to_str().unwrap(),
-        "-o",
-        out_file.to_str().unwrap(),
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = refused(&spec);
     assert!(err.contains("in the spec's URDF"), "{err}");
     assert!(err.contains("joint 'ankle' has axis (0, 0, 0)"), "{err}");
     assert!(err.contains("sagittal.urdf:"), "the URDF's place: {err}");

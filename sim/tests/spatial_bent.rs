@@ -4,17 +4,12 @@
 
 use pdac_codegen::dynamics::Dynamics;
 use pdac_codegen::sym::{Tape, default_values};
-use pdac_generated::gorilla2_lateral::Robot as Lateral;
-use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
-use pdac_sim::plant::spatial::SpatialSettings;
-use pdac_sim::walk::{Command, WalkOptions};
-use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
-use pdac_sim::walk3d::Walk3dOptions;
+use pdac_sim::walk_spatial::SpatialRobot;
+
+mod common;
 
 fn robot() -> SpatialRobot {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../robots/gorilla2/spatial-bent.toml");
-    SpatialRobot::load(&path).unwrap()
+    common::robot("spatial-bent.toml")
 }
 
 /// The centre of mass at q, from the compiler's first moment and total mass (not G).
@@ -73,33 +68,7 @@ fn the_lateral_pendulum_is_read_in_the_offset_pose() {
 
 #[test]
 fn the_swing_foots_height_task_ends_the_step_at_the_planned_angle() {
-    let spatial = robot();
-    let mut lateral = Lateral::default();
-    lateral.params.m_body = spatial.mass;
-    lateral.params.Ixx_body = spatial.cipm.inertia;
-    lateral.params.l0 = spatial.cipm.l0;
-    let lateral_opts = Walk3dOptions {
-        foot_width: 2.0 * spatial.cipm.l0 * spatial.cipm.rest.sin(),
-        ..Walk3dOptions::default()
-    };
-    let cmd = Command {
-        steps: 1,
-        ..Command::default()
-    };
-    let w = walk_spatial(
-        &Sagittal::default(),
-        &spatial,
-        Some(SpatialLateral {
-            robot: &lateral,
-            options: &lateral_opts,
-        }),
-        &cmd,
-        &WalkOptions::default(),
-        SpatialSettings::default(),
-        None,
-        |_| {},
-    )
-    .unwrap();
+    let w = common::placed_walk(&robot(), 1);
     assert!(w.fell.is_none(), "{:?}", w.fell);
     let (got, planned) = (w.steps[0].theta_minus, w.planned_theta_minus[0]);
     assert!(

@@ -9,13 +9,13 @@ use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
 use pdac_sim::plant::spatial::SpatialSettings;
 use pdac_sim::walk::{Command, WalkOptions};
-use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
+use pdac_sim::walk_spatial::{SpatialLateral, walk_spatial};
+
+mod common;
 
 #[test]
 fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
-    let spatial = SpatialRobot::load(&path).unwrap();
+    let spatial = common::robot("spatial.toml");
     let (tree, opts) = (spatial.tree.clone(), spatial.options);
     let settings = SpatialSettings {
         record_every: 1,
@@ -89,35 +89,7 @@ fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
 /// its first seven steps (without the placement it falls in its fifth).
 #[test]
 fn the_lateral_placement_times_the_next_contact() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.toml");
-    let spatial = SpatialRobot::load(&path).unwrap();
-    let mut lateral = Lateral::default();
-    lateral.params.m_body = spatial.mass;
-    lateral.params.Ixx_body = spatial.cipm.inertia;
-    lateral.params.l0 = spatial.cipm.l0;
-    let lateral_opts = pdac_sim::walk3d::Walk3dOptions {
-        foot_width: 2.0 * spatial.cipm.l0 * spatial.cipm.rest.sin(),
-        ..pdac_sim::walk3d::Walk3dOptions::default()
-    };
-    let cmd = Command {
-        steps: 7,
-        ..Command::default()
-    };
-    let w = walk_spatial(
-        &Sagittal::default(),
-        &spatial,
-        Some(SpatialLateral {
-            robot: &lateral,
-            options: &lateral_opts,
-        }),
-        &cmd,
-        &WalkOptions::default(),
-        SpatialSettings::default(),
-        None,
-        |_| {},
-    )
-    .unwrap();
+    let w = common::placed_walk(&common::robot("spatial.toml"), 7);
     assert!(w.fell.is_none(), "{:?}", w.fell);
     assert_eq!(w.placements.len(), 7);
     for k in 2..=6 {

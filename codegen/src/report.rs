@@ -25,7 +25,10 @@ fn wrap(text: &str, indent: &str) -> String {
             b'(' => depth += 1,
             b')' => depth -= 1,
             b'+' | b'-'
-                if depth == 0 && i > 0 && bytes[i - 1] == b' ' && bytes.get(i + 1) == Some(&b' ') =>
+                if depth == 0
+                    && i > 0
+                    && bytes[i - 1] == b' '
+                    && bytes.get(i + 1) == Some(&b' ') =>
             {
                 pieces.push(&text[start..i - 1]);
                 start = i;

@@ -28,6 +28,36 @@
 //!   alternative to the paper's velocity servos).
 //!
 //! The simulator that runs them is `pdac-sim`.
+//!
+//! # Example
+//!
+//! A reduced model written by hand instead of emitted: the linearised inverted pendulum of unit
+//! inertia, M = 1 and G = θ, so D = ∫MG = θ²/2 and F(θ) = √(θ² + 2C). A step from −b to b then
+//! lasts T = ∫dθ/F = 2 asinh(b/√(2C)) (Eq. 49 in closed form), which the controller's quadrature
+//! reproduces.
+//!
+//! ```
+//! use pdac_runtime::{ReducedModel, sagittal};
+//!
+//! struct Pendulum;
+//! impl ReducedModel<1> for Pendulum {
+//!     fn range(&self) -> (f64, f64) { (-1.0, 1.0) }
+//!     fn m(&self, _theta: f64) -> f64 { 1.0 }
+//!     fn g(&self, theta: f64) -> f64 { theta }
+//!     fn d(&self, theta: f64) -> f64 { 0.5 * theta * theta }
+//!     fn q(&self, theta: f64) -> [f64; 1] { [theta] }
+//!     fn dq_dtheta(&self, _theta: f64) -> [f64; 1] { [1.0] }
+//!     fn d2q_dtheta2(&self, _theta: f64) -> [f64; 1] { [0.0] }
+//! }
+//!
+//! let (c, b) = (0.02, 0.15);
+//! // θ̇ = F(θ) on the way, and the PDAC constant of that state is C again (Eqs. 10-12).
+//! let v = Pendulum.f(0.1, c).unwrap();
+//! assert!((Pendulum.pdac_constant(0.1, v) - c).abs() < 1e-15);
+//! let t = sagittal::period(&Pendulum, c, -b, b)?;
+//! assert!((t - 2.0 * (b / (2.0 * c).sqrt()).asinh()).abs() < 1e-10);
+//! # Ok::<(), pdac_runtime::sagittal::SagittalError>(())
+//! ```
 #![no_std]
 #![deny(missing_docs)]
 

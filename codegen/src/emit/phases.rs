@@ -188,6 +188,19 @@ fn target_dynamics(
             ));
             let (smd, pmd) = (&l_md.stmts, params_prelude(&l_md));
             let (om, od) = (&l_md.outputs[0], &l_md.outputs[1]);
+            let f_and_c = f_and_constant(
+                &quote!(#pmd #(#smd)*),
+                om,
+                od,
+                [
+                    " The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D",
+                    " computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.",
+                ],
+                [
+                    " The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed",
+                    " together.",
+                ],
+            );
             quote! {
                 /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11).
                 fn d(&self, theta: f64) -> f64 {
@@ -196,28 +209,7 @@ fn target_dynamics(
                     #o
                 }
 
-                /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), M and D
-                /// computed together; `None` where D(θ) + C < 0 or M(θ) is not positive.
-                fn f(&self, theta: f64, c: f64) -> Option<f64> {
-                    #pmd
-                    #(#smd)*
-                    let m: f64 = #om;
-                    let e: f64 = 2.0f64 * (#od + c);
-                    if e >= 0.0 && m > 0.0 && e.is_finite() {
-                        Some(::pdac_runtime::math::sqrt(e) / m)
-                    } else {
-                        None
-                    }
-                }
-
-                /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), M and D computed
-                /// together.
-                fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
-                    #pmd
-                    #(#smd)*
-                    let p_: f64 = #om * theta_dot;
-                    0.5f64 * p_ * p_ - #od
-                }
+                #f_and_c
             }
         }
         (Antiderivative::Chebyshev(c), _) => {
@@ -262,6 +254,41 @@ pub(super) fn monotone(monotone: &[bool]) -> TokenStream {
         fn monotone(&self, j: usize) -> bool {
             const MONOTONE: [bool; #n] = [#(#monotone),*];
             j < #n && MONOTONE[j]
+        }
+    }
+}
+
+/// A phase's `f` and `pdac_constant` (Eqs. 11, 40) from M and D: `body` the straight-line code
+/// that computes them, `m` and `d` their values' tokens, and each method's two doc lines (the
+/// plain and the precomputed phase say differently where M and D come from).
+pub(super) fn f_and_constant(
+    body: &TokenStream,
+    m: &TokenStream,
+    d: &TokenStream,
+    f_doc: [&str; 2],
+    c_doc: [&str; 2],
+) -> TokenStream {
+    let ([f1, f2], [c1, c2]) = (f_doc, c_doc);
+    quote! {
+        #[doc = #f1]
+        #[doc = #f2]
+        fn f(&self, theta: f64, c: f64) -> Option<f64> {
+            #body
+            let m: f64 = #m;
+            let e: f64 = 2.0f64 * (#d + c);
+            if e >= 0.0 && m > 0.0 && e.is_finite() {
+                Some(::pdac_runtime::math::sqrt(e) / m)
+            } else {
+                None
+            }
+        }
+
+        #[doc = #c1]
+        #[doc = #c2]
+        fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
+            #body
+            let p_: f64 = #m * theta_dot;
+            0.5f64 * p_ * p_ - #d
         }
     }
 }

@@ -206,6 +206,19 @@ pub(super) fn phase(
         let (bd, vd) = body(&[2], "d")?;
         let (bmd, vmd) = body(&[0, 2], "m and d")?;
         let (vd, om, od) = (&vd[0], &vmd[0], &vmd[1]);
+        let f_and_c = super::phases::f_and_constant(
+            &bmd,
+            om,
+            od,
+            [
+                " The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the",
+                " precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.",
+            ],
+            [
+                " The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed",
+                " coefficients.",
+            ],
+        );
         quote! {
             /// D(θ) in closed form, D(θ₀) = 0 (Eqs. 9-11), from the precomputed coefficients.
             fn d(&self, theta: f64) -> f64 {
@@ -213,26 +226,7 @@ pub(super) fn phase(
                 #vd
             }
 
-            /// The target dynamics θ̇ = F(θ) = √(2(D(θ) + C))/M(θ) (Eq. 11), from the
-            /// precomputed coefficients; `None` where D(θ) + C < 0 or M(θ) is not positive.
-            fn f(&self, theta: f64, c: f64) -> Option<f64> {
-                #bmd
-                let m: f64 = #om;
-                let e: f64 = 2.0f64 * (#od + c);
-                if e >= 0.0 && m > 0.0 && e.is_finite() {
-                    Some(::pdac_runtime::math::sqrt(e) / m)
-                } else {
-                    None
-                }
-            }
-
-            /// The PDAC constant C = ½ (M(θ) θ̇)² − D(θ) (Eq. 40), from the precomputed
-            /// coefficients.
-            fn pdac_constant(&self, theta: f64, theta_dot: f64) -> f64 {
-                #bmd
-                let p_: f64 = #om * theta_dot;
-                0.5f64 * p_ * p_ - #od
-            }
+            #f_and_c
         }
     } else {
         quote! {

@@ -39,10 +39,37 @@ impl CliError {
     pub fn render(&self) -> String {
         match self {
             CliError::Message(m) => format!("error: {}\n", commands::terminal_text(m)),
-            CliError::Other(e) => format!("error: {}\n", commands::terminal_text(&e.to_string())),
+            CliError::Other(e) => {
+                let mut out = format!("error: {}\n", commands::terminal_text(&e.to_string()));
+                for cause in causes(e.as_ref()) {
+                    out.push_str(&format!(
+                        "  caused by: {}\n",
+                        commands::terminal_text(&cause)
+                    ));
+                }
+                out
+            }
             CliError::Compile(d) => commands::terminal_text(&commands::render_diagnostics(d)),
         }
     }
+}
+
+/// The messages of an error's sources ([`std::error::Error::source`]), outermost first, each
+/// one left out where the message before it already says it (an error that prints its source
+/// with `{0}` would otherwise show it twice).
+fn causes(e: &(dyn std::error::Error + 'static)) -> Vec<String> {
+    let mut said = e.to_string();
+    let mut out = Vec::new();
+    let mut next = e.source();
+    while let Some(cause) = next {
+        let message = cause.to_string();
+        if !said.contains(&message) {
+            out.push(message.clone());
+        }
+        said = message;
+        next = cause.source();
+    }
+    out
 }
 
 /// The error's message, without location snippets (the message of a [`CliError::Message`], the
@@ -129,5 +156,38 @@ fn main() -> ExitCode {
             eprint!("{}", e.render());
             ExitCode::from(2)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CliError;
+
+    /// An error with a source, which its own message may or may not repeat.
+    #[derive(Debug, thiserror::Error)]
+    enum Outer {
+        #[error("cannot read the robot file")]
+        Silent(#[source] std::io::Error),
+        #[error("cannot read the robot file: {0}")]
+        Says(#[source] std::io::Error),
+    }
+
+    fn not_found() -> std::io::Error {
+        std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            "robots/x/spec.toml: no such file",
+        )
+    }
+
+    #[test]
+    fn other_errors_list_the_sources_their_message_does_not_say() {
+        assert_eq!(
+            CliError::from(Outer::Silent(not_found())).render(),
+            "error: cannot read the robot file\n  caused by: robots/x/spec.toml: no such file\n"
+        );
+        assert_eq!(
+            CliError::from(Outer::Says(not_found())).render(),
+            "error: cannot read the robot file: robots/x/spec.toml: no such file\n"
+        );
     }
 }

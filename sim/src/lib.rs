@@ -39,6 +39,7 @@
 
 #![deny(missing_docs)]
 
+pub mod assess;
 pub mod plant;
 pub mod robot;
 pub mod separation;

@@ -42,6 +42,8 @@ use crate::plant::reduced::{ImpactGain, ReducedPlant};
 use crate::plant::{Contact, FallReason, Plant, Sample};
 use crate::robot::{Walker, step_angle};
 
+pub use crate::assess::{Assessment, assess};
+
 /// The most steps a walk may have (`pdac walk --steps`, `--ramp-steps`; `pdac study --steps`
 /// and a study's settings read back by `pdac study merge`). With `--out` the trajectory is kept
 /// in memory to be written: some 500 samples a second of walking.
@@ -1082,115 +1084,5 @@ pub fn controller_options(opts: &WalkOptions) -> ControllerOptions {
             }
         },
         torque_limit: f.torque_limit,
-    }
-}
-
-/// Whether a walk did what it was asked: the commanded gait reached in the steady state, the
-/// servos within their torque limit, no step of zero length in time, with hints at the likely
-/// cause when not (`pdac walk` prints them in the table and the JSON).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Assessment {
-    /// The last `steady_steps` steps are within 10 % of λᵈ and 5 % of Tᵈ and the walk did not
-    /// fall.
-    pub reached: bool,
-    /// How many final steps were judged (up to 10, after the ramp).
-    pub steady_steps: usize,
-    /// The largest relative step-length error over those steps.
-    pub step_length_error: f64,
-    /// The largest relative period error over those steps.
-    pub period_error: f64,
-    /// The largest servo torque before clipping over the walk (N·m; 0 on the reduced plant).
-    pub peak_torque: f64,
-    /// The servos' torque limit (N·m; full plant only).
-    pub torque_limit: Option<f64>,
-    /// Whether a servo asked for more than the limit (its torque was clipped).
-    pub saturated: bool,
-    /// Sentences on what went wrong and what to try.
-    pub hints: Vec<String>,
-}
-
-/// Judge a walk (see [`Assessment`]).
-pub fn assess<const N: usize>(w: &Walk<N>, opts: &WalkOptions) -> Assessment {
-    let cmd = &w.command;
-    let after_ramp: Vec<&StepRecord> = w.steps.iter().filter(|s| s.step > cmd.ramp_steps).collect();
-    let k = after_ramp.len().min(10);
-    let last = &after_ramp[after_ramp.len() - k..];
-    let rel = |x: f64, want: f64| ((x - want) / want).abs();
-    let step_length_error = last
-        .iter()
-        .map(|s| rel(s.step_length, cmd.step_length))
-        .fold(0.0, f64::max);
-    let period_error = last
-        .iter()
-        .map(|s| rel(s.period, cmd.period))
-        .fold(0.0, f64::max);
-    let reached = w.fell.is_none() && k > 0 && step_length_error <= 0.10 && period_error <= 0.05;
-    let peak_torque = w.steps.iter().map(|s| s.peak_torque).fold(0.0, f64::max);
-    let torque_limit = (w.plant == PlantKind::Full).then_some(opts.full.torque_limit);
-    let saturated = torque_limit.is_some_and(|l| peak_torque > l);
-    let mut hints = Vec::new();
-    if let Some(f) = &w.fell {
-        hints.push(match f {
-            FallReason::StabiliserUnreachable => "the stabiliser found no step angle: the robot \
-                has too little or too much energy for any step on the interlock's range; \
-                try --design or a shorter --step-length"
-                .to_string(),
-            FallReason::FellBackward { .. } => "the robot fell back: it had too little energy \
-                to get over the top of its pendulum; try --design (a periodic gait) or a \
-                larger --start-speed"
-                .to_string(),
-            FallReason::ThetaOutOfRange { .. } => "theta left the interlock's range: widen \
-                [theta] range in the spec or command a shorter step"
-                .to_string(),
-            FallReason::HipTooLow { .. } => "the centre of mass dropped too low: the servos \
-                do not hold the interlock (raise --kv) or the gait is not feasible"
-                .to_string(),
-            FallReason::ControllerUndefined { .. } => "the servo targets are undefined: a \
-                joint left the range where its interlock can be inverted"
-                .to_string(),
-            other => format!("the walk ended: {other}"),
-        });
-    }
-    if saturated {
-        hints.push(format!(
-            "the servos hit their torque limit ({} > {} N·m): raise --torque-limit or lower \
-             --kv",
-            Readable(peak_torque),
-            Readable(opts.full.torque_limit)
-        ));
-    }
-    if w.steps.first().is_some_and(|s| s.period <= 1e-9) {
-        hints.push(
-            "the first step lasted no time: the start is already past the step angle the \
-             stabiliser chose"
-                .into(),
-        );
-    }
-    if w.fell.is_none() && !reached {
-        hints.push(if k == 0 {
-            "the walk is too short to judge the steady state: walk more steps than the ramp".into()
-        } else {
-            format!(
-                "the commanded gait is not reached (step length off by {:.1} %, period by \
-                 {:.1} %): try --design to solve the free parameter for the command{}",
-                100.0 * step_length_error,
-                100.0 * period_error,
-                if w.plant == PlantKind::Full {
-                    ", or stiffer servos (--kv, --connection-gain)"
-                } else {
-                    ""
-                }
-            )
-        });
-    }
-    Assessment {
-        reached,
-        steady_steps: k,
-        step_length_error,
-        period_error,
-        peak_torque,
-        torque_limit,
-        saturated,
-        hints,
     }
 }

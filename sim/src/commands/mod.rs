@@ -67,6 +67,51 @@ pub fn walk_error(e: pdac_sim::walk::WalkError) -> crate::CliError {
     })
 }
 
+/// A walk's hint as the command line says it: the settings it names are the flags that set
+/// them (the library's [`pdac_sim::assess::Hint`] names the settings only).
+pub fn hint_text(h: &pdac_sim::assess::Hint) -> String {
+    use pdac_runtime::math::Readable;
+    use pdac_sim::assess::Hint;
+    use pdac_sim::plant::FallReason as F;
+    match h {
+        Hint::Fell(f) => match f {
+            F::StabiliserUnreachable => "the stabiliser found no step angle: the robot has too \
+                little or too much energy for any step on the interlock's range; try --design \
+                or a shorter --step-length"
+                .into(),
+            F::FellBackward { .. } => "the robot fell back: it had too little energy to get \
+                over the top of its pendulum; try --design (a periodic gait) or a larger \
+                --start-speed"
+                .into(),
+            F::HipTooLow { .. } => "the centre of mass dropped too low: the servos do not \
+                hold the interlock (raise --kv) or the gait is not feasible"
+                .into(),
+            _ => h.to_string(),
+        },
+        Hint::Saturated { peak_torque, limit } => format!(
+            "the servos hit their torque limit ({} > {} N·m): raise --torque-limit or lower --kv",
+            Readable(*peak_torque),
+            Readable(*limit)
+        ),
+        Hint::GaitNotReached {
+            step_length_error,
+            period_error,
+            full_plant,
+        } => format!(
+            "the commanded gait is not reached (step length off by {:.1} %, period by {:.1} %): \
+             try --design to solve the free parameter for the command{}",
+            100.0 * step_length_error,
+            100.0 * period_error,
+            if *full_plant {
+                ", or stiffer servos (--kv, --connection-gain)"
+            } else {
+                ""
+            }
+        ),
+        Hint::FirstStepInstant | Hint::TooShortToJudge => h.to_string(),
+    }
+}
+
 /// A message made safe for a terminal: control characters (other than the line breaks of a
 /// message of several lines) from names in the input are written as escapes, so that a file
 /// cannot move the cursor, clear the screen or retitle the window of whoever reads it.

@@ -622,7 +622,7 @@ pub(crate) fn assessment_json(a: &walk::Assessment) -> serde_json::Value {
         "peak_torque": a.peak_torque,
         "torque_limit": a.torque_limit,
         "saturated": a.saturated,
-        "hints": a.hints,
+        "hints": a.hints.iter().map(super::hint_text).collect::<Vec<_>>(),
     })
 }
 
@@ -723,7 +723,7 @@ fn table<R: Walker<N>, const N: usize>(robot: &R, w: &Walk<N>, opts: &WalkOption
             .unwrap_or_default()
     );
     for h in &a.hints {
-        let _ = writeln!(out, "hint: {h}");
+        let _ = writeln!(out, "hint: {}", super::hint_text(h));
     }
     out
 }

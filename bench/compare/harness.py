@@ -1,4 +1,4 @@
-"""The comparison harness of issue 6: pdac's emitted code against Pinocchio and MuJoCo.
+"""The comparison harness: pdac's emitted code against Pinocchio and MuJoCo.
 
 Driven by run.sh, which builds the programs first; run with the venv's python:
 
@@ -26,7 +26,7 @@ BIN = os.path.join(BUILD, "bin")
 TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(BUILD, "target"))
 TIMER = os.environ.get("PDAC_TIMER", os.path.join(TARGET, "native", "release", "pdac-compare-timer"))
 DOC = os.path.join(ROOT, "docs", "BENCHMARKS.md")
-SECTION = "## Comparison with Pinocchio and MuJoCo (issue 6)"
+SECTION = "## Comparison with Pinocchio and MuJoCo"
 COMMAND = os.environ.get("PDAC_COMPARE_COMMAND", "bench/compare/run.sh")
 
 NSTATES = 32
@@ -509,7 +509,7 @@ of its two builds.
 
 {table(samples)}
 
-**Targets of issue 6** (from this run):
+**Performance targets** (from this run):
 
 {targets(samples)}
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The comparison harness of issue 6: pdac's emitted code against Pinocchio 4.1.0 and MuJoCo 4.0.1
+# The comparison harness: pdac's emitted code against Pinocchio 4.1.0 and MuJoCo 4.0.1
 # on the same URDFs and the same random states, timed in one interleaved run on one core.
 #
 #   bench/compare/run.sh            # everything, from a clean clone; writes docs/BENCHMARKS.md

@@ -269,7 +269,7 @@ pub struct Design {
     pub periodicity_residual: f64,
 }
 
-/// How well the designed gait fits what the method assumes at its contact (issue 14, class 5):
+/// How well the designed gait fits what the method assumes at its contact:
 /// reported, not refused, since even the paper's interlock is not impact invariant on a slope.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactFit {

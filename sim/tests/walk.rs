@@ -272,7 +272,7 @@ fn full_plant_walks_25_steps() {
         .fold(0.0f64, f64::max);
     eprintln!("largest interlock position error over the walk: {worst:.4} rad");
     assert!(worst < 0.05, "interlock error {worst}");
-    // Steady, within 10 % of the step length and 5 % of the period (issue 4's criterion).
+    // Steady, within 10 % of the step length and 5 % of the period (the criterion of `pdac_sim::assess`).
     let last = &w.steps[24];
     let prev = &w.steps[23];
     assert!((last.step_length - prev.step_length).abs() < 1e-3);
@@ -429,7 +429,7 @@ fn cli_refuses_unknown_robots_and_bad_flags() {
 /// than the controller believes. The walk survives on both plants and settles near the command;
 /// with an identical plant the result is the unperturbed walk, bit for bit. (Measured once, not
 /// asserted: 0.95 and 0.90 also walk on both plants; 1.10 walks on the reduced plant but the
-/// full plant falls backward at θ = −0.19 — a first data point for issue 7's model-error study.)
+/// full plant falls backward at θ = −0.19 — a first data point for the model-error study.)
 #[test]
 fn plant_and_controller_models_can_differ() {
     use pdac_sim::walk::walk_on_plant;
@@ -529,7 +529,7 @@ fn shipped_walkers_reach_the_command_on_both_plants() {
     assert!(a.reached && !a.saturated, "{a:?}");
 }
 
-/// The contact diagnostics of a designed gait (issue 14, class 5), against the geometry: the
+/// The contact diagnostics of a designed gait, against the geometry: the
 /// reference robot's mirrored legs put the swing foot on level ground at every θ, and its
 /// relabelling maps the interlock onto itself (θ₁⁺ = θ₁ − θ₂, θ₂⁺ = −θ₂: q⁺ = f(−θ)); the
 /// rigid impact's velocities are not on the interlock (the servos correct them), and the part

@@ -1,4 +1,4 @@
-//! Times pdac's emitted full models on the comparison's states (issue 6, bench/compare).
+//! Times pdac's emitted full models on the comparison's states (bench/compare).
 //!
 //! ```text
 //! pdac-compare-timer check ROBOT STATES OUT     # write M, g, nle, qdd per state to OUT

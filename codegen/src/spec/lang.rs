@@ -318,45 +318,36 @@ impl Parser {
     }
 
     fn sum(&mut self) -> Result<Parsed, LangError> {
-        let (mut lhs, mut depth) = self.product()?;
-        loop {
-            let is_add = match self.peek() {
-                Some((Tok::Plus, _)) => true,
-                Some((Tok::Minus, _)) => false,
-                _ => return Ok((lhs, depth)),
-            };
-            self.pos += 1;
-            let (rhs, d) = self.product()?;
-            let span = lhs.span.to(rhs.span);
-            let (a, b) = (Box::new(lhs), Box::new(rhs));
-            let kind = if is_add {
-                ExprKind::Add(a, b)
-            } else {
-                ExprKind::Sub(a, b)
-            };
-            (lhs, depth) = node(kind, span, depth.max(d) + 1)?;
-        }
+        self.left_associative(Self::product, |t| match t {
+            Tok::Plus => Some(ExprKind::Add),
+            Tok::Minus => Some(ExprKind::Sub),
+            _ => None,
+        })
     }
 
     fn product(&mut self) -> Result<Parsed, LangError> {
-        let (mut lhs, mut depth) = self.unary()?;
-        loop {
-            let is_mul = match self.peek() {
-                Some((Tok::Star, _)) => true,
-                Some((Tok::Slash, _)) => false,
-                _ => return Ok((lhs, depth)),
-            };
+        self.left_associative(Self::unary, |t| match t {
+            Tok::Star => Some(ExprKind::Mul),
+            Tok::Slash => Some(ExprKind::Div),
+            _ => None,
+        })
+    }
+
+    /// One level of left-associative binary operators, `operand (op operand)*`: `operator`
+    /// gives the node a token makes (None: not an operator of this level).
+    fn left_associative(
+        &mut self,
+        operand: fn(&mut Self) -> Result<Parsed, LangError>,
+        operator: fn(&Tok) -> Option<fn(Box<Expr>, Box<Expr>) -> ExprKind>,
+    ) -> Result<Parsed, LangError> {
+        let (mut lhs, mut depth) = operand(self)?;
+        while let Some(make) = self.peek().and_then(|(t, _)| operator(t)) {
             self.pos += 1;
-            let (rhs, d) = self.unary()?;
+            let (rhs, d) = operand(self)?;
             let span = lhs.span.to(rhs.span);
-            let (a, b) = (Box::new(lhs), Box::new(rhs));
-            let kind = if is_mul {
-                ExprKind::Mul(a, b)
-            } else {
-                ExprKind::Div(a, b)
-            };
-            (lhs, depth) = node(kind, span, depth.max(d) + 1)?;
+            (lhs, depth) = node(make(Box::new(lhs), Box::new(rhs)), span, depth.max(d) + 1)?;
         }
+        Ok((lhs, depth))
     }
 
     fn unary(&mut self) -> Result<Parsed, LangError> {

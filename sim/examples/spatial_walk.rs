@@ -5,7 +5,8 @@
 //!
 //! ```text
 //! cargo run --release -p pdac-sim --example spatial_walk \
-//!     [-- STEPS ROLL0 KNEE [ROLLRATE0]] [ROBOT.toml] [--free] [--trace]
+//!     [-- STEPS ROLL0 KNEE [ROLLRATE0]] [ROBOT.toml] [--free] [--trace] \
+//!     [--step-length M] [--period S] [--ramp STEPS]
 //! ```
 //!
 //! ROLL0 outside (−1, 1) (e.g. 9) starts at rest at the lateral design's release angle. With a
@@ -15,6 +16,8 @@
 //! KNEE replaces the file's clearance bend. `--free` leaves the lateral plane uncontrolled;
 //! `--no-adapt` keeps the sagittal controller's impact gain the model's (else it is scaled by
 //! the one each contact showed); `--trace` prints the lateral state and the joints every 40 ms.
+//! `--step-length`, `--period` and `--ramp` replace the reference command's λᵈ = 0.15 m,
+//! Tᵈ = 0.7 s and its 5-step ramp.
 
 use pdac_generated::gorilla2_lateral::Robot as Lateral;
 use pdac_generated::gorilla2_sagittal::Robot as Sagittal;
@@ -23,10 +26,24 @@ use pdac_sim::walk::{Command, WalkOptions};
 use pdac_sim::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
 use pdac_sim::walk3d::Walk3dOptions;
 
+/// The flags that take a value: the command's step length, period and ramp.
+const VALUE_FLAGS: [&str; 3] = ["--step-length", "--period", "--ramp"];
+
+/// The value of a flag of [`VALUE_FLAGS`], if given.
+fn flag(name: &str) -> Option<f64> {
+    let args: Vec<String> = std::env::args().collect();
+    let i = args.iter().position(|a| a == name)?;
+    args.get(i + 1)?.parse().ok()
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<f64> = std::env::args()
-        .skip(1)
-        .filter_map(|a| a.parse().ok())
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    // The positional numbers: every number that is not a flag's value.
+    let args: Vec<f64> = all
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || !VALUE_FLAGS.contains(&all[i - 1].as_str()))
+        .filter_map(|(_, a)| a.parse().ok())
         .collect();
     let steps = args.first().copied().unwrap_or(25.0) as usize;
     let roll0 = args.get(1).copied().filter(|r| r.abs() < 1.0);
@@ -44,9 +61,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         adapt_gain: std::env::args().all(|a| a != "--no-adapt"),
         ..SpatialSettings::default()
     };
+    let default = Command::default();
     let cmd = Command {
         steps,
-        ..Command::default()
+        step_length: flag("--step-length").unwrap_or(default.step_length),
+        period: flag("--period").unwrap_or(default.period),
+        ramp_steps: flag("--ramp").map_or(default.ramp_steps, |r| r as usize),
+        ..default
     };
     // The lateral robot with the spatial robot's CIPM.
     let mut lateral = Lateral::default();

@@ -291,6 +291,9 @@ struct Parser {
 /// A parsed node with the depth of its tree.
 type Parsed = (Expr, usize);
 
+/// The node a binary operator makes of its two operands (`ExprKind::Add`, …).
+type BinaryNode = fn(Box<Expr>, Box<Expr>) -> ExprKind;
+
 fn node(kind: ExprKind, span: Span, depth: usize) -> Result<Parsed, LangError> {
     if depth > MAX_DEPTH {
         return Err(LangError::new(
@@ -338,7 +341,7 @@ impl Parser {
     fn left_associative(
         &mut self,
         operand: fn(&mut Self) -> Result<Parsed, LangError>,
-        operator: fn(&Tok) -> Option<fn(Box<Expr>, Box<Expr>) -> ExprKind>,
+        operator: fn(&Tok) -> Option<BinaryNode>,
     ) -> Result<Parsed, LangError> {
         let (mut lhs, mut depth) = operand(self)?;
         while let Some(make) = self.peek().and_then(|(t, _)| operator(t)) {

@@ -67,7 +67,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         step_length: flag("--step-length").unwrap_or(default.step_length),
         period: flag("--period").unwrap_or(default.period),
         ramp_steps: flag("--ramp").map_or(default.ramp_steps, |r| r as usize),
-        ..default
     };
     // The lateral robot with the spatial robot's CIPM.
     let mut lateral = Lateral::default();

@@ -282,7 +282,7 @@ fn full_plant_walks_25_steps() {
 
 #[test]
 fn design_md_servos_walk_but_lag() {
-    // K_v = 300 1/s, k = 10 1/s (DESIGN.md's first walk): 25 steps, but the servos lag the
+    // K_v = 300 1/s, k = 10 1/s (the gains an independent computation first walked it with): 25 steps, but the servos lag the
     // interlock and the steady step is about 10 % long; documented, not hidden.
     let mut opts = WalkOptions::default();
     opts.full.kv = 300.0;

@@ -349,7 +349,7 @@ fn rigid_map_conserves_momentum_and_leaves_the_interlock() {
             "{:?}",
             r.stance_foot_velocity
         );
-        // On the interlock in position, off it in velocity (DESIGN.md).
+        // On the interlock in position, off it in velocity (the reduced impact map's premise).
         assert_close("θ⁺", r.theta_plus, -t, 1e-12);
         assert!(r.position_residual < 1e-12);
         assert!(r.velocity_residual > 1e-3, "{}", r.velocity_residual);

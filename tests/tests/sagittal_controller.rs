@@ -227,7 +227,7 @@ fn constant_for_period_is_exact_and_monotone() {
 
 #[test]
 fn no_gait_below_the_threshold_lean() {
-    // DESIGN.md: at λ = 0.15 m a gait needs γ > 0.0107 rad — Eq. (45)'s constant is below the
+    // An independent computation found that at λ = 0.15 m a gait needs γ > 0.0107 rad — Eq. (45)'s constant is below the
     // separatrix for smaller leans (the robot would stop on top of the stance foot).
     let th = step_angle(LAMBDA, L1).unwrap();
     let margin = |gamma: f64| {
@@ -242,7 +242,7 @@ fn no_gait_below_the_threshold_lean() {
 
 #[test]
 fn lean_of_ten_centiradians_needs_a_longer_step() {
-    // DESIGN.md: with γ = 0.10 the 0.7 s gait would need a 0.30 m step.
+    // The same computation found that with γ = 0.10 the 0.7 s gait would need a 0.30 m step.
     let residual = |lambda: f64| {
         let th = step_angle(lambda, L1).unwrap();
         let (m, h) = model_for(0.10, th);

@@ -443,7 +443,7 @@ impl Poly {
 
 impl Arena {
     /// ∫ e dx in closed form, for `e` whose normal form is a polynomial in `x` times waves
-    /// `cos(n x + ψ)`, `sin(n x + ψ)` with coefficients free of `x` — the class of DESIGN.md
+    /// `cos(n x + ψ)`, `sin(n x + ψ)` with coefficients free of `x` — the class
     /// that the reduced M·G of affine and polynomial interlocks falls in. The constant of
     /// integration is zero in the normal form (no x-free term is added).
     pub fn integrate_trig(

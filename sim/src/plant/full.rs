@@ -184,7 +184,7 @@ impl SplitMix {
 }
 
 /// The default servos are stiffer than the K_v = 300 s⁻¹, k = 10 s⁻¹ with which an independent
-/// computation first walked this robot (DESIGN.md): those walk too, but they lag the interlock
+/// computation first walked this robot: those walk too, but they lag the interlock
 /// enough that the steady step is 10.1 % long (0.1651 m, 0.7193 s); K_v = 600 s⁻¹, k = 30 s⁻¹
 /// give 0.1550 m and 0.7069 s with at most 185 N·m (docs/CONTROLLER.md).
 impl Default for FullSettings {

@@ -28,6 +28,8 @@ struct Programs {
     phases: [PhaseProgram; 2],
     /// The symbols of φ₀, φ₁, φ₂, φ₃, Δl, l₀ ([`LATERAL_PARAMETERS`]).
     parameters: [usize; 6],
+    /// Every parameter: (name, symbol index).
+    named: Vec<(String, usize)>,
 }
 
 /// One phase's program: m, g, q (2), f′ (2), f″ (2), D on θ; its range and which fᵢ are
@@ -109,6 +111,13 @@ impl TapeLateral {
             full: Tape::new(arena, &d.outputs()),
             phases: [phase(parts.phase_a)?, phase(parts.phase_b)?],
             parameters,
+            named: arena
+                .symbols()
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.kind == SymbolKind::Parameter)
+                .map(|(i, s)| (s.name.clone(), i))
+                .collect(),
         };
         Ok(TapeLateral {
             programs: Arc::new(programs),
@@ -136,6 +145,25 @@ impl TapeLateral {
         }
         tape.eval(&v)
             .unwrap_or_else(|_| vec![f64::NAN; tape.output_count()])
+    }
+
+    /// Set a parameter by name (a spec parameter, or a URDF number such as `m_LINK`).
+    pub fn set_parameter(
+        &mut self,
+        name: &str,
+        value: f64,
+    ) -> Result<(), pdac_runtime::ParameterError> {
+        if !value.is_finite() {
+            return Err(pdac_runtime::ParameterError::NotFinite);
+        }
+        let (_, i) = self
+            .programs
+            .named
+            .iter()
+            .find(|(n, _)| n == name)
+            .ok_or(pdac_runtime::ParameterError::Unknown)?;
+        Arc::make_mut(&mut self.values)[*i] = Some(value);
+        Ok(())
     }
 
     fn parameter(&self, k: usize) -> f64 {

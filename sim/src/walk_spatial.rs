@@ -391,6 +391,69 @@ impl SpatialRobot {
     }
 }
 
+/// The CIPM of a lateral robot as its parameters: the `(name, value)` settings that give a
+/// lateral robot in the CIPM form (`pdac_runtime::LateralWalker`) the mass, the inertia about
+/// the lateral axis and the nominal length `l0` of `cipm` (e.g. [`SpatialRobot::cipm`] with
+/// [`SpatialRobot::mass`]), named as the compiler names a URDF's numbers (`m_LINK`,
+/// `Ixx_LINK`, …) from the lateral robot's own tree `lateral`: its one link with mass (the
+/// pendulum's body, whose centre of mass is the whole robot's) and the inertia about the axis
+/// of its first joint (the angle φ). A tree of another form (no or several massive links, a
+/// turned inertial frame or joint, an axis off the link's axes) is refused with why.
+pub fn cipm_settings(
+    lateral: &Robot,
+    cipm: &crate::separation::LateralView,
+    mass: f64,
+) -> Result<Vec<(String, f64)>, String> {
+    let massive: Vec<_> = lateral
+        .bodies
+        .iter()
+        .flat_map(|b| &b.parts)
+        .filter(|p| p.inertial.mass > 0.0)
+        .collect();
+    let [body] = massive.as_slice() else {
+        return Err(format!(
+            "the lateral robot '{}' has {} links with mass; its CIPM form has one (the whole \
+             robot's body)",
+            lateral.name,
+            massive.len()
+        ));
+    };
+    let turned = |r: [f64; 3]| r.iter().any(|a| *a != 0.0);
+    let joint = lateral
+        .joints()
+        .next()
+        .ok_or_else(|| format!("the lateral robot '{}' has no joint", lateral.name))?;
+    let straight = !turned(body.inertial.origin.rpy)
+        && !body.chain.iter().any(|c| turned(c.pose.rpy))
+        && lateral
+            .joints()
+            .all(|j| !turned(j.origin.rpy) && !j.parent_chain.iter().any(|c| turned(c.pose.rpy)));
+    let axis = joint
+        .axis
+        .iter()
+        .position(|a| (a.abs() - 1.0).abs() < 1e-12)
+        .filter(|_| straight)
+        .ok_or_else(|| {
+            format!(
+                "the lateral robot '{}': the axis of '{}' is not one of its body's inertial \
+                 axes; its CIPM's inertia cannot be set as one parameter",
+                lateral.name, joint.name
+            )
+        })?;
+    let link = &body.link;
+    Ok(vec![
+        (format!("m_{link}"), mass),
+        (
+            format!("{}_{link}", ["Ixx", "Iyy", "Izz"][axis]),
+            cipm.inertia,
+        ),
+        (
+            pdac_codegen::walker::LATERAL_PARAMETERS[5].to_string(),
+            cipm.l0,
+        ),
+    ])
+}
+
 /// A finished (or fallen) spatial walk.
 #[derive(Debug, Clone)]
 pub struct SpatialWalk<const N: usize> {

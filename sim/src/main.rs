@@ -9,6 +9,7 @@ mod atomic;
 mod commands;
 mod plot;
 mod plot3d;
+mod plot_spatial;
 mod registry;
 
 use std::process::ExitCode;
@@ -105,8 +106,9 @@ enum Command {
     Codegen(commands::codegen::CodegenArgs),
     /// The gait design of a command (T^d, lambda^d): C^d and the trunk lean of a periodic gait.
     Design(commands::design::DesignArgs),
-    /// Walk a shipped robot on the reduced or the full plant: robots/gorilla2 in 3-D, or a
-    /// sagittal model alone.
+    /// Walk a shipped robot on the reduced, the full or the spatial plant: robots/gorilla2 in
+    /// 3-D (its plane models coupled, or the whole robot with --plant spatial), or a sagittal
+    /// model alone.
     Walk(commands::walk::WalkArgs),
     /// Robustness studies on the full plant (model error, sensing, pushes, stability), paper
     /// and exact impact gains side by side; `merge` joins shards.

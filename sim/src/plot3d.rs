@@ -13,12 +13,12 @@ use crate::CliError;
 use crate::plot::{COLOURS, PlotResult, atomically, fonts, range};
 
 /// A named series of (x, y) points; several `pieces` are drawn unjoined (e.g. one per step).
-struct Series {
-    label: String,
-    pieces: Vec<Vec<(f64, f64)>>,
+pub(crate) struct Series {
+    pub(crate) label: String,
+    pub(crate) pieces: Vec<Vec<(f64, f64)>>,
 }
 
-fn panel<DB: DrawingBackend>(
+pub(crate) fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     x_desc: &str,
@@ -69,7 +69,7 @@ where
 }
 
 /// Splits a trace into pieces at its steps (so that impacts are not drawn as slopes).
-fn by_step<T>(
+pub(crate) fn by_step<T>(
     trace: &[T],
     step: impl Fn(&T) -> usize,
     xy: impl Fn(&T) -> (f64, f64),

@@ -55,6 +55,10 @@ const SHIPPED: &[Shipped] = &[
 const LATERAL_SPEC: &str = include_str!("../../robots/gorilla2/lateral.toml");
 const LATERAL_URDF: &str = include_str!("../../robots/gorilla2/lateral.urdf");
 
+/// The compiled-in reference robot's lateral URDF (what [`Robot::Gorilla2ThreeD`]'s lateral
+/// robot was compiled from).
+pub const REFERENCE_LATERAL_URDF: &str = LATERAL_URDF;
+
 impl Builtin {
     /// Whether the robot's D is a Chebyshev expansion tabulated at its compiled parameters.
     pub fn is_tabulated(self) -> bool {

@@ -7,6 +7,7 @@ pub mod eval;
 pub mod study;
 pub mod walk;
 pub mod walk3d;
+pub mod walk_spatial;
 
 /// `--inertia`: what to do with a URDF's inertia tensors that no rigid body has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

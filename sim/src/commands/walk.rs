@@ -1,16 +1,19 @@
-//! `pdac walk`: walks a shipped robot on the reduced or the full plant and prints one row per
-//! step. `--robot robots/gorilla2` (the robot folder with both plane models) walks in 3-D
-//! ([`super::walk3d`]); `--robot robots/gorilla2/sagittal.toml` walks the sagittal model alone
-//! with the sagittal PDAC controller. Fixed interface:
+//! `pdac walk`: walks a shipped robot on the reduced, the full or the spatial plant and prints
+//! one row per step. `--robot robots/gorilla2` (the robot folder with both plane models) walks
+//! in 3-D ([`super::walk3d`]); `--robot robots/gorilla2/sagittal.toml` walks the sagittal model
+//! alone with the sagittal PDAC controller; `--robot robots/gorilla2 --plant spatial` walks the
+//! whole robot in 3-D, its 3-D tree the folder's `spatial.toml` ([`super::walk_spatial`]).
+//! Fixed interface:
 //!
-//! `pdac walk --robot robots/gorilla2[/sagittal.toml] --plant reduced|full --steps 25
+//! `pdac walk --robot robots/gorilla2[/sagittal.toml] --plant reduced|full|spatial --steps 25
 //! --step-length 0.15 --period 0.7 [--ramp-steps 5] [--out DIR] [--json]`
 //!
 //! With `--json` it prints `{"steps": [{"step", "step_length", "period", "c_before",
 //! "c_after", "velocity", …}…], "fell": bool, "fall_reason": string|null, …}` (keys may be
-//! added, never renamed). With `--out DIR` it writes `DIR/trajectory.csv` (t, step, θ, θ̇, q,
-//! q̇, C) atomically, and the plots `joints.{svg,png}` (joint angles and velocities over time,
-//! the paper's Figs. 13b/14b) and `phase.{svg,png}` (θ–θ̇ with the impacts marked).
+//! added, never renamed; the 3-D and the spatial walks add theirs). With `--out DIR` it writes
+//! `DIR/trajectory.csv` (t, step, θ, θ̇, q, q̇, C) atomically, and the plots `joints.{svg,png}`
+//! (joint angles and velocities over time, the paper's Figs. 13b/14b) and `phase.{svg,png}`
+//! (θ–θ̇ with the impacts marked); the 3-D and the spatial walks write their own files.
 
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -31,6 +34,9 @@ pub enum PlantArg {
     Reduced,
     /// The full Lagrangian dynamics, velocity servos, the rigid impact.
     Full,
+    /// The whole robot in 3-D (a robot folder with `spatial.toml`): the spatial tree's
+    /// dynamics, computed-torque servos, the 3-D impact, the lateral foot placement.
+    Spatial,
 }
 
 /// The impact gain of the reduced plant and of the stabiliser.
@@ -266,6 +272,9 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.out {
         check_output_folder(dir)?;
     }
+    if let PlantArg::Spatial = a.plant {
+        return super::walk_spatial::run(a);
+    }
     let (robot, sets) = crate::registry::resolve_with_sets(
         &a.robot,
         &walk_sets(&a.set)?,
@@ -407,6 +416,7 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
     let dt = a.dt.unwrap_or(match a.plant {
         PlantArg::Reduced => WalkOptions::default().reduced_dt,
         PlantArg::Full => pdac_sim::plant::full::FullSettings::default().dt,
+        PlantArg::Spatial => pdac_sim::plant::spatial::SpatialSettings::default().dt,
     });
     let work = walk::integration_steps(a.steps, a.period, dt);
     if work > walk::MAX_INTEGRATION_STEPS {
@@ -451,7 +461,9 @@ pub(crate) fn settings(a: &WalkArgs) -> Result<(Command, WalkOptions, PlantKind)
     opts.full.connection = a.connection_gain;
     let kind = match a.plant {
         PlantArg::Reduced => PlantKind::Reduced,
-        PlantArg::Full => PlantKind::Full,
+        // The spatial walk's sagittal options are the full plant's (its own settings are
+        // `commands::walk_spatial`'s).
+        PlantArg::Full | PlantArg::Spatial => PlantKind::Full,
     };
     if let Some(dt) = a.dt {
         match kind {

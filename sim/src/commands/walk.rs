@@ -74,7 +74,8 @@ pub enum StartArg {
 pub struct WalkArgs {
     /// The robot: any spec file (compiled now unless it is one compiled into pdac), a folder
     /// with `sagittal.toml` and `lateral.toml` (the 3-D walk: robots/gorilla2 is the reference
-    /// robot's), or a compiled-in robot's name.
+    /// robot's; with `--plant spatial`, and `spatial.toml`, its 3-D tree), or a compiled-in
+    /// robot's name.
     #[arg(long)]
     pub robot: String,
     /// Set a parameter of the robot (a URDF number or a spec parameter), `NAME=VALUE`;
@@ -92,7 +93,10 @@ pub struct WalkArgs {
     /// `[gait] range`).
     #[arg(long = "free-range", allow_hyphen_values = true)]
     pub free_range: Option<String>,
-    /// The plant.
+    /// The plant. `spatial` takes the sagittal flags (--steps, --step-length, --period,
+    /// --ramp-steps, --start, --start-speed, --gain, --theta-min, --dt) and the lateral
+    /// controller's (--no-coupling, --approximate, --linear-coupling); its servos and foot
+    /// width are the robot's `spatial.toml`'s.
     #[arg(long, value_enum, default_value = "reduced")]
     pub plant: PlantArg,
     /// Number of steps, in [1, 10000]; steps × --period / --dt at most 2e8 integration steps.
@@ -136,9 +140,10 @@ pub struct WalkArgs {
     /// The shortest step angle the stabiliser may choose (rad).
     #[arg(long, default_value_t = 0.005)]
     pub theta_min: f64,
-    /// Integration step (s), in [1e-6, 0.01]; default 1e-3 (reduced) or 2e-4 (full). A walk
-    /// may take at most 2e8 integration steps, estimated as --steps × --period / --dt (at the
-    /// full plant's default, 10000 steps of 0.7 s take 3.5e7): a finer step needs fewer steps.
+    /// Integration step (s), in [1e-6, 0.01]; default 1e-3 (reduced) or 2e-4 (full, spatial).
+    /// A walk may take at most 2e8 integration steps, estimated as --steps × --period / --dt
+    /// (at the full plant's default, 10000 steps of 0.7 s take 3.5e7): a finer step needs
+    /// fewer steps.
     #[arg(long)]
     pub dt: Option<f64>,
     /// Full plant: the servo law of the active joints (`velocity` is the paper's).

@@ -48,11 +48,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps,
         ..Command::default()
     };
-    // The lateral robot with the spatial robot's CIPM.
+    // The lateral robot with the spatial robot's CIPM, through the parameters its URDF names.
     let mut lateral = Lateral::default();
-    lateral.params.m_body = spatial.mass;
-    lateral.params.Ixx_body = spatial.cipm.inertia;
-    lateral.params.l0 = spatial.cipm.l0;
+    let tree = pdac_codegen::load_urdf(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/lateral.urdf"),
+    )?;
+    for (name, value) in pdac_sim::walk_spatial::cipm_settings(&tree, &spatial.cipm, spatial.mass)?
+    {
+        if !lateral.params.set(&name, value) {
+            return Err(format!("the lateral robot has no parameter '{name}'").into());
+        }
+    }
     let lateral_opts = Walk3dOptions {
         coupling: std::env::args().all(|a| a != "--free"),
         ..spatial.lateral_options()

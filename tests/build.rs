@@ -22,10 +22,12 @@ fn main() {
         println!("cargo::rerun-if-changed={rel}");
         let text = std::fs::read_to_string(rel).unwrap_or_else(|e| panic!("{rel}: {e}"));
         let robot = pdac_codegen::parse_urdf(&text).unwrap_or_else(|e| panic!("{rel}: {e}"));
-        let dynamics = Dynamics::derive(&robot, &Options::default());
-        let source = emit(&EmitInput {
+        let mut arena = pdac_codegen::sym::Arena::new();
+        let dynamics = Dynamics::derive(&mut arena, &robot, &Options::default());
+        let source = emit(EmitInput {
             robot: name,
             command: "tests/build.rs",
+            arena,
             dynamics: &dynamics,
             phases: Vec::new(),
             contacts: Vec::new(),

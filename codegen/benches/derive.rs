@@ -21,7 +21,9 @@ fn sizes() {
             ("numeric", ParamMode::Numeric),
             ("symbolic", ParamMode::Symbolic),
         ] {
+            let mut arena = pdac_codegen::sym::Arena::new();
             let d = Dynamics::derive(
+                &mut arena,
                 &robot,
                 &Options {
                     params,
@@ -29,13 +31,13 @@ fn sizes() {
                 },
             );
             let out = d.outputs();
-            let ops = dag_ops(&d.arena, &out);
+            let ops = dag_ops(&arena, &out);
             eprintln!(
                 "{n:>3} {label:>10} {:>10} {:>10} {:>10} {:>8}",
                 ops.total(),
                 ops.add,
                 ops.mul,
-                dag_nodes(&d.arena, &out)
+                dag_nodes(&arena, &out)
             );
         }
     }
@@ -59,7 +61,10 @@ fn bench(c: &mut Criterion) {
                 ..Options::default()
             };
             g.bench_with_input(BenchmarkId::new(label, n), &robot, |b, r| {
-                b.iter(|| Dynamics::derive(std::hint::black_box(r), &opts))
+                b.iter(|| {
+                    let mut arena = pdac_codegen::sym::Arena::new();
+                    Dynamics::derive(&mut arena, std::hint::black_box(r), &opts)
+                })
             });
         }
     }

@@ -21,7 +21,8 @@ use std::path::{Path, PathBuf};
 
 use crate::compile::{Compiled, compile};
 use crate::diagnostics::Diagnostics;
-use crate::emit::{EmitInput, PhaseInput, RigidInput, emit};
+use crate::emit::{EmitInput, PhaseInput, emit};
+use crate::walker::Walking;
 use crate::spec::load_spec;
 use crate::urdf::InertiaPolicy;
 
@@ -50,14 +51,23 @@ pub enum BuildError {
 /// The emitted module of a compiled robot: its full model with the spec's contact points and
 /// their Jacobians, every phase with its reduced impact maps where the spec allows them, and the
 /// robot contract `pdac_runtime::Walker` where the robot walks (see [`crate::walker`]). The
-/// derivation is the walking stage's; this only prints it.
-pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> {
-    let w = crate::walker::derive(c)?;
-    let c = &w.compiled;
+/// derivation is the walking stage's; this only prints it. The compiled robot goes down the
+/// rest of the pipeline: the walking stage, then emission, which consumes it.
+pub fn emit_compiled(c: Compiled, command: &str) -> Result<String, BuildError> {
+    let Walking {
+        compiled: c,
+        contacts,
+        center_of_mass,
+        center_of_mass_jacobian,
+        impacts,
+        rigid,
+        walker,
+        lateral,
+    } = crate::walker::derive(c)?;
     let phases = c
         .phases
         .iter()
-        .zip(&w.impacts)
+        .zip(&impacts)
         .map(|(p, impact)| PhaseInput {
             name: &p.name,
             reduced: &p.reduced,
@@ -65,27 +75,18 @@ pub fn emit_compiled(c: &Compiled, command: &str) -> Result<String, BuildError> 
             impact: impact.as_ref().ok().copied(),
         })
         .collect();
-    Ok(emit(&EmitInput {
+    Ok(emit(EmitInput {
         robot: &c.spec.name,
         command,
+        arena: c.arena,
         dynamics: &c.dynamics,
         phases,
-        contacts: w.contacts.clone(),
-        center_of_mass: Some((w.center_of_mass, w.center_of_mass_jacobian.clone())),
-        rigid: w.rigid.as_ref().map(|r| RigidInput {
-            arena: &r.extended.arena,
-            parameters: &r.parameters,
-            q: r.extended.q.clone(),
-            mass_matrix: r.extended.mass_matrix.clone(),
-            swing_jacobian: r.swing_jacobian.clone(),
-            swing_rows: r.swing_rows.clone(),
-            stance_jacobian: r.stance_jacobian.clone(),
-            relabel: r.relabel.clone(),
-            relabel_jacobian: r.relabel_jacobian.clone(),
-        }),
-        walker: w.walker.clone(),
+        contacts,
+        center_of_mass: Some((center_of_mass, center_of_mass_jacobian)),
+        rigid,
+        walker,
         // Most robots are not a lateral CIPM; `Walking::lateral` keeps why.
-        lateral: w.lateral.as_ref().ok().cloned(),
+        lateral: lateral.ok(),
     })?)
 }
 
@@ -111,9 +112,10 @@ pub fn generate_with(
     inertia: Option<InertiaPolicy>,
 ) -> Result<Generated, BuildError> {
     let c = compile_with_policy(spec, inertia)?;
+    let warnings = c.robot.warnings.clone();
     Ok(Generated {
-        source: emit_compiled(&c, command)?,
-        warnings: c.robot.warnings.clone(),
+        source: emit_compiled(c, command)?,
+        warnings,
     })
 }
 
@@ -195,16 +197,16 @@ impl Builder {
                     crate::emit::comment_text(w)
                 );
             }
-            let mut source = emit_compiled(&c, "pdac_codegen::build::Builder")?;
-            if !self.inner_docs {
-                source = outer_header(&source);
-            }
             let path = out.join(format!(
                 "{}.rs",
                 crate::emit::sanitize_identifier(&c.spec.name)
                     .to_string()
                     .trim_start_matches("r#")
             ));
+            let mut source = emit_compiled(c, "pdac_codegen::build::Builder")?;
+            if !self.inner_docs {
+                source = outer_header(&source);
+            }
             write_atomically(&path, source.as_bytes()).map_err(|error| BuildError::Io {
                 path: path.clone(),
                 error,

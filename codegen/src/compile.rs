@@ -5,6 +5,10 @@
 //! no unknown joints, parameter names that do not clash with the model's), builds the interlock
 //! of each phase and reduces it ([`crate::reduce`]). Every problem is reported at its place in
 //! the spec file, collected rather than first-fail where the stages allow it.
+//!
+//! The driver owns the pipeline's one arena: it makes it, lends it (`&mut Arena`) to each stage
+//! in turn, and hands it to the result, [`Compiled`], which shows it read-only
+//! ([`Compiled::arena`]). The stages' outputs hold only expression ids.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -16,7 +20,7 @@ use crate::integrate::{Antiderivative, normalize};
 use crate::model::Robot;
 use crate::reduce::{Interlock, Reduced, reduce};
 use crate::spec::{Located, Spec, SpecError, SpecErrorKind as Kind, load_spec};
-use crate::sym::{ExprId, SymId};
+use crate::sym::{Arena, ExprId, SymId};
 use crate::urdf::UrdfError;
 
 /// One reduced phase.
@@ -30,14 +34,19 @@ pub struct CompiledPhase {
     pub d_normalized: Option<ExprId>,
 }
 
-/// A compiled robot: the spec, the URDF's tree, the full model and every phase reduced.
+/// A compiled robot: the spec, the URDF's tree, the full model and every phase reduced, and
+/// the arena that holds all their expressions ([`Compiled::arena`]).
 #[derive(Debug, Clone)]
 pub struct Compiled {
+    /// The pipeline's arena: every expression of the fields below. Read it through
+    /// [`Compiled::arena`]; only the walking stage ([`crate::walker::derive`]), which takes the
+    /// compiled robot by value, adds to it.
+    pub(crate) arena: Arena,
     /// The spec.
     pub spec: Spec,
     /// The robot tree from the URDF.
     pub robot: Robot,
-    /// The full model, whose arena holds every expression here.
+    /// The full model.
     pub dynamics: Dynamics,
     /// The symbol θ.
     pub theta: SymId,
@@ -51,6 +60,11 @@ pub struct Compiled {
 }
 
 impl Compiled {
+    /// The arena of every expression of the compiled robot.
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+
     /// A phase by name.
     pub fn phase(&self, name: &str) -> Option<&CompiledPhase> {
         self.phases.iter().find(|p| p.name == name)
@@ -91,7 +105,10 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
     if let Some(g) = spec.gravity {
         opts.gravity = g;
     }
-    let mut dynamics = Dynamics::derive(&robot, &opts);
+    // The pipeline's one arena: every stage below builds its expressions here, and the result
+    // owns it.
+    let mut arena = Arena::new();
+    let dynamics = Dynamics::derive(&mut arena, &robot, &opts);
     let joints = dynamics.joint_names.clone();
     let mut errors = Vec::new();
 
@@ -126,7 +143,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
         .map(|(n, _)| n)
         .chain(spec.derived.iter().map(|(n, _)| n))
     {
-        if dynamics.arena.find_symbol(&name.value).is_some() || name.value == spec.theta {
+        if arena.find_symbol(&name.value).is_some() || name.value == spec.theta {
             errors.push(SpecError::at(
                 Kind::NameClash,
                 name.loc,
@@ -140,14 +157,13 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
     // The gait design's parameter is a parameter of the model or of the spec.
     if let Some(g) = &spec.gait {
         let name = &g.design.value;
-        let known = dynamics
-            .arena
+        let known = arena
             .find_symbol(name)
-            .is_some_and(|s| dynamics.arena.symbol(s).default.is_some())
+            .is_some_and(|s| arena.symbol(s).default.is_some())
             || spec.parameters.iter().any(|(n, _)| n.value == *name);
         if !known {
             let mut names: Vec<String> =
-                dynamics.parameters().into_iter().map(|(n, _)| n).collect();
+                dynamics.parameters(&arena).into_iter().map(|(n, _)| n).collect();
             names.extend(spec.parameters.iter().map(|(n, _)| n.value.clone()));
             errors.push(SpecError::at(
                 Kind::UnknownParameter,
@@ -162,9 +178,8 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
     if !errors.is_empty() {
         return fail(errors);
     }
-    let table = spec.sym_table(&mut dynamics.arena)?;
-    let theta = dynamics
-        .arena
+    let table = spec.sym_table(&mut arena)?;
+    let theta = arena
         .find_symbol(&spec.theta)
         .expect("declared by sym_table");
 
@@ -185,7 +200,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
                 continue;
             }
             let mut resolve = |n: &str, _: &mut crate::sym::Arena| table.get(&spec.theta, n);
-            match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
+            match expr.value.to_sym(&mut arena, &mut resolve) {
                 Ok(e) => q[k] = Some(e),
                 Err(e) => errors.push(spec.expr_error(Kind::Expression, expr, e.span, e.message)),
             }
@@ -216,7 +231,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             ));
         }
     }
-    let relabel = relabel(&spec, &mut dynamics, &joints, &mut errors);
+    let relabel = relabel(&spec, &mut arena, &dynamics, &joints, &mut errors);
     if !errors.is_empty() {
         return fail(errors);
     }
@@ -228,9 +243,9 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             ));
             continue;
         }
-        match dynamics.arena.find_symbol(name) {
-            Some(s) if dynamics.arena.symbol(s).default.is_some() => {
-                dynamics.arena.set_default(s, *value)
+        match arena.find_symbol(name) {
+            Some(s) if arena.symbol(s).default.is_some() => {
+                arena.set_default(s, *value)
             }
             _ => errors.push(SpecError::whole(
                 Kind::UnknownParameter,
@@ -251,7 +266,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             errors.extend(vanishing_divisors(
                 &spec,
                 &table,
-                &mut dynamics.arena,
+                &mut arena,
                 theta,
                 phase,
                 expr,
@@ -269,11 +284,11 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             q_of_theta: q,
             range,
         };
-        match reduce(&mut dynamics, passive, &interlock) {
+        match reduce(&mut arena, &dynamics, passive, &interlock) {
             Ok(reduced) => {
                 let d_normalized = match reduced.d {
                     Antiderivative::Exact(d) => {
-                        Some(normalize(&mut dynamics.arena, d, theta, range))
+                        Some(normalize(&mut arena, d, theta, range))
                     }
                     Antiderivative::Chebyshev(_) => None,
                 };
@@ -293,6 +308,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
         return fail(errors);
     }
     Ok(Compiled {
+        arena,
         spec,
         robot,
         dynamics,
@@ -426,7 +442,8 @@ fn vanishing_divisors(
 /// The `[relabel]` expressions, in q order, as functions of the old joint coordinates.
 fn relabel(
     spec: &Spec,
-    dynamics: &mut Dynamics,
+    arena: &mut Arena,
+    dynamics: &Dynamics,
     joints: &[String],
     errors: &mut Vec<SpecError>,
 ) -> Vec<ExprId> {
@@ -435,8 +452,8 @@ fn relabel(
     }
     let by_name: HashMap<String, ExprId> = joints
         .iter()
-        .zip(dynamics.q.clone())
-        .map(|(j, s)| (j.clone(), dynamics.arena.sym(s)))
+        .zip(&dynamics.q)
+        .map(|(j, &s)| (j.clone(), arena.sym(s)))
         .collect();
     let mut out: Vec<Option<ExprId>> = vec![None; joints.len()];
     for (joint, expr) in &spec.relabel {
@@ -445,7 +462,7 @@ fn relabel(
             continue;
         };
         let mut resolve = |n: &str, _: &mut crate::sym::Arena| by_name.get(n).copied();
-        match expr.value.to_sym(&mut dynamics.arena, &mut resolve) {
+        match expr.value.to_sym(arena, &mut resolve) {
             Ok(e) => out[k] = Some(e),
             Err(e) => errors.push(spec.expr_error(
                 Kind::Expression,
@@ -549,7 +566,7 @@ impl Compiled {
         if let Some(d) = ph.d_normalized {
             outs.push(d);
         }
-        let arena = &self.dynamics.arena;
+        let arena = &self.arena;
         let tape = crate::sym::Tape::new(arena, &outs);
         let mut values = crate::sym::default_values(arena);
         thetas

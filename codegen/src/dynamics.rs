@@ -140,11 +140,11 @@ struct LinkMass {
     ic: M3,
 }
 
-/// The derived full model of a robot.
+/// The derived full model of a robot: the ids of its expressions in the arena it was derived
+/// into ([`Dynamics::derive`]), which the caller owns; every method that builds or reads
+/// expressions takes that arena.
 #[derive(Debug, Clone)]
 pub struct Dynamics {
-    /// The arena holding every expression below.
-    pub arena: Arena,
     /// Names of the joints whose coordinates q are, in q order: every DOF joint, or only the
     /// independent ones when mimic joints are coupled.
     pub joint_names: Vec<String>,
@@ -181,12 +181,12 @@ pub struct Dynamics {
 }
 
 /// Builds expressions for one robot.
-struct Ctx {
-    a: Arena,
+struct Ctx<'a> {
+    a: &'a mut Arena,
     mode: ParamMode,
 }
 
-impl Ctx {
+impl Ctx<'_> {
     /// A model number: a structural zero, a folded number, or a named parameter.
     fn value(&mut self, name: &str, v: f64) -> ExprId {
         if v == 0.0 {
@@ -491,26 +491,45 @@ impl Ctx {
 }
 
 impl Dynamics {
-    /// Derive the full model of `robot`: once for each of [`DERIVE_FLATTEN_LIMITS`], keeping
-    /// the derivation whose M, G and C together take the fewest operations (the first on a tie).
-    pub fn derive(robot: &Robot, opts: &Options) -> Dynamics {
-        let mut best: Option<(f64, Dynamics)> = None;
+    /// Derive the full model of `robot` into `arena`: once for each of [`DERIVE_FLATTEN_LIMITS`]
+    /// (each in a copy of `arena`), keeping the derivation whose M, G and C together take the
+    /// fewest operations (the first on a tie). `arena` keeps its own flatten limit, which the
+    /// later stages build with.
+    pub fn derive(arena: &mut Arena, robot: &Robot, opts: &Options) -> Dynamics {
+        let mut best: Option<(f64, Arena, Dynamics)> = None;
         for limit in DERIVE_FLATTEN_LIMITS {
-            let d = Self::derive_with_flatten_limit(robot, opts, limit);
-            let ops = crate::sym::dag_ops(&d.arena, &d.outputs()).total();
-            if best.as_ref().is_none_or(|(b, _)| ops < *b) {
-                best = Some((ops, d));
+            let mut trial = arena.clone();
+            let d = Self::derive_with_flatten_limit(&mut trial, robot, opts, limit);
+            let ops = crate::sym::dag_ops(&trial, &d.outputs()).total();
+            if best.as_ref().is_none_or(|(b, ..)| ops < *b) {
+                best = Some((ops, trial, d));
             }
         }
-        best.expect("DERIVE_FLATTEN_LIMITS is not empty").1
+        let (_, trial, d) = best.expect("DERIVE_FLATTEN_LIMITS is not empty");
+        *arena = trial;
+        d
     }
 
-    /// Derive the full model of `robot`, the recursions built with the arena flatten limit
-    /// `limit` ([`Arena::with_flatten_limit`]); the model's arena is then handed on with the
-    /// default limit, which the later stages build with.
-    pub fn derive_with_flatten_limit(robot: &Robot, opts: &Options, limit: usize) -> Dynamics {
+    /// Derive the full model of `robot` into `arena`, the recursions built with the arena
+    /// flatten limit `limit` ([`Arena::with_flatten_limit`]); `arena` is then handed back with
+    /// its own limit, which the later stages build with.
+    pub fn derive_with_flatten_limit(
+        arena: &mut Arena,
+        robot: &Robot,
+        opts: &Options,
+        limit: usize,
+    ) -> Dynamics {
+        let own = arena.flatten_limit();
+        let mut built = std::mem::take(arena).rebuilt_with_flatten_limit(limit);
+        let d = Self::build(&mut built, robot, opts, limit);
+        *arena = built.rebuilt_with_flatten_limit(own);
+        d
+    }
+
+    /// The derivation proper, in `a` (whose flatten limit is `limit`).
+    fn build(a: &mut Arena, robot: &Robot, opts: &Options, limit: usize) -> Dynamics {
         let mut cx = Ctx {
-            a: Arena::with_flatten_limit(limit),
+            a,
             mode: opts.params,
         };
         // The full model has `n` coordinates; q has `joint_names.len()` of them.
@@ -564,7 +583,7 @@ impl Dynamics {
             if let (Some(parent), Some(joint)) = (body.parent, &body.joint) {
                 let pf = cx.compose_chain(frames[parent], &joint.parent_chain);
                 let jf = cx.compose(pf, &joint.name, &joint.origin);
-                let qk = coupled(&mut cx.a, &coupling[k - 1], &q, true);
+                let qk = coupled(cx.a, &coupling[k - 1], &q, true);
                 let axis = cx.num3(joint.axis);
                 let axis_w = cx.mat_vec(&jf.rot, axis);
                 let (frame, s) = match joint.kind {
@@ -671,7 +690,7 @@ impl Dynamics {
         let mut force = vec![z6; robot.bodies.len()];
         for k in 1..robot.bodies.len() {
             let p = robot.bodies[k].parent.unwrap_or(0);
-            let qdk = coupled(&mut cx.a, &coupling[k - 1], &qd, false);
+            let qdk = coupled(cx.a, &coupling[k - 1], &qd, false);
             let sq = cx.scale6(qdk, subspaces[k - 1]);
             vel[k] = cx.add6(vel[p], sq);
             let ca = cx.cross_motion(vel[k], sq);
@@ -693,7 +712,7 @@ impl Dynamics {
             (mass_matrix, gravity, coriolis)
         } else {
             restrict(
-                &mut cx.a,
+                cx.a,
                 &coupling,
                 joint_names.len(),
                 &mass_matrix,
@@ -708,9 +727,6 @@ impl Dynamics {
         }
 
         Dynamics {
-            arena: cx
-                .a
-                .rebuilt_with_flatten_limit(crate::sym::expr::FLATTEN_LIMIT),
             joint_names,
             q,
             qd,
@@ -770,33 +786,33 @@ impl Dynamics {
             })
     }
 
-    /// World position of the point `offset` (in the link's frame) of a URDF link.
-    pub fn link_point(&mut self, link: &str, offset: [f64; 3]) -> Result<[ExprId; 3], UnknownLink> {
+    /// World position of the point `offset` (in the link's frame) of a URDF link, built in the
+    /// model's arena.
+    pub fn link_point(
+        &self,
+        arena: &mut Arena,
+        link: &str,
+        offset: [f64; 3],
+    ) -> Result<[ExprId; 3], UnknownLink> {
         let (body, chain) = self
             .robot
             .find_link(link)
             .ok_or_else(|| UnknownLink(link.to_string()))?;
         let chain = chain.to_vec();
         let mut cx = Ctx {
-            a: std::mem::take(&mut self.arena),
+            a: arena,
             mode: self.mode,
         };
         let f = cx.compose_chain(self.frames[body], &chain);
         let off = cx.num3(offset);
         let d = cx.mat_vec(&f.rot, off);
-        let p = cx.add3(f.pos, d);
-        self.arena = cx.a;
-        Ok(p)
+        Ok(cx.add3(f.pos, d))
     }
 
-    /// The Jacobian ∂p/∂q of a point (3 rows, one column per joint), by differentiation.
-    pub fn jacobian(&mut self, p: [ExprId; 3]) -> [Vec<ExprId>; 3] {
-        let cols: Vec<Vec<ExprId>> = self
-            .q
-            .clone()
-            .into_iter()
-            .map(|s| self.arena.diff_all(&p, s))
-            .collect();
+    /// The Jacobian ∂p/∂q of a point (3 rows, one column per joint), by differentiation in the
+    /// model's arena.
+    pub fn jacobian(&self, arena: &mut Arena, p: [ExprId; 3]) -> [Vec<ExprId>; 3] {
+        let cols: Vec<Vec<ExprId>> = self.q.iter().map(|&s| arena.diff_all(&p, s)).collect();
         [0, 1, 2].map(|r| cols.iter().map(|c| c[r]).collect())
     }
 
@@ -808,37 +824,33 @@ impl Dynamics {
         v
     }
 
-    /// An evaluator of M, G and C at numeric states, with the parameters at their defaults.
-    pub fn evaluator(&self) -> Evaluator {
+    /// An evaluator of M, G and C at numeric states, with the parameters at their defaults in
+    /// the model's arena.
+    pub fn evaluator(&self, arena: &Arena) -> Evaluator {
         Evaluator {
-            tape: Tape::new(&self.arena, &self.outputs()),
-            values: default_values(&self.arena),
+            tape: Tape::new(arena, &self.outputs()),
+            values: default_values(arena),
             q: self.q.clone(),
             qd: self.qd.clone(),
         }
     }
 
-    /// The parameter symbols and their values, in declaration order.
-    pub fn parameters(&self) -> Vec<(String, f64)> {
-        self.arena
+    /// The parameter symbols of the model's arena and their values, in declaration order.
+    pub fn parameters(&self, arena: &Arena) -> Vec<(String, f64)> {
+        arena
             .symbols()
             .iter()
             .filter_map(|s| s.default.map(|v| (s.name.clone(), v)))
             .collect()
     }
 
-    /// Substitution map fixing every parameter to its value (to fold a symbolic model).
-    pub fn parameter_values(&mut self) -> HashMap<SymId, ExprId> {
-        let syms: Vec<(SymId, f64)> = (0..self.arena.symbols().len())
-            .filter_map(|i| {
-                self.arena.symbols()[i]
-                    .default
-                    .map(|v| (SymId(i as u32), v))
-            })
+    /// Substitution map fixing every parameter of the model's arena to its value (to fold a
+    /// symbolic model).
+    pub fn parameter_values(&self, arena: &mut Arena) -> HashMap<SymId, ExprId> {
+        let syms: Vec<(SymId, f64)> = (0..arena.symbols().len())
+            .filter_map(|i| arena.symbols()[i].default.map(|v| (SymId(i as u32), v)))
             .collect();
-        syms.into_iter()
-            .map(|(s, v)| (s, self.arena.num(v)))
-            .collect()
+        syms.into_iter().map(|(s, v)| (s, arena.num(v))).collect()
     }
 }
 

@@ -36,6 +36,7 @@
 //!
 //! ```
 //! use pdac_codegen::dynamics::{Dynamics, Options};
+//! use pdac_codegen::sym::Arena;
 //!
 //! let urdf = r#"<robot name="pendulum"><link name="world"/>
 //!   <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/>
@@ -43,8 +44,9 @@
 //!   <joint name="swing" type="continuous"><parent link="world"/><child link="bob"/>
 //!     <axis xyz="0 1 0"/></joint></robot>"#;
 //! let robot = pdac_codegen::parse_urdf(urdf)?;
-//! let dynamics = Dynamics::derive(&robot, &Options::default());
-//! let state = dynamics.evaluator().eval(&[0.3], &[0.0])?;
+//! let mut arena = Arena::new();
+//! let dynamics = Dynamics::derive(&mut arena, &robot, &Options::default());
+//! let state = dynamics.evaluator(&arena).eval(&[0.3], &[0.0])?;
 //! assert!((state.mass_matrix[0][0] - 2.0).abs() < 1e-12);
 //! assert!((state.gravity[0] + 2.0 * 9.81 * 0.3f64.sin()).abs() < 1e-12);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

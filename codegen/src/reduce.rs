@@ -1,8 +1,9 @@
 //! Reduction of the full dynamics to PDAC's 1-DOF target dynamics, and the checks that make
 //! the reduction meaningful on a step's θ range.
 //!
-//! Takes the derived [`Dynamics`], the passive joint, and an interlock q = f(θ) (one expression
-//! of θ and runtime parameters per joint, paper Eq. 2), and yields, in the same arena:
+//! Takes the pipeline's arena, the derived [`Dynamics`] (read only), the passive joint, and an
+//! interlock q = f(θ) (one expression of θ and runtime parameters per joint, paper Eq. 2), and
+//! yields, as new expressions of that arena:
 //!
 //! - M(θ) = M₁(f(θ)) · f′(θ)  (Eq. 7), M₁ the passive joint's row of the mass matrix;
 //! - G(θ) = G₁(f(θ))           (Eq. 8);
@@ -142,9 +143,11 @@ pub enum ReduceError {
 /// Number of sample points of the range used by the checks.
 pub const CHECK_SAMPLES: usize = 2001;
 
-/// Reduce `dynamics` on `interlock`, with `passive` the index of the passive joint in q.
+/// Reduce `dynamics` on `interlock`, with `passive` the index of the passive joint in q; the
+/// reduced model's expressions are built in `a`, the arena `dynamics` was derived into.
 pub fn reduce(
-    dynamics: &mut Dynamics,
+    a: &mut Arena,
+    dynamics: &Dynamics,
     passive: usize,
     interlock: &Interlock,
 ) -> Result<Reduced, ReduceError> {
@@ -157,7 +160,6 @@ pub fn reduce(
         return Err(ReduceError::PassiveNotAtRoot(name));
     }
     let theta = interlock.theta;
-    let a = &mut dynamics.arena;
     let q = interlock.q_of_theta.clone();
     let dq = a.diff_all(&q, theta);
     let ddq = a.diff_all(&dq, theta);
@@ -188,8 +190,7 @@ pub fn reduce(
     let g = smaller(a, g_raw);
     let mg_raw = a.mul(m, g);
     let mg = simplify(a, mg_raw);
-    let monotone = check(dynamics, passive, theta, &q, &dq, m, interlock.range)?;
-    let a = &mut dynamics.arena;
+    let monotone = check(a, dynamics, passive, theta, &q, &dq, m, interlock.range)?;
     let d = antiderivative(a, mg, theta, interlock.range)?;
     Ok(Reduced {
         theta,
@@ -208,7 +209,9 @@ pub fn reduce(
 /// The checks of an interlock on its range, before integration, at the parameters' default
 /// values: the passive joint's f′₁ keeps its sign, M(θ) > 0, joint limits hold. Returns which
 /// fᵢ are monotone (f′ᵢ keeps its sign; a joint held constant, f′ᵢ ≡ 0, is).
+#[allow(clippy::too_many_arguments)]
 fn check(
+    arena: &Arena,
     dynamics: &Dynamics,
     passive: usize,
     theta_sym: SymId,
@@ -223,8 +226,8 @@ fn check(
     let mut outs = q.to_vec();
     outs.extend(dq);
     outs.push(m);
-    let tape = Tape::new(&dynamics.arena, &outs);
-    let mut values = default_values(&dynamics.arena);
+    let tape = Tape::new(arena, &outs);
+    let mut values = default_values(arena);
     let mut sign: Vec<f64> = vec![0.0; n];
     let mut prev_theta = lo;
     for i in 0..CHECK_SAMPLES {

@@ -19,7 +19,7 @@
 use std::collections::HashMap;
 
 use crate::compile::Compiled;
-use crate::sym::{ExprId, SymId, TrigOptions};
+use crate::sym::{Arena, ExprId, SymId, TrigOptions};
 
 /// The reduced impact maps of one phase, as expressions of its θ (standing for θ⁻).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,8 +80,13 @@ fn passive_axis(c: &Compiled) -> [f64; 3] {
     [a.x, a.y, a.z]
 }
 
-/// Build the maps for phase `phase` of `c` (in its arena).
-pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, NoImpact> {
+/// Build the maps for phase `phase` of `c`, as new expressions of `a`, the arena of `c`'s
+/// expressions.
+pub fn reduced_impact(
+    a: &mut Arena,
+    c: &Compiled,
+    phase: usize,
+) -> Result<ReducedImpact, NoImpact> {
     if c.relabel.is_empty() {
         return Err(NoImpact::NoRelabel);
     }
@@ -96,33 +101,31 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     let (stance_link, stance_point) = contact(c, "stance_foot")?;
     let (swing_link, swing_point) = contact(c, "swing_foot")?;
     let axis = passive_axis(c);
-    let r = c.phases[phase].reduced.clone();
+    let r = &c.phases[phase].reduced;
     let theta: SymId = r.theta;
-    let d = &mut c.dynamics;
+    let d = &c.dynamics;
     // θ_p = a θ + b, a and b free of θ (else `inverse`).
     let fp = r.q[c.passive];
-    let a_coef = d.arena.diff(fp, theta);
-    let th = d.arena.sym(theta);
-    let at = d.arena.mul(a_coef, th);
-    let b_raw = d.arena.sub(fp, at);
-    let b = d
-        .arena
+    let a_coef = a.diff(fp, theta);
+    let th = a.sym(theta);
+    let at = a.mul(a_coef, th);
+    let b_raw = a.sub(fp, at);
+    let b = a
         .simplify_trig(b_raw, &TrigOptions::default())
         .unwrap_or(b_raw);
-    let inverse = d.arena.free_symbols(&[a_coef, b]).contains(&theta);
+    let inverse = a.free_symbols(&[a_coef, b]).contains(&theta);
     // Everything at q⁻ = f(θ), q̇⁻ = f′(θ) (θ̇⁻ = 1).
     let mut on: HashMap<SymId, ExprId> = d.q.iter().copied().zip(r.q.iter().copied()).collect();
     on.extend(d.qd.iter().copied().zip(r.dq.iter().copied()));
-    let s_pt = d.link_point(&stance_link, stance_point)?;
-    let w_pt = d.link_point(&swing_link, swing_point)?;
+    let s_pt = d.link_point(a, &stance_link, stance_point)?;
+    let w_pt = d.link_point(a, &swing_link, swing_point)?;
     let mut exprs: Vec<ExprId> = s_pt.to_vec();
     exprs.extend(w_pt);
     exprs.extend(d.first_moment);
     exprs.push(d.total_mass);
     exprs.extend(d.momentum);
     exprs.push(c.relabel[c.passive]);
-    let v = d.arena.subs_all(&exprs, &on);
-    let a = &mut d.arena;
+    let v = a.subs_all(&exprs, &on);
     let (s, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
     let mass_inv = a.pow(v[9], -1);
     let com = [v[6], v[7], v[8]].map(|h| a.mul(h, mass_inv));
@@ -144,7 +147,7 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
     };
     // Projections on the plane normal to the passive axis.
     let ax = axis.map(|x| a.num(x));
-    let proj = |a: &mut crate::sym::Arena, x: [ExprId; 3]| -> [ExprId; 3] {
+    let proj = |a: &mut Arena, x: [ExprId; 3]| -> [ExprId; 3] {
         let t: Vec<ExprId> = (0..3).map(|i| a.mul(x[i], ax[i])).collect();
         let dot = a.sum(&t);
         [0, 1, 2].map(|i| {
@@ -152,7 +155,7 @@ pub fn reduced_impact(c: &mut Compiled, phase: usize) -> Result<ReducedImpact, N
             a.sub(x[i], s)
         })
     };
-    let dot = |a: &mut crate::sym::Arena, x: [ExprId; 3], y: [ExprId; 3]| {
+    let dot = |a: &mut Arena, x: [ExprId; 3], y: [ExprId; 3]| {
         let t: Vec<ExprId> = (0..3).map(|i| a.mul(x[i], y[i])).collect();
         a.sum(&t)
     };

@@ -116,7 +116,8 @@ fn ops(c: &OpCount) -> String {
 
 /// The report of a compiled robot.
 pub fn report(c: &Compiled) -> String {
-    let mut a = c.dynamics.arena.clone();
+    // A working copy: the report simplifies the expressions it prints.
+    let mut a = c.arena().clone();
     let d = &c.dynamics;
     let mut s = String::new();
     let _ = writeln!(s, "robot {}", c.spec.name);

@@ -15,7 +15,7 @@ use crate::dynamics::{Dynamics, Options};
 use crate::integrate::Antiderivative;
 use crate::reduced_impact::{NoImpact, ReducedImpact, reduced_impact};
 use crate::spec::{SpecError, SpecErrorKind};
-use crate::sym::{ExprId, SymbolMap};
+use crate::sym::{Arena, ExprId, SymbolMap};
 
 /// A named contact point of the full model and its Jacobian.
 #[derive(Debug, Clone)]
@@ -32,8 +32,10 @@ pub struct ContactPoint {
 /// in the extended model's own arena, and the relabelling in the main arena.
 #[derive(Debug, Clone)]
 pub struct RigidParts {
-    /// The extended model: three base translations, then the joints, derived in an arena of its
-    /// own.
+    /// The extended model's own arena.
+    pub arena: Arena,
+    /// The extended model: three base translations, then the joints, derived in
+    /// [`RigidParts::arena`].
     pub extended: Dynamics,
     /// The extended model's parameters as the main model's, made where the extended model is
     /// derived (from the same robot, so each number has the same name in both).
@@ -72,7 +74,9 @@ pub struct WalkerParts {
 /// The walking stage's output.
 #[derive(Debug, Clone)]
 pub struct Walking {
-    /// The compiled robot, whose arena now also holds the expressions below.
+    /// The compiled robot, handed on: its arena ([`Compiled::arena`]) now also holds the
+    /// expressions below (the stage only adds to it; the compiled robot's own expressions and
+    /// fields are as [`crate::compile::compile`] left them).
     pub compiled: Compiled,
     /// The spec's contacts, in spec order.
     pub contacts: Vec<ContactPoint>,
@@ -105,36 +109,39 @@ pub struct LateralParts {
     pub phase_b: usize,
 }
 
-/// Derive the walking stage of a compiled robot. Errors: a contact on a link the URDF lacks
-/// (at its place in the spec).
-pub fn derive(compiled: &Compiled) -> Result<Walking, Diagnostics> {
-    let mut c = compiled.clone();
+/// Derive the walking stage of a compiled robot, which it takes over: its expressions are added
+/// to the compiled robot's arena, and [`Walking`] hands both on. Errors: a contact on a link the
+/// URDF lacks (at its place in the spec).
+pub fn derive(mut compiled: Compiled) -> Result<Walking, Diagnostics> {
+    // The stage holds the arena while it adds to it, and reads the rest of the robot.
+    let mut arena = std::mem::take(&mut compiled.arena);
+    let (a, c) = (&mut arena, &compiled);
+    let d = &c.dynamics;
     let mut contacts = Vec::new();
-    for k in c.spec.contacts.clone() {
-        let point = c.dynamics.link_point(&k.link.value, k.point).map_err(|e| {
+    for k in &c.spec.contacts {
+        let point = d.link_point(a, &k.link.value, k.point).map_err(|e| {
             let err = SpecError::at(SpecErrorKind::Contact, k.link.loc, e.to_string());
             Diagnostics::from(c.spec.errors(vec![err]))
         })?;
-        let jacobian = c.dynamics.jacobian(point);
+        let jacobian = d.jacobian(a, point);
         contacts.push(ContactPoint {
             name: k.name.clone(),
             point,
             jacobian,
         });
     }
-    let d = &mut c.dynamics;
-    let inv = d.arena.pow(d.total_mass, -1);
-    let first_moment = d.first_moment;
-    let com = first_moment.map(|x| d.arena.mul(x, inv));
-    let com_jacobian = d.jacobian(com);
+    let inv = a.pow(d.total_mass, -1);
+    let com = d.first_moment.map(|x| a.mul(x, inv));
+    let com_jacobian = d.jacobian(a, com);
     let impacts: Vec<_> = (0..c.phases.len())
-        .map(|i| reduced_impact(&mut c, i))
+        .map(|i| reduced_impact(a, c, i))
         .collect();
-    let rigid = rigid_parts(&mut c);
-    let walker = walker_parts(&c, &contacts, &impacts, rigid.is_some());
-    let lateral = lateral_parts(&c);
+    let rigid = rigid_parts(a, c);
+    let walker = walker_parts(c, &contacts, &impacts, rigid.is_some());
+    let lateral = lateral_parts(a, c);
+    compiled.arena = arena;
     Ok(Walking {
-        compiled: c,
+        compiled,
         contacts,
         center_of_mass: com,
         center_of_mass_jacobian: com_jacobian,
@@ -145,7 +152,7 @@ pub fn derive(compiled: &Compiled) -> Result<Walking, Diagnostics> {
     })
 }
 
-fn lateral_parts(c: &Compiled) -> Result<LateralParts, String> {
+fn lateral_parts(a: &Arena, c: &Compiled) -> Result<LateralParts, String> {
     let d = &c.dynamics;
     let prismatic = d
         .joints()
@@ -166,10 +173,9 @@ fn lateral_parts(c: &Compiled) -> Result<LateralParts, String> {
     };
     let (phase_a, phase_b) = (phase("A")?, phase("B")?);
     for name in LATERAL_PARAMETERS {
-        let is_parameter = d
-            .arena
+        let is_parameter = a
             .find_symbol(name)
-            .is_some_and(|s| d.arena.symbol(s).kind == crate::sym::SymbolKind::Parameter);
+            .is_some_and(|s| a.symbol(s).kind == crate::sym::SymbolKind::Parameter);
         if !is_parameter {
             return Err(format!(
                 "the lateral CIPM needs the run-time parameter '{name}' in [parameters]"
@@ -227,7 +233,7 @@ fn walker_parts(
 
 /// The extended (floating-base) model and the Jacobians of the rigid impact, when the spec has
 /// `stance_foot` and `swing_foot` contacts and a `[relabel]`.
-fn rigid_parts(c: &mut Compiled) -> Option<RigidParts> {
+fn rigid_parts(a: &mut Arena, c: &Compiled) -> Option<RigidParts> {
     if c.relabel.is_empty() {
         return None;
     }
@@ -240,28 +246,33 @@ fn rigid_parts(c: &mut Compiled) -> Option<RigidParts> {
     };
     let (swing_link, swing_point) = find("swing_foot")?;
     let (stance_link, stance_point) = find("stance_foot")?;
-    let mut ext = Dynamics::derive(&c.robot.with_floating_translation(), &Options::default());
-    let sw = ext.link_point(&swing_link, swing_point).ok()?;
-    let st = ext.link_point(&stance_link, stance_point).ok()?;
-    let jsw = ext.jacobian(sw);
-    let jst = ext.jacobian(st);
+    let mut ext_arena = Arena::new();
+    let ext = Dynamics::derive(
+        &mut ext_arena,
+        &c.robot.with_floating_translation(),
+        &Options::default(),
+    );
+    let sw = ext.link_point(&mut ext_arena, &swing_link, swing_point).ok()?;
+    let st = ext.link_point(&mut ext_arena, &stance_link, stance_point).ok()?;
+    let jsw = ext.jacobian(&mut ext_arena, sw);
+    let jst = ext.jacobian(&mut ext_arena, st);
     let mut swing_jacobian = Vec::new();
     let mut swing_rows = Vec::new();
     for (r, row) in jsw.iter().enumerate() {
-        if row.iter().any(|&e| !ext.arena.is_num(e, 0.0)) {
+        if row.iter().any(|&e| !ext_arena.is_num(e, 0.0)) {
             swing_jacobian.push(row.clone());
             swing_rows.push(r);
         }
     }
-    let q = c.dynamics.q.clone();
+    let q = &c.dynamics.q;
     let relabel_jacobian = c
         .relabel
-        .clone()
-        .into_iter()
-        .map(|e| q.iter().map(|&s| c.dynamics.arena.diff(e, s)).collect())
+        .iter()
+        .map(|&e| q.iter().map(|&s| a.diff(e, s)).collect())
         .collect();
-    let parameters = SymbolMap::parameters(&ext.arena, &c.dynamics.arena);
+    let parameters = SymbolMap::parameters(&ext_arena, a);
     Some(RigidParts {
+        arena: ext_arena,
         parameters,
         extended: ext,
         swing_jacobian,

@@ -83,7 +83,7 @@ fn emit_with(name: &str, link: &str, command: &str) -> Result<String, String> {
     std::fs::write(&urdf, urdf_text).unwrap();
     let spec = parse_spec(&spec_text(name, &urdf), None).map_err(|e| e.to_string())?;
     let c = compile(spec, &[]).map_err(|e| e.to_string())?;
-    emit_compiled(&c, command).map_err(|e| e.to_string())
+    emit_compiled(c, command).map_err(|e| e.to_string())
 }
 
 fn hostile() -> impl Strategy<Value = String> {
@@ -147,7 +147,7 @@ fn colliding_parameter_names_are_refused_naming_both() {
         spec_text("compass", &urdf).replace("link = \"stance_leg\"", "link = \"stance-leg\"");
     let spec = parse_spec(&spec_src, None).unwrap();
     let c = compile(spec, &[]).unwrap();
-    let err = emit_compiled(&c, "test").unwrap_err().to_string();
+    let err = emit_compiled(c, "test").unwrap_err().to_string();
     assert!(
         err.contains("parameter names")
             && err.contains("'m_stance-leg'")
@@ -385,7 +385,7 @@ fn random_specs_emit_exactly_their_items_or_are_refused() {
             let result = parse_spec(&text, None)
                 .map_err(|e| e.to_string())
                 .and_then(|spec| compile(spec, &[]).map_err(|e| e.to_string()))
-                .and_then(|c| emit_compiled(&c, "pdac codegen").map_err(|e| e.to_string()));
+                .and_then(|c| emit_compiled(c, "pdac codegen").map_err(|e| e.to_string()));
             let src = match result {
                 Err(e) => {
                     prop_assert!(!e.trim().is_empty());

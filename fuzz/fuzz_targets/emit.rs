@@ -107,7 +107,7 @@ fuzz_target!(|input: Input| {
             return;
         }
     };
-    let src = match emit_compiled(&c, &input.command) {
+    let src = match emit_compiled(c, &input.command) {
         Ok(src) => src,
         Err(e) => {
             assert!(!e.to_string().is_empty());

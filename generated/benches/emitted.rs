@@ -43,8 +43,8 @@ fn bench(c: &mut Criterion) {
     g.bench_function("Robot::precompute()", |b| {
         b.iter(|| black_box(&robot).precompute())
     });
-    let tape = Tape::new(&d.arena, &d.outputs());
-    let mut values = default_values(&d.arena);
+    let tape = Tape::new(compiled.arena(), &d.outputs());
+    let mut values = default_values(compiled.arena());
     g.bench_function("interpreted M+G+C (baseline)", |b| {
         b.iter(|| {
             for (s, x) in d.q.iter().zip(black_box(&q)) {
@@ -65,8 +65,8 @@ fn bench(c: &mut Criterion) {
     let r = &compiled.phases[0];
     let mut outs = vec![r.reduced.m];
     outs.extend(r.d_normalized);
-    let rtape = Tape::new(&d.arena, &outs);
-    let mut rvalues = default_values(&d.arena);
+    let rtape = Tape::new(compiled.arena(), &outs);
+    let mut rvalues = default_values(compiled.arena());
     g.bench_function("emitted f(theta, c)", |b| {
         b.iter(|| phase.f(black_box(0.1), black_box(1.75)))
     });

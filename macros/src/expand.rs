@@ -175,7 +175,7 @@ fn try_robot(input: TokenStream, cx: &Context) -> syn::Result<TokenStream> {
     }
     let urdf_file = spec.urdf.clone();
     let compiled = compile(spec, &[]).map_err(|e| spec_error(lit, &name, &e, cx))?;
-    let text = match pdac_codegen::build::emit_compiled(&compiled, "pdac_macros::robot!") {
+    let text = match pdac_codegen::build::emit_compiled(compiled, "pdac_macros::robot!") {
         Ok(text) => text,
         // A contact on an unknown link, found when its point is built.
         Err(BuildError::Compile(e)) => return Err(spec_error(lit, &name, &e, cx)),

@@ -43,7 +43,8 @@ fn spatial(width: f64) -> Result<(Evaluator, LateralView), Error> {
         params: ParamMode::Numeric,
         ..Options::default()
     };
-    let mut model = Dynamics::derive(&robot, &opts).evaluator();
+    let mut arena = pdac_codegen::sym::Arena::new();
+    let mut model = Dynamics::derive(&mut arena, &robot, &opts).evaluator(&arena);
     let view = lateral_view(&mut model, 10, 0, mass, 9.81)?;
     Ok((model, view))
 }

@@ -43,7 +43,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use pdac_codegen::dynamics::{Dynamics, Options, UnknownLink};
 use pdac_codegen::model::{Body, Joint, JointKind, Pose, Robot};
-use pdac_codegen::sym::{EvalError, ExprId, SymId, Tape, default_values};
+use pdac_codegen::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
 
 /// Below this, a singular value of the matching equations counts as zero (relative to the
 /// largest).
@@ -200,25 +200,26 @@ impl Kinematics {
     /// Material points of `links` (3 each, in the links' frames) and their Jacobians, then
     /// `extra` outputs.
     fn new(
-        d: &mut Dynamics,
+        a: &mut Arena,
+        d: &Dynamics,
         links: &[MaterialPoints<'_>],
-        extra: impl FnOnce(&mut Dynamics) -> Result<Vec<ExprId>, UnknownLink>,
+        extra: impl FnOnce(&mut Arena, &Dynamics) -> Result<Vec<ExprId>, UnknownLink>,
     ) -> Result<Kinematics, UnknownLink> {
         let mut outputs = Vec::new();
         for (link, offsets) in links {
             for offset in *offsets {
-                let p = d.link_point(link, offset)?;
-                let j = d.jacobian(p);
+                let p = d.link_point(a, link, offset)?;
+                let j = d.jacobian(a, p);
                 outputs.extend(p);
                 outputs.extend(j.iter().flatten());
             }
         }
-        let extra = extra(d)?;
+        let extra = extra(a, d)?;
         let count = extra.len();
         outputs.extend(extra);
         Ok(Kinematics {
-            tape: Tape::new(&d.arena, &outputs),
-            values: default_values(&d.arena),
+            tape: Tape::new(a, &outputs),
+            values: default_values(a),
             q: d.q.clone(),
             qd: d.qd.clone(),
             n: d.dof(),
@@ -390,16 +391,18 @@ impl SpatialImpactModel {
         };
         let (new_points, old_points) = (points(1.0)?, points(-1.0)?);
 
-        let mut pinned = Dynamics::derive(robot, opts);
-        let pinned = Kinematics::new(&mut pinned, &new_points, |d| {
+        let mut arena = Arena::new();
+        let pinned = Dynamics::derive(&mut arena, robot, opts);
+        let pinned = Kinematics::new(&mut arena, &pinned, &new_points, |_, d| {
             Ok(d.mass_matrix.iter().flatten().copied().collect())
         })?;
-        let mut floating = Dynamics::derive(&with_floating_base(robot), opts);
+        let mut arena = Arena::new();
+        let floating = Dynamics::derive(&mut arena, &with_floating_base(robot), opts);
         let (link, point) = (map.swing_link.clone(), map.swing_point);
-        let floating = Kinematics::new(&mut floating, &old_points, |d| {
+        let floating = Kinematics::new(&mut arena, &floating, &old_points, |a, d| {
             let mut v: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
             v.extend(d.momentum);
-            v.extend(d.link_point(&link, point)?);
+            v.extend(d.link_point(a, &link, point)?);
             Ok(v)
         })?;
         Ok(SpatialImpactModel {

@@ -123,8 +123,9 @@ pub struct TapePhase<const N: usize>(TapeWalker<N>);
 impl<const N: usize> TapeWalker<N> {
     /// The walker of a compiled robot with `N` joints.
     pub fn new(compiled: &Compiled) -> Result<Self, TapeError> {
+        // The walking stage takes a compiled robot over; the caller keeps its own.
         let walking =
-            pdac_codegen::walker::derive(compiled).map_err(|e| TapeError::NotAWalker {
+            pdac_codegen::walker::derive(compiled.clone()).map_err(|e| TapeError::NotAWalker {
                 robot: compiled.spec.name.clone(),
                 why: e.to_string(),
             })?;
@@ -148,7 +149,7 @@ impl<const N: usize> TapeWalker<N> {
                 want: N,
             });
         }
-        let arena = &d.arena;
+        let arena = c.arena();
         let ph = &c.phases[0];
         let r = &ph.reduced;
         let mut phase_out = vec![r.m, r.g];
@@ -194,7 +195,7 @@ impl<const N: usize> TapeWalker<N> {
             .map(|(e, m)| (e.index(), m.index()))
             .collect();
         let mut extended_symbols = Vec::new();
-        for (i, s) in ext.arena.symbols().iter().enumerate() {
+        for (i, s) in rigid.arena.symbols().iter().enumerate() {
             extended_symbols.push(match ext.q.iter().position(|x| x.index() == i) {
                 Some(k) if k < 3 => ExtendedSymbol::Zero,
                 Some(k) => ExtendedSymbol::Joint(k - 3),
@@ -240,7 +241,7 @@ impl<const N: usize> TapeWalker<N> {
             swing_jacobian: Tape::new(arena, &flat(&swing.jacobian)),
             com_jacobian: Tape::new(arena, &flat(&w.center_of_mass_jacobian)),
             theta_of_q: Tape::new(arena, &[im.theta_of_q]),
-            extended: Tape::new(&ext.arena, &ext_out),
+            extended: Tape::new(&rigid.arena, &ext_out),
             extended_symbols,
             swing_rows: rigid.swing_rows.clone(),
             relabel: Tape::new(arena, &relabel_out),

@@ -60,11 +60,12 @@ impl TapeLateral {
             robot: robot.clone(),
             why,
         };
-        let w = pdac_codegen::walker::derive(compiled).map_err(|e| not(e.to_string()))?;
+        // The walking stage takes a compiled robot over; the caller keeps its own.
+        let w = pdac_codegen::walker::derive(compiled.clone()).map_err(|e| not(e.to_string()))?;
         let parts = w.lateral.clone().map_err(&not)?;
         let c = &w.compiled;
         let d = &c.dynamics;
-        let arena = &d.arena;
+        let arena = c.arena();
         let phase = |i: usize| -> Result<PhaseProgram, TapeError> {
             let ph = &c.phases[i];
             let r = &ph.reduced;

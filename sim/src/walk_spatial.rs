@@ -216,7 +216,9 @@ impl SpatialRobot {
             .flat_map(|b| &b.parts)
             .map(|p| p.inertial.mass)
             .sum();
-        let mut model = pdac_codegen::dynamics::Dynamics::derive(&tree, &options).evaluator();
+        let mut arena = pdac_codegen::sym::Arena::new();
+        let mut model = pdac_codegen::dynamics::Dynamics::derive(&mut arena, &tree, &options)
+            .evaluator(&arena);
 
         let mut views = Views {
             sagittal_map,

@@ -20,14 +20,16 @@ fn model() -> Evaluator {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/gorilla2/spatial.urdf");
     let robot = pdac_codegen::load_urdf(&path).expect("the spatial robot loads");
+    let mut arena = pdac_codegen::sym::Arena::new();
     Dynamics::derive(
+        &mut arena,
         &robot,
         &Options {
             params: ParamMode::Numeric,
             ..Options::default()
         },
     )
-    .evaluator()
+    .evaluator(&arena)
 }
 
 /// The views of `robots/gorilla2/spatial.toml` (docs/ROBOT3D.md): stance ankle pitch = θ₁,

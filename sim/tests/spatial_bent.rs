@@ -14,11 +14,12 @@ fn robot() -> SpatialRobot {
 
 /// The centre of mass at q, from the compiler's first moment and total mass (not G).
 fn com(spatial: &SpatialRobot) -> impl FnMut(&[f64]) -> [f64; 3] {
-    let d = Dynamics::derive(&spatial.tree, &spatial.options);
+    let mut arena = pdac_codegen::sym::Arena::new();
+    let d = Dynamics::derive(&mut arena, &spatial.tree, &spatial.options);
     let mut outs: Vec<_> = d.first_moment.to_vec();
     outs.push(d.total_mass);
-    let tape = Tape::new(&d.arena, &outs);
-    let mut values = default_values(&d.arena);
+    let tape = Tape::new(&arena, &outs);
+    let mut values = default_values(&arena);
     let q_syms = d.q.clone();
     move |q: &[f64]| {
         for (s, v) in q_syms.iter().zip(q) {

@@ -78,19 +78,20 @@ struct Points {
 
 impl Points {
     fn new(robot: &pdac_codegen::Robot, links: &[&str], side: f64) -> Points {
-        let mut d = Dynamics::derive(robot, &options());
+        let mut arena = pdac_codegen::sym::Arena::new();
+        let d = Dynamics::derive(&mut arena, robot, &options());
         let mut out = Vec::new();
         for l in links {
             for off in offsets(robot, l, side) {
-                let p = d.link_point(l, off).unwrap();
-                let j = d.jacobian(p);
+                let p = d.link_point(&mut arena, l, off).unwrap();
+                let j = d.jacobian(&mut arena, p);
                 out.extend(p);
                 out.extend(j.iter().flatten());
             }
         }
         Points {
-            tape: Tape::new(&d.arena, &out),
-            values: default_values(&d.arena),
+            tape: Tape::new(&arena, &out),
+            values: default_values(&arena),
             q: d.q.clone(),
             n: d.dof(),
         }
@@ -168,21 +169,22 @@ proptest! {
         }
 
         // The constrained problem with explicit constraints (KKT).
-        let mut fd = Dynamics::derive(&floating, &options());
-        let sw = fd.link_point("swing_foot", [0.0; 3]).unwrap();
-        let jsw = fd.jacobian(sw);
+        let mut arena = pdac_codegen::sym::Arena::new();
+        let fd = Dynamics::derive(&mut arena, &floating, &options());
+        let sw = fd.link_point(&mut arena, "swing_foot", [0.0; 3]).unwrap();
+        let jsw = fd.jacobian(&mut arena, sw);
         let shank: Vec<_> = [[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
-            .map(|o| fd.link_point("swing_shank", o).unwrap())
+            .map(|o| fd.link_point(&mut arena, "swing_shank", o).unwrap())
             .to_vec();
         let mut outs: Vec<_> = fd.mass_matrix.iter().flatten().copied().collect();
         outs.extend(jsw.iter().flatten());
         for p in &shank {
             outs.extend(p);
-            let j = fd.jacobian(*p);
+            let j = fd.jacobian(&mut arena, *p);
             outs.extend(j.iter().flatten());
         }
-        let tape = Tape::new(&fd.arena, &outs);
-        let mut values = default_values(&fd.arena);
+        let tape = Tape::new(&arena, &outs);
+        let mut values = default_values(&arena);
         for (s, v) in fd.q.iter().zip(&qe) {
             values[s.index()] = Some(*v);
         }

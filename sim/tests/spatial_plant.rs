@@ -46,11 +46,12 @@ fn the_contact_force_is_newtons_and_a_step_ends_at_touchdown() {
     );
 
     // The centre of mass by the compiler, on its own tape.
-    let d = Dynamics::derive(&tree, &opts);
+    let mut arena = pdac_codegen::sym::Arena::new();
+    let d = Dynamics::derive(&mut arena, &tree, &opts);
     let mut outs: Vec<_> = d.first_moment.to_vec();
     outs.push(d.total_mass);
-    let tape = Tape::new(&d.arena, &outs);
-    let mut values = default_values(&d.arena);
+    let tape = Tape::new(&arena, &outs);
+    let mut values = default_values(&arena);
     let mut com = |q: &[f64]| {
         for (s, v) in d.q.iter().zip(q) {
             values[s.index()] = Some(*v);

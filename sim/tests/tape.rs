@@ -221,23 +221,22 @@ fn non_affine_passive_joint_is_inverted_numerically() {
         );
     assert!(text.contains("0.2*theta^3"));
     let s = pdac_codegen::spec::parse_spec(&text, None).unwrap();
-    let mut c = pdac_codegen::compile::compile(s, &[]).unwrap();
+    let c = pdac_codegen::compile::compile(s, &[]).unwrap();
     let tapes: TapeWalker<3> = TapeWalker::new(&c).unwrap();
-    let r = c.phases[0].reduced.clone();
-    let relabel = c.relabel.clone();
     let opts = Options {
         params: ParamMode::Symbolic,
         ..Options::default()
     };
-    let robot = c.robot.clone();
+    let mut arena = c.arena().clone();
     let model = pdac_codegen::testing::impact::ImpactModel::new(
-        &robot,
-        &mut c.dynamics,
-        &r,
+        &c.robot,
+        &mut arena,
+        &c.dynamics,
+        &c.phases[0].reduced,
         0,
         "swing_foot",
         [0.0; 3],
-        &relabel,
+        &c.relabel,
         &opts,
     )
     .unwrap();

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use pdac_codegen::Robot;
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
+use pdac_codegen::sym::Arena;
 
 /// The workspace root.
 pub fn root() -> PathBuf {
@@ -20,15 +21,18 @@ pub fn load(path: &std::path::Path) -> Robot {
     pdac_codegen::load_urdf(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Derive with the given parameter mode and default gravity.
-pub fn derive(robot: &Robot, params: ParamMode) -> Dynamics {
-    Dynamics::derive(
+/// Derive with the given parameter mode and default gravity: the model's arena and the model.
+pub fn derive(robot: &Robot, params: ParamMode) -> (Arena, Dynamics) {
+    let mut arena = Arena::new();
+    let d = Dynamics::derive(
+        &mut arena,
         robot,
         &Options {
             params,
             ..Options::default()
         },
-    )
+    );
+    (arena, d)
 }
 
 /// |a − b| ≤ tol · max(1, |b|), with a message naming what differs.

@@ -100,7 +100,7 @@ fn closed_form(a: &mut Arena) -> [ExprId; 3] {
 fn reduced_model_is_the_closed_form_symbolically() {
     let c = &*COMPASS;
     let ph = c.phase("main").unwrap();
-    let mut a = c.dynamics.arena.clone();
+    let mut a = c.arena().clone();
     let [m, g, d] = closed_form(&mut a);
     assert!(a.trig_equal(ph.reduced.m, m, 1e-14).unwrap(), "M");
     assert!(a.trig_equal(ph.reduced.g, g, 1e-14).unwrap(), "G");
@@ -132,7 +132,7 @@ fn reduced_model_numbers() {
 #[test]
 fn relabelling_mirrors_the_step() {
     let c = &*COMPASS;
-    let a = &c.dynamics.arena;
+    let a = c.arena();
     let tape = Tape::new(a, &c.relabel);
     let ph = PhaseMain::default();
     for &t in &[-0.3, -0.1, 0.0, 0.17, 0.3] {

@@ -9,7 +9,7 @@
 
 use pdac_codegen::compile::{Compiled, compile};
 use pdac_codegen::spec::parse_spec;
-use pdac_codegen::sym::{ExprId, Tape, default_values};
+use pdac_codegen::sym::{Tape, default_values};
 
 use crate::common::root;
 
@@ -22,21 +22,19 @@ struct Plant {
 
 impl Plant {
     fn new(c: Compiled) -> Plant {
-        let mut c = c;
-        let r = c.phases[0].reduced.clone();
-        let ddq: Vec<ExprId> = c.dynamics.arena.diff_all(&r.dq, r.theta);
+        let r = &c.phases[0].reduced;
         let mut outs = r.q.clone();
         outs.extend(&r.dq);
-        outs.extend(&ddq);
-        let interlock = Tape::new(&c.dynamics.arena, &outs);
-        let full = c.dynamics.evaluator();
+        outs.extend(&r.ddq);
+        let interlock = Tape::new(c.arena(), &outs);
+        let full = c.dynamics.evaluator(c.arena());
         Plant { c, full, interlock }
     }
 
     /// θ̈ from the passive row of the full model.
     fn accel(&mut self, theta: f64, theta_dot: f64) -> f64 {
         let n = self.c.dynamics.dof();
-        let mut v = default_values(&self.c.dynamics.arena);
+        let mut v = default_values(self.c.arena());
         v[self.c.theta.index()] = Some(theta);
         let f = self.interlock.eval(&v).expect("finite");
         let (q, dq, ddq) = (&f[..n], &f[n..2 * n], &f[2 * n..]);

@@ -66,7 +66,7 @@ proptest! {
         qd in prop::array::uniform3(-3.0f64..3.0),
     ) {
         let c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
-        let want = c.dynamics.evaluator().eval(&q, &qd).unwrap();
+        let want = c.dynamics.evaluator(c.arena()).eval(&q, &qd).unwrap();
         let robot = Robot::default();
         let (m, g, cq) = (robot.mass_matrix(&q), robot.gravity(&q), robot.coriolis(&q, &qd));
         for i in 0..3 {
@@ -245,18 +245,17 @@ fn target_dynamics_and_pdac_constant() {
 
 /// The numeric impact maps of the reference robot (`pdac_codegen::testing::impact`), from its spec.
 fn reference_impact_model() -> pdac_codegen::testing::impact::ImpactModel {
-    let mut c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
-    let reduced = c.phases[0].reduced.clone();
-    let relabel = c.relabel.clone();
-    let robot = c.robot.clone();
+    let c = compile_file(&root().join(SHIPPED[0].0)).unwrap();
+    let mut arena = c.arena().clone();
     pdac_codegen::testing::impact::ImpactModel::new(
-        &robot,
-        &mut c.dynamics,
-        &reduced,
+        &c.robot,
+        &mut arena,
+        &c.dynamics,
+        &c.phases[0].reduced,
         c.passive,
         "swing_foot",
         [0.0; 3],
-        &relabel,
+        &c.relabel,
         &pdac_codegen::dynamics::Options::default(),
     )
     .unwrap()

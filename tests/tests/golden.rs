@@ -59,8 +59,8 @@ pub(crate) fn check_files(
         .map(|j| j.as_str().expect("name").to_string())
         .collect();
     assert_eq!(robot.joint_names(), joints, "{name}: joint order");
-    let d = derive(&robot, params);
-    let mut eval = d.evaluator();
+    let (arena, d) = derive(&robot, params);
+    let mut eval = d.evaluator(&arena);
     let states = data["states"].as_array().expect("states");
     assert_eq!(states.len(), 8);
     for (k, s) in states.iter().enumerate() {

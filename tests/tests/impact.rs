@@ -10,7 +10,7 @@
 
 use pdac_codegen::dynamics::{Dynamics, Options, ParamMode};
 use pdac_codegen::reduce::{Interlock, Reduced, reduce};
-use pdac_codegen::sym::{ExprId, Tape, default_values};
+use pdac_codegen::sym::{Arena, ExprId, Tape, default_values};
 use pdac_codegen::testing::impact::{ImpactError, ImpactModel};
 use pdac_codegen::{Robot, parse_urdf};
 
@@ -22,6 +22,7 @@ const THETA_REF: f64 = 0.15;
 const THETAS: [f64; 5] = [0.05, 0.1, 0.15, 0.2, 0.3];
 
 struct Reference {
+    arena: Arena,
     d: Dynamics,
     r: Reduced,
     model: ImpactModel,
@@ -32,14 +33,15 @@ fn urdf_text() -> String {
 }
 
 fn build(robot: &Robot, swing_link: &str, range: (f64, f64)) -> Result<Reference, ImpactError> {
-    let mut d = derive(robot, ParamMode::Symbolic);
-    let a = &mut d.arena;
+    let (mut arena, d) = derive(robot, ParamMode::Symbolic);
+    let a = &mut arena;
     let theta = a.var("theta");
     let beta = a.param("beta", 0.0);
     let q = vec![a.sub(theta, beta), a.scale(2.0, theta), theta];
     let ts = a.find_symbol("theta").unwrap();
     let r = reduce(
-        &mut d,
+        a,
+        &d,
         0,
         &Interlock {
             theta: ts,
@@ -48,7 +50,6 @@ fn build(robot: &Robot, swing_link: &str, range: (f64, f64)) -> Result<Reference
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let a = &mut d.arena;
     let [ankle, swing, trunk] = ["q_ankle", "q_hip_swing", "q_hip_trunk"].map(|n| {
         let s = a.find_symbol(n).unwrap();
         a.sym(s)
@@ -58,8 +59,15 @@ fn build(robot: &Robot, swing_link: &str, range: (f64, f64)) -> Result<Reference
         params: ParamMode::Symbolic,
         ..Options::default()
     };
-    let model = ImpactModel::new(robot, &mut d, &r, 0, swing_link, [0.0; 3], &relabel, &opts)?;
-    Ok(Reference { d, r, model })
+    let model = ImpactModel::new(
+        robot, a, &d, &r, 0, swing_link, [0.0; 3], &relabel, &opts,
+    )?;
+    Ok(Reference {
+        arena,
+        d,
+        r,
+        model,
+    })
 }
 
 fn reference() -> Reference {
@@ -68,9 +76,9 @@ fn reference() -> Reference {
 }
 
 /// Expressions of the pinned model at (q, q̇), parameters at their defaults.
-fn eval(d: &Dynamics, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
-    let tape = Tape::new(&d.arena, es);
-    let mut v = default_values(&d.arena);
+fn eval(a: &Arena, d: &Dynamics, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
+    let tape = Tape::new(a, es);
+    let mut v = default_values(a);
     for (s, x) in d.q.iter().zip(q) {
         v[s.index()] = Some(*x);
     }
@@ -81,23 +89,23 @@ fn eval(d: &Dynamics, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
 }
 
 /// The centre of mass at q, from the derived first moment.
-fn com(d: &Dynamics, q: &[f64]) -> [f64; 3] {
+fn com(a: &Arena, d: &Dynamics, q: &[f64]) -> [f64; 3] {
     let mut es = d.first_moment.to_vec();
     es.push(d.total_mass);
-    let v = eval(d, &es, q, &[0.0; 3]);
+    let v = eval(a, d, &es, q, &[0.0; 3]);
     [v[0] / v[3], v[1] / v[3], v[2] / v[3]]
 }
 
 /// (M(q) q̇)ₖ, the generalised momentum of joint k, from the evaluator of the full model
 /// (independent of the impact module's tapes).
-fn momentum_row(d: &Dynamics, q: &[f64], qd: &[f64], k: usize) -> f64 {
-    let s = d.evaluator().eval(q, qd).unwrap();
+fn momentum_row(a: &Arena, d: &Dynamics, q: &[f64], qd: &[f64], k: usize) -> f64 {
+    let s = d.evaluator(a).eval(q, qd).unwrap();
     (0..3).map(|j| s.mass_matrix[k][j] * qd[j]).sum()
 }
 
 /// M₁(q) q̇, the passive joint's row.
-fn passive_row(d: &Dynamics, q: &[f64], qd: &[f64]) -> f64 {
-    momentum_row(d, q, qd, 0)
+fn passive_row(a: &Arena, d: &Dynamics, q: &[f64], qd: &[f64]) -> f64 {
+    momentum_row(a, d, q, qd, 0)
 }
 
 /// The URDF's numbers, written out (robots/gorilla2/sagittal.urdf, Fig. 3).
@@ -202,10 +210,10 @@ fn the_relabelled_configuration_is_the_same_posture_seen_from_the_new_stance_foo
     let s = reference();
     for &t in &THETAS {
         let q = s.model.on_interlock(t).unwrap().q;
-        let c = com(&s.d, &q);
+        let c = com(&s.arena, &s.d, &q);
         let w = s.model.paper_gain(t).unwrap().swing_foot;
         let (q_plus, _) = s.model.relabel(&q, &[0.0; 3]).unwrap();
-        let c_plus = com(&s.d, &q_plus);
+        let c_plus = com(&s.arena, &s.d, &q_plus);
         for i in 0..3 {
             assert_close(
                 "COM from the new stance foot",
@@ -240,7 +248,7 @@ fn momentum_about_the_stance_foot_is_the_passive_row_times_qdot() {
     let s = reference();
     for (q, qd) in states(25) {
         let m = s.model.momenta(&q, &qd).unwrap();
-        let row = passive_row(&s.d, &q, &qd);
+        let row = passive_row(&s.arena, &s.d, &q, &qd);
         assert_close(
             "a·L about the stance foot vs M₁q̇",
             m.about_stance,
@@ -279,7 +287,7 @@ fn exact_map_conserves_momentum_about_the_new_contact() {
         assert_close(
             "M(θ⁺)θ̇⁺ vs M₁q̇ after",
             after.m * gain * theta_dot_minus,
-            passive_row(&s.d, &after.q, &qd_plus),
+            passive_row(&s.arena, &s.d, &after.q, &qd_plus),
             1e-12,
         );
         eprintln!(
@@ -313,12 +321,12 @@ fn rigid_map_conserves_momentum_and_leaves_the_interlock() {
             r.momentum_relabelled
         );
         // Independently, from the full model's mass matrix at the relabelled state.
-        let row = passive_row(&s.d, &r.q_relabelled, &r.qd_relabelled);
+        let row = passive_row(&s.arena, &s.d, &r.q_relabelled, &r.qd_relabelled);
         assert!((row - r.momentum_before).abs() <= 1e-10 * scale, "{row}");
         // The trunk's angular momentum about the hip is conserved (no impulse acts on it but
         // the hip's): its joint's generalised momentum, before and after relabelling.
-        let trunk_before = momentum_row(&s.d, &before.q, &qd_minus, 2);
-        let trunk_after = momentum_row(&s.d, &r.q_relabelled, &r.qd_relabelled, 2);
+        let trunk_before = momentum_row(&s.arena, &s.d, &before.q, &qd_minus, 2);
+        let trunk_after = momentum_row(&s.arena, &s.d, &r.q_relabelled, &r.qd_relabelled, 2);
         assert_close(
             "trunk momentum about the hip",
             trunk_after,

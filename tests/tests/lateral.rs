@@ -76,7 +76,7 @@ fn paper_m_g(a: &mut Arena, f: ExprId) -> (ExprId, ExprId) {
 #[test]
 fn reduced_model_is_eqs_58_59_symbolically() {
     let c = &*LATERAL;
-    let mut a = c.dynamics.arena.clone();
+    let mut a = c.arena().clone();
     let phi = c.theta;
     let fs = paper_interlock(&mut a);
     for (name, f) in ["A", "B"].into_iter().zip(fs) {
@@ -125,7 +125,7 @@ proptest! {
     #[test]
     fn reduced_model_is_eqs_58_59_numerically(s in 0.0f64..1.0) {
         let c = &*LATERAL;
-        let mut a = c.dynamics.arena.clone();
+        let mut a = c.arena().clone();
         let fs = paper_interlock(&mut a);
         let (m, j, g) = (22.0, 0.6, 9.81);
         for (name, f) in ["A", "B"].into_iter().zip(fs) {

@@ -11,6 +11,7 @@
 //!   branch, multipliers other than ±1, and link-point Jacobians (J = J_full S).
 
 use pdac_codegen::dynamics::{Dynamics, MimicMode, Options, ParamMode};
+use pdac_codegen::sym::Arena;
 use pdac_codegen::model::CoupledCoordinate;
 use pdac_codegen::{Robot, parse_urdf};
 use serde_json::Value;
@@ -24,15 +25,19 @@ fn gripper() -> Robot {
     load(&root().join("tests/data/mimic/gripper.urdf"))
 }
 
-fn derive(robot: &Robot, params: ParamMode, mimic: MimicMode) -> Dynamics {
-    Dynamics::derive(
+/// The model's arena and the model.
+fn derive(robot: &Robot, params: ParamMode, mimic: MimicMode) -> (Arena, Dynamics) {
+    let mut arena = Arena::new();
+    let d = Dynamics::derive(
+        &mut arena,
         robot,
         &Options {
             params,
             mimic,
             ..Options::default()
         },
-    )
+    );
+    (arena, d)
 }
 
 fn numbers(v: &Value) -> Vec<f64> {
@@ -82,9 +87,9 @@ fn gripper_matches_pinocchio_mimic_model() {
     let states = data["states"].as_array().expect("states");
     assert_eq!(states.len(), 8);
     for params in [ParamMode::Symbolic, ParamMode::Numeric] {
-        let d = derive(&robot, params, MimicMode::Couple);
+        let (arena, d) = derive(&robot, params, MimicMode::Couple);
         assert_eq!(d.joint_names, joints);
-        let mut eval = d.evaluator();
+        let mut eval = d.evaluator(&arena);
         let mut worst = 0.0_f64;
         for (i, s) in states.iter().enumerate() {
             let (q, qd) = (numbers(&s["q"]), numbers(&s["qd"]));
@@ -137,8 +142,8 @@ fn project(s: &[Vec<f64>], v: &[f64]) -> Vec<f64> {
 /// Checks the coupled model of `robot` against its uncoupled model restricted by hand, at a few
 /// deterministic pseudo-random states; returns the worst relative difference.
 fn check_against_uncoupled(name: &str, robot: &Robot) -> f64 {
-    let coupled = derive(robot, ParamMode::Symbolic, MimicMode::Couple);
-    let full = derive(robot, ParamMode::Symbolic, MimicMode::Independent);
+    let (coupled_arena, coupled) = derive(robot, ParamMode::Symbolic, MimicMode::Couple);
+    let (full_arena, full) = derive(robot, ParamMode::Symbolic, MimicMode::Independent);
     let m = coupled.dof();
     let n = full.dof();
     assert_eq!(n, robot.dof());
@@ -147,8 +152,7 @@ fn check_against_uncoupled(name: &str, robot: &Robot) -> f64 {
     // No symbol of a mimic coordinate exists in the coupled model.
     for mimic in &robot.mimics {
         assert!(
-            coupled
-                .arena
+            coupled_arena
                 .find_symbol(&format!("q_{}", mimic.joint))
                 .is_none(),
             "{name}: q_{} is a symbol",
@@ -156,7 +160,10 @@ fn check_against_uncoupled(name: &str, robot: &Robot) -> f64 {
         );
     }
     let (s, s0) = selection(&robot.coupling(), m);
-    let (mut ce, mut fe) = (coupled.evaluator(), full.evaluator());
+    let (mut ce, mut fe) = (
+        coupled.evaluator(&coupled_arena),
+        full.evaluator(&full_arena),
+    );
     let mut seed = 0x2545_f491_4f6c_dd1d_u64;
     let mut rand = move || {
         seed ^= seed << 13;
@@ -262,7 +269,7 @@ fn link_point_jacobians_are_the_full_ones_times_s() {
     let robot = parse_urdf(CHAIN).unwrap_or_else(|e| panic!("{e}"));
     let mut coupled = derive(&robot, ParamMode::Numeric, MimicMode::Couple);
     let mut full = derive(&robot, ParamMode::Numeric, MimicMode::Independent);
-    let (s, s0) = selection(&robot.coupling(), coupled.dof());
+    let (s, s0) = selection(&robot.coupling(), coupled.1.dof());
     let q = [0.4, -0.7];
     let qf: Vec<f64> = mat_vec(&s, &q)
         .iter()
@@ -270,13 +277,13 @@ fn link_point_jacobians_are_the_full_ones_times_s() {
         .map(|(a, b)| a + b)
         .collect();
     for link in ["d", "f"] {
-        let eval = |d: &mut Dynamics, at: &[f64]| -> Vec<f64> {
-            let p = d.link_point(link, [0.01, 0.02, 0.03]).expect("link");
-            let j = d.jacobian(p);
+        let eval = |(a, d): &mut (Arena, Dynamics), at: &[f64]| -> Vec<f64> {
+            let p = d.link_point(a, link, [0.01, 0.02, 0.03]).expect("link");
+            let j = d.jacobian(a, p);
             let mut outs: Vec<_> = p.to_vec();
             outs.extend(j.iter().flatten());
-            let tape = pdac_codegen::sym::Tape::new(&d.arena, &outs);
-            let mut values = pdac_codegen::sym::default_values(&d.arena);
+            let tape = pdac_codegen::sym::Tape::new(a, &outs);
+            let mut values = pdac_codegen::sym::default_values(a);
             for (sym, v) in d.q.iter().zip(at) {
                 values[sym.index()] = Some(*v);
             }
@@ -327,9 +334,9 @@ fn a_mimic_on_a_fixed_joint_is_ignored_with_a_warning() {
 fn a_robot_without_mimics_derives_the_same_in_both_modes() {
     let robot = load(&root().join("tests/data/golden/chain6.urdf"));
     assert!(robot.mimics.is_empty() && robot.warnings.is_empty());
-    let a = derive(&robot, ParamMode::Symbolic, MimicMode::Couple);
-    let b = derive(&robot, ParamMode::Symbolic, MimicMode::Independent);
+    let (arena_a, a) = derive(&robot, ParamMode::Symbolic, MimicMode::Couple);
+    let (arena_b, b) = derive(&robot, ParamMode::Symbolic, MimicMode::Independent);
     assert_eq!(a.joint_names, b.joint_names);
-    assert_eq!(a.arena.len(), b.arena.len());
+    assert_eq!(arena_a.len(), arena_b.len());
     assert_eq!(a.outputs(), b.outputs());
 }

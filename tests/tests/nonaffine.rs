@@ -19,24 +19,22 @@ use crate::common::root;
 
 #[test]
 fn emitted_numeric_inverse_matches_the_impact_model() {
-    let mut c = compile_file(&root().join("tests/data/nonaffine/nonaffine.toml")).unwrap();
-    let (r, relabel, robot) = (
-        c.phases[0].reduced.clone(),
-        c.relabel.clone(),
-        c.robot.clone(),
-    );
+    let c = compile_file(&root().join("tests/data/nonaffine/nonaffine.toml")).unwrap();
+    let (r, relabel, robot) = (&c.phases[0].reduced, &c.relabel, &c.robot);
+    let mut arena = c.arena().clone();
     let opts = Options {
         params: ParamMode::Symbolic,
         ..Options::default()
     };
     let model = ImpactModel::new(
-        &robot,
-        &mut c.dynamics,
-        &r,
+        robot,
+        &mut arena,
+        &c.dynamics,
+        r,
         0,
         "swing_foot",
         [0.0; 3],
-        &relabel,
+        relabel,
         &opts,
     )
     .unwrap();

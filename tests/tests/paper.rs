@@ -16,6 +16,7 @@ use proptest::prelude::*;
 use crate::common::{derive, load, root};
 
 struct Paper {
+    arena: Arena,
     d: Dynamics,
     m1: [ExprId; 3],
     g1: ExprId,
@@ -31,8 +32,8 @@ fn sym(a: &mut Arena, name: &str) -> ExprId {
 /// Eqs. (17)-(20), built from the URDF's symbols.
 fn paper() -> Paper {
     let robot = load(&root().join("robots/gorilla2/sagittal.urdf"));
-    let mut d = derive(&robot, ParamMode::Symbolic);
-    let a = &mut d.arena;
+    let (mut arena, d) = derive(&robot, ParamMode::Symbolic);
+    let a = &mut arena;
     let [m1, a1, j1] = ["m_stance_leg", "cz_stance_leg", "Iyy_stance_leg"].map(|n| sym(a, n));
     let [m2, cz2, j2] = ["m_swing_leg", "cz_swing_leg", "Iyy_swing_leg"].map(|n| sym(a, n));
     let [m3, a3, j3] = ["m_trunk", "cz_trunk", "Iyy_trunk"].map(|n| sym(a, n));
@@ -104,6 +105,7 @@ fn paper() -> Paper {
     ];
     let g1 = a.sum(&g1_terms);
     Paper {
+        arena,
         d,
         m1: [m11, m12, m13],
         g1,
@@ -112,7 +114,7 @@ fn paper() -> Paper {
 
 /// The derived expressions with z_hip_trunk renamed l₁ (= z_hip_swing), as in the paper.
 fn derived(p: &mut Paper) -> ([ExprId; 3], ExprId) {
-    let a = &mut p.d.arena;
+    let a = &mut p.arena;
     let zt: SymId = a.find_symbol("z_hip_trunk").expect("z_hip_trunk");
     let l1 = sym(a, "z_hip_swing");
     let map = HashMap::from([(zt, l1)]);
@@ -128,15 +130,15 @@ fn m1_and_g1_are_eqs_17_to_20_symbolically() {
     let (m, g) = derived(&mut p);
     for (i, (got, want)) in m.iter().zip(p.m1).enumerate() {
         assert!(
-            p.d.arena.trig_equal(*got, want, 1e-15).expect("small"),
+            p.arena.trig_equal(*got, want, 1e-15).expect("small"),
             "M1{} = {} differs from the paper's {}",
             i + 1,
-            p.d.arena.to_text(*got),
-            p.d.arena.to_text(want)
+            p.arena.to_text(*got),
+            p.arena.to_text(want)
         );
     }
     assert!(
-        p.d.arena.trig_equal(g, p.g1, 1e-15).expect("small"),
+        p.arena.trig_equal(g, p.g1, 1e-15).expect("small"),
         "G1 differs from Eq. (20)"
     );
 }
@@ -148,11 +150,11 @@ fn simplified_m11_has_exactly_the_terms_of_eq_17() {
     let mut p = paper();
     let (m, _) = derived(&mut p);
     let s =
-        p.d.arena
+        p.arena
             .simplify_trig(m[0], &Default::default())
             .expect("small");
-    let text = p.d.arena.to_text(s);
-    let terms = match p.d.arena.node(s) {
+    let text = p.arena.to_text(s);
+    let terms = match p.arena.node(s) {
         Node::Add(ts) => ts.len(),
         _ => 1,
     };
@@ -172,7 +174,7 @@ proptest! {
     ) {
         let mut p = paper();
         let (m, g) = derived(&mut p);
-        let a = &p.d.arena;
+        let a = &p.arena;
         let outs = [m[0], m[1], m[2], g, p.m1[0], p.m1[1], p.m1[2], p.g1];
         let tape = Tape::new(a, &outs);
         let mut v = default_values(a);

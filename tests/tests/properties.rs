@@ -5,13 +5,30 @@
 
 use nalgebra::DMatrix;
 use pdac_codegen::dynamics::{Dynamics, ParamMode};
-use pdac_codegen::sym::{ExprId, Tape, default_values};
+use pdac_codegen::sym::{Arena, ExprId, Tape, default_values};
 use proptest::prelude::*;
 
 use crate::common::{derive, golden, load, root};
 
+/// A derived model and its arena (the model's fields read through it).
+struct Model {
+    arena: Arena,
+    d: Dynamics,
+}
+
+impl std::ops::Deref for Model {
+    type Target = Dynamics;
+    fn deref(&self) -> &Dynamics {
+        &self.d
+    }
+}
+
+fn model((arena, d): (Arena, Dynamics)) -> Model {
+    Model { arena, d }
+}
+
 /// Robots and a link point on each, for the Jacobian check.
-fn robots() -> Vec<(Dynamics, &'static str, [f64; 3])> {
+fn robots() -> Vec<(Model, &'static str, [f64; 3])> {
     let specs: [(std::path::PathBuf, &str, [f64; 3]); 4] = [
         (
             root().join("robots/gorilla2/sagittal.urdf"),
@@ -28,12 +45,12 @@ fn robots() -> Vec<(Dynamics, &'static str, [f64; 3])> {
     ];
     specs
         .into_iter()
-        .map(|(path, link, off)| (derive(&load(&path), ParamMode::Symbolic), link, off))
+        .map(|(path, link, off)| (model(derive(&load(&path), ParamMode::Symbolic)), link, off))
         .collect()
 }
 
 /// Evaluate expressions at q (and q̇) with parameters at their defaults.
-fn eval(d: &Dynamics, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
+fn eval(d: &Model, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
     let tape = Tape::new(&d.arena, es);
     let mut v = default_values(&d.arena);
     for (s, x) in d.q.iter().zip(q) {
@@ -45,7 +62,7 @@ fn eval(d: &Dynamics, es: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
     tape.eval(&v).expect("finite")
 }
 
-fn mass(d: &Dynamics, q: &[f64]) -> DMatrix<f64> {
+fn mass(d: &Model, q: &[f64]) -> DMatrix<f64> {
     let n = d.dof();
     let flat: Vec<ExprId> = d.mass_matrix.iter().flatten().copied().collect();
     DMatrix::from_row_slice(n, n, &eval(d, &flat, q, &[]))
@@ -100,7 +117,8 @@ proptest! {
                 prop_assert!((g[k] - fd).abs() <= 1e-6 * fd.abs().max(1.0), "G[{k}] {} vs FD {fd}", g[k]);
             }
             // Symbolic differentiation of V.
-            let dv: Vec<ExprId> = d.q.clone().into_iter().map(|s| d.arena.diff(d.potential, s)).collect();
+            let Model { arena, d: dynamics } = &mut d;
+            let dv: Vec<ExprId> = dynamics.q.iter().map(|&s| arena.diff(dynamics.potential, s)).collect();
             let dv = eval(&d, &dv, &q, &[]);
             for k in 0..n {
                 prop_assert!((g[k] + dv[k]).abs() <= 1e-10 * g[k].abs().max(1.0));
@@ -140,8 +158,8 @@ proptest! {
         for (mut d, link, off) in robots() {
             let n = d.dof();
             let (q, _) = state(n, &seed);
-            let p = d.link_point(link, off).expect("link exists");
-            let j = d.jacobian(p);
+            let p = d.d.link_point(&mut d.arena, link, off).expect("link exists");
+            let j = d.d.jacobian(&mut d.arena, p);
             let jflat: Vec<ExprId> = j.iter().flatten().copied().collect();
             let jv = eval(&d, &jflat, &q, &[]);
             for k in 0..n {
@@ -159,8 +177,8 @@ proptest! {
 
 #[test]
 fn unknown_link_point_is_an_error() {
-    let mut d = derive(&load(&golden("pend2.urdf")), ParamMode::Numeric);
-    let e = d.link_point("no_such_link", [0.0; 3]).unwrap_err();
+    let (mut arena, d) = derive(&load(&golden("pend2.urdf")), ParamMode::Numeric);
+    let e = d.link_point(&mut arena, "no_such_link", [0.0; 3]).unwrap_err();
     assert!(e.to_string().contains("no_such_link"));
 }
 
@@ -168,11 +186,11 @@ fn unknown_link_point_is_an_error() {
 fn swing_foot_is_where_the_paper_puts_it() {
     // Fig. 3: the swing foot is l₂ below the hip along the swing leg, whose absolute angle is
     // θ₁ − θ₂; the hip is l₁ up the stance leg at angle θ₁.
-    let mut d = derive(
+    let mut d = model(derive(
         &load(&root().join("robots/gorilla2/sagittal.urdf")),
         ParamMode::Symbolic,
-    );
-    let p = d.link_point("swing_foot", [0.0; 3]).expect("swing_foot");
+    ));
+    let p = d.d.link_point(&mut d.arena, "swing_foot", [0.0; 3]).expect("swing_foot");
     let (t1, t2) = (0.2, 0.5);
     let r = eval(&d, &p, &[t1, t2, 0.1], &[]);
     let (l1, l2) = (0.5, 0.5);

@@ -69,13 +69,13 @@ fn emitted_d_matches_quadrature_within_the_bound() {
 
 /// Positions of named link points, in the world, as functions of q.
 fn points(c: &Compiled, pts: &[(&str, [f64; 3])]) -> (Tape, Vec<Option<f64>>) {
-    let mut d = c.dynamics.clone();
+    let mut arena = c.arena().clone();
     let mut outs: Vec<ExprId> = Vec::new();
     for (link, p) in pts {
-        outs.extend(d.link_point(link, *p).unwrap());
+        outs.extend(c.dynamics.link_point(&mut arena, link, *p).unwrap());
     }
-    let values = default_values(&d.arena);
-    (Tape::new(&d.arena, &outs), values)
+    let values = default_values(&arena);
+    (Tape::new(&arena, &outs), values)
 }
 
 fn eval_points(c: &Compiled, tape: &Tape, values: &mut [Option<f64>], q: &[f64; 5]) -> Vec<f64> {
@@ -146,14 +146,14 @@ fn relabelling_exchanges_the_legs() {
         ("swing_foot", [0.0, 0.0, 0.0]),
     ];
     let (tape, mut values) = points(c, &coms);
-    let relabel = Tape::new(&c.dynamics.arena, &c.relabel);
+    let relabel = Tape::new(c.arena(), &c.relabel);
     let ph = PhaseMain::default();
     // Partner of each point after the exchange (the stance foot is the origin).
     let partner = [4, 3, 2, 1, 0];
     for &t in &[-0.25, -0.1, 0.0, 0.13, 0.25] {
         let q = ph.q(t);
         let before = eval_points(c, &tape, &mut values, &q);
-        let mut rv = default_values(&c.dynamics.arena);
+        let mut rv = default_values(c.arena());
         for (s, v) in c.dynamics.q.iter().zip(q) {
             rv[s.index()] = Some(v);
         }

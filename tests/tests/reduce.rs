@@ -21,7 +21,7 @@ fn sym(a: &mut Arena, name: &str) -> ExprId {
 }
 
 struct Sagittal {
-    d: pdac_codegen::Dynamics,
+    arena: Arena,
     r: Reduced,
     /// E₁ … E₄ of Eqs. (25), (27).
     e: [ExprId; 4],
@@ -40,9 +40,9 @@ fn sagittal_on(
     range: (f64, f64),
 ) -> Result<Sagittal, ReduceError> {
     let robot = load(&root().join("robots/gorilla2/sagittal.urdf"));
-    let mut d = derive(&robot, ParamMode::Symbolic);
+    let (mut arena, mut d) = derive(&robot, ParamMode::Symbolic);
     let all = d.outputs();
-    let a = &mut d.arena;
+    let a = &mut arena;
     // The paper writes l₁ for both hip offsets.
     let zt = a.find_symbol("z_hip_trunk").unwrap();
     let l1 = sym(a, "z_hip_swing");
@@ -55,13 +55,13 @@ fn sagittal_on(
         }
         d.gravity[i] = renamed[n * n + i];
     }
-    let a = &mut d.arena;
     let theta = a.var("theta");
     let beta = a.param("beta", 0.0);
     let q = interlock(a, theta, beta);
     let ts = a.find_symbol("theta").unwrap();
     let r = reduce(
-        &mut d,
+        a,
+        &d,
         0,
         &Interlock {
             theta: ts,
@@ -69,7 +69,6 @@ fn sagittal_on(
             range,
         },
     )?;
-    let a = &mut d.arena;
     let [m1, a1, j1] = ["m_stance_leg", "cz_stance_leg", "Iyy_stance_leg"].map(|s| sym(a, s));
     let [m2, cz2, j2] = ["m_swing_leg", "cz_swing_leg", "Iyy_swing_leg"].map(|s| sym(a, s));
     let [m3, a3] = ["m_trunk", "cz_trunk"].map(|s| sym(a, s));
@@ -93,7 +92,7 @@ fn sagittal_on(
     let ks = a.sum(&k);
     let e4 = a.mul(ks, g);
     Ok(Sagittal {
-        d,
+        arena,
         r,
         e: [e1, e2, e3, e4],
         theta,
@@ -114,7 +113,7 @@ fn exact(r: &Reduced) -> ExprId {
 
 /// Eq. (29) without C_s, with its sin(γθ)/2 read as θ·sin γ/2 (`corrected`) or as printed.
 fn eq29(s: &mut Sagittal, corrected: bool) -> ExprId {
-    let a = &mut s.d.arena;
+    let a = &mut s.arena;
     let [e1, e2, e3, e4] = s.e;
     let (t, g) = (s.theta, s.gamma);
     let first = if corrected {
@@ -149,7 +148,7 @@ fn eq29(s: &mut Sagittal, corrected: bool) -> ExprId {
 #[test]
 fn reduced_m_and_g_are_eqs_24_to_27() {
     let mut s = sagittal(paper_interlock).unwrap();
-    let a = &mut s.d.arena;
+    let a = &mut s.arena;
     // With β = 0, as the paper's Eqs. (24)-(27) assume.
     let beta = a.find_symbol("beta").unwrap();
     let zero = a.zero();
@@ -181,7 +180,7 @@ fn d_is_eq_29_with_its_misprint_corrected() {
     let d = exact(&s.r);
     let corrected = eq29(&mut s, true);
     let printed = eq29(&mut s, false);
-    let a = &mut s.d.arena;
+    let a = &mut s.arena;
     let beta = a.find_symbol("beta").unwrap();
     let zero = a.zero();
     let d0 = a.subs(d, &HashMap::from([(beta, zero)]));
@@ -201,7 +200,7 @@ fn d_is_eq_29_with_its_misprint_corrected() {
 }
 
 fn eval_at(s: &Sagittal, es: &[ExprId], theta: f64, beta: f64) -> Vec<f64> {
-    let a = &s.d.arena;
+    let a = &s.arena;
     let tape = Tape::new(a, es);
     let mut v = default_values(a);
     v[a.find_symbol("theta").unwrap().index()] = Some(theta);
@@ -218,8 +217,8 @@ proptest! {
     fn d_is_the_antiderivative_of_m_g(theta in -0.35f64..0.35, beta in -0.1f64..0.1) {
         let mut s = sagittal(paper_interlock).unwrap();
         let d = exact(&s.r);
-        let ts = s.d.arena.find_symbol("theta").unwrap();
-        let dd = s.d.arena.diff(d, ts);
+        let ts = s.arena.find_symbol("theta").unwrap();
+        let dd = s.arena.diff(d, ts);
         let v = eval_at(&s, &[dd, s.r.m, s.r.g, d], theta, beta);
         let mg = v[1] * v[2];
         prop_assert!((v[0] - mg).abs() <= 1e-10 * mg.abs().max(1.0), "D' {} vs MG {mg}", v[0]);

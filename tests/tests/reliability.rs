@@ -170,8 +170,8 @@ fn urdf_huge_finite_values_give_an_error_not_infinity() {
         <joint name="shoulder" type="continuous"><parent link="base"/><child link="arm"/>
           <axis xyz="0 1 0"/></joint></robot>"#;
     let robot = parse_urdf(xml).expect("finite numbers are accepted");
-    let d = crate::common::derive(&robot, pdac_codegen::ParamMode::Symbolic);
-    let e = d.evaluator().eval(&[0.3], &[0.0]).expect_err("M overflows");
+    let (arena, d) = crate::common::derive(&robot, pdac_codegen::ParamMode::Symbolic);
+    let e = d.evaluator(&arena).eval(&[0.3], &[0.0]).expect_err("M overflows");
     assert!(e.to_string().contains("not finite"), "{e}");
 }
 

@@ -34,7 +34,7 @@ pub fn check_full<const N: usize>(
     q: &[f64; N],
     qd: &[f64; N],
 ) -> Result<(), TestCaseError> {
-    let want = c.dynamics.evaluator().eval(q, qd).unwrap();
+    let want = c.dynamics.evaluator(c.arena()).eval(q, qd).unwrap();
     let (m, g, cq) = (
         robot.mass_matrix(q),
         robot.gravity(q),

@@ -63,8 +63,8 @@ proptest! {
         th in prop::array::uniform3(-0.8f64..0.8),
         thd in prop::array::uniform3(-2.0f64..2.0),
     ) {
-        let d = derive(&spatial(), ParamMode::Numeric);
-        let mut e = d.evaluator();
+        let (arena, d) = derive(&spatial(), ParamMode::Numeric);
+        let mut e = d.evaluator(&arena);
         let a = sagittal_map();
         let s = e.eval(&times(&a, &th), &times(&a, &thd)).unwrap();
         let planar = pdac_generated::gorilla2_sagittal::Robot::default();
@@ -191,8 +191,8 @@ fn with_the_pitch_joints_locked_the_frontal_motion_is_the_cipms() {
     assert_close("total mass", m, 22.0, 1e-12);
     let l0 = (c[1] * c[1] + c[2] * c[2]).sqrt();
     let phi0 = c[1].atan2(c[2]);
-    let d = derive(&spatial(), ParamMode::Numeric);
-    let mut e = d.evaluator();
+    let (arena, d) = derive(&spatial(), ParamMode::Numeric);
+    let mut e = d.evaluator(&arena);
     let mut cipm = pdac_generated::gorilla2_lateral::Robot::default();
     assert!(cipm.params.set("m_body", m) && cipm.params.set("Ixx_body", j));
     for k in 0..=20 {

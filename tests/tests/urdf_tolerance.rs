@@ -59,8 +59,8 @@ fn clean() -> String {
 
 /// M, G and C of a robot at a few states.
 fn dynamics_at(robot: &Robot) -> Vec<f64> {
-    let d = derive(robot, ParamMode::Numeric);
-    let mut e = d.evaluator();
+    let (arena, d) = derive(robot, ParamMode::Numeric);
+    let mut e = d.evaluator(&arena);
     let mut out = Vec::new();
     for (q, qd) in [
         ([0.3, -0.7], [0.5, 1.1]),

@@ -74,14 +74,13 @@ pub(super) fn reduced(
 /// [M_e −Jᵀ; J 0] [q̇_e⁺; Λ] = [M_e q̇_e⁻; 0] with q̇_e⁻ = (0, 0, 0, q̇⁻), solved in place, then
 /// the relabelling q⁺ = R(q⁻), q̇⁺ = (∂R/∂q) q̇⁺.
 pub(super) fn rigid(
-    rg: &RigidInput,
+    rg: &mut RigidInput,
     n: usize,
     q_inputs: &HashMap<SymId, TokenStream>,
     params: &HashMap<SymId, Ident>,
     main: &mut Arena,
     table: &mut String,
 ) -> Result<TokenStream, EmitError> {
-    let mut ext = rg.arena.clone();
     let e = n + 3;
     let rows = rg.swing_rows.len();
     let k = e + rows;
@@ -105,7 +104,7 @@ pub(super) fn rigid(
         }
     }
     let mut ext_inputs: HashMap<SymId, TokenStream> = HashMap::new();
-    for (i, s) in rg.q.iter().enumerate() {
+    for (i, s) in rg.extended.q.iter().enumerate() {
         ext_inputs.insert(
             *s,
             if i < 3 {
@@ -116,11 +115,11 @@ pub(super) fn rigid(
             },
         );
     }
-    let mut outs: Vec<ExprId> = rg.mass_matrix.iter().flatten().copied().collect();
+    let mut outs: Vec<ExprId> = rg.extended.mass_matrix.iter().flatten().copied().collect();
     outs.extend(rg.swing_jacobian.iter().flatten());
     outs.extend(rg.stance_jacobian.iter().flatten());
     let le = lower(
-        &mut ext,
+        &mut rg.arena,
         "rigid_impact",
         "e",
         &outs,

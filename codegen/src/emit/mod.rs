@@ -91,29 +91,10 @@ pub struct PhaseInput<'a> {
     pub impact: Option<crate::reduced_impact::ReducedImpact>,
 }
 
-/// The full rigid-impact map's ingredients: the extended (floating-base) model's mass matrix and
-/// foot Jacobians, in the extended model's own arena, and the relabelling in the main arena.
-#[derive(Debug, Clone)]
-pub struct RigidInput<'a> {
-    /// The extended model's arena.
-    pub arena: &'a Arena,
-    /// Its parameters as the main model's ([`crate::walker::RigidParts::parameters`]).
-    pub parameters: &'a crate::sym::SymbolMap,
-    /// The extended model's coordinates: three base translations, then the joints.
-    pub q: Vec<SymId>,
-    /// M_e(q).
-    pub mass_matrix: Vec<Vec<ExprId>>,
-    /// Rows of the new stance (swing) foot's Jacobian that are not structurally zero.
-    pub swing_jacobian: Vec<Vec<ExprId>>,
-    /// Which world axes (0 x, 1 y, 2 z) those rows are.
-    pub swing_rows: Vec<usize>,
-    /// The old stance foot's Jacobian (three rows).
-    pub stance_jacobian: Vec<Vec<ExprId>>,
-    /// The relabelling R(q), main arena.
-    pub relabel: Vec<ExprId>,
-    /// ∂R/∂q, main arena, row-major.
-    pub relabel_jacobian: Vec<Vec<ExprId>>,
-}
+/// The full rigid-impact map's ingredients: the extended (floating-base) model and its foot
+/// Jacobians, in the extended model's own arena, and the relabelling in the main arena, as the
+/// walking stage derives them.
+pub use crate::walker::RigidParts as RigidInput;
 
 /// A named contact point of the full model and its Jacobian.
 pub use crate::walker::ContactPoint as ContactInput;
@@ -125,6 +106,9 @@ pub struct EmitInput<'a> {
     pub robot: &'a str,
     /// The command that regenerates the file, for its header.
     pub command: &'a str,
+    /// The arena of every expression of the main model below (all but the rigid impact's
+    /// extended model, which has its own): emission is the last stage, and lowers in it.
+    pub arena: Arena,
     /// The full model.
     pub dynamics: &'a Dynamics,
     /// The phases.
@@ -132,7 +116,7 @@ pub struct EmitInput<'a> {
     /// The contact points.
     pub contacts: Vec<ContactInput>,
     /// The full rigid-impact map, if the spec has the contacts and the relabelling it needs.
-    pub rigid: Option<RigidInput<'a>>,
+    pub rigid: Option<RigidInput>,
     /// The centre of mass and its Jacobian, if they are to be emitted.
     pub center_of_mass: Option<([ExprId; 3], [Vec<ExprId>; 3])>,
     /// The robot contract `pdac_runtime::Walker`, or why the robot has none (a sentence, put in
@@ -260,13 +244,15 @@ fn params_prelude(l: &Lowered) -> TokenStream {
 /// Emit the module for one robot, formatted: the parameters, the full model, the robot's points
 /// and rigid impact, the phases, the robot contracts, in that order, under a header with the
 /// table of operations per function. Each artefact is lowered and printed in its module, in
-/// that order too (lowering adds the nodes of expanded compound angles to a working copy of the
-/// arena, and the order of the nodes is the order of the programs' statements).
-pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
+/// that order too (lowering adds the nodes of expanded compound angles to the arenas of the
+/// input, which emission consumes, and the order of the nodes is the order of the programs'
+/// statements).
+pub fn emit(mut input: EmitInput) -> Result<String, EmitError> {
+    // Lowering adds to the arenas: they leave the input, which the artefacts then only read.
+    let mut arena = std::mem::take(&mut input.arena);
+    let mut rigid = input.rigid.take();
+    let (input, a) = (&input, &mut arena);
     let d = input.dynamics;
-    // A working copy: lowering adds the nodes of the expanded compound angles.
-    let mut work = d.arena.clone();
-    let a = &mut work;
     let n = d.dof();
     // Parameters: every parameter symbol of the arena, in declaration order.
     let param_fields = params::ParamFields::collect(a)?;
@@ -281,7 +267,7 @@ pub fn emit(input: &EmitInput) -> Result<String, EmitError> {
 
     let full = full::robot(d, a, &q_inputs, params, &mut table)?;
     let mut robot_fns = points::contacts(&input.contacts, a, n, &q_inputs, params, &mut table)?;
-    if let Some(rg) = &input.rigid {
+    if let Some(rg) = &mut rigid {
         robot_fns.push(impact::rigid(rg, n, &q_inputs, params, a, &mut table)?);
     }
     if let Some((com, jac)) = &input.center_of_mass {

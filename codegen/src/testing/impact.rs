@@ -47,7 +47,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::dynamics::{Dynamics, Options};
 use crate::model::Robot;
 use crate::reduce::Reduced;
-use crate::sym::{EvalError, ExprId, SymId, Tape, default_values};
+use crate::sym::{Arena, EvalError, ExprId, SymId, Tape, default_values};
 
 /// Below this reciprocal condition number (σ_min/σ_max) the contact system
 /// [M_e −Jᵀ; J 0] is reported as singular rather than solved.
@@ -390,17 +390,19 @@ impl ImpactModel {
     /// - `robot`: the robot `dynamics` was derived from (its extended model
     ///   q_e = (base_x, base_y, base_z, q), [`Robot::with_floating_translation`], is derived
     ///   here with `opts`, which should be the options `dynamics` was derived with);
-    /// - `reduced`: the reduced model of the stance phase (Eqs. 5-8), in `dynamics.arena`;
+    /// - `arena`: the arena `dynamics` was derived into (the maps' expressions are added to it);
+    /// - `reduced`: the reduced model of the stance phase (Eqs. 5-8), in `arena`;
     /// - `passive`: the passive joint's index in q (the stance ankle, τ₁ = 0, Eq. 1); the
     ///   stance foot is its origin and its world axis is the axis of the angular momenta;
     /// - `swing_link`, `swing_point`: the swing foot, a point (in the link's frame) of a URDF
     ///   link;
-    /// - `relabel`: q⁺ = R(q⁻), one expression per joint in q order, in `dynamics.arena`, of
+    /// - `relabel`: q⁺ = R(q⁻), one expression per joint in q order, in `arena`, of
     ///   the old joint coordinates and parameters only.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         robot: &Robot,
-        dynamics: &mut Dynamics,
+        arena: &mut Arena,
+        dynamics: &Dynamics,
         reduced: &Reduced,
         passive: usize,
         swing_link: &str,
@@ -431,8 +433,8 @@ impl ImpactModel {
         check_len("interlock f′(θ)", n, reduced.dq.len())?;
         // The relabelling reads old coordinates and parameters only.
         for (k, &e) in relabel.iter().enumerate() {
-            for s in dynamics.arena.free_symbols(&[e]) {
-                let sym = dynamics.arena.symbol(s);
+            for s in arena.free_symbols(&[e]) {
+                let sym = arena.symbol(s);
                 if !dynamics.q.contains(&s) && sym.default.is_none() {
                     return Err(ImpactError::Relabel {
                         joint: joint_names[k].clone(),
@@ -447,16 +449,20 @@ impl ImpactModel {
         let child = dynamics.robot().bodies[passive + 1].name.clone();
         let unknown = |e: crate::dynamics::UnknownLink| ImpactError::UnknownLink(e.0);
         let swing = dynamics
-            .link_point(swing_link, swing_point)
+            .link_point(arena, swing_link, swing_point)
             .map_err(unknown)?;
-        let stance = dynamics.link_point(&child, [0.0; 3]).map_err(unknown)?;
+        let stance = dynamics
+            .link_point(arena, &child, [0.0; 3])
+            .map_err(unknown)?;
         let axis_local = dynamics.robot().bodies[passive + 1]
             .joint
             .as_ref()
             .map(|j| j.axis)
             .expect("a non-root body has a joint");
-        let tip = dynamics.link_point(&child, axis_local).map_err(unknown)?;
-        let a = &mut dynamics.arena;
+        let tip = dynamics
+            .link_point(arena, &child, axis_local)
+            .map_err(unknown)?;
+        let a = &mut *arena;
         let axis: Vec<ExprId> = (0..3).map(|i| a.sub(tip[i], stance[i])).collect();
         let row: Vec<ExprId> = (0..n)
             .map(|j| {
@@ -480,22 +486,27 @@ impl ImpactModel {
         outs.push(passive_row);
         outs.extend(relabel);
         outs.extend(relabel_jac);
-        let state_tape = Tape::new(&dynamics.arena, &outs);
+        let state_tape = Tape::new(arena, &outs);
         let mut theta_outs = reduced.q.clone();
         theta_outs.extend(&reduced.dq);
         theta_outs.push(reduced.m);
-        let theta_tape = Tape::new(&dynamics.arena, &theta_outs);
+        let theta_tape = Tape::new(arena, &theta_outs);
 
-        // The extended model: the same robot on a translating base.
-        let mut ext = Dynamics::derive(&robot.with_floating_translation(), opts);
+        // The extended model: the same robot on a translating base, in an arena of its own.
+        let mut ext_arena = Arena::new();
+        let ext = Dynamics::derive(&mut ext_arena, &robot.with_floating_translation(), opts);
         let big_n = ext.dof();
         check_len("joints of the extended model", n + 3, big_n)?;
-        let ext_swing = ext.link_point(swing_link, swing_point).map_err(unknown)?;
-        let ext_stance = ext.link_point(&child, [0.0; 3]).map_err(unknown)?;
-        let j_swing = ext.jacobian(ext_swing);
-        let j_stance = ext.jacobian(ext_stance);
+        let ext_swing = ext
+            .link_point(&mut ext_arena, swing_link, swing_point)
+            .map_err(unknown)?;
+        let ext_stance = ext
+            .link_point(&mut ext_arena, &child, [0.0; 3])
+            .map_err(unknown)?;
+        let j_swing = ext.jacobian(&mut ext_arena, ext_swing);
+        let j_stance = ext.jacobian(&mut ext_arena, ext_stance);
         let kept_rows: Vec<usize> = (0..3)
-            .filter(|&r| j_swing[r].iter().any(|&e| !ext.arena.is_num(e, 0.0)))
+            .filter(|&r| j_swing[r].iter().any(|&e| !ext_arena.is_num(e, 0.0)))
             .collect();
         let mut ext_outs: Vec<ExprId> = ext.mass_matrix.iter().flatten().copied().collect();
         for &r in &kept_rows {
@@ -506,25 +517,25 @@ impl ImpactModel {
         }
         ext_outs.extend(ext.momentum);
         ext_outs.extend(ext_swing);
-        let ext_tape = Tape::new(&ext.arena, &ext_outs);
+        let ext_tape = Tape::new(&ext_arena, &ext_outs);
 
         Ok(ImpactModel {
             n,
             passive,
             joint_names,
             range: reduced.range,
-            values: default_values(&dynamics.arena),
+            values: default_values(arena),
             theta: reduced.theta,
             q: dynamics.q.clone(),
             qd: dynamics.qd.clone(),
             theta_tape,
             state_tape,
-            params: parameter_index(&dynamics.arena),
-            ext_values: default_values(&ext.arena),
+            params: parameter_index(arena),
+            ext_values: default_values(&ext_arena),
             ext_q: ext.q.clone(),
             ext_qd: ext.qd.clone(),
             ext_tape,
-            ext_params: parameter_index(&ext.arena),
+            ext_params: parameter_index(&ext_arena),
             kept_rows,
         })
     }

@@ -93,7 +93,9 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         ParamMode::Symbolic
     };
     let start = Instant::now();
-    let mut d = Dynamics::derive(
+    let mut arena = pdac_codegen::sym::Arena::new();
+    let d = Dynamics::derive(
+        &mut arena,
         &robot,
         &Options {
             params,
@@ -111,11 +113,11 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     println!("derived in {:.3} ms", elapsed.as_secs_f64() * 1e3);
     println!(
         "M, G, C after CSE: {}",
-        fmt_ops(&dag_ops(&d.arena, &outputs))
+        fmt_ops(&dag_ops(&arena, &outputs))
     );
     println!(
         "M, G, C as trees:  {}",
-        fmt_ops(&tree_ops(&d.arena, &outputs))
+        fmt_ops(&tree_ops(&arena, &outputs))
     );
     if a.stats {
         return Ok(());
@@ -127,17 +129,17 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
     // 16-joint chain's entries are millions as trees, and printing them took minutes).
     const PRINTABLE: f64 = 4000.0;
     let mut show = |label: String, e| {
-        let tree = tree_ops(&d.arena, &[e]).total();
+        let tree = tree_ops(&arena, &[e]).total();
         let text = if tree > PRINTABLE {
             format!(
                 "<{} ops after CSE, {tree} as a tree: too long to read as an equation (the \
                  emitted code shares the common subexpressions)>",
-                dag_ops(&d.arena, &[e]).total()
+                dag_ops(&arena, &[e]).total()
             )
         } else {
-            match d.arena.simplify_trig(e, &opts) {
-                Ok(s) => d.arena.to_text(s),
-                Err(_) => format!("<{} ops after CSE>", dag_ops(&d.arena, &[e]).total()),
+            match arena.simplify_trig(e, &opts) {
+                Ok(s) => arena.to_text(s),
+                Err(_) => format!("<{} ops after CSE>", dag_ops(&arena, &[e]).total()),
             }
         };
         println!("{label} = {text}");

@@ -155,8 +155,9 @@ fn run_full(a: &EvalArgs, urdf: &std::path::Path) -> Result<(), CliError> {
         Some(t) => parse_joint_vector("--qd", t, &joints)?,
         None => vec![0.0; joints.len()],
     };
-    let dynamics = Dynamics::derive(&robot, &opts);
-    let state = dynamics.evaluator().eval(&q, &qd)?;
+    let mut arena = pdac_codegen::sym::Arena::new();
+    let dynamics = Dynamics::derive(&mut arena, &robot, &opts);
+    let state = dynamics.evaluator(&arena).eval(&q, &qd)?;
     if a.json {
         let out = serde_json::json!({
             "joints": joints,

@@ -37,7 +37,7 @@ use nalgebra::DMatrix;
 
 use pdac_codegen::dynamics::{Dynamics, Evaluator, Options};
 use pdac_codegen::model::Robot;
-use pdac_codegen::sym::{SymId, Tape, default_values};
+use pdac_codegen::sym::{Arena, SymId, Tape, default_values};
 use pdac_runtime::ReducedModel;
 
 use crate::plant::{Contact, FallReason, Plant, Sample};
@@ -234,7 +234,8 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         theta_dot0: f64,
         roll: (f64, f64),
     ) -> Result<Self, SpatialPlantError> {
-        let mut dynamics = Dynamics::derive(tree, opts);
+        let mut arena = Arena::new();
+        let dynamics = Dynamics::derive(&mut arena, tree, opts);
         let n = dynamics.dof();
         views
             .check(n, N)
@@ -254,32 +255,34 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             }
         };
         let p = dynamics
-            .link_point(&legs.swing_link, legs.swing_point)
+            .link_point(&mut arena, &legs.swing_link, legs.swing_point)
             .map_err(SpatialImpactError::from)?;
-        let [_, _, jz] = dynamics.jacobian(p);
+        let [_, _, jz] = dynamics.jacobian(&mut arena, p);
         // J̇_z q̇ = Σᵢⱼ ∂²z/∂qᵢ∂qⱼ q̇ᵢ q̇ⱼ.
         let (qs, qds) = (dynamics.q.clone(), dynamics.qd.clone());
         let mut terms = Vec::new();
         for (i, &ji) in jz.iter().enumerate() {
             for (j, &qj) in qs.iter().enumerate() {
-                let d = dynamics.arena.diff(ji, qj);
-                let (vi, vj) = (dynamics.arena.sym(qds[i]), dynamics.arena.sym(qds[j]));
-                let t = dynamics.arena.mul(vi, vj);
-                terms.push(dynamics.arena.mul(d, t));
+                let d = arena.diff(ji, qj);
+                let (vi, vj) = (arena.sym(qds[i]), arena.sym(qds[j]));
+                let t = arena.mul(vi, vj);
+                terms.push(arena.mul(d, t));
             }
         }
-        let hz = dynamics.arena.sum(&terms);
+        let hz = arena.sum(&terms);
         let mut outputs = p.to_vec();
         outputs.extend(&jz);
         outputs.push(hz);
         let swing = (
-            Tape::new(&dynamics.arena, &outputs),
-            default_values(&dynamics.arena),
+            Tape::new(&arena, &outputs),
+            default_values(&arena),
             qs,
             qds,
         );
-        let model = dynamics.evaluator();
-        let floating = Dynamics::derive(&with_floating_base(tree), opts).evaluator();
+        let model = dynamics.evaluator(&arena);
+        let mut floating_arena = Arena::new();
+        let floating = Dynamics::derive(&mut floating_arena, &with_floating_base(tree), opts)
+            .evaluator(&floating_arena);
         let impact = SpatialImpactModel::new(tree, legs, opts)?;
         let phase = robot.phase();
         let s0 = phase.q(theta0);

@@ -64,11 +64,13 @@ fn main() {
                 params: mode,
                 ..Options::default()
             };
-            let dynamics = Dynamics::derive(&robot, &opts);
+            let mut arena = pdac_codegen::sym::Arena::new();
+            let dynamics = Dynamics::derive(&mut arena, &robot, &opts);
             let command = format!("bench/compare (pdac-compare-gen) for {name}");
-            let source = emit(&EmitInput {
+            let source = emit(EmitInput {
                 robot: name,
                 command: &command,
+                arena,
                 dynamics: &dynamics,
                 phases: Vec::new(),
                 contacts: Vec::new(),

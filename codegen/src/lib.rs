@@ -1,30 +1,30 @@
 //! The pdac compiler: from a URDF and an interlocking spec to the robot's dynamics, derived
 //! symbolically, reduced to PDAC's one degree of freedom and emitted as allocation-free Rust.
 //!
-//! The pipeline, one module a stage, in order:
+//! The pipeline, one module a stage, in order, each with what it takes and returns (`A` is the
+//! pipeline's one [`sym::Arena`]):
 //!
-//! 1. [`input`] reads files (regular files only, bounded);
-//! 2. [`urdf`] is the front end: the pre-scan, strict about what the dynamics reads and
-//!    tolerant about the rest, then the validated tree of [`model`]; [`spec`] parses the
-//!    interlocking spec;
-//! 3. [`dynamics`] derives M(q), G(q), C(q,q̇)q̇, link points and their Jacobians on [`sym`], the
-//!    computer-algebra core;
-//! 4. [`compile`] is the one entry point of the pipeline ([`compile::compile`]): it checks the
-//!    spec against the robot and runs [`reduce`] (M(θ), G(θ), Eqs. 7-8) and [`integrate`]
-//!    (D(θ), Eqs. 9-11) on each phase; every refusal is a typed diagnostic of [`diagnostics`],
-//!    located in the spec or in the URDF;
-//! 5. [`reduced_impact`] derives each phase's foot-contact maps and [`walker`] the robot
-//!    contract's parts (contact points, centre of mass, the full rigid impact on the extended
-//!    model, whose own arena is read through an explicit [`sym::SymbolMap`]);
-//! 6. `lower` (internal) turns expressions into straight-line programs: common-subexpression
-//!    elimination, scheduling and operation counts, in a working copy of the model's arena;
-//! 7. [`emit`] prints those programs as Rust, one module an artefact (parameters, full model,
-//!    precomputed forms, contact points, impact maps, phases, robot contracts), and formats the
-//!    file; [`build`] runs the whole pipeline (`generate`, and the build.rs
-//!    [`build::Builder`]); [`report`] prints what was derived, for review.
+//! 1. [`input`]: a path → its text (regular files only, bounded);
+//! 2. the front end: [`urdf`] → [`Robot`] (the validated tree of [`model`]), [`spec`] → a spec;
+//! 3. [`dynamics`]: `&mut A`, `&Robot` → [`Dynamics`], the ids of M(q), G(q), C(q,q̇)q̇, …;
+//! 4. [`reduce`], [`integrate`]: `&mut A`, `&Dynamics`, interlock → [`reduce::Reduced`], Eqs. 7-11;
+//! 5. [`compile`], the driver: spec → [`compile::Compiled`] (owns `A`) or [`diagnostics`], via 3-4;
+//! 6. [`walker`], [`reduced_impact`]: `Compiled` (by value) → [`walker::Walking`] (owns `A` on);
+//! 7. `lower` (internal): expressions → straight-line programs (CSE, scheduling, counts);
+//! 8. [`emit`]: [`emit::EmitInput`] (by value, with `A`) → the module's text; [`build`] runs 5-8.
 //!
-//! The expressions of a model live in one arena ([`sym::Arena`]), whose canonical form's
-//! settings are fixed when it is made ([`sym::Arena::with_flatten_limit`]).
+//! Who owns what: the expressions live in one arena ([`sym`] is the computer-algebra core),
+//! append-only, whose canonical form's settings are fixed when it is made
+//! ([`sym::Arena::with_flatten_limit`]). [`compile::compile`] makes it and lends `&mut A` to
+//! each stage in turn; a stage's output ([`Dynamics`], [`reduce::Reduced`],
+//! [`compile::CompiledPhase`]) holds only ids, and no stage writes into another's output.
+//! [`compile::Compiled`] owns the arena at the end and shows it read-only
+//! ([`compile::Compiled::arena`]); the walking stage takes the compiled robot over, adds its
+//! expressions (the rigid impact's extended model lives in an arena of its own, matched to the
+//! main one by an explicit [`sym::SymbolMap`]) and hands it on in [`walker::Walking`]; emission
+//! consumes the arenas it lowers in (lowering adds the nodes of expanded compound angles).
+//! [`report`] prints what was derived, for review, from a copy. Used alone,
+//! [`Dynamics::derive`] builds into the caller's arena, as in the example below.
 //!
 //! [`testing`] holds what is not a stage: the numeric oracle of the impact maps and the
 //! synthetic robots of the benchmarks and tests.

@@ -22,9 +22,9 @@ use std::path::{Path, PathBuf};
 use crate::compile::{Compiled, compile};
 use crate::diagnostics::Diagnostics;
 use crate::emit::{EmitInput, PhaseInput, emit};
-use crate::walker::Walking;
 use crate::spec::load_spec;
 use crate::urdf::InertiaPolicy;
+use crate::walker::Walking;
 
 /// Why generation failed.
 #[derive(Debug, thiserror::Error)]

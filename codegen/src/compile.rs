@@ -162,8 +162,11 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             .is_some_and(|s| arena.symbol(s).default.is_some())
             || spec.parameters.iter().any(|(n, _)| n.value == *name);
         if !known {
-            let mut names: Vec<String> =
-                dynamics.parameters(&arena).into_iter().map(|(n, _)| n).collect();
+            let mut names: Vec<String> = dynamics
+                .parameters(&arena)
+                .into_iter()
+                .map(|(n, _)| n)
+                .collect();
             names.extend(spec.parameters.iter().map(|(n, _)| n.value.clone()));
             errors.push(SpecError::at(
                 Kind::UnknownParameter,
@@ -244,9 +247,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
             continue;
         }
         match arena.find_symbol(name) {
-            Some(s) if arena.symbol(s).default.is_some() => {
-                arena.set_default(s, *value)
-            }
+            Some(s) if arena.symbol(s).default.is_some() => arena.set_default(s, *value),
             _ => errors.push(SpecError::whole(
                 Kind::UnknownParameter,
                 format!("--set: '{name}' is not a parameter of the model"),
@@ -264,12 +265,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
     for phase in &spec.phases {
         for (_, expr) in &phase.interlock {
             errors.extend(vanishing_divisors(
-                &spec,
-                &table,
-                &mut arena,
-                theta,
-                phase,
-                expr,
+                &spec, &table, &mut arena, theta, phase, expr,
             ));
         }
     }
@@ -287,9 +283,7 @@ pub fn compile(spec: Spec, overrides: &[(String, f64)]) -> Result<Compiled, Diag
         match reduce(&mut arena, &dynamics, passive, &interlock) {
             Ok(reduced) => {
                 let d_normalized = match reduced.d {
-                    Antiderivative::Exact(d) => {
-                        Some(normalize(&mut arena, d, theta, range))
-                    }
+                    Antiderivative::Exact(d) => Some(normalize(&mut arena, d, theta, range)),
                     Antiderivative::Chebyshev(_) => None,
                 };
                 phases.push(CompiledPhase {

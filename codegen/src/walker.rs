@@ -252,8 +252,12 @@ fn rigid_parts(a: &mut Arena, c: &Compiled) -> Option<RigidParts> {
         &c.robot.with_floating_translation(),
         &Options::default(),
     );
-    let sw = ext.link_point(&mut ext_arena, &swing_link, swing_point).ok()?;
-    let st = ext.link_point(&mut ext_arena, &stance_link, stance_point).ok()?;
+    let sw = ext
+        .link_point(&mut ext_arena, &swing_link, swing_point)
+        .ok()?;
+    let st = ext
+        .link_point(&mut ext_arena, &stance_link, stance_point)
+        .ok()?;
     let jsw = ext.jacobian(&mut ext_arena, sw);
     let jst = ext.jacobian(&mut ext_arena, st);
     let mut swing_jacobian = Vec::new();

@@ -217,8 +217,8 @@ impl SpatialRobot {
             .map(|p| p.inertial.mass)
             .sum();
         let mut arena = pdac_codegen::sym::Arena::new();
-        let mut model = pdac_codegen::dynamics::Dynamics::derive(&mut arena, &tree, &options)
-            .evaluator(&arena);
+        let mut model =
+            pdac_codegen::dynamics::Dynamics::derive(&mut arena, &tree, &options).evaluator(&arena);
 
         let mut views = Views {
             sagittal_map,

@@ -59,15 +59,8 @@ fn build(robot: &Robot, swing_link: &str, range: (f64, f64)) -> Result<Reference
         params: ParamMode::Symbolic,
         ..Options::default()
     };
-    let model = ImpactModel::new(
-        robot, a, &d, &r, 0, swing_link, [0.0; 3], &relabel, &opts,
-    )?;
-    Ok(Reference {
-        arena,
-        d,
-        r,
-        model,
-    })
+    let model = ImpactModel::new(robot, a, &d, &r, 0, swing_link, [0.0; 3], &relabel, &opts)?;
+    Ok(Reference { arena, d, r, model })
 }
 
 fn reference() -> Reference {

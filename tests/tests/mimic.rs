@@ -11,8 +11,8 @@
 //!   branch, multipliers other than ±1, and link-point Jacobians (J = J_full S).
 
 use pdac_codegen::dynamics::{Dynamics, MimicMode, Options, ParamMode};
-use pdac_codegen::sym::Arena;
 use pdac_codegen::model::CoupledCoordinate;
+use pdac_codegen::sym::Arena;
 use pdac_codegen::{Robot, parse_urdf};
 use serde_json::Value;
 

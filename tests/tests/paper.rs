@@ -149,10 +149,10 @@ fn simplified_m11_has_exactly_the_terms_of_eq_17() {
     // no θ₁ and no leftover sin²+cos² pairs.
     let mut p = paper();
     let (m, _) = derived(&mut p);
-    let s =
-        p.arena
-            .simplify_trig(m[0], &Default::default())
-            .expect("small");
+    let s = p
+        .arena
+        .simplify_trig(m[0], &Default::default())
+        .expect("small");
     let text = p.arena.to_text(s);
     let terms = match p.arena.node(s) {
         Node::Add(ts) => ts.len(),

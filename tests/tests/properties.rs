@@ -178,7 +178,9 @@ proptest! {
 #[test]
 fn unknown_link_point_is_an_error() {
     let (mut arena, d) = derive(&load(&golden("pend2.urdf")), ParamMode::Numeric);
-    let e = d.link_point(&mut arena, "no_such_link", [0.0; 3]).unwrap_err();
+    let e = d
+        .link_point(&mut arena, "no_such_link", [0.0; 3])
+        .unwrap_err();
     assert!(e.to_string().contains("no_such_link"));
 }
 
@@ -190,7 +192,9 @@ fn swing_foot_is_where_the_paper_puts_it() {
         &load(&root().join("robots/gorilla2/sagittal.urdf")),
         ParamMode::Symbolic,
     ));
-    let p = d.d.link_point(&mut d.arena, "swing_foot", [0.0; 3]).expect("swing_foot");
+    let p =
+        d.d.link_point(&mut d.arena, "swing_foot", [0.0; 3])
+            .expect("swing_foot");
     let (t1, t2) = (0.2, 0.5);
     let r = eval(&d, &p, &[t1, t2, 0.1], &[]);
     let (l1, l2) = (0.5, 0.5);

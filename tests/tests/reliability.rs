@@ -171,7 +171,10 @@ fn urdf_huge_finite_values_give_an_error_not_infinity() {
           <axis xyz="0 1 0"/></joint></robot>"#;
     let robot = parse_urdf(xml).expect("finite numbers are accepted");
     let (arena, d) = crate::common::derive(&robot, pdac_codegen::ParamMode::Symbolic);
-    let e = d.evaluator(&arena).eval(&[0.3], &[0.0]).expect_err("M overflows");
+    let e = d
+        .evaluator(&arena)
+        .eval(&[0.3], &[0.0])
+        .expect_err("M overflows");
     assert!(e.to_string().contains("not finite"), "{e}");
 }
 

@@ -111,10 +111,7 @@ pub fn run(a: &DeriveArgs) -> Result<(), CliError> {
         d.joint_names.join(", ")
     );
     println!("derived in {:.3} ms", elapsed.as_secs_f64() * 1e3);
-    println!(
-        "M, G, C after CSE: {}",
-        fmt_ops(&dag_ops(&arena, &outputs))
-    );
+    println!("M, G, C after CSE: {}", fmt_ops(&dag_ops(&arena, &outputs)));
     println!(
         "M, G, C as trees:  {}",
         fmt_ops(&tree_ops(&arena, &outputs))

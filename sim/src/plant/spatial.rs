@@ -273,12 +273,7 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
         let mut outputs = p.to_vec();
         outputs.extend(&jz);
         outputs.push(hz);
-        let swing = (
-            Tape::new(&arena, &outputs),
-            default_values(&arena),
-            qs,
-            qds,
-        );
+        let swing = (Tape::new(&arena, &outputs), default_values(&arena), qs, qds);
         let model = dynamics.evaluator(&arena);
         let mut floating_arena = Arena::new();
         let floating = Dynamics::derive(&mut floating_arena, &with_floating_base(tree), opts)

@@ -12,7 +12,11 @@ impl Arena {
 
     /// A number to 15 significant digits (f64's `DIGITS`: every 15-digit decimal survives the
     /// round trip through f64), so that the noise of arithmetic on decimal inputs does not show:
-    /// 0.1 − 0.2 prints as -0.1, not -0.10000000000000009. The emitted code keeps every bit.
+    /// 0.7 − 0.8 prints as -0.1, not -0.10000000000000009, and 3 · 0.2 (the derivative of a spec's
+    /// 0.2·θ³) as 0.6, not 0.6000000000000001. The noise itself is made where the canonical form
+    /// folds numbers ([`Arena::sum`] adding coefficients, [`Arena::product`] multiplying them,
+    /// [`Arena::pow`]) on decimals the front ends have already rounded to f64; the emitted code
+    /// keeps every bit of those folded values.
     fn fmt_num(x: f64) -> String {
         let x = if x.is_finite() && x != 0.0 {
             format!("{x:.14e}").parse::<f64>().unwrap_or(x)

@@ -28,6 +28,16 @@
 //! [`FallReason::Flight`]; more tangential force than `friction` times the normal force is
 //! [`FallReason::Slipped`].
 //!
+//! **Disturbance hooks (the robustness studies on this plant, `pdac study --plant spatial`; off
+//! by default, and then the plant is the one without them).** [`SpatialSettings::sensing`]:
+//! the servos, the lateral placement and the constant the controller reads at a contact use
+//! the joints as sensed (the full plant's [`Sensing`]: Gaussian noise on every angle and rate
+//! drawn once per integration step, the passive pitch's bias, the angles' quantum; its contact
+//! delay is not modelled here, the touchdown is the swing foot's), the dynamics, the contact
+//! and the fall checks the true ones. [`SpatialSettings::push`]: a horizontal impulse on the
+//! whole robot, spread over its links by mass (at the centre of mass, as the full plant's
+//! push), Δq̇ = M⁻¹ J_cᵀ p with m J_c the floating model's base rows.
+//!
 //! The plant implements [`Plant`] in the sagittal robot's coordinates (s = A⁺(q − b)), so that
 //! the walk's step loop, the sagittal PDAC controller and its records run on it unchanged. Its
 //! PDAC constant is ½P² − D(θ) with P the whole robot's angular momentum about the stance
@@ -40,6 +50,7 @@ use pdac_codegen::model::Robot;
 use pdac_codegen::sym::{SymId, Tape, default_values};
 use pdac_runtime::ReducedModel;
 
+use crate::plant::full::{Sensing, SplitMix};
 use crate::plant::{Contact, FallReason, Plant, Sample};
 use crate::robot::Walker;
 use crate::separation::Views;
@@ -71,6 +82,21 @@ pub struct SpatialSettings {
     /// The walk's sagittal controller scales its impact gain by the one each contact showed
     /// ([`pdac_runtime::controller::SagittalController::set_gain_scale`]).
     pub adapt_gain: bool,
+    /// What the controllers read of the joints (module doc; default: the true state).
+    pub sensing: Sensing,
+    /// A push during the walk (module doc; default: none).
+    pub push: Option<SpatialPush>,
+}
+
+/// A horizontal impulse on the spatial plant, at the whole robot's centre of mass.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpatialPush {
+    /// The step it happens in (1-based).
+    pub step: usize,
+    /// Once θ has swept this fraction of the step from its start to θ⁻, in [0, 1).
+    pub phase: f64,
+    /// The impulse (N s) along the stance frame's x (forward) and y (lateral).
+    pub impulse: [f64; 2],
 }
 
 impl Default for SpatialSettings {
@@ -85,6 +111,8 @@ impl Default for SpatialSettings {
             record_every: 10,
             max_roll: 0.6,
             adapt_gain: true,
+            sensing: Sensing::default(),
+            push: None,
         }
     }
 }
@@ -169,6 +197,10 @@ pub struct SpatialPlant<R: Walker<N>, const N: usize> {
     /// (with a bent stance knee, c = −½ on it: the line from the ankle to the hip turns by
     /// half the knee's change for equal shank and thigh).
     pub line: Vec<(usize, f64)>,
+    /// The sensing noise's generator and the present sample's noise on (q, q̇).
+    noise: (Option<SplitMix>, Vec<f64>, Vec<f64>),
+    /// Whether the push has been applied.
+    pushed: bool,
 }
 
 /// The lateral state at the placement's decision, for [`Placement::choose`].
@@ -320,7 +352,73 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
             openings: Vec::new(),
             planned: Vec::new(),
             line: Vec::new(),
+            noise: (None, vec![0.0; n], vec![0.0; n]),
+            pushed: false,
         })
+    }
+
+    /// The joints as the controllers read them ([`SpatialSettings::sensing`]): the present
+    /// sample's noise, the passive pitch's bias, the angles' quantum.
+    fn sense(&self, q: &[f64], qd: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let sens = &self.settings.sensing;
+        let (mut qs, mut qds) = (q.to_vec(), qd.to_vec());
+        if !sens.is_active() {
+            return (qs, qds);
+        }
+        for i in 0..self.n {
+            qs[i] += self.noise.1[i];
+            if i == self.views.sagittal_passive {
+                qs[i] += sens.ankle_bias;
+            }
+            if sens.quantum > 0.0 {
+                qs[i] = (qs[i] / sens.quantum).round() * sens.quantum;
+            }
+            qds[i] += self.noise.2[i];
+        }
+        (qs, qds)
+    }
+
+    /// A new sensor sample's noise (nothing drawn without noise).
+    fn draw_noise(&mut self) {
+        let sens = self.settings.sensing;
+        if sens.encoder_noise == 0.0 && sens.velocity_noise == 0.0 {
+            return;
+        }
+        let rng = self.noise.0.get_or_insert(SplitMix(sens.seed));
+        for i in 0..self.n {
+            self.noise.1[i] = sens.encoder_noise * rng.normal();
+            self.noise.2[i] = sens.velocity_noise * rng.normal();
+        }
+    }
+
+    /// The [`SpatialPush`]'s impulse p = (pₓ, p_y) on the present state: Δq̇ = M⁻¹ J_cᵀ p,
+    /// m J_c the x and y base rows of the floating model's M (the base's translations move
+    /// every link alike), m its base's own entry.
+    fn apply_push(&mut self, p: [f64; 2]) -> Result<(), FallReason> {
+        let n = self.n;
+        let mut qe = vec![0.0; n + 4];
+        qe[4..].copy_from_slice(&self.q);
+        let mut qde = vec![0.0; n + 4];
+        qde[4..].copy_from_slice(&self.qd);
+        let fl = self
+            .floating
+            .eval(&qe, &qde)
+            .map_err(|_| FallReason::NumericalFailure)?;
+        let mass = fl.mass_matrix[0][0];
+        let rhs = nalgebra::DVector::from_fn(n, |j, _| {
+            (fl.mass_matrix[0][4 + j] * p[0] + fl.mass_matrix[1][4 + j] * p[1]) / mass
+        });
+        let s = self
+            .model
+            .get_mut()
+            .eval(&self.q, &self.qd)
+            .map_err(|_| FallReason::NumericalFailure)?;
+        let m = DMatrix::from_fn(n, n, |i, j| s.mass_matrix[i][j]);
+        let dqd = m.lu().solve(&rhs).ok_or(FallReason::NumericalFailure)?;
+        for (v, d) in self.qd.iter_mut().zip(dqd.iter()) {
+            *v += d;
+        }
+        Ok(())
     }
 
     /// The placement's decision ([`Placement`]) once the step's progress has reached its
@@ -496,6 +594,8 @@ impl<R: Walker<N>, const N: usize> SpatialPlant<R, N> {
     ) -> Option<(Vec<f64>, f64)> {
         let n = self.n;
         let s = self.model.get_mut().eval(q, qd).ok()?;
+        // The dynamics are the true state's; the servos read the sensed one.
+        let (q, qd) = &self.sense(q, qd);
         let (theta, theta_dot) = self.theta_of(q, qd);
         let (mut qt, u, w) = self.targets(theta, span);
         let (pitch, roll) = (self.views.sagittal_passive, self.views.lateral_joint);
@@ -698,13 +798,15 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
         self.theta_of(&self.q, &self.qd).0
     }
 
+    /// As the controller reads it: from the sensed joints ([`SpatialSettings::sensing`]).
     fn measured_constant(&self) -> f64 {
         let p = self.views.sagittal_passive;
-        let l: f64 = match self.model.borrow_mut().eval(&self.q, &self.qd) {
-            Ok(s) => (0..self.n).map(|j| s.mass_matrix[p][j] * self.qd[j]).sum(),
+        let (q, qd) = self.sense(&self.q, &self.qd);
+        let l: f64 = match self.model.borrow_mut().eval(&q, &qd) {
+            Ok(s) => (0..self.n).map(|j| s.mass_matrix[p][j] * qd[j]).sum(),
             Err(_) => return f64::NAN,
         };
-        0.5 * l * l - self.phase.d(self.theta())
+        0.5 * l * l - self.phase.d(self.theta_of(&q, &qd).0)
     }
 
     fn sample(&self, step: usize) -> Sample<N> {
@@ -772,6 +874,14 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
         let c_before;
         let mut count = 0usize;
         loop {
+            if let Some(p) = st.push.filter(|p| !self.pushed && p.step == step) {
+                let theta = self.theta();
+                if theta - theta_start >= p.phase * (theta_minus - theta_start) {
+                    self.pushed = true;
+                    self.apply_push(p.impulse)?;
+                }
+            }
+            self.draw_noise();
             let (q, qd) = (self.q.clone(), self.qd.clone());
             let (theta, theta_dot) = self.theta_of(&q, &qd);
             if !(lo..=hi).contains(&theta) {
@@ -791,7 +901,9 @@ impl<R: Walker<N>, const N: usize> Plant<N> for SpatialPlant<R, N> {
             let lat = self.views.lateral_joint;
             self.lateral_lowest = self.lateral_lowest.min(q[lat] + self.views.lateral_rest);
             if !self.placed {
-                self.place(&q, &qd, theta, theta_dot, span)?;
+                let (sq, sqd) = self.sense(&q, &qd);
+                let (s_theta, s_theta_dot) = self.theta_of(&sq, &sqd);
+                self.place(&sq, &sqd, s_theta, s_theta_dot, span)?;
             }
             // The stance contact at this state.
             let (qdd, peak) = self

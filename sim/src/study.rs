@@ -31,6 +31,27 @@
 //!   differences, its eigenvalues, the derivative of the measured constant's map, the reduced
 //!   model's eigenvalue ([`walk::stability`]) beside them, and the largest ΔC either way that the
 //!   stabiliser recovers from (bisection).
+//!
+//! **On the spatial plant** ([`StudyPlant::Spatial`], [`run_spatial`]; `docs/ROBUSTNESS.md`,
+//! "Robustness on the spatial plant") the model-error, sensing and push studies walk the 3-D
+//! tree ([`crate::walk_spatial::walk_spatial`], the lateral plane placed by the lateral robot
+//! with the spatial robot's CIPM, from the lateral design's release at rest) with the same
+//! draws from the same seeds, except what the 3-D plant does not model:
+//! - the nominal spatial walk completes [`SPATIAL_NOMINAL_STEPS`] steps of the reference
+//!   command and falls in the next, so a spatial walk **survives** when it completes its
+//!   `steps`, at most that many (default: all of them), without a fall;
+//! - model error perturbs the tree's links ([`perturbed_tree`]): the links the relabelling
+//!   swaps (the legs, one hardware) share the legs' errors of mass and inertia, the link it maps
+//!   to itself (the trunk) has the trunk's of mass, COM offset and inertia; the leg length and
+//!   the legs' COM are drawn but not applied (the 3-D geometry stays; a leg link's COM offset is
+//!   in opposite frames in stance and in swing, so scaling it would make the relabelled legs
+//!   two different bodies), and not listed;
+//! - sensing perturbs what the controllers read ([`crate::plant::spatial::SpatialSettings`]'s
+//!   `sensing`: the servos, the lateral placement, the constant at the contacts); the contact
+//!   delay is drawn but not applied (the touchdown is the swing foot's), and not listed;
+//! - a push is an impulse at the centre of mass, sagittal (±8 N·s) or lateral (±4 N·s,
+//!   [`PushDirection`]), in a random step of 2 to `steps − 2` (the spatial walk has no steady
+//!   gait to wait for).
 
 use nalgebra::DMatrix;
 use pdac_runtime::ReducedModel;
@@ -40,11 +61,16 @@ use serde_json::Value;
 
 use pdac_runtime::math::Echo;
 
+use pdac_codegen::model::Robot as Tree;
+use pdac_runtime::LateralWalker;
+
 use crate::plant::FallReason;
 use crate::plant::full::{KICK_JOINTS, Kick, Push, Sensing};
 use crate::plant::reduced::ImpactGain;
+use crate::plant::spatial::{SpatialPush, SpatialSettings};
 use crate::robot::Walker;
 use crate::walk::{self, Command, PlantKind, WalkOptions};
+use crate::walk_spatial::{SpatialLateral, SpatialRobot, walk_spatial};
 
 /// The kinds of study; in the JSON by their CLI names (`"model-error"`, `"sensing"`, `"push"`,
 /// `"stability"`).
@@ -140,6 +166,230 @@ impl std::fmt::Display for StudyGain {
     }
 }
 
+/// The plant a study walks; in the JSON by its CLI name (`"full"`, `"spatial"`; a file without
+/// it: `"full"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StudyPlant {
+    /// The planar full plant of the sagittal robot ([`PlantKind::Full`]).
+    #[default]
+    Full,
+    /// The 3-D tree of the spatial robot ([`crate::plant::spatial::SpatialPlant`]).
+    Spatial,
+}
+
+impl StudyPlant {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            StudyPlant::Full => "full",
+            StudyPlant::Spatial => "spatial",
+        }
+    }
+}
+
+/// The direction of a push study's impulse; in the JSON by its CLI name (`"sagittal"`,
+/// `"lateral"`; a file without it: `"sagittal"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PushDirection {
+    /// Forward or backward (± x), up to ±8 N·s.
+    #[default]
+    Sagittal,
+    /// Sideways (± y of the stance frame), up to ±4 N·s: the spatial plant only (the full
+    /// plant is planar).
+    Lateral,
+}
+
+impl PushDirection {
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PushDirection::Sagittal => "sagittal",
+            PushDirection::Lateral => "lateral",
+        }
+    }
+
+    /// The largest impulse of a trial before `scale` (N·s).
+    pub fn max_impulse(self) -> f64 {
+        match self {
+            PushDirection::Sagittal => 8.0,
+            PushDirection::Lateral => 4.0,
+        }
+    }
+}
+
+/// The steps the unperturbed spatial walk completes of the reference command (it falls in the
+/// next, `docs/SEPARATION.md`): the longest horizon of a study on the spatial plant.
+pub const SPATIAL_NOMINAL_STEPS: usize = 8;
+
+/// Why a study's settings are not ones the command line allows ([`StudyConfig::check`]),
+/// each named by its JSON field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyConfigError {
+    /// A count above its limit.
+    #[error("{field}: at most {max}, got {got}")]
+    TooLarge {
+        /// The JSON field.
+        field: &'static str,
+        /// The limit.
+        max: usize,
+        /// The value.
+        got: usize,
+    },
+    /// No walk per map cell.
+    #[error("map_reps: at least 1, got 0")]
+    NoMapReps,
+    /// Steps outside [`MIN_STEPS`]..=[`walk::MAX_STEPS`].
+    #[error("steps: must be in [{MIN_STEPS}, {max}], got {0}", max = walk::MAX_STEPS)]
+    Steps(usize),
+    /// An integration step outside [`walk::MIN_DT`]..=[`MAX_DT`].
+    #[error("dt: must be in [{min:e}, {MAX_DT}] s, got {got}", min = walk::MIN_DT, got = Echo(*.0))]
+    Dt(f64),
+    /// A scale outside [0, [`MAX_SCALE`]].
+    #[error("scale: must be in [0, {MAX_SCALE}], got {got}", got = Echo(*.0))]
+    Scale(f64),
+    /// More integration steps a walk than a walk may take.
+    #[error(
+        "steps: {steps} steps of {period} s at dt {dt_} s are about {work:.1e} integration \
+         steps a walk, more than the {max} a walk may take",
+        dt_ = Echo(*dt),
+        max = Echo(walk::MAX_INTEGRATION_STEPS)
+    )]
+    TooMuchWork {
+        /// Steps.
+        steps: usize,
+        /// The command's period (s).
+        period: f64,
+        /// The integration step (s).
+        dt: f64,
+        /// The estimated integration steps.
+        work: f64,
+    },
+    /// A map for the stability study.
+    #[error("map_n: the stability study has no map, got {0}")]
+    StabilityMap(usize),
+    /// An analysis for another study.
+    #[error("analysis: only the stability study has one")]
+    AnalysisNotStability,
+    /// The stability study on the spatial plant.
+    #[error("plant: the stability study runs on the full plant only")]
+    SpatialStability,
+    /// A map on the spatial plant.
+    #[error("map_n: the spatial plant's studies have no map, got {0}")]
+    SpatialMap(usize),
+    /// A horizon past the nominal spatial walk's.
+    #[error(
+        "steps: the spatial plant's studies walk at most the {SPATIAL_NOMINAL_STEPS} steps its \
+         unperturbed walk completes, got {0}"
+    )]
+    SpatialSteps(usize),
+    /// The gait design on the spatial plant.
+    #[error("design: the spatial plant's studies start from rest on the robot's own gait")]
+    SpatialDesign,
+    /// A lateral push on the planar plant.
+    #[error("push_direction: a lateral push needs the spatial plant (the full plant is planar)")]
+    LateralOnPlanar,
+    /// A push direction for a study that does not push.
+    #[error("push_direction: only the push study pushes, this is the {0} study")]
+    NotPush(&'static str),
+}
+
+/// Why a spatial study cannot start ([`run_spatial`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyError {
+    /// The settings.
+    #[error(transparent)]
+    Config(#[from] StudyConfigError),
+    /// The settings are not the spatial plant's.
+    #[error("plant: run_spatial walks the spatial plant, the settings say '{0}'")]
+    NotSpatial(&'static str),
+    /// The spatial robot's views do not map the sagittal robot.
+    #[error(
+        "the spatial robot's views map {views} sagittal coordinates, the sagittal robot has {joints}"
+    )]
+    Views {
+        /// The views' sagittal coordinates.
+        views: usize,
+        /// The sagittal robot's joints.
+        joints: usize,
+    },
+}
+
+/// Why a study result read from a file is not one this simulator could have written
+/// ([`StudyResult::from_json`], [`StudyResult::check`]), named by its JSON field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StudyFileError {
+    /// Not of a study result's shape (serde's word for what is wrong).
+    #[error("not a study result: {0}")]
+    Shape(String),
+    /// Its settings.
+    #[error("config.{0}")]
+    Config(#[from] StudyConfigError),
+    /// Its shard, jobs or analysis (the first problem, by its place in the file).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Why shards do not merge ([`merge_named`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    /// No shards.
+    #[error("nothing to merge")]
+    Empty,
+    /// A shard that is not one this simulator could have written.
+    #[error("{name}: {error}")]
+    Part {
+        /// Its name (the file).
+        name: String,
+        /// What is wrong.
+        error: StudyFileError,
+    },
+    /// A shard of another split.
+    #[error("{name}: shard: of {got} shards, {first}'s of {n}")]
+    ShardCount {
+        /// The shard's name.
+        name: String,
+        /// Its number of shards.
+        got: usize,
+        /// The first shard's name.
+        first: String,
+        /// The first shard's number of shards.
+        n: usize,
+    },
+    /// Settings that differ from the first shard's.
+    #[error(
+        "{name}: config.{field}: differs from {first}'s (the shards of one study have the same \
+         settings)"
+    )]
+    Differs {
+        /// The shard's name.
+        name: String,
+        /// The first differing field.
+        field: &'static str,
+        /// The first shard's name.
+        first: String,
+    },
+    /// A shard given twice, by one name.
+    #[error("{name}: shard {shard} given twice")]
+    Twice {
+        /// The shard's name.
+        name: String,
+        /// Its index.
+        shard: usize,
+    },
+    /// Shards missing.
+    #[error("shards {have} of {n}: shard {missing} is missing")]
+    Missing {
+        /// The shards given, comma separated.
+        have: String,
+        /// Of how many.
+        n: usize,
+        /// The missing, comma separated.
+        missing: String,
+    },
+}
+
 /// The most random trials a study may have (each is two walks).
 pub const MAX_TRIALS: usize = 1_000_000;
 /// The most grid points per axis of a study's map.
@@ -190,6 +440,12 @@ pub struct StudyConfig {
     /// start near rest.
     #[serde(default)]
     pub design: bool,
+    /// The plant walked (a file without it: the full plant).
+    #[serde(default)]
+    pub plant: StudyPlant,
+    /// The push study's direction (a file without it: sagittal).
+    #[serde(default)]
+    pub push_direction: PushDirection,
 }
 
 /// The shard of a whole study, (0, 1).
@@ -213,6 +469,19 @@ impl StudyConfig {
             analysis: kind == StudyKind::Stability,
             bisect_iters: 20,
             design: false,
+            plant: StudyPlant::Full,
+            push_direction: PushDirection::Sagittal,
+        }
+    }
+
+    /// The defaults of a kind on the spatial plant: 1000 trials of [`SPATIAL_NOMINAL_STEPS`]
+    /// steps, no map.
+    pub fn spatial(kind: StudyKind) -> Self {
+        StudyConfig {
+            plant: StudyPlant::Spatial,
+            steps: SPATIAL_NOMINAL_STEPS,
+            map_n: 0,
+            ..StudyConfig::new(kind)
         }
     }
 
@@ -226,10 +495,11 @@ impl StudyConfig {
     /// `pdac study merge` checks every shard's with it before trusting its numbers (a shard of
     /// 10⁹ map points per axis asked `map_rates` for 10¹⁸ cells). The shard is not checked here
     /// (see [`StudyResult::from_json`]).
-    pub fn check(&self) -> Result<(), String> {
-        let at_most = |field: &str, v: usize, max: usize| {
+    pub fn check(&self) -> Result<(), StudyConfigError> {
+        use StudyConfigError as E;
+        let at_most = |field: &'static str, v: usize, max: usize| {
             if v > max {
-                Err(format!("{field}: at most {max}, got {v}"))
+                Err(E::TooLarge { field, max, got: v })
             } else {
                 Ok(())
             }
@@ -239,49 +509,49 @@ impl StudyConfig {
         at_most("map_reps", self.map_reps, MAX_MAP_REPS)?;
         at_most("bisect_iters", self.bisect_iters, MAX_BISECT_ITERS)?;
         if self.map_reps == 0 {
-            return Err("map_reps: at least 1, got 0".into());
+            return Err(E::NoMapReps);
         }
         if !(MIN_STEPS..=walk::MAX_STEPS).contains(&self.steps) {
-            return Err(format!(
-                "steps: must be in [{MIN_STEPS}, {}], got {}",
-                walk::MAX_STEPS,
-                self.steps
-            ));
+            return Err(E::Steps(self.steps));
         }
         if !(self.dt.is_finite() && (walk::MIN_DT..=MAX_DT).contains(&self.dt)) {
-            return Err(format!(
-                "dt: must be in [{:e}, {MAX_DT}] s, got {}",
-                walk::MIN_DT,
-                Echo(self.dt)
-            ));
+            return Err(E::Dt(self.dt));
         }
         if !(self.scale.is_finite() && (0.0..=MAX_SCALE).contains(&self.scale)) {
-            return Err(format!(
-                "scale: must be in [0, {MAX_SCALE}], got {}",
-                Echo(self.scale)
-            ));
+            return Err(E::Scale(self.scale));
         }
         let period = Command::default().period;
         let work = walk::integration_steps(self.steps, period, self.dt);
         if work > walk::MAX_INTEGRATION_STEPS {
-            return Err(format!(
-                "steps: {} steps of {period} s at dt {} s are about {work:.1e} integration steps \
-                 a walk, more than the {} a walk may take",
-                self.steps,
-                Echo(self.dt),
-                pdac_runtime::math::Echo(walk::MAX_INTEGRATION_STEPS)
-            ));
+            return Err(E::TooMuchWork {
+                steps: self.steps,
+                period,
+                dt: self.dt,
+                work,
+            });
         }
         if self.kind == StudyKind::Stability && self.map_n != 0 {
-            return Err(format!(
-                "map_n: the stability study has no map, got {}",
-                self.map_n
-            ));
+            return Err(E::StabilityMap(self.map_n));
         }
         if self.analysis && self.kind != StudyKind::Stability {
-            return Err("analysis: only the stability study has one".into());
+            return Err(E::AnalysisNotStability);
         }
-        Ok(())
+        if self.push_direction != PushDirection::Sagittal && self.kind != StudyKind::Push {
+            return Err(E::NotPush(self.kind.name()));
+        }
+        match self.plant {
+            StudyPlant::Full if self.push_direction == PushDirection::Lateral => {
+                Err(E::LateralOnPlanar)
+            }
+            StudyPlant::Full => Ok(()),
+            StudyPlant::Spatial if self.kind == StudyKind::Stability => Err(E::SpatialStability),
+            StudyPlant::Spatial if self.map_n != 0 => Err(E::SpatialMap(self.map_n)),
+            StudyPlant::Spatial if self.steps > SPATIAL_NOMINAL_STEPS => {
+                Err(E::SpatialSteps(self.steps))
+            }
+            StudyPlant::Spatial if self.design => Err(E::SpatialDesign),
+            StudyPlant::Spatial => Ok(()),
+        }
     }
 
     /// The first field (by its JSON name) in which two studies' settings differ.
@@ -299,6 +569,8 @@ impl StudyConfig {
             ("analysis", a.analysis == b.analysis),
             ("bisect_iters", a.bisect_iters == b.bisect_iters),
             ("design", a.design == b.design),
+            ("plant", a.plant == b.plant),
+            ("push_direction", a.push_direction == b.push_direction),
         ]
         .into_iter()
         .find(|(_, same)| !same)
@@ -578,6 +850,222 @@ fn perturbed_robot<R: Walker<N>, const N: usize>(robot: &R, e: &[(Param, f64)]) 
     out
 }
 
+/// The model error of a spatial plant's tree (module doc): the links `spatial`'s relabelling
+/// swaps (its legs, [`crate::spatial_impact::LegMap`]'s pairs of two links) get the legs'
+/// relative errors of mass, COM offset (the COM's x and z in the link's frame) and inertia, a
+/// link it maps to itself (the trunk) the trunk's; the rest (the joints' geometry) stays.
+/// (The spatial study applies no leg COM error: see the module doc.)
+pub fn perturbed_tree(spatial: &SpatialRobot, e: &[(Param, f64)]) -> Tree {
+    let get = |k: Param| e.iter().find(|(n, _)| *n == k).map_or(0.0, |(_, v)| *v);
+    let pairs = spatial.legs.rigid.iter().chain(&spatial.legs.welded);
+    let is_leg = |link: &str| {
+        pairs
+            .clone()
+            .any(|(a, b)| a != b && (a == link || b == link))
+    };
+    let is_trunk = |link: &str| pairs.clone().any(|(a, b)| a == b && a == link);
+    let mut out = spatial.tree.clone();
+    for part in out.bodies.iter_mut().flat_map(|b| b.parts.iter_mut()) {
+        let (m, c, i) = if is_leg(&part.link) {
+            (Param::LegMass, Param::LegCom, Param::LegInertia)
+        } else if is_trunk(&part.link) {
+            (Param::TrunkMass, Param::TrunkCom, Param::TrunkInertia)
+        } else {
+            continue;
+        };
+        let inertial = &mut part.inertial;
+        inertial.mass *= 1.0 + get(m);
+        // The offset in the sagittal plane (x, z; for the trunk, along it from the hips'
+        // middle): its y is where the link sits between the legs, which the relabelling
+        // mirrors (scaled, the trunk of the tree read from the other foot would be another
+        // body and the impact's match of the links fails).
+        for k in [0, 2] {
+            inertial.origin.xyz[k] *= 1.0 + get(c);
+        }
+        for x in &mut inertial.inertia {
+            *x *= 1.0 + get(i);
+        }
+    }
+    out
+}
+
+/// The spatial plant a study walks ([`run_spatial`]): the spatial robot and the lateral robot
+/// whose controller places its feet (the CIPM of the spatial robot, as
+/// `sim/examples/spatial_walk.rs` sets it up).
+#[derive(Debug, Clone, Copy)]
+pub struct SpatialStudy<'a, L> {
+    /// The spatial robot (its tree the nominal plant).
+    pub spatial: &'a SpatialRobot,
+    /// The lateral robot.
+    pub lateral: &'a L,
+}
+
+/// One walk of a spatial study: the nominal spatial robot's controllers on the disturbed plant,
+/// released at rest from the lateral design's angle.
+fn walk_spatial_once<R, L, const N: usize>(
+    robot: &R,
+    sp: &SpatialStudy<'_, L>,
+    cfg: &StudyConfig,
+    gain: ImpactGain,
+    params: &[(Param, f64)],
+) -> Outcome
+where
+    R: Walker<N> + 'static,
+    R::Planner: 'static,
+    L: LateralWalker + 'static,
+{
+    let get = |k: Param| {
+        params
+            .iter()
+            .find(|(n, _)| *n == k)
+            .map_or(0.0, |(_, x)| *x)
+    };
+    let mut settings = SpatialSettings {
+        dt: cfg.dt,
+        record_every: usize::MAX,
+        ..SpatialSettings::default()
+    };
+    let perturbed;
+    let mut spatial = sp.spatial;
+    match cfg.kind {
+        StudyKind::ModelError => {
+            perturbed = SpatialRobot {
+                tree: perturbed_tree(sp.spatial, params),
+                ..sp.spatial.clone()
+            };
+            spatial = &perturbed;
+        }
+        StudyKind::Sensing => {
+            settings.sensing = Sensing {
+                encoder_noise: get(Param::EncoderNoise),
+                velocity_noise: get(Param::VelocityNoise),
+                quantum: get(Param::Quantum),
+                ankle_bias: get(Param::AnkleBias),
+                contact_delay: 0.0,
+                seed: get(Param::NoiseSeed) as u64,
+            }
+        }
+        StudyKind::Push => {
+            let i = get(Param::Impulse);
+            settings.push = Some(SpatialPush {
+                step: get(Param::Step) as usize,
+                phase: get(Param::Phase),
+                impulse: match cfg.push_direction {
+                    PushDirection::Sagittal => [i, 0.0],
+                    PushDirection::Lateral => [0.0, i],
+                },
+            })
+        }
+        // Refused by the settings' check.
+        StudyKind::Stability => {}
+    }
+    let options = sp.spatial.lateral_options();
+    let opts = WalkOptions {
+        gain,
+        record_every: 1 << 40,
+        ..WalkOptions::default()
+    };
+    match walk_spatial(
+        robot,
+        spatial,
+        Some(SpatialLateral {
+            robot: sp.lateral,
+            options: &options,
+        }),
+        &cfg.command(),
+        &opts,
+        settings,
+        None,
+        |_| {},
+    ) {
+        Ok(w) => Outcome {
+            survived: w.fell.is_none() && w.steps.len() == cfg.steps,
+            steps: w.steps.len(),
+            fall: w.fell.map(|f| Fall::of(&f)),
+            last_step_length: w.steps.last().map_or(0.0, |s| s.step_length),
+        },
+        Err(e) => Outcome {
+            survived: false,
+            steps: 0,
+            fall: Some(Fall::WalkError(e.to_string())),
+            last_step_length: 0.0,
+        },
+    }
+}
+
+/// Run job `j` of a spatial study.
+pub fn run_spatial_job<R, L, const N: usize>(
+    robot: &R,
+    sp: &SpatialStudy<'_, L>,
+    cfg: &StudyConfig,
+    j: usize,
+) -> JobResult
+where
+    R: Walker<N> + 'static,
+    R::Planner: 'static,
+    L: LateralWalker + 'static,
+{
+    let (cell, params) = job_disturbance(cfg, j);
+    JobResult {
+        index: j,
+        cell,
+        paper: walk_spatial_once(robot, sp, cfg, ImpactGain::Paper, &params),
+        exact: walk_spatial_once(robot, sp, cfg, ImpactGain::Exact, &params),
+        params,
+    }
+}
+
+/// Run a study (its shard) on the spatial plant ([`StudyPlant::Spatial`], module doc), calling
+/// `progress` after each job: the same jobs, shards and JSON as [`run`]'s.
+pub fn run_spatial<R, L, const N: usize>(
+    robot: &R,
+    sp: &SpatialStudy<'_, L>,
+    cfg: &StudyConfig,
+    progress: impl Fn() + Sync,
+) -> Result<StudyResult, StudyError>
+where
+    R: Walker<N> + Sync + 'static,
+    R::Planner: 'static,
+    L: LateralWalker + Sync + 'static,
+{
+    if cfg.plant != StudyPlant::Spatial {
+        return Err(StudyError::NotSpatial(cfg.plant.name()));
+    }
+    cfg.check()?;
+    let views = sp.spatial.views.sagittal_map.first().map_or(0, Vec::len);
+    if views != N {
+        return Err(StudyError::Views { views, joints: N });
+    }
+    Ok(run_jobs(cfg, progress, |j| {
+        run_spatial_job(robot, sp, cfg, j)
+    }))
+}
+
+/// The jobs of a study's shard, in parallel, by index.
+fn run_jobs(
+    cfg: &StudyConfig,
+    progress: impl Fn() + Sync,
+    job: impl Fn(usize) -> JobResult + Sync,
+) -> StudyResult {
+    let (i, n) = cfg.shard;
+    let idx: Vec<usize> = (0..cfg.jobs()).filter(|j| j % n == i).collect();
+    let mut jobs: Vec<JobResult> = idx
+        .par_iter()
+        .map(|&j| {
+            let r = job(j);
+            progress();
+            r
+        })
+        .collect();
+    jobs.sort_by_key(|r| r.index);
+    StudyResult {
+        config: *cfg,
+        shards: vec![i],
+        jobs,
+        analysis: None,
+    }
+}
+
 /// The disturbance of job `j` (its named numbers and what they do).
 /// A job's map cell and named numbers.
 type JobSpec = (Option<(usize, usize)>, Vec<(Param, f64)>);
@@ -586,11 +1074,18 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
     let k = cfg.scale;
     let mut rng = Rng::new(cfg.seed.wrapping_add(j as u64));
     let ramp = Command::default().ramp_steps;
-    let first = (ramp + 1).min(cfg.steps.max(1));
-    let last = cfg.steps.saturating_sub(3).max(first);
+    let spatial = cfg.plant == StudyPlant::Spatial;
+    let (first, last) = if spatial {
+        // The spatial walk has no steady gait to wait for: any step but the last.
+        let first = 2.min(cfg.steps);
+        (first, cfg.steps.saturating_sub(2).max(first))
+    } else {
+        let first = (ramp + 1).min(cfg.steps.max(1));
+        (first, cfg.steps.saturating_sub(3).max(first))
+    };
     let p = |v: &[(Param, f64)]| v.to_vec();
     if j < cfg.trials {
-        let v: Vec<(Param, f64)> = match cfg.kind {
+        let mut v: Vec<(Param, f64)> = match cfg.kind {
             StudyKind::ModelError => p(&[
                 (Param::LegMass, rng.sym(0.2 * k)),
                 (Param::LegCom, rng.sym(0.2 * k)),
@@ -617,7 +1112,10 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
                 ])
             }
             StudyKind::Push => p(&[
-                (Param::Impulse, rng.sym(8.0 * k)),
+                (
+                    Param::Impulse,
+                    rng.sym(cfg.push_direction.max_impulse() * k),
+                ),
                 (Param::Phase, rng.unit()),
                 (Param::Step, rng.int(first, last) as f64),
             ]),
@@ -626,6 +1124,14 @@ fn job_disturbance(cfg: &StudyConfig, j: usize) -> JobSpec {
                 (Param::AfterStep, rng.int(first, last) as f64),
             ]),
         };
+        if spatial {
+            // Drawn (the same stream as the full plant's trial), not applied: the 3-D geometry
+            // stays, the touchdown is the swing foot's, and a leg link's COM offset is in a frame
+            // at its distal joint in stance and its proximal one in swing (scaled alike, the
+            // two would be different bodies, and the impact's match of the relabelled legs
+            // fails: every trial a `numerical_failure` in its first step).
+            v.retain(|(n, _)| !matches!(n, Param::LegLength | Param::LegCom | Param::ContactDelay));
+        }
         return (None, v);
     }
     let c = (j - cfg.trials) / cfg.map_reps.max(1);
@@ -978,30 +1484,15 @@ pub fn run<R: Walker<N> + Sync, const N: usize>(
     cfg: &StudyConfig,
     progress: impl Fn() + Sync,
 ) -> StudyResult {
-    let (i, n) = cfg.shard;
-    let idx: Vec<usize> = (0..cfg.jobs()).filter(|j| j % n == i).collect();
-    let mut jobs: Vec<JobResult> = idx
-        .par_iter()
-        .map(|&j| {
-            let r = run_job(robot, cfg, j);
-            progress();
-            r
-        })
-        .collect();
-    jobs.sort_by_key(|r| r.index);
-    let analysis = (cfg.analysis && i == 0)
+    let mut r = run_jobs(cfg, progress, |j| run_job(robot, cfg, j));
+    r.analysis = (cfg.analysis && cfg.shard.0 == 0)
         .then(|| analysis(robot, cfg))
         .flatten();
-    StudyResult {
-        config: *cfg,
-        shards: vec![i],
-        jobs,
-        analysis,
-    }
+    r
 }
 
 /// Merge shards of one study. Errors if their settings differ, a shard is repeated or missing.
-pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, String> {
+pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, MergeError> {
     let named: Vec<(String, StudyResult)> = parts
         .iter()
         .enumerate()
@@ -1013,10 +1504,13 @@ pub fn merge(parts: &[StudyResult]) -> Result<StudyResult, String> {
 /// [`merge`] of shards read from files, each with its file's name for the errors: every part
 /// must pass [`StudyResult::check`] (what [`StudyResult::from_json`] checks), and the parts
 /// must agree on the settings (the first field that differs is named, with both files).
-pub fn merge_named(parts: &[(String, StudyResult)]) -> Result<StudyResult, String> {
-    let (first_name, first) = parts.first().ok_or("nothing to merge")?;
+pub fn merge_named(parts: &[(String, StudyResult)]) -> Result<StudyResult, MergeError> {
+    let (first_name, first) = parts.first().ok_or(MergeError::Empty)?;
     for (name, p) in parts {
-        p.check().map_err(|e| format!("{name}: {e}"))?;
+        p.check().map_err(|error| MergeError::Part {
+            name: name.clone(),
+            error,
+        })?;
     }
     let n = first.config.shard.1;
     let mut base = first.config;
@@ -1027,21 +1521,27 @@ pub fn merge_named(parts: &[(String, StudyResult)]) -> Result<StudyResult, Strin
     for (name, p) in parts {
         let mut c = p.config;
         if c.shard.1 != n {
-            return Err(format!(
-                "{name}: shard: of {} shards, {first_name}'s of {n}",
-                c.shard.1
-            ));
+            return Err(MergeError::ShardCount {
+                name: name.clone(),
+                got: c.shard.1,
+                first: first_name.clone(),
+                n,
+            });
         }
         c.shard = (0, 1);
         if let Some(field) = base.differing_field(&c) {
-            return Err(format!(
-                "{name}: config.{field}: differs from {first_name}'s (the shards of one study \
-                 have the same settings)"
-            ));
+            return Err(MergeError::Differs {
+                name: name.clone(),
+                field,
+                first: first_name.clone(),
+            });
         }
         for s in &p.shards {
             if shards.contains(s) {
-                return Err(format!("{name}: shard {s} given twice"));
+                return Err(MergeError::Twice {
+                    name: name.clone(),
+                    shard: *s,
+                });
             }
             shards.push(*s);
         }
@@ -1057,14 +1557,11 @@ pub fn merge_named(parts: &[(String, StudyResult)]) -> Result<StudyResult, Strin
             .map(|i| i.to_string())
             .collect();
         let have: Vec<String> = shards.iter().map(|i| i.to_string()).collect();
-        return Err(if missing.is_empty() {
-            format!("shards {} of {n}: a shard is given twice", have.join(", "))
-        } else {
-            format!(
-                "shards {} of {n}: shard {} is missing",
-                have.join(", "),
-                missing.join(", ")
-            )
+        // Each shard is below n (checked) and given once (above): some are missing.
+        return Err(MergeError::Missing {
+            have: have.join(", "),
+            n,
+            missing: missing.join(", "),
         });
     }
     jobs.sort_by_key(|r| r.index);
@@ -1155,6 +1652,17 @@ pub fn map_rates(r: &StudyResult) -> Option<(Grid, Grid)> {
             .map(|r| r.iter().map(|c| rate(c.0, c.2)).collect())
             .collect(),
     ))
+}
+
+/// How many random trials completed each number of steps, `[0..=steps]`, (paper, exact).
+pub fn steps_walked(r: &StudyResult) -> (Vec<usize>, Vec<usize>) {
+    let n = r.config.steps + 1;
+    let (mut p, mut e) = (vec![0; n], vec![0; n]);
+    for j in r.jobs.iter().filter(|j| j.cell.is_none()) {
+        p[j.paper.steps.min(n - 1)] += 1;
+        e[j.exact.steps.min(n - 1)] += 1;
+    }
+    (p, e)
 }
 
 /// Fall reasons over the trials: (code, paper count, exact count).
@@ -1409,8 +1917,16 @@ struct StudyJson<'a> {
     survival: SurvivalJson,
     map: Option<MapJson>,
     falls: Vec<(String, usize, usize)>,
+    steps_walked: StepsWalkedJson,
     analysis: Option<&'a Analysis>,
     jobs: &'a [JobResult],
+}
+
+/// How many random trials completed each number of steps, 0 to `steps` (index), both gains.
+#[derive(Serialize)]
+struct StepsWalkedJson {
+    paper: Vec<usize>,
+    exact: Vec<usize>,
 }
 
 /// The random trials' survival, both gains.
@@ -1479,6 +1995,10 @@ impl<'a> StudyJson<'a> {
             },
             map,
             falls: fall_counts(r),
+            steps_walked: {
+                let (paper, exact) = steps_walked(r);
+                StepsWalkedJson { paper, exact }
+            },
             analysis: r.analysis.as_ref(),
             jobs: &r.jobs,
         }
@@ -1499,10 +2019,10 @@ struct StudyFile {
 }
 
 impl TryFrom<StudyFile> for StudyResult {
-    type Error = String;
+    type Error = StudyFileError;
 
     /// The result, if it passes [`StudyResult::check`] (and its falls are falls).
-    fn try_from(f: StudyFile) -> Result<Self, String> {
+    fn try_from(f: StudyFile) -> Result<Self, StudyFileError> {
         let config = StudyConfig {
             shard: f.shard,
             ..f.config
@@ -1512,7 +2032,8 @@ impl TryFrom<StudyFile> for StudyResult {
             .into_iter()
             .enumerate()
             .map(|(k, j)| j.read(k, config.seed))
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, _>>()
+            .map_err(StudyFileError::Invalid)?;
         let r = StudyResult {
             config,
             shards: f.shards,
@@ -1542,8 +2063,8 @@ impl StudyResult {
     /// refused with serde's word for what is wrong after `not a study result: ` (a missing
     /// field, a string for a number), one that does not pass [`StudyResult::check`] with the
     /// check's.
-    pub fn from_json(v: &Value) -> Result<Self, String> {
-        let file = StudyFile::deserialize(v).map_err(|e| format!("not a study result: {e}"))?;
+    pub fn from_json(v: &Value) -> Result<Self, StudyFileError> {
+        let file = StudyFile::deserialize(v).map_err(|e| StudyFileError::Shape(e.to_string()))?;
         StudyResult::try_from(file)
     }
 
@@ -1554,9 +2075,14 @@ impl StudyResult {
     /// its fall one the simulator writes ([`is_fall_code`]), the analysis on shard 0 of a
     /// stability study only, with a square Jacobian of at most 2·[`KICK_JOINTS`] rows. The
     /// first problem is named by its JSON field.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), StudyFileError> {
+        self.config.check()?;
+        self.check_parts().map_err(StudyFileError::Invalid)
+    }
+
+    /// [`StudyResult::check`] past the settings.
+    fn check_parts(&self) -> Result<(), String> {
         let c = &self.config;
-        c.check().map_err(|e| format!("config.{e}"))?;
         let (i, n) = c.shard;
         let jobs = c.jobs();
         if n == 0 || i >= n {

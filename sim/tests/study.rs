@@ -155,15 +155,15 @@ fn shards_read_back_are_checked() {
     r.check().expect("what run writes passes");
     let mut v = r.to_json();
     v["jobs"][0]["cell"] = serde_json::json!([5, 0]);
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(e.contains("jobs[0].cell"), "{e}");
     let mut v = r.to_json();
     v["config"]["map_n"] = 1_000_000_000u64.into();
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(e.contains("config.map_n: at most 101"), "{e}");
     let mut v = r.to_json();
     v["shard"] = serde_json::json!([1, 1u64 << 63]);
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(e.starts_with("shard:"), "{e}");
     // Its serde `Deserialize` checks it too (there is no unchecked way to read one).
     let mut v = r.to_json();
@@ -182,22 +182,22 @@ fn shards_read_back_are_checked() {
         .as_object_mut()
         .expect("an outcome")
         .remove("fall");
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(e.contains("missing field `fall`"), "{e}");
     let mut v = r.to_json();
     v["jobs"][0]["exact"]["fall"] = "flight (".into();
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(
         e.starts_with("jobs[0].exact.fall: not a fall the simulator records"),
         "{e}"
     );
     let mut v = r.to_json();
     v["jobs"][0]["params"][0][0] = "impulses".into();
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(e.starts_with("jobs[0].params: not the disturbance"), "{e}");
     let mut v = r.to_json();
     v["config"]["kind"] = "pushes".into();
-    let e = StudyResult::from_json(&v).unwrap_err();
+    let e = StudyResult::from_json(&v).unwrap_err().to_string();
     assert!(
         e.starts_with("not a study result: unknown variant `pushes`"),
         "{e}"

@@ -7,11 +7,19 @@
 //! `DIR/<kind>.json` (a shard: `DIR/<kind>.shard-i-of-n.json`) and, for a whole study, the map
 //! `DIR/<kind>-map.{svg,png}`. `pdac study merge FILE… [--out DIR] [--json]` merges the
 //! shards' JSON into the whole study's (the same as the unsharded run's).
+//!
+//! `--plant spatial` runs the model-error, sensing and push studies on the 3-D plant of
+//! `--spatial-robot` (default `robots/gorilla2/spatial.toml`; the sagittal robot the compiled-in
+//! reference one), at most 8 steps a walk (the unperturbed spatial walk's), no map;
+//! `--push-direction lateral` pushes sideways (spatial plant only). Every refused flag is a
+//! [`StudyArgError`].
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use pdac_sim::study::{self, StudyConfig, StudyKind, StudyResult};
+use pdac_sim::study::{
+    self, PushDirection, StudyConfig, StudyConfigError, StudyKind, StudyPlant, StudyResult,
+};
 use plotters::prelude::*;
 
 use crate::CliError;
@@ -31,6 +39,151 @@ pub enum KindArg {
     Stability,
     /// Merge the JSON of shards (the FILES).
     Merge,
+}
+
+/// The plant a study walks.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PlantArg {
+    /// The planar full plant of the sagittal robot.
+    Full,
+    /// The 3-D tree of `--spatial-robot`.
+    Spatial,
+}
+
+impl From<PlantArg> for StudyPlant {
+    fn from(a: PlantArg) -> Self {
+        match a {
+            PlantArg::Full => StudyPlant::Full,
+            PlantArg::Spatial => StudyPlant::Spatial,
+        }
+    }
+}
+
+/// The direction of the push study's impulse.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PushDirectionArg {
+    /// Forward or backward, up to ±8 N s.
+    Sagittal,
+    /// Sideways, up to ±4 N s (`--plant spatial` only).
+    Lateral,
+}
+
+impl From<PushDirectionArg> for PushDirection {
+    fn from(a: PushDirectionArg) -> Self {
+        match a {
+            PushDirectionArg::Sagittal => PushDirection::Sagittal,
+            PushDirectionArg::Lateral => PushDirection::Lateral,
+        }
+    }
+}
+
+/// Why `pdac study`'s flags or files are refused (printed by `main` through [`CliError`]),
+/// each naming the flag or the file.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyArgError {
+    /// `merge` without files.
+    #[error("merge: give the shards' JSON files")]
+    MergeWithoutFiles,
+    /// Files for a study.
+    #[error("only `merge` takes files")]
+    FilesWithoutMerge,
+    /// A shard's file that cannot be read or is not a study result.
+    #[error("{file}: {why}")]
+    File {
+        /// The file.
+        file: String,
+        /// Why.
+        why: String,
+    },
+    /// Shards that do not merge.
+    #[error(transparent)]
+    Merge(#[from] study::MergeError),
+    /// `--dt` out of range.
+    #[error("--dt: must be in [{min:e}, {MAX_DT}] s, got {got}", min = super::walk::MIN_DT, got = Echo(*.0))]
+    Dt(f64),
+    /// `--scale` out of range.
+    #[error("--scale: must be in [0, {MAX_SCALE}], got {got}", got = Echo(*.0))]
+    Scale(f64),
+    /// `--steps` out of range.
+    #[error("--steps: must be in [{MIN_STEPS}, {max}], got {0}", max = super::walk::MAX_STEPS)]
+    Steps(usize),
+    /// Too long a walk.
+    #[error(
+        "--steps {steps} with --dt {dt_} s: about {work:.1e} integration steps a walk (of \
+         {period} s steps), more than the {max} a walk may take; walk fewer --steps or take a \
+         larger --dt",
+        dt_ = Echo(*dt),
+        max = Echo(pdac_sim::walk::MAX_INTEGRATION_STEPS)
+    )]
+    TooMuchWork {
+        /// `--steps`.
+        steps: usize,
+        /// `--dt`.
+        dt: f64,
+        /// The estimate.
+        work: f64,
+        /// The command's period.
+        period: f64,
+    },
+    /// A count above its limit.
+    #[error("{flag}: at most {max}, got {got}")]
+    TooLarge {
+        /// The flag.
+        flag: &'static str,
+        /// The limit.
+        max: usize,
+        /// The value.
+        got: usize,
+    },
+    /// `--shard` not `i/n`.
+    #[error("--shard: expected i/n with 0 <= i < n, got '{0}'")]
+    Shard(String),
+    /// More shards than jobs.
+    #[error("--shard {i}/{n}: {n} shards of a study of {jobs} jobs (at most one shard a job)")]
+    TooManyShards {
+        /// The shard.
+        i: usize,
+        /// Of.
+        n: usize,
+        /// The study's jobs.
+        jobs: usize,
+    },
+    /// The model-error study of a robot without the three-link walker's parameters.
+    #[error(
+        "the model-error study perturbs a three-link walker's leg and trunk parameters; robot \
+         '{robot}' has no parameter '{missing}' (the sensing, push and stability studies walk \
+         any robot)"
+    )]
+    ModelErrorParameters {
+        /// The robot.
+        robot: String,
+        /// The parameter it lacks.
+        missing: &'static str,
+    },
+    /// A robot that is not a sagittal walker.
+    #[error("the studies walk a sagittal robot: give a spec file (robots/gorilla2/sagittal.toml)")]
+    NotSagittal,
+    /// A spatial study of another robot than the compiled-in reference one.
+    #[error(
+        "--plant spatial walks the compiled-in reference robot (robots/gorilla2/sagittal.toml) \
+         on --spatial-robot, got --robot {0}"
+    )]
+    SpatialRobot(String),
+    /// A combination of the settings the study refuses (its JSON field's name, as a flag).
+    #[error("--{text}", text = flag_text(.0))]
+    Config(#[from] StudyConfigError),
+    /// The spatial study could not start.
+    #[error(transparent)]
+    Spatial(#[from] study::StudyError),
+}
+
+/// A settings error named by the flag that sets its field (`map_n` → `map-n`).
+fn flag_text(e: &StudyConfigError) -> String {
+    let t = e.to_string();
+    match t.split_once(':') {
+        Some((field, rest)) => format!("{}:{rest}", field.replace('_', "-")),
+        None => t,
+    }
 }
 
 // The limits of the flags (each trial is two walks; the progress bar shows them), the
@@ -59,14 +212,40 @@ fn run_on<R: pdac_runtime::Walker<N> + Sync, const N: usize>(
     if cfg.kind == StudyKind::ModelError
         && let Some(missing) = study::model_error_missing(robot)
     {
-        return Err(CliError::msg(format!(
-            "the model-error study perturbs a three-link walker's leg and trunk parameters; \
-             robot '{}' has no parameter '{missing}' (the sensing, push and stability studies \
-             walk any robot)",
-            robot.name()
-        )));
+        return Err(StudyArgError::ModelErrorParameters {
+            robot: robot.name().to_string(),
+            missing,
+        }
+        .into());
     }
     Ok(study::run(robot, cfg, || bar.inc(1)))
+}
+
+/// Run the study on the spatial plant of `spatial_robot`, its sagittal robot the compiled-in
+/// reference one and its lateral plane placed by the lateral robot with the spatial robot's
+/// CIPM (as `sim/examples/spatial_walk.rs`).
+fn run_spatial(
+    spatial_robot: &Path,
+    cfg: &StudyConfig,
+    bar: &indicatif::ProgressBar,
+) -> Result<StudyResult, CliError> {
+    let spatial = pdac_sim::walk_spatial::SpatialRobot::load(spatial_robot)?;
+    let mut lateral = pdac_generated::gorilla2_lateral::Robot::default();
+    lateral.params.m_body = spatial.mass;
+    lateral.params.Ixx_body = spatial.cipm.inertia;
+    lateral.params.l0 = spatial.cipm.l0;
+    let sp = study::SpatialStudy {
+        spatial: &spatial,
+        lateral: &lateral,
+    };
+    let r = study::run_spatial(
+        &pdac_generated::gorilla2_sagittal::Robot::default(),
+        &sp,
+        cfg,
+        || bar.inc(1),
+    )
+    .map_err(StudyArgError::from)?;
+    Ok(r)
 }
 
 /// Arguments of `pdac study`.
@@ -92,9 +271,10 @@ pub struct StudyArgs {
     /// Run the jobs with index ≡ i (mod n): `i/n`.
     #[arg(long, default_value = "0/1")]
     pub shard: String,
-    /// Steps per walk (the first 5 ramp the step length up), in [2, 10000].
-    #[arg(long, default_value_t = 15)]
-    pub steps: usize,
+    /// Steps per walk (the first 5 ramp the step length up), in [2, 10000]; default 15, on the
+    /// spatial plant 8 (at most 8: the steps its unperturbed walk completes).
+    #[arg(long)]
+    pub steps: Option<usize>,
     /// The full plant's integration step (s), in [1e-6, 0.002]; a walk may take at most 2e8
     /// integration steps, estimated as --steps × 0.7 s / --dt.
     #[arg(long, default_value_t = 2e-4)]
@@ -120,6 +300,16 @@ pub struct StudyArgs {
     /// walker on level ground).
     #[arg(long)]
     pub design: bool,
+    /// The plant walked: the planar full plant, or the 3-D tree of --spatial-robot (the
+    /// model-error, sensing and push studies).
+    #[arg(long, value_enum, default_value = "full")]
+    pub plant: PlantArg,
+    /// The spatial robot's file (`--plant spatial`).
+    #[arg(long, default_value = "robots/gorilla2/spatial.toml")]
+    pub spatial_robot: PathBuf,
+    /// The push study's direction (lateral: `--plant spatial` only).
+    #[arg(long, value_enum, default_value = "sagittal")]
+    pub push_direction: PushDirectionArg,
     /// Write the JSON and the map here.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -128,8 +318,8 @@ pub struct StudyArgs {
     pub json: bool,
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), CliError> {
-    let bad = || CliError::msg(format!("--shard: expected i/n with 0 <= i < n, got '{s}'"));
+fn parse_shard(s: &str) -> Result<(usize, usize), StudyArgError> {
+    let bad = || StudyArgError::Shard(s.to_string());
     let (a, b) = s.split_once('/').ok_or_else(bad)?;
     let (i, n) = (
         a.trim().parse::<usize>().map_err(|_| bad())?,
@@ -149,25 +339,27 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
     let result = match a.kind {
         KindArg::Merge => {
             if a.files.is_empty() {
-                return Err(CliError::msg("merge: give the shards' JSON files"));
+                return Err(StudyArgError::MergeWithoutFiles.into());
             }
             let mut parts = vec![];
             for f in &a.files {
-                let text = pdac_codegen::input::read_input(f)
-                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
-                let v: serde_json::Value = serde_json::from_str(&text)
-                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
+                let file = |why: String| StudyArgError::File {
+                    file: f.display().to_string(),
+                    why,
+                };
+                let text = pdac_codegen::input::read_input(f).map_err(|e| file(e.to_string()))?;
+                let v: serde_json::Value =
+                    serde_json::from_str(&text).map_err(|e| file(e.to_string()))?;
                 // Every shard is checked against the command line's limits (and the rest of
                 // `StudyResult::check`) before its numbers are used.
-                let r = StudyResult::from_json(&v)
-                    .map_err(|e| CliError::msg(format!("{}: {e}", f.display())))?;
+                let r = StudyResult::from_json(&v).map_err(|e| file(e.to_string()))?;
                 parts.push((f.display().to_string(), r));
             }
-            study::merge_named(&parts).map_err(CliError::Message)?
+            study::merge_named(&parts).map_err(StudyArgError::from)?
         }
         k => {
             if !a.files.is_empty() {
-                return Err(CliError::msg("only `merge` takes files"));
+                return Err(StudyArgError::FilesWithoutMerge.into());
             }
             let kind = match k {
                 KindArg::ModelError => StudyKind::ModelError,
@@ -175,36 +367,32 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 KindArg::Push => StudyKind::Push,
                 _ => StudyKind::Stability,
             };
+            let plant = StudyPlant::from(a.plant);
+            let mut cfg = match plant {
+                StudyPlant::Full => StudyConfig::new(kind),
+                StudyPlant::Spatial => StudyConfig::spatial(kind),
+            };
+            let steps = a.steps.unwrap_or(cfg.steps);
             use super::walk::{MAX_STEPS, MIN_DT};
             if !(a.dt.is_finite() && (MIN_DT..=MAX_DT).contains(&a.dt)) {
-                return Err(CliError::msg(format!(
-                    "--dt: must be in [{MIN_DT:e}, {MAX_DT}] s, got {}",
-                    Echo(a.dt)
-                )));
+                return Err(StudyArgError::Dt(a.dt).into());
             }
             if !(a.scale.is_finite() && (0.0..=MAX_SCALE).contains(&a.scale)) {
-                return Err(CliError::msg(format!(
-                    "--scale: must be in [0, {MAX_SCALE}], got {}",
-                    Echo(a.scale)
-                )));
+                return Err(StudyArgError::Scale(a.scale).into());
             }
-            if !(MIN_STEPS..=MAX_STEPS).contains(&a.steps) {
-                return Err(CliError::msg(format!(
-                    "--steps: must be in [{MIN_STEPS}, {MAX_STEPS}], got {}",
-                    a.steps
-                )));
+            if !(MIN_STEPS..=MAX_STEPS).contains(&steps) {
+                return Err(StudyArgError::Steps(steps).into());
             }
             let period = pdac_sim::walk::Command::default().period;
-            let work = pdac_sim::walk::integration_steps(a.steps, period, a.dt);
+            let work = pdac_sim::walk::integration_steps(steps, period, a.dt);
             if work > pdac_sim::walk::MAX_INTEGRATION_STEPS {
-                return Err(CliError::msg(format!(
-                    "--steps {} with --dt {} s: about {work:.1e} integration steps a walk (of \
-                     {period} s steps), more than the {} a walk may take; walk fewer --steps or \
-                     take a larger --dt",
-                    a.steps,
-                    Echo(a.dt),
-                    Echo(pdac_sim::walk::MAX_INTEGRATION_STEPS)
-                )));
+                return Err(StudyArgError::TooMuchWork {
+                    steps,
+                    dt: a.dt,
+                    work,
+                    period,
+                }
+                .into());
             }
             for (flag, v, max) in [
                 ("--trials", a.trials, MAX_TRIALS),
@@ -213,14 +401,13 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 ("--bisect-iters", a.bisect_iters, MAX_BISECT),
             ] {
                 if v > max {
-                    return Err(CliError::msg(format!("{flag}: at most {max}, got {v}")));
+                    return Err(StudyArgError::TooLarge { flag, max, got: v }.into());
                 }
             }
-            let mut cfg = StudyConfig::new(kind);
             cfg.trials = a.trials;
             cfg.seed = a.seed;
             cfg.shard = parse_shard(&a.shard)?;
-            cfg.steps = a.steps;
+            cfg.steps = steps;
             cfg.dt = a.dt;
             cfg.scale = a.scale;
             if let Some(n) = a.map_n {
@@ -230,12 +417,18 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
             cfg.analysis = kind == StudyKind::Stability && !a.no_analysis;
             cfg.bisect_iters = a.bisect_iters;
             cfg.design = a.design;
+            cfg.push_direction = a.push_direction.into();
+            // The combinations the study refuses (a lateral push on the planar plant, the
+            // stability study or a map on the spatial one, …), by their flags.
+            cfg.check().map_err(StudyArgError::from)?;
             let (i, n) = cfg.shard;
             if n > cfg.jobs().max(1) {
-                return Err(CliError::msg(format!(
-                    "--shard {i}/{n}: {n} shards of a study of {} jobs (at most one shard a job)",
-                    cfg.jobs()
-                )));
+                return Err(StudyArgError::TooManyShards {
+                    i,
+                    n,
+                    jobs: cfg.jobs(),
+                }
+                .into());
             }
             let count = (0..cfg.jobs()).filter(|j| j % n == i).count();
             let bar = indicatif::ProgressBar::new(count as u64);
@@ -246,11 +439,18 @@ pub fn run(a: &StudyArgs) -> Result<(), CliError> {
                 bar.set_style(style);
             }
             let robot = crate::registry::resolve(&a.robot, &[])?;
-            let r = crate::with_walker!(robot, |r| run_on(&r, &cfg, &bar), {
-                Err(CliError::msg(
-                    "the studies walk a sagittal robot: give a spec file (robots/gorilla2/sagittal.toml)",
-                ))
-            })?;
+            let r = match plant {
+                StudyPlant::Spatial => {
+                    use crate::registry::{Builtin, Robot};
+                    if !matches!(robot, Robot::Builtin(Builtin::Gorilla2Sagittal)) {
+                        return Err(StudyArgError::SpatialRobot(a.robot.clone()).into());
+                    }
+                    run_spatial(&a.spatial_robot, &cfg, &bar)?
+                }
+                StudyPlant::Full => crate::with_walker!(robot, |r| run_on(&r, &cfg, &bar), {
+                    Err(StudyArgError::NotSagittal.into())
+                })?,
+            };
             bar.finish_and_clear();
             r
         }
@@ -285,12 +485,22 @@ fn json_text(json: &str) -> String {
     out
 }
 
+/// `<kind>`, on the spatial plant `spatial-<kind>` (a lateral push: `spatial-push-lateral`), and
+/// for a shard `.shard-i-of-n` after it.
 fn file_stem(r: &StudyResult) -> String {
-    let (i, n) = r.config.shard;
+    let c = &r.config;
+    let mut name = c.kind.name().to_string();
+    if c.plant == StudyPlant::Spatial {
+        name = format!("spatial-{name}");
+    }
+    if c.push_direction == PushDirection::Lateral {
+        name = format!("{name}-lateral");
+    }
+    let (i, n) = c.shard;
     if n > 1 {
-        format!("{}.shard-{i}-of-{n}", r.config.kind.name())
+        format!("{name}.shard-{i}-of-{n}")
     } else {
-        r.config.kind.name().to_string()
+        name
     }
 }
 
@@ -423,9 +633,14 @@ fn summary(r: &StudyResult) -> String {
     let mut out = String::new();
     let c = &r.config;
     let (p, e) = study::trial_survival(r);
+    let plant = match (c.plant, c.push_direction) {
+        (StudyPlant::Full, PushDirection::Sagittal) => String::new(),
+        (p, PushDirection::Sagittal) => format!(" on the {} plant", p.name()),
+        (p, d) => format!(" ({} pushes) on the {} plant", d.name(), p.name()),
+    };
     let _ = writeln!(
         out,
-        "{} study: {} trials (seed {}, shards {} of {}), {} steps, dt {}, scale {}",
+        "{}{plant} study: {} trials (seed {}, shards {} of {}), {} steps, dt {}, scale {}",
         c.kind.name(),
         p.n,
         c.seed,
@@ -458,6 +673,18 @@ fn summary(r: &StudyResult) -> String {
     );
     for (code, a, b) in study::fall_counts(r) {
         let _ = writeln!(out, "  fell: {code}: paper {a}, exact {b}");
+    }
+    // Steps completed by the trials, most first (the survivors completed all of them).
+    let (sp, se) = study::steps_walked(r);
+    for (name, counts) in [("paper", &sp), ("exact", &se)] {
+        let cells: Vec<String> = counts
+            .iter()
+            .enumerate()
+            .rev()
+            .filter(|(_, n)| **n > 0)
+            .map(|(k, n)| format!("{k}: {n}"))
+            .collect();
+        let _ = writeln!(out, "  steps walked, {name}: {}", cells.join(", "));
     }
     if let Some((mp, me)) = study::map_rates(r) {
         let cells = mp.iter().flatten().filter(|v| !v.is_nan()).count();

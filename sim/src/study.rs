@@ -1,4 +1,5 @@
-//! Robustness studies of the sagittal walk on the full plant (issue 7, part 3; `pdac study`):
+//! Robustness studies of the sagittal walk on the full plant and of the whole robot on the
+//! spatial plant (`pdac study`):
 //! model error, sensing error, pushes and the stability of the step-to-step map, each as many
 //! seeded trials walked with the paper's approximate impact gain ([`ImpactGain::Paper`]) and
 //! with the exact one ([`ImpactGain::Exact`]) side by side, plus a map over two of the

@@ -1,4 +1,4 @@
-//! Small versions of the robustness studies (`pdac study`, issue 7 part 3): with no
+//! Small versions of the robustness studies (`pdac study`): with no
 //! disturbance every walk survives; the same seed gives the same numbers; shards merge into the
 //! unsharded result (also through their JSON); the stability analysis agrees with the reduced
 //! model's. Short walks (8 steps) and a coarser integration step keep this under a minute.

@@ -258,18 +258,13 @@ pub fn animation_svg<const N: usize>(w: &Walk3d<N>) -> String {
             hpx - 40.0 - scale * p[1],
         )
     };
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{hpx}" viewBox="0 0 {} {hpx}">"#,
-        2.0 * wpx,
-        2.0 * wpx
-    );
-    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        out,
-        r#"<text x="10" y="20" font-family="sans-serif" font-size="14">side view (x forward), following the centre of mass</text><text x="{}" y="20" font-family="sans-serif" font-size="14">front view (y to the side)</text>"#,
-        wpx + 10.0
+    let mut out = svg_views(
+        wpx,
+        hpx,
+        &[
+            "side view (x forward), following the centre of mass",
+            "front view (y to the side)",
+        ],
     );
     let ground = hpx - 40.0;
     let _ = writeln!(
@@ -380,4 +375,25 @@ pub fn write_plots<const N: usize>(dir: &Path, w: &Walk3d<N>) -> Result<Vec<Stri
     crate::atomic::write(&dir.join("walk.svg"), animation_svg(w).as_bytes())?;
     written.push("walk.svg".into());
     Ok(written)
+}
+
+/// The opening of an animation's SVG: a white page of one `wpx` × `hpx` panel a view, each
+/// titled at its top left.
+pub(crate) fn svg_views(wpx: f64, hpx: f64, titles: &[&str]) -> String {
+    let width = titles.len() as f64 * wpx;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{hpx}" viewBox="0 0 {width} {hpx}">"#,
+    );
+    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    for (i, title) in titles.iter().enumerate() {
+        let _ = write!(
+            out,
+            r#"<text x="{}" y="20" font-family="sans-serif" font-size="14">{title}</text>"#,
+            i as f64 * wpx + 10.0
+        );
+    }
+    out.push('\n');
+    out
 }

@@ -251,19 +251,14 @@ pub fn animation_svg<const N: usize>(w: &SpatialWalk<N>, spatial: &SpatialRobot)
             "blue"
         }
     };
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{hpx}" viewBox="0 0 {} {hpx}">"#,
-        3.0 * wpx,
-        3.0 * wpx
-    );
-    let _ = writeln!(out, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let _ = writeln!(
-        out,
-        r#"<text x="10" y="20" font-family="sans-serif" font-size="14">side view (x forward), following the trunk</text><text x="{}" y="20" font-family="sans-serif" font-size="14">front view (y to the side)</text><text x="{}" y="20" font-family="sans-serif" font-size="14">top view (x right, y up)</text>"#,
-        wpx + 10.0,
-        2.0 * wpx + 10.0
+    let mut out = crate::plot3d::svg_views(
+        wpx,
+        hpx,
+        &[
+            "side view (x forward), following the trunk",
+            "front view (y to the side)",
+            "top view (x right, y up)",
+        ],
     );
     let _ = writeln!(
         out,

@@ -634,6 +634,32 @@ pub struct Outcome<F = Fall> {
     pub last_step_length: f64,
 }
 
+impl Outcome {
+    /// A walk's outcome: it survived if it did not fall and completed all `steps`.
+    fn of_walk(
+        fell: Option<FallReason>,
+        records: &[crate::walk::StepRecord],
+        steps: usize,
+    ) -> Self {
+        Outcome {
+            survived: fell.is_none() && records.len() == steps,
+            steps: records.len(),
+            fall: fell.map(|f| Fall::of(&f)),
+            last_step_length: records.last().map_or(0.0, |s| s.step_length),
+        }
+    }
+
+    /// The outcome of a walk that could not start.
+    fn of_error(e: &dyn std::error::Error) -> Self {
+        Outcome {
+            survived: false,
+            steps: 0,
+            fall: Some(Fall::WalkError(e.to_string())),
+            last_step_length: 0.0,
+        }
+    }
+}
+
 /// A field that must be in the JSON even though it is an `Option` (serde reads a missing
 /// `Option` as `None` unless the field is deserialised `with` a function).
 fn required<'de, D: Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<T, D::Error> {
@@ -979,18 +1005,8 @@ where
         None,
         |_| {},
     ) {
-        Ok(w) => Outcome {
-            survived: w.fell.is_none() && w.steps.len() == cfg.steps,
-            steps: w.steps.len(),
-            fall: w.fell.map(|f| Fall::of(&f)),
-            last_step_length: w.steps.last().map_or(0.0, |s| s.step_length),
-        },
-        Err(e) => Outcome {
-            survived: false,
-            steps: 0,
-            fall: Some(Fall::WalkError(e.to_string())),
-            last_step_length: 0.0,
-        },
+        Ok(w) => Outcome::of_walk(w.fell, &w.steps, cfg.steps),
+        Err(e) => Outcome::of_error(&e),
     }
 }
 
@@ -1229,18 +1245,8 @@ fn walk_once<R: Walker<N>, const N: usize>(
         &opts,
         |_| {},
     ) {
-        Ok(w) => Outcome {
-            survived: w.fell.is_none() && w.steps.len() == cfg.steps,
-            steps: w.steps.len(),
-            fall: w.fell.map(|f| Fall::of(&f)),
-            last_step_length: w.steps.last().map_or(0.0, |s| s.step_length),
-        },
-        Err(e) => Outcome {
-            survived: false,
-            steps: 0,
-            fall: Some(Fall::WalkError(e.to_string())),
-            last_step_length: 0.0,
-        },
+        Ok(w) => Outcome::of_walk(w.fell, &w.steps, cfg.steps),
+        Err(e) => Outcome::of_error(&e),
     }
 }
 

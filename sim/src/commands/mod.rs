@@ -113,6 +113,15 @@ pub fn hint_text(h: &pdac_sim::assess::Hint) -> String {
     }
 }
 
+/// The line that says which files a command wrote into `dir`, safe for a terminal.
+pub fn wrote_to(dir: &std::path::Path, written: &[String]) -> String {
+    terminal_text(&format!(
+        "wrote to {}: {}\n",
+        dir.display(),
+        written.join(", ")
+    ))
+}
+
 /// A message made safe for a terminal: control characters (other than the line breaks of a
 /// message of several lines) from names in the input are written as escapes, so that a file
 /// cannot move the cursor, clear the screen or retitle the window of whoever reads it.

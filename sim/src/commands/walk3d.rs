@@ -99,11 +99,7 @@ fn run_with<R: Walker<N>, L: LateralWalker, const N: usize>(
     } else {
         let mut t = table(&w);
         if let Some(dir) = &a.out {
-            t.push_str(&super::terminal_text(&format!(
-                "wrote to {}: {}\n",
-                dir.display(),
-                written.join(", ")
-            )));
+            t.push_str(&super::wrote_to(dir, &written));
         }
         t
     };

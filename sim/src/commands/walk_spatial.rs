@@ -179,11 +179,7 @@ where
     } else {
         let mut t = table(&w, &rows, name);
         if let Some(dir) = &a.out {
-            t.push_str(&super::terminal_text(&format!(
-                "wrote to {}: {}\n",
-                dir.display(),
-                written.join(", ")
-            )));
+            t.push_str(&super::wrote_to(dir, &written));
         }
         t
     };

@@ -113,6 +113,14 @@ pub fn hint_text(h: &pdac_sim::assess::Hint) -> String {
     }
 }
 
+/// The table's last line: how the walk of `steps` steps ended.
+pub fn end_line(fell: Option<&pdac_sim::plant::FallReason>, steps: usize) -> String {
+    match fell {
+        Some(f) => format!("FELL after {steps} steps: {f}\n"),
+        None => format!("walked {steps} steps without falling\n"),
+    }
+}
+
 /// The line that says which files a command wrote into `dir`, safe for a terminal.
 pub fn wrote_to(dir: &std::path::Path, written: &[String]) -> String {
     terminal_text(&format!(

@@ -706,14 +706,7 @@ fn table<R: Walker<N>, const N: usize>(robot: &R, w: &Walk<N>, opts: &WalkOption
             note.trim()
         );
     }
-    match &w.fell {
-        Some(f) => {
-            let _ = writeln!(out, "FELL after {} steps: {f}", w.steps.len());
-        }
-        None => {
-            let _ = writeln!(out, "walked {} steps without falling", w.steps.len());
-        }
-    }
+    out.push_str(&super::end_line(w.fell.as_ref(), w.steps.len()));
     if let Some(s) = &w.stability {
         let _ = writeln!(
             out,

@@ -171,14 +171,7 @@ fn table<const N: usize>(w: &Walk3d<N>) -> String {
             note.trim()
         );
     }
-    match &w.fell {
-        Some(f) => {
-            let _ = writeln!(out, "FELL after {} steps: {f}", w.steps.len());
-        }
-        None => {
-            let _ = writeln!(out, "walked {} steps without falling", w.steps.len());
-        }
-    }
+    out.push_str(&super::end_line(w.fell.as_ref(), w.steps.len()));
     let k = 10.min(w.steps.len());
     if let (Some(len), Some(t), Some(v)) = (
         steady(w.steps.iter().map(|s| s.sagittal.step_length), k),

@@ -278,14 +278,7 @@ fn table<const N: usize>(w: &SpatialWalk<N>, rows: &[Row], name: &str) -> String
             note.trim()
         );
     }
-    match &w.fell {
-        Some(f) => {
-            let _ = writeln!(out, "FELL after {} steps: {f}", w.steps.len());
-        }
-        None => {
-            let _ = writeln!(out, "walked {} steps without falling", w.steps.len());
-        }
-    }
+    out.push_str(&super::end_line(w.fell.as_ref(), w.steps.len()));
     let _ = writeln!(
         out,
         "(the spatial walk is work in progress: docs/SEPARATION.md, \"The spatial walk\")"

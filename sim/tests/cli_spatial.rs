@@ -158,6 +158,52 @@ fn a_folder_without_spatial_toml_is_refused() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The planar walks' servo and foot-width flags are refused with another value than their
+/// default, since the spatial walk would ignore them; their defaults pass.
+#[test]
+fn flags_the_spatial_walk_does_not_read_are_refused() {
+    for flags in [
+        &["--kv", "300"][..],
+        &["--servo", "velocity"],
+        &["--foot-width", "0.2"],
+        &["--torque-limit", "100", "--continuous-constant"],
+    ] {
+        let mut args = vec![
+            "walk",
+            "--robot",
+            "robots/gorilla2",
+            "--plant",
+            "spatial",
+            "--steps",
+            "1",
+        ];
+        args.extend_from_slice(flags);
+        let out = pdac(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flags:?}: {err}");
+        assert!(
+            err.contains(flags[0]) && err.contains("does not read"),
+            "{err}"
+        );
+    }
+    let out = pdac(&[
+        "walk",
+        "--robot",
+        "robots/gorilla2",
+        "--plant",
+        "spatial",
+        "--steps",
+        "1",
+        "--foot-width",
+        "0.16",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 /// A robot folder that is not the compiled-in one walks on tapes, its lateral robot given the
 /// spatial robot's CIPM through the parameters its URDF names: a copy of the reference robot
 /// (its specs changed by a comment) walks as the reference robot does.

@@ -166,7 +166,7 @@ pub struct WalkArgs {
     #[arg(long, default_value_t = pdac_sim::plant::full::FullSettings::default().torque_limit)]
     pub torque_limit: f64,
     /// 3-D walk: the distance between the feet before the coupling's adjustment (m).
-    #[arg(long, default_value_t = 0.16, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = pdac_sim::walk3d::Walk3dOptions::default().foot_width, allow_hyphen_values = true)]
     pub foot_width: f64,
     /// 3-D walk: no foot-width adjustment (ε = 0 at every contact).
     #[arg(long)]

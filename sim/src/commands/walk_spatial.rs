@@ -60,6 +60,15 @@ pub fn run(a: &WalkArgs) -> Result<(), CliError> {
             "--set, --free and --design are not available for the spatial walk yet",
         ));
     }
+    let unread = unread_flags(a);
+    if !unread.is_empty() {
+        return Err(CliError::msg(format!(
+            "{} set the planar full plant's servos or the CIPM's foot width, which the spatial \
+             walk does not read (its servos are its own, its feet where spatial.toml's tree puts \
+             them): leave them out",
+            unread.join(", ")
+        )));
+    }
     let (robot, _) = crate::registry::resolve_with_sets(&a.robot, &[], false)?;
     let spatial = SpatialRobot::load(&file)?;
     let cipm = |tree: &pdac_codegen::model::Robot| {
@@ -184,6 +193,30 @@ where
         t
     };
     print(&text)
+}
+
+/// The flags of the planar walks that the spatial walk does not read, where they were given a
+/// value other than their default (a default is harmless, another value would be ignored).
+fn unread_flags(a: &WalkArgs) -> Vec<&'static str> {
+    let full = pdac_sim::plant::full::FullSettings::default();
+    [
+        (
+            !matches!(a.servo, super::walk::ServoArg::ComputedTorque),
+            "--servo",
+        ),
+        (a.ct_bandwidth != full.ct_bandwidth, "--ct-bandwidth"),
+        (a.kv != full.kv, "--kv"),
+        (a.continuous_constant, "--continuous-constant"),
+        (a.connection_gain != full.connection, "--connection-gain"),
+        (a.torque_limit != full.torque_limit, "--torque-limit"),
+        (
+            a.foot_width != pdac_sim::walk3d::Walk3dOptions::default().foot_width,
+            "--foot-width",
+        ),
+    ]
+    .into_iter()
+    .filter_map(|(given, flag)| given.then_some(flag))
+    .collect()
 }
 
 /// What the spatial walk adds to a step's record.

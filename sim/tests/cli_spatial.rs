@@ -162,12 +162,7 @@ fn a_folder_without_spatial_toml_is_refused() {
 /// default, since the spatial walk would ignore them; their defaults pass.
 #[test]
 fn flags_the_spatial_walk_does_not_read_are_refused() {
-    for flags in [
-        &["--kv", "300"][..],
-        &["--servo", "velocity"],
-        &["--foot-width", "0.2"],
-        &["--torque-limit", "100", "--continuous-constant"],
-    ] {
+    let walk = |flags: &[&str]| {
         let mut args = vec![
             "walk",
             "--robot",
@@ -178,7 +173,15 @@ fn flags_the_spatial_walk_does_not_read_are_refused() {
             "1",
         ];
         args.extend_from_slice(flags);
-        let out = pdac(&args);
+        pdac(&args)
+    };
+    for flags in [
+        &["--kv", "300"][..],
+        &["--servo", "velocity"],
+        &["--foot-width", "0.2"],
+        &["--torque-limit", "100", "--continuous-constant"],
+    ] {
+        let out = walk(flags);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{flags:?}: {err}");
         assert!(
@@ -186,17 +189,7 @@ fn flags_the_spatial_walk_does_not_read_are_refused() {
             "{err}"
         );
     }
-    let out = pdac(&[
-        "walk",
-        "--robot",
-        "robots/gorilla2",
-        "--plant",
-        "spatial",
-        "--steps",
-        "1",
-        "--foot-width",
-        "0.16",
-    ]);
+    let out = walk(&["--foot-width", "0.16"]);
     assert!(
         out.status.success(),
         "{}",
